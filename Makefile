@@ -1,12 +1,12 @@
 # syntrack: `make demo` reproduces the paper's scenarios, `make test` runs the suite.
-# Both create the virtual environment (.venv, Python 3.11+) when it is missing.
+# Both create the virtual environment (VENV, default .venv, Python 3.11+) when it is missing.
 
 PYTHON ?= python3
-VENV   := .venv
+VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test bench lint clean
+.PHONY: demo test bench lint docs-check docs-check-fast clean
 
 $(STAMP): pyproject.toml requirements.lock
 	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info >= (3, 11) else 1)' \
@@ -20,15 +20,24 @@ demo: $(STAMP)
 	$(VENV)/bin/syntrack run paper-eight --out runs/paper-eight
 	@echo "figures and metrics in runs/paper-square and runs/paper-eight"
 
+# Every extra is installed here, so a skipped test fails the run (tests/conftest.py).
 test: $(STAMP)
-	$(PY) -m pytest -q
+	SYNTRACK_FORBID_SKIPS=1 $(PY) -m pytest -q
 
 bench: $(STAMP)
 	$(PY) -m pip install --quiet --disable-pip-version-check -c requirements.lock -e '.[dev,mujoco,bench]'
 	$(PY) bench/run.py
 
 lint: $(STAMP)
-	$(VENV)/bin/ruff check src tests bench
+	$(VENV)/bin/ruff check src tests bench scripts
+
+# Re-run the commands behind every table of numbers in README.md and docs/*.md and compare
+# (scripts/docs_check.py); -fast leaves out the slow tables (the MuJoCo runs).
+docs-check: $(STAMP)
+	$(PY) scripts/docs_check.py README.md docs/*.md
+
+docs-check-fast: $(STAMP)
+	$(PY) scripts/docs_check.py --fast README.md docs/*.md
 
 clean:
 	rm -rf runs .pytest_cache

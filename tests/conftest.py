@@ -8,6 +8,47 @@ ROOT = Path(__file__).resolve().parents[1]
 DATA = Path(__file__).resolve().parent / "data"
 EXAMPLES = ROOT / "examples"
 
+# CI (.ci/run, `make test`) installs every extra, so a skip there means a test did not run:
+# with this variable set, any skipped test or module fails the session. A developer running
+# `pytest` directly without the mujoco extra gets ordinary skips with their reasons.
+FORBID_SKIPS = "SYNTRACK_FORBID_SKIPS"
+_skipped: list[tuple[str, str]] = []
+
+
+def _skip_reason(report) -> str:
+    longrepr = report.longrepr
+    if isinstance(longrepr, tuple) and len(longrepr) == 3:
+        return str(longrepr[2])
+    return str(longrepr)
+
+
+def _record_skip(report) -> None:
+    if report.skipped and not hasattr(report, "wasxfail"):
+        _skipped.append((report.nodeid, _skip_reason(report)))
+
+
+def pytest_runtest_logreport(report):
+    _record_skip(report)
+
+
+def pytest_collectreport(report):
+    _record_skip(report)
+
+
+def pytest_sessionfinish(session, exitstatus):
+    passing = (pytest.ExitCode.OK, pytest.ExitCode.NO_TESTS_COLLECTED)
+    if os.environ.get(FORBID_SKIPS) and _skipped and exitstatus in passing:
+        session.exitstatus = pytest.ExitCode.TESTS_FAILED
+
+
+def pytest_terminal_summary(terminalreporter):
+    if os.environ.get(FORBID_SKIPS) and _skipped:
+        terminalreporter.section("skips are failures here", sep="=", red=True, bold=True)
+        terminalreporter.line(f"{len(_skipped)} test(s) skipped with {FORBID_SKIPS} set "
+                              "(every extra is installed, so nothing may be skipped):")
+        for nodeid, reason in _skipped:
+            terminalreporter.line(f"  {nodeid}: {reason}")
+
 
 @pytest.fixture
 def syntrack_cmd():
