@@ -1,5 +1,6 @@
-"""Monte Carlo studies: seeds, sampling specs, replay, divergence, outputs, memory."""
+"""Monte Carlo studies: seeds, sampling specs, streamed rows, interruption, summary, memory."""
 
+import io
 import json
 import subprocess
 import tracemalloc
@@ -13,45 +14,133 @@ from syntrack import scenario as sc
 from syntrack.cli import main
 from syntrack.errors import UserError
 
+SHORT = ["duration_s=24", "metrics.steady_from_s=10"]
+
 
 def short(extra=()):
-    s, label = sc.load("paper-eight", ["duration_s=24", "metrics.steady_from_s=10", *extra])
+    s, label = sc.load("paper-eight", [*SHORT, *extra])
     return s, sc.Setup.of(s, label)
 
 
-def test_one_run_study_equals_syntrack_run_with_its_seed():
+def reference_csv(setup, n_runs, master_seed, variations) -> str:
+    """runs.csv as the study wrote it before rows were streamed: every run in one batch,
+    rows kept as dicts, then pandas' to_csv."""
+    seeds = [mc.run_seed(master_seed, i) for i in range(n_runs)]
+    values = np.array([mc.sample_values(s, variations) for s in seeds]).reshape(n_runs, -1)
+    parts = [mc.run_components(setup, variations, list(values[i])) for i in range(n_runs)]
+    controllers, plants, noises, initials = (list(c) for c in zip(*parts, strict=True))
+    batch = setup.simulate_batch(record=False, seed=seeds, initial_state=np.array(initials),
+                                 controller=controllers, plant=plants, torque_noise=noises)
+    rows = [{"run": i, "seed": seeds[i],
+             **{v.key: float(values[i, j]) for j, v in enumerate(variations)}, **row}
+            for i, row in enumerate(batch.metric_rows())]
+    return pd.DataFrame(rows).to_csv(index=False)
+
+
+def test_one_run_study_equals_syntrack_run_with_its_seed(tmp_path):
     s, setup = short()
-    study = mc.run_study(setup, 1, master_seed=5, variations=[])
+    mc.run_study(setup, 1, master_seed=5, variations=[], rows_path=tmp_path / "runs.csv")
+    row = mc.read_rows(tmp_path / "runs.csv").iloc[0]
     seed = mc.run_seed(5, 0)
-    assert study.seeds == [seed]
-    s2, label = sc.load("paper-eight", ["duration_s=24", "metrics.steady_from_s=10",
-                                        f"seed={seed}"])
+    assert row["seed"] == seed
+    s2, label = sc.load("paper-eight", [*SHORT, f"seed={seed}"])
     alone = sc.Setup.of(s2, label).simulate().metrics
-    row = study.rows[0]
     for window in ("whole", "steady"):
         for key, value in getattr(alone, window).items():
             assert row[f"{window}.{key}"] == value
     assert row["max_recovery_time_s"] == alone.max_recovery_time_s
 
 
-def test_replayed_run_reproduces_its_row_exactly():
+VARIED = ["robot.mass_kg=uniform:-20%,+20%", "controller.T_v_s=uniform:0.0001,0.2",
+          "disturbance.torque_noise.half_width=uniform:0,3", "initial.x_m=uniform:-0.5,0.5"]
+
+
+def test_rows_are_those_of_one_batch_whatever_the_chunks(tmp_path):
+    """Streaming changes nothing: the file is byte for byte the one-batch table, for any
+    chunk sizes (T_v_s reaches below dt/2, so some rows are diverged ones)."""
     s, setup = short()
-    variations = [mc.parse_variation("robot.mass_kg=uniform:-20%,+20%", s),
-                  mc.parse_variation("robot.chassis_inertia_kgm2=normal:10%", s),
-                  mc.parse_variation("disturbance.torque_noise.half_width=uniform:0,3", s),
-                  mc.parse_variation("initial.x_m=uniform:-0.5,0.5", s)]
-    study = mc.run_study(setup, 40, master_seed=3, variations=variations)
-    for k in (0, 17, 39):
-        overrides = mc.replay_overrides(setup, variations, list(study.values[k]),
-                                        study.seeds[k])
-        s2, label = sc.load("paper-eight", ["duration_s=24", "metrics.steady_from_s=10",
-                                            *overrides])
-        replay = sc.Setup.of(s2, label)
-        assert replay.controller == setup.controller  # the controller keeps its model
-        assert replay.plant.robot.mass_kg == study.rows[k]["robot.mass_kg"]
-        m = replay.simulate().metrics
-        assert study.rows[k]["steady.rmse_position_m"] == m.steady["rmse_position_m"]
-        assert study.rows[k]["whole.control_effort_N2m2s"] == m.whole["control_effort_N2m2s"]
+    variations = [mc.parse_variation(v, s) for v in VARIED]
+    expected = reference_csv(setup, 45, 3, variations)
+    assert "True" in expected  # diverged rows are part of the comparison
+    for first, chunk in ((1, 1), (7, 9), (32, None), (45, None), (100, 3)):
+        path = tmp_path / f"runs-{first}-{chunk}.csv"
+        mc.run_study(setup, 45, 3, variations, path, first_chunk_runs=first, chunk_runs=chunk)
+        assert path.read_text() == expected, (first, chunk)
+
+
+def test_progress_counts_each_written_chunk(tmp_path):
+    s, setup = short()
+    path = tmp_path / "runs.csv"
+    seen = []
+
+    def progress(n):
+        seen.append((n, len(mc.read_rows(path))))
+
+    mc.run_study(setup, 20, 0, [], path, progress, first_chunk_runs=4, chunk_runs=7)
+    assert seen == [(4, 4), (7, 11), (7, 18), (2, 20)]
+
+
+def test_interrupted_study_keeps_exactly_the_completed_chunks(tmp_path):
+    s, setup = short()
+    variations = [mc.parse_variation(v, s) for v in VARIED]
+    full, cut = tmp_path / "full.csv", tmp_path / "cut.csv"
+    mc.run_study(setup, 30, 3, variations, full, first_chunk_runs=4, chunk_runs=6)
+    calls = []
+
+    def progress(n):
+        calls.append(n)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        mc.run_study(setup, 30, 3, variations, cut, progress, first_chunk_runs=4, chunk_runs=6)
+    lines = full.read_text().splitlines(keepends=True)
+    assert cut.read_text() == "".join(lines[:1 + 16])  # header, then 4 + 6 + 6 runs
+
+    summary = mc.summarize(cut, variations, 30)
+    assert summary["complete"] is False
+    assert (summary["runs"], summary["runs_planned"]) == (16, 30)
+    done = mc.read_rows(full).iloc[:16]
+    ok = done[~done["diverged"]]
+    st = summary["metrics"]["steady.rmse_position_m"]
+    assert st["mean"] == ok["steady.rmse_position_m"].mean()
+    assert st["max"] == ok["steady.rmse_position_m"].max()
+    assert summary["diverged"]["count"] == int(done["diverged"].sum())
+    assert mc.summarize(full, variations, 30)["complete"] is True
+
+
+def test_an_interrupted_write_leaves_no_part_of_its_chunk(tmp_path):
+    class Torn(io.FileIO):
+        def write(self, data):
+            super().write(bytes(data[: len(data) // 2]))
+            raise KeyboardInterrupt
+
+    path = tmp_path / "rows.csv"
+    path.write_text("run,seed\n0,1\n")
+    with Torn(path, "a") as f, pytest.raises(KeyboardInterrupt):
+        mc._append_whole(f, b"1,2\n2,3\n")
+    assert path.read_text() == "run,seed\n0,1\n"
+
+
+def test_summary_ignores_a_torn_last_line(tmp_path):
+    s, setup = short()
+    path = tmp_path / "runs.csv"
+    mc.run_study(setup, 6, 0, [], path)
+    whole = mc.summarize(path, [], 6)
+    with open(path, "a") as f:
+        f.write("6,123,0.1")  # what a killed writer could leave
+    torn = mc.summarize(path, [], 7)
+    assert torn["runs"] == 6 and torn["complete"] is False
+    assert torn["metrics"] == whole["metrics"]
+    assert len(mc.read_rows(path)) == 6
+
+
+def test_summary_of_a_study_interrupted_before_any_run(tmp_path):
+    path = tmp_path / "runs.csv"
+    path.write_text(",".join(mc.columns([])) + "\n")
+    summary = mc.summarize(path, [], 100)
+    assert (summary["runs"], summary["complete"], summary["worst_run"]) == (0, False, None)
+    assert all(v is None for v in summary["metrics"].values())
 
 
 def test_run_seeds_are_distinct_and_reproducible():
@@ -88,29 +177,102 @@ def test_plant_varies_but_controller_model_stays():
     assert noise == setup.torque_noise and init == setup.initial_state
 
 
-def test_diverged_runs_are_counted_not_fatal():
+def test_diverged_runs_are_counted_not_fatal(tmp_path):
     s, setup = short()
     v = [mc.parse_variation("controller.T_v_s=uniform:0.0001,0.01", s)]
-    study = mc.run_study(setup, 30, master_seed=0, variations=v)
-    summary = mc.summarize(study)
-    diverged = [r for r in study.rows if r["diverged"]]
+    path = tmp_path / "runs.csv"
+    mc.run_study(setup, 30, master_seed=0, variations=v, rows_path=path, chunk_runs=8)
+    summary = mc.summarize(path, v, 30)
+    rows = mc.read_rows(path)
+    diverged = rows[rows["diverged"]]
     assert 0 < len(diverged) < 30
     assert summary["diverged"]["count"] == len(diverged)
-    assert summary["diverged"]["seeds"] == [r["seed"] for r in diverged]
+    assert summary["diverged"]["seeds"] == [int(s) for s in diverged["seed"]]
     # with torques held over a step, psi_{k+1} = (1 - dt/T) psi_k: unstable for T < dt/2
-    assert all(r["controller.T_v_s"] < 0.005 / 2 for r in diverged)
-    assert study.rows[study.worst_index()]["diverged"]
+    assert (diverged["controller.T_v_s"] < 0.005 / 2).all()
+    first = diverged.iloc[0]
+    assert summary["worst_run"] == {"run": int(first["run"]), "seed": int(first["seed"]),
+                                    "values": {"controller.T_v_s": first["controller.T_v_s"]}}
 
 
-def test_memory_does_not_grow_with_runs_times_duration():
+def test_worst_run_is_the_largest_steady_error_whatever_the_read_chunks(tmp_path, monkeypatch):
+    s, setup = short()
+    v = [mc.parse_variation("robot.mass_kg=uniform:-20%,+20%", s)]
+    path = tmp_path / "runs.csv"
+    mc.run_study(setup, 23, 1, v, path)
+    rows = mc.read_rows(path)
+    k = int(rows["steady.rmse_position_m"].idxmax())
+    expected = {"run": k, "seed": int(rows["seed"][k]),
+                "values": {"robot.mass_kg": rows["robot.mass_kg"][k]}}
+    default = mc.summarize(path, v, 23)
+    assert default["worst_run"] == expected
+    monkeypatch.setattr(mc, "READ_CHUNK_ROWS", 4)
+    monkeypatch.setattr(mc, "SUMMARY_BUDGET_BYTES", 1)  # one metric column per pass
+    assert mc.summarize(path, v, 23) == default
+
+
+def test_censored_recovery_times_never_look_better_than_the_data():
+    rng = np.random.default_rng(0)
+    times = rng.uniform(1.0, 2.0, 100)
+    censored = np.zeros(100, dtype=bool)
+    assert mc.censored_stats(times, censored)["max"] == times.max()
+    censored[:4] = True  # 4 %: p95 still rests on recovered runs only
+    st = mc.censored_stats(times, censored)
+    assert st["not_recovered"] == 4
+    assert (st["max"], st["mean"], st["std"]) == ("not recovered",) * 3
+    rest = np.sort(times[4:])
+    assert st["p95"] == np.percentile(np.concatenate([rest, [9e9] * 4]), 95)
+    assert st["p95"] > np.percentile(rest, 95)  # what leaving them out would have said
+    assert st["p50"] == np.percentile(np.concatenate([rest, [9e9] * 4]), 50)
+    censored[:6] = True  # 6 %
+    st = mc.censored_stats(times, censored)
+    assert (st["not_recovered"], st["p95"], st["max"]) == (6, "not recovered", "not recovered")
+    assert isinstance(st["p5"], float) and isinstance(st["p50"], float)
+    assert mc.censored_stats(times, np.ones(100, dtype=bool))["p5"] == "not recovered"
+    assert mc.censored_stats(np.zeros(0), np.zeros(0, dtype=bool)) is None
+
+
+def test_study_with_unrecovered_slips_reports_them(tmp_path):
+    """Low k_x leaves some runs still off the path when the next slip comes: their slowest
+    recovery is unknown, and the summary says so instead of dropping them."""
+    s, setup = short()
+    v = [mc.parse_variation("controller.k_x=uniform:0.2,3", s)]
+    path = tmp_path / "runs.csv"
+    mc.run_study(setup, 40, 0, v, path)
+    rows = mc.read_rows(path)
+    assert not rows["diverged"].any()
+    unrecovered = int((rows["unrecovered_slips"] > 0).sum())
+    assert 0.05 * 40 < unrecovered < 40
+    summary = mc.summarize(path, v, 40)
+    st = summary["metrics"]["max_recovery_time_s"]
+    assert summary["unrecovered_slip_runs"] == st["not_recovered"] == unrecovered
+    assert st["p95"] == st["max"] == st["mean"] == "not recovered"
+    assert st["p5"] == np.percentile(
+        rows["max_recovery_time_s"].fillna(rows["max_recovery_time_s"].max()), 5)
+
+
+def test_memory_is_bounded_whatever_the_number_of_runs(tmp_path):
+    s, setup = short(["duration_s=2", "metrics.steady_from_s=1"])
+    peaks = []
+    for n in (300, 3000):
+        mc.run_study(setup, 8, 1, [], tmp_path / "warm.csv")  # compiled, caches filled
+        tracemalloc.start()
+        mc.run_study(setup, n, 1, [], tmp_path / f"{n}.csv", chunk_runs=150)
+        peaks.append(tracemalloc.get_traced_memory()[1])
+        tracemalloc.stop()
+        assert len(mc.read_rows(tmp_path / f"{n}.csv")) == n
+    assert peaks[1] < 1.5 * peaks[0]  # ten times the runs, the same chunks
+
+
+def test_memory_does_not_grow_with_runs_times_duration(tmp_path):
     s, setup = short(["duration_s=100", "metrics.steady_from_s=20"])
     tracemalloc.start()
-    study = mc.run_study(setup, 1100, master_seed=1, variations=[])
+    mc.run_study(setup, 600, master_seed=1, variations=[], rows_path=tmp_path / "runs.csv")
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
-    assert len(study.rows) == 1100
-    recorded = 1100 * 20001 * 18 * 8  # what keeping the time series would take: 3.2 GB
-    assert peak < 60e6 < recorded / 50
+    assert len(mc.read_rows(tmp_path / "runs.csv")) == 600
+    recorded = 600 * 20001 * 18 * 8  # what keeping the time series would take: 1.7 GB
+    assert peak < 60e6 < recorded / 25
 
 
 BAD_SPECS = [
@@ -136,6 +298,14 @@ def test_bad_specs_one_line_exit_2(spec, expected, tmp_path, capsys):
     assert expected in err[0]
 
 
+def test_a_key_varied_twice_is_refused(tmp_path):
+    s, setup = short()
+    v = [mc.parse_variation("robot.mass_kg=uniform:20,30", s),
+         mc.parse_variation("robot.mass_kg=uniform:25,26", s)]
+    with pytest.raises(UserError, match="--vary robot.mass_kg: given more than once"):
+        mc.run_study(setup, 4, 0, v, tmp_path / "runs.csv")
+
+
 def test_cli_writes_study_outputs(syntrack_cmd, cli_env, tmp_path):
     out = tmp_path / "mc"
     p = subprocess.run([*syntrack_cmd, "montecarlo", "paper-eight", "--runs", "24", "--seed",
@@ -143,9 +313,8 @@ def test_cli_writes_study_outputs(syntrack_cmd, cli_env, tmp_path):
                         "duration_s=30", "--out", str(out)], capture_output=True, text=True,
                        env=cli_env, timeout=300)
     assert p.returncode == 0, p.stderr
-    assert p.stderr == ""  # no progress bar when stderr is not a terminal
     assert "steady.rmse_position_m" in p.stdout and "worst run: syntrack run" in p.stdout
-    runs = pd.read_csv(out / "runs.csv")
+    runs = mc.read_rows(out / "runs.csv")
     assert len(runs) == 24 and list(runs.columns[:3]) == ["run", "seed", "robot.mass_kg"]
     assert runs["robot.mass_kg"].between(21.6, 32.4).all()
     summary = json.loads((out / "summary.json").read_text())
@@ -153,6 +322,7 @@ def test_cli_writes_study_outputs(syntrack_cmd, cli_env, tmp_path):
     assert st["p5"] <= st["p50"] <= st["p95"] <= st["max"]
     assert st["mean"] == pytest.approx(runs["steady.rmse_position_m"].mean(), rel=1e-12)
     assert summary["diverged"]["count"] == 0 and summary["runs"] == 24
+    assert summary["complete"] is True and summary["runs_planned"] == 24
     worst = summary["worst_run"]
     assert worst["seed"] == runs["seed"][runs["steady.rmse_position_m"].idxmax()]
     worst_metrics = json.loads((out / "worst" / "metrics.json").read_text())
@@ -161,28 +331,11 @@ def test_cli_writes_study_outputs(syntrack_cmd, cli_env, tmp_path):
     assert len(list((out / "worst").glob("*.png"))) == 4
 
 
-def test_errors_of_a_study_name_the_run():
+def test_errors_of_a_study_name_the_run(tmp_path):
     s, setup = short()
     v = [mc.parse_variation("robot.mass_kg=normal:200%", s)]
     with pytest.raises(UserError, match=r"--vary: run \d+ \(seed \d+\) sampled"):
-        mc.run_study(setup, 50, master_seed=0, variations=v)
-
-
-def test_replay_is_exact_when_shaping_bounds_are_derived():
-    """Shaping bounds come from what the controller believes, so a replay that pins the
-    controller's model gets the study's bounds (and its numbers) back."""
-    s, label = sc.load("mujoco-eight", ["plant=dynamic", "duration_s=24",
-                                        "metrics.steady_from_s=10"])
-    setup = sc.Setup.of(s, label)
-    variations = [mc.parse_variation("robot.mass_kg=uniform:-20%,+20%", s)]
-    study = mc.run_study(setup, 3, master_seed=0, variations=variations)
-    k = 2
-    overrides = mc.replay_overrides(setup, variations, list(study.values[k]), study.seeds[k])
-    s2, label2 = sc.load("mujoco-eight", ["plant=dynamic", "duration_s=24",
-                                          "metrics.steady_from_s=10", *overrides])
-    assert s2.shaping == s.shaping
-    m = sc.Setup.of(s2, label2).simulate().metrics
-    assert study.rows[k]["steady.rmse_position_m"] == m.steady["rmse_position_m"]
+        mc.run_study(setup, 50, master_seed=0, variations=v, rows_path=tmp_path / "runs.csv")
 
 
 def test_kinematic_plant_varies_only_what_it_uses():

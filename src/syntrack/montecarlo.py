@@ -1,25 +1,52 @@
-"""Monte Carlo robustness studies: N runs of a scenario with sampled plant parameters.
+"""Monte Carlo robustness studies: N runs of a scenario with sampled parameters.
 
 Run i uses the seed `run_seed(S, i)` for its torque noise, and its sampled values come from a
 separate stream of the same seed, so a run is reproduced by `syntrack run SCENARIO --seed
 SEED --set KEY=VALUE ...` with the values of its row of runs.csv (`replay_overrides`).
-Runs are simulated in chunks inside the compiled loop on all cores, metrics only; memory does
-not grow with N times the run length.
 
 Sampling specs (`--vary KEY=SPEC`):
   uniform:LOW,HIGH     absolute bounds, or relative to the nominal value with %:
                        uniform:-20%,+20%
   normal:SIGMA         nominal + SIGMA * N(0, 1); SIGMA absolute or a % of the nominal
 Only the plant's `robot.*` are varied for the plant; the controller keeps its model.
+
+Dependent values. A study resolves the scenario once: the values the scenario derives from
+others (the controller's model follows [robot] where [controller.model] is silent; shaping
+bounds not given in [shaping] come from the believed robot's torque budget) are fixed at the
+nominal scenario, and each run changes only its sampled keys. That is the study's meaning
+(the controller and its command bounds are designed once, before the robot is built; a run
+samples the error of that design) and it leaves rows as they were. A replay is a fresh
+scenario that would re-derive those values from the sampled ones, so `replay_overrides` pins
+each of them to the study's value: the model of every varied `robot.*` key, and every shaping
+bound when shaping is on. The replay is then the row's run, bit for bit.
+
+Rows are simulated chunk by chunk in the compiled loop on all cores, metrics only, and each
+chunk is appended to runs.csv in one write (a file only ever holds whole chunks, also when
+interrupted); memory does not grow with N. The summary is computed from the written rows.
+
+Censored recovery times. A run's `max_recovery_time_s` is its slowest slip recovery; a slip
+not recovered from (before the next slip or the end of the run) is a censored value: longer
+than the run shows, by an unknown amount. The summary counts the runs with one
+(`not_recovered`), ranks them above every recovered run, and gives "not recovered" for any
+statistic that depends on them: the mean, std and max as soon as one run did not recover, and
+a percentile (numpy's linear rule, position (n - 1) q) whenever it interpolates towards a
+censored run with a non-zero weight: p95 as soon as about 5 % did not recover. The others are
+the plain percentiles. Runs without slips have no recovery time and are left out; diverged
+runs are left out of every statistic.
 """
 
 from __future__ import annotations
 
+import csv
 import dataclasses
 import difflib
+import io
+import math
 import re
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -48,7 +75,6 @@ def variable_keys(scenario: Scenario) -> tuple[str, ...]:
     )
 
 
-CHUNK_RUNS = 512
 _NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 
 
@@ -177,9 +203,19 @@ def run_components(setup: Setup, variations: list[Variation], values: list[float
     return controller, plant, noise, tuple(initial)
 
 
+SHAPING_BOUNDS = ("max_speed_m_s", "max_turn_rate_rad_s", "max_accel_m_s2",
+                  "max_angular_accel_rad_s2")
+"""The [shaping] keys a scenario may leave to be derived from the robot."""
+
+
 def replay_overrides(setup: Setup, variations: list[Variation], values: list[float],
                      seed: int) -> list[str]:
-    """--set assignments that make `syntrack run` repeat one run exactly."""
+    """--set assignments that make `syntrack run` repeat one run exactly.
+
+    Besides the seed and the sampled values, every value the study resolved from the nominal
+    scenario is pinned (see the module docstring): the controller's model of each varied
+    `robot.*` key, and the resolved shaping bounds when shaping is on.
+    """
     out = [f"seed={seed}"]
     model = getattr(setup.controller, "model", None)
     for v, value in zip(variations, values, strict=True):
@@ -189,89 +225,272 @@ def replay_overrides(setup: Setup, variations: list[Variation], values: list[flo
             pinned = f"controller.model.{name}"
             if not any(w.key == pinned for w in variations):
                 out.append(f"{pinned}={float(getattr(model, name))!r}")
+    shaping = setup.scenario.shaping
+    if shaping.enabled:
+        out += [f"shaping.{k}={float(getattr(shaping, k))!r}" for k in SHAPING_BOUNDS]
     return out
 
 
-@dataclass(frozen=True)
-class Study:
-    """Results of a Monte Carlo study: one row per run."""
+# --- running a study -----------------------------------------------------------------------
 
-    seeds: list[int]
-    variations: list[Variation]
-    values: np.ndarray  # (N, n_variations)
-    rows: list[dict]  # runs.csv rows
+FIRST_CHUNK_RUNS = 32  # short, so that its time gives an early estimate of the whole
+MIN_CHUNK_RUNS, MAX_CHUNK_RUNS = 64, 4096
+CHUNK_TARGET_S = 4.0  # later chunks are sized to take about this long
+RESULT_COLUMNS = (
+    *(f"{w}.{k}" for w in WINDOWS for k in METRIC_NAMES),
+    "max_recovery_time_s", "unrecovered_slips", "diverged", "diverged_at_s", "divergence_cause",
+)
+"""runs.csv columns after run, seed and the varied keys (those of BatchResult.metric_rows)."""
 
-    def frame(self):
-        import pandas as pd
 
-        return pd.DataFrame(self.rows)
+def columns(variations: list[Variation]) -> list[str]:
+    """The header of runs.csv for these variations."""
+    return ["run", "seed", *(v.key for v in variations), *RESULT_COLUMNS]
 
-    def worst_index(self) -> int:
-        """The first diverged run, else the run with the largest steady position RMSE."""
-        for i, row in enumerate(self.rows):
-            if row["diverged"]:
-                return i
-        return int(np.argmax([r["steady.rmse_position_m"] for r in self.rows]))
+
+def _check_runs(n_runs, variations: list[Variation]) -> None:
+    if isinstance(n_runs, bool) or not isinstance(n_runs, int) or n_runs < 1:
+        raise UserError(f"--runs: expected an integer >= 1, got {n_runs!r}")
+    keys = [v.key for v in variations]
+    for key in keys:
+        if keys.count(key) > 1:
+            raise UserError(f"--vary {key}: given more than once")
+
+
+def _cell(value):
+    """A value as pandas' to_csv writes it: NaN and None empty, floats by repr."""
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return ""
+    return value
+
+
+def _chunk_text(setup: Setup, variations: list[Variation], master_seed: int, start: int,
+                stop: int) -> str:
+    """The runs.csv lines of runs start..stop-1 (simulated together), without header."""
+    seeds = [run_seed(master_seed, i) for i in range(start, stop)]
+    values = [sample_values(s, variations) for s in seeds]
+    parts = []
+    for i, seed, vals in zip(range(start, stop), seeds, values, strict=True):
+        try:
+            parts.append(run_components(setup, variations, vals))
+        except UserError as exc:
+            sampled = dict(zip([v.key for v in variations], vals, strict=True))
+            raise UserError(f"--vary: run {i} (seed {seed}) sampled {sampled}: {exc}") from None
+    controllers, plants, noises, initials = (list(c) for c in zip(*parts, strict=True))
+    batch = setup.simulate_batch(
+        record=False, seed=seeds, initial_state=np.array(initials),
+        controller=controllers, plant=plants, torque_noise=noises,
+    )
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    for i, seed, vals, row in zip(range(start, stop), seeds, values, batch.metric_rows(),
+                                  strict=True):
+        writer.writerow([i, seed, *vals, *(_cell(row[c]) for c in RESULT_COLUMNS)])
+    return buffer.getvalue()
+
+
+def _append_whole(file: io.RawIOBase, data: bytes) -> None:
+    """Append data to an unbuffered file; if anything interrupts, cut the file back, so it
+    never holds part of it."""
+    committed = file.tell()
+    try:
+        view = memoryview(data)
+        while view:
+            view = view[file.write(view):]
+    except BaseException:
+        file.truncate(committed)
+        file.seek(committed)
+        raise
+
+
+def _next_chunk(runs: int, elapsed_s: float) -> int:
+    """Runs of the next chunk: about CHUNK_TARGET_S at the last chunk's rate."""
+    if elapsed_s <= 0.0:
+        return MAX_CHUNK_RUNS
+    return int(min(MAX_CHUNK_RUNS, max(MIN_CHUNK_RUNS, runs * CHUNK_TARGET_S / elapsed_s)))
 
 
 def run_study(setup: Setup, n_runs: int, master_seed: int, variations: list[Variation],
-              progress: Callable[[int], None] | None = None) -> Study:
-    """Simulate n_runs of the scenario in chunks of CHUNK_RUNS; metrics only."""
-    if isinstance(n_runs, bool) or not isinstance(n_runs, int) or n_runs < 1:
-        raise UserError(f"--runs: expected an integer >= 1, got {n_runs!r}")
-    seeds = [run_seed(master_seed, i) for i in range(n_runs)]
-    values = np.array([sample_values(s, variations) for s in seeds]).reshape(n_runs, -1)
-    rows: list[dict] = []
-    for start in range(0, n_runs, CHUNK_RUNS):
-        stop = min(n_runs, start + CHUNK_RUNS)
-        parts = []
-        for i in range(start, stop):
-            try:
-                parts.append(run_components(setup, variations, list(values[i])))
-            except UserError as exc:
-                raise UserError(
-                    f"--vary: run {i} (seed {seeds[i]}) sampled "
-                    f"{dict(zip([v.key for v in variations], map(float, values[i]), strict=True))}"
-                    f": {exc}"
-                ) from None
-        controllers, plants, noises, initials = (list(c) for c in zip(*parts, strict=True))
-        batch = setup.simulate_batch(
-            record=False, seed=seeds[start:stop], initial_state=np.array(initials),
-            controller=controllers, plant=plants, torque_noise=noises,
-        )
-        for i, row in enumerate(batch.metric_rows(), start=start):
-            rows.append({"run": i, "seed": seeds[i],
-                         **{v.key: float(values[i, j]) for j, v in enumerate(variations)},
-                         **row})
-        if progress is not None:
-            progress(stop - start)
-    return Study(seeds, variations, values, rows)
+              rows_path: Path, progress: Callable[[int], None] | None = None, *,
+              first_chunk_runs: int = FIRST_CHUNK_RUNS, chunk_runs: int | None = None) -> None:
+    """Simulate n_runs of the scenario, metrics only, streaming runs.csv rows to rows_path.
+
+    The file (created or replaced) gets its header, then each chunk's rows in run order in
+    one write. The first chunk has `first_chunk_runs` runs; later ones `chunk_runs`, or by
+    default a size that takes about CHUNK_TARGET_S (MIN_CHUNK_RUNS to MAX_CHUNK_RUNS).
+    Chunking never changes a row. `progress(n)` is called after each chunk is written. If
+    anything raises, the file holds exactly the completed chunks and the exception goes on.
+    """
+    _check_runs(n_runs, variations)
+    header = ",".join(columns(variations)) + "\n"
+    with open(rows_path, "wb", buffering=0) as file:
+        _append_whole(file, header.encode())
+        start, size = 0, max(1, first_chunk_runs)
+        while start < n_runs:
+            stop = min(n_runs, start + size)
+            started = time.perf_counter()
+            text = _chunk_text(setup, variations, master_seed, start, stop)
+            _append_whole(file, text.encode())
+            elapsed = time.perf_counter() - started
+            if progress is not None:
+                progress(stop - start)
+            size = chunk_runs if chunk_runs is not None else _next_chunk(stop - start, elapsed)
+            start = stop
 
 
-def summarize(study: Study) -> dict:
-    """mean, std, p5, p50, p95, max of each metric (over runs that did not diverge)."""
-    frame = study.frame()
-    ok = frame[~frame["diverged"]]
-    metrics = [f"{w}.{k}" for w in WINDOWS for k in METRIC_NAMES] + ["max_recovery_time_s"]
-    stats = {}
-    for name in metrics:
-        col = ok[name].astype(float).dropna().to_numpy()
-        if col.size == 0:
-            stats[name] = None
-            continue
-        stats[name] = {
-            "mean": float(col.mean()),
-            "std": float(col.std(ddof=1)) if col.size > 1 else 0.0,
-            "p5": float(np.percentile(col, 5)),
-            "p50": float(np.percentile(col, 50)),
-            "p95": float(np.percentile(col, 95)),
-            "max": float(col.max()),
-        }
-    diverged = frame[frame["diverged"]]
+# --- reading and summarizing the rows ------------------------------------------------------
+
+READ_CHUNK_ROWS = 100_000
+SUMMARY_BUDGET_BYTES = 128 * 2**20  # metric columns held at once while summarizing
+NOT_RECOVERED = "not recovered"
+MAX_LISTED_SEEDS = 1000
+
+
+def _complete_rows(rows_path: Path) -> int:
+    """Rows of the file that end with a newline (a torn last line is left out)."""
+    lines = 0
+    with open(rows_path, "rb") as f:
+        while block := f.read(1 << 24):
+            lines += block.count(b"\n")
+    return max(0, lines - 1)
+
+
+def _chunks(rows_path: Path, columns: list[str] | None, n_rows: int):
+    import pandas as pd
+
+    if n_rows == 0:
+        yield pd.read_csv(rows_path, usecols=columns, nrows=0)
+        return
+    # every float read back as written (pandas 3 parses exactly by default, and deprecates
+    # the option; pandas 2's default parser can miss the last bit)
+    exact = {} if int(pd.__version__.split(".")[0]) >= 3 else {"float_precision": "round_trip"}
+    yield from pd.read_csv(rows_path, usecols=columns, nrows=n_rows, chunksize=READ_CHUNK_ROWS,
+                           **exact)
+
+
+def read_rows(rows_path: Path, columns: list[str] | None = None):
+    """runs.csv (its complete rows) as a pandas DataFrame, floats exactly as written."""
+    import pandas as pd
+
+    return pd.concat(list(_chunks(Path(rows_path), columns, _complete_rows(rows_path))),
+                     ignore_index=True)
+
+
+def _stats(col: np.ndarray) -> dict | None:
+    col = col[~np.isnan(col)]
+    if col.size == 0:
+        return None
     return {
-        "runs": len(frame),
-        "varied": [v.text for v in study.variations],
+        "mean": float(col.mean()),
+        "std": float(col.std(ddof=1)) if col.size > 1 else 0.0,
+        "p5": float(np.percentile(col, 5)),
+        "p50": float(np.percentile(col, 50)),
+        "p95": float(np.percentile(col, 95)),
+        "max": float(col.max()),
+    }
+
+
+def censored_stats(times_s: np.ndarray, censored: np.ndarray) -> dict | None:
+    """Statistics of recovery times with censored values (the rule in the module docstring).
+
+    times_s: (n,) recovery times [s], ignored where censored; censored: (n,) bool.
+    """
+    n, count = times_s.size, int(censored.sum())
+    if n == 0:
+        return None
+    if count == 0:
+        return {"not_recovered": 0, **_stats(times_s)}
+    # numpy's own interpolation, with the censored values at two different heights: a
+    # statistic that moves depends on a censored value
+    top = float(np.max(times_s[~censored], initial=0.0))
+    low, high = (np.where(censored, fill, times_s) for fill in (top, 1e300))
+    out = {"not_recovered": count, "mean": NOT_RECOVERED, "std": NOT_RECOVERED}
+    for q in (5, 50, 95):
+        a, b = float(np.percentile(low, q)), float(np.percentile(high, q))
+        out[f"p{q}"] = a if a == b else NOT_RECOVERED
+    out["max"] = NOT_RECOVERED
+    return out
+
+
+def _worst_in(chunk, best_rmse: float | None) -> int | None:
+    """Index in chunk of its first diverged run, else of its largest steady position RMSE if
+    that beats best_rmse (None: anything does); None otherwise."""
+    diverged = chunk["diverged"].to_numpy(dtype=bool)
+    if diverged.any():
+        return int(np.argmax(diverged))
+    rmse = np.nan_to_num(chunk["steady.rmse_position_m"].to_numpy(dtype=float), nan=-math.inf)
+    k = int(np.argmax(rmse))
+    return k if best_rmse is None or rmse[k] > best_rmse else None
+
+
+def summarize(rows_path: Path, variations: list[Variation], n_planned: int) -> dict:
+    """The study's summary from the rows written to rows_path (complete or not).
+
+    mean, std, p5, p50, p95, max of each metric over the runs that did not diverge
+    (`max_recovery_time_s` with censoring, see the module docstring); diverged runs counted,
+    the first MAX_LISTED_SEEDS of their seeds listed; the worst run (the first diverged, else
+    the largest steady position RMSE) with its seed and sampled values. Memory: the file is
+    read in chunks; at most SUMMARY_BUDGET_BYTES of metric values (or one column) are held.
+    """
+    rows_path = Path(rows_path)
+    keys = [v.key for v in variations]
+    n_rows = _complete_rows(rows_path)
+    first = ["run", "seed", *keys, "diverged", "unrecovered_slips", "max_recovery_time_s",
+             "steady.rmse_position_m"]
+    ok_parts, recovery_parts, censored_parts = [], [], []
+    n_runs = n_diverged = n_unrecovered = 0
+    seeds: list[int] = []
+    worst, worst_rmse, worst_diverged = None, -math.inf, False
+    for chunk in _chunks(rows_path, first, n_rows):
+        if chunk.empty:
+            continue
+        n_runs += len(chunk)
+        diverged = chunk["diverged"].to_numpy(dtype=bool)
+        ok = ~diverged
+        ok_parts.append(ok)
+        n_diverged += int(diverged.sum())
+        seeds += [int(s) for s in chunk["seed"][diverged][:MAX_LISTED_SEEDS - len(seeds)]]
+        unrecovered = chunk["unrecovered_slips"].to_numpy()[ok] > 0
+        n_unrecovered += int(unrecovered.sum())
+        times = chunk["max_recovery_time_s"].to_numpy(dtype=float)[ok]
+        has_slips = unrecovered | ~np.isnan(times)
+        recovery_parts.append(times[has_slips])
+        censored_parts.append(unrecovered[has_slips])
+        if not worst_diverged:
+            k = _worst_in(chunk, worst_rmse if worst is not None else None)
+            if k is not None:
+                worst_diverged = bool(diverged[k])
+                worst_rmse = float(chunk["steady.rmse_position_m"].to_numpy(dtype=float)[k])
+                worst = {"run": int(chunk["run"].to_numpy()[k]),
+                         "seed": int(chunk["seed"].to_numpy()[k]),
+                         "values": {key: float(chunk[key].to_numpy(dtype=float)[k])
+                                    for key in keys}}
+    ok = np.concatenate(ok_parts) if ok_parts else np.zeros(0, dtype=bool)
+    stats = {}
+    names = [f"{w}.{k}" for w in WINDOWS for k in METRIC_NAMES]
+    per_pass = max(1, SUMMARY_BUDGET_BYTES // (8 * max(1, int(ok.sum()))))
+    for g in range(0, len(names), per_pass):
+        group = names[g:g + per_pass]
+        values = {name: [] for name in group}
+        offset = 0
+        for chunk in _chunks(rows_path, group, n_rows):
+            mask = ok[offset:offset + len(chunk)]
+            offset += len(chunk)
+            for name in group:
+                values[name].append(chunk[name].to_numpy(dtype=float)[mask])
+        for name in group:
+            stats[name] = _stats(np.concatenate(values[name]) if values[name] else np.zeros(0))
+            del values[name]
+    stats["max_recovery_time_s"] = censored_stats(
+        np.concatenate(recovery_parts) if recovery_parts else np.zeros(0),
+        np.concatenate(censored_parts) if censored_parts else np.zeros(0, dtype=bool))
+    return {
+        "runs": n_runs,
+        "runs_planned": n_planned,
+        "complete": n_runs == n_planned,
+        "varied": [v.text for v in variations],
         "metrics": stats,
-        "diverged": {"count": len(diverged), "seeds": [int(s) for s in diverged["seed"]]},
-        "unrecovered_slip_runs": int((ok["unrecovered_slips"] > 0).sum()),
+        "diverged": {"count": n_diverged, "seeds": seeds},
+        "unrecovered_slip_runs": n_unrecovered,
+        "worst_run": worst,
     }
