@@ -17,12 +17,17 @@ runs the same controller-side kernel as the compiled plants (closed_loop.control
 controllers, sensing, actuation, metrics and logs are the same code. The torque noise acts as
 a force -d1 along the heading at the centre of mass and a torque -d2 about the vertical; a slip
 jumps the free joint. A tip-over (chassis more than 45 degrees from upright) or a driven wheel
-off the ground for over 0.2 s ends the run as diverged. Needs `pip install syntrack[mujoco]`.
+off the ground for over 0.2 s ends the run as diverged. So does any warning MuJoCo raises in a
+physics step (bad qpos, qvel, qacc or ctrl, a singular mass matrix, a full contact or constraint
+buffer): autoreset is disabled, since MuJoCo would otherwise put the robot back at the model's
+origin and the run would go on from there as if nothing had happened.
+Needs `pip install syntrack[mujoco]`.
 """
 
 from __future__ import annotations
 
 import math
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -40,14 +45,22 @@ WHEEL_HALF_WIDTH_M = 0.02
 TIP_OVER_COS = math.cos(math.radians(45.0))
 LOST_CONTACT_S = 0.2
 CAUSE_TIPPED, CAUSE_LOST_CONTACT = 6, 7
+# MuJoCo's warnings, in the order one physics step can raise them (checkPos, checkVel, forward,
+# checkAcc): warning MUJOCO_WARNINGS[j] is divergence cause CAUSE_MUJOCO_WARNING + j, and one this
+# list does not name (a later MuJoCo's) is CAUSE_MUJOCO_WARNING + len(MUJOCO_WARNINGS).
+MUJOCO_WARNINGS = ("mjWARN_BADQPOS", "mjWARN_BADQVEL", "mjWARN_BADCTRL", "mjWARN_INERTIA",
+                   "mjWARN_CONTACTFULL", "mjWARN_CNSTRFULL", "mjWARN_BADQACC")
+CAUSE_MUJOCO_WARNING = 8
 
 
 def _mujoco():
     try:
         import mujoco
     except ImportError:
+        mujoco = None
+    if not hasattr(mujoco, "MjModel"):  # None, or a folder named mujoco found on sys.path
         raise UserError('plant: "mujoco" needs the MuJoCo package: pip install '
-                        '"syntrack[mujoco]"') from None
+                        '"syntrack[mujoco]"')
     return mujoco
 
 
@@ -103,7 +116,9 @@ class MuJoCoPlant:
             f'friction="{mu_c!r} 0 0" rgba="0.6 0.6 0.6 1"/>'
             for name, sign in (("front", 1.0), ("rear", -1.0)))
         return f"""<mujoco model="syntrack-robot">
-  <option timestep="{dt_s / self.substeps!r}" gravity="0 0 -9.81" integrator="implicitfast"/>
+  <option timestep="{dt_s / self.substeps!r}" gravity="0 0 -9.81" integrator="implicitfast">
+    <flag autoreset="disable"/>
+  </option>
   <default><geom solref="0.01 1" solimp="0.95 0.99 0.001"/></default>
   <worldbody>
     <geom name="floor" type="plane" size="0 0 1" friction="{mu_c!r} 0 0"/>
@@ -125,9 +140,13 @@ class MuJoCoPlant:
 </mujoco>"""
 
     def build(self, dt_s: float, initial_state) -> tuple:
-        """(model, data) at the initial state (x, y, theta, v, omega), wheels rolling."""
+        """(model, data) at the initial state (x, y, theta, v, omega), wheels rolling.
+
+        Autoreset is off (also when the model text is loaded elsewhere): a bad state stays bad.
+        """
         mujoco = _mujoco()
         model = mujoco.MjModel.from_xml_string(self.mjcf(dt_s))
+        model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_AUTORESET)
         data = mujoco.MjData(model)
         x, y, theta, v, omega = (float(c) for c in initial_state)
         data.qpos[0:3] = (x, y, self.robot.wheel_radius_m)
@@ -139,6 +158,24 @@ class MuJoCoPlant:
         data.qvel[7] = (v - l * omega) / R
         mujoco.mj_forward(model, data)
         return model, data
+
+
+class _Warnings:
+    """Watches MuJoCo's warning counters (data.warning[w].number) for any new warning."""
+
+    def __init__(self, mujoco, data):
+        self.numbers = data.warning.number  # a live view of the counters
+        self.index = np.array([int(getattr(mujoco.mjtWarning, name)) for name in MUJOCO_WARNINGS])
+        self.before = self.numbers.copy()
+
+    def cause(self) -> int:
+        """0, or the divergence cause of the first warning raised since the last call."""
+        if np.array_equal(self.numbers, self.before):
+            return 0
+        raised = self.numbers[self.index] > self.before[self.index]
+        self.before = self.numbers.copy()
+        return CAUSE_MUJOCO_WARNING + (int(np.argmax(raised)) if raised.any()
+                                       else len(MUJOCO_WARNINGS))
 
 
 class _Reader:
@@ -177,6 +214,18 @@ class _Reader:
         return len(touching) == 2
 
 
+@contextmanager
+def _quiet_warnings(mujoco):
+    """MuJoCo's warning handler silenced: its default prints each warning and appends it to
+    MUJOCO_LOG.TXT in the working directory; here a warning ends the run with its cause."""
+    previous = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(lambda message: None)
+    try:
+        yield
+    finally:
+        mujoco.set_mju_user_warning(previous)
+
+
 def simulate_mujoco(plants, ref, plant_kind, pp, ctrl_kind, cp, dp, sp, ap, rng, s_init,
                     slip_steps, slip_dx_m, slip_dy_m, dt_s, n_steps, integrator, steady_step,
                     recovery_threshold_m, record, log, acc, recovery_s, n_valid, cause,
@@ -184,48 +233,53 @@ def simulate_mujoco(plants, ref, plant_kind, pp, ctrl_kind, cp, dp, sp, ap, rng,
     """simulate_packed's contract for MuJoCo plants (one MuJoCo model per robot, in turn)."""
     mujoco = _mujoco()
     lost_limit = max(1, round(LOST_CONTACT_S / dt_s))
-    for i, plant in enumerate(plants):
-        model, data = plant.build(dt_s, s_init[i])
-        reader = _Reader(mujoco, model, data, float(s_init[i][2]))
-        chassis = model.body("chassis").id
-        cs = np.zeros(N_CTRL_STATE)
-        es = np.zeros(N_ESTIMATOR_STATE)
-        delay_buffer = np.zeros((max(1, int(sp[i][S_DELAY])), 4))
-        robot_log = log[i] if record else log[0]
-        next_slip, pending, off_ground = 0, -1, 0
-        n_valid[i], cause[i], diverged_at_s[i] = n_steps + 1, 0, 0.0
-        state = reader.state()
-        for k in range(n_steps + 1):
-            if next_slip < slip_steps.shape[0] and slip_steps[next_slip] == k:
-                data.qpos[0] += slip_dx_m
-                data.qpos[1] += slip_dy_m
-                mujoco.mj_forward(model, data)
-                pending, next_slip = next_slip, next_slip + 1
-                state = reader.state()
-            x, y, theta, v, omega, wr, wl, wsr, wsl = state
-            ok, tau_r, tau_l, d1, d2, _, _, e_pos = control_period(
-                k, n_steps, dt_s, ref, ctrl_kind, cp[i], cs, dp[i], sp[i], es, delay_buffer,
-                ap[i], pp[i], rng[i], x, y, theta, v, omega, wr, wl, wsr, wsl, steady_step,
-                acc[i], record, robot_log)
-            if not ok:
-                n_valid[i], cause[i], diverged_at_s[i] = k, 5, k * dt_s
-                break
-            pending = track_recovery(recovery_s[i], pending, k, slip_steps, dt_s, e_pos,
-                                     recovery_threshold_m)
-            if k == n_steps:
-                break
-            data.ctrl[:] = (tau_r, tau_l)
-            c, s = math.cos(theta), math.sin(theta)
-            data.xfrc_applied[chassis] = (-d1 * c, -d1 * s, 0.0, 0.0, 0.0, -d2)
-            touched = False
-            for _ in range(plant.substeps):
-                mujoco.mj_step(model, data)
-                touched = touched or reader.wheels_on_ground()
-            off_ground = 0 if touched else off_ground + 1
-            state = reader.state()  # the next step's, and the orientation upright() reads
-            state_ok = all(math.isfinite(c) for c in state)
-            code = (1 if not state_ok else CAUSE_TIPPED if not reader.upright()
-                    else CAUSE_LOST_CONTACT if off_ground >= lost_limit else 0)
-            if code:
-                n_valid[i], cause[i], diverged_at_s[i] = k + 1, code, (k + 1) * dt_s
-                break
+    with _quiet_warnings(mujoco):
+        for i, plant in enumerate(plants):
+            model, data = plant.build(dt_s, s_init[i])
+            reader = _Reader(mujoco, model, data, float(s_init[i][2]))
+            chassis = model.body("chassis").id
+            warned = _Warnings(mujoco, data)  # a warning in mj_forward shows at the next step
+            cs = np.zeros(N_CTRL_STATE)
+            es = np.zeros(N_ESTIMATOR_STATE)
+            delay_buffer = np.zeros((max(1, int(sp[i][S_DELAY])), 4))
+            robot_log = log[i] if record else log[0]
+            next_slip, pending, off_ground = 0, -1, 0
+            n_valid[i], cause[i], diverged_at_s[i] = n_steps + 1, 0, 0.0
+            state = reader.state()
+            for k in range(n_steps + 1):
+                if next_slip < slip_steps.shape[0] and slip_steps[next_slip] == k:
+                    data.qpos[0] += slip_dx_m
+                    data.qpos[1] += slip_dy_m
+                    mujoco.mj_forward(model, data)
+                    pending, next_slip = next_slip, next_slip + 1
+                    state = reader.state()
+                x, y, theta, v, omega, wr, wl, wsr, wsl = state
+                ok, tau_r, tau_l, d1, d2, _, _, e_pos = control_period(
+                    k, n_steps, dt_s, ref, ctrl_kind, cp[i], cs, dp[i], sp[i], es, delay_buffer,
+                    ap[i], pp[i], rng[i], x, y, theta, v, omega, wr, wl, wsr, wsl, steady_step,
+                    acc[i], record, robot_log)
+                if not ok:
+                    n_valid[i], cause[i], diverged_at_s[i] = k, 5, k * dt_s
+                    break
+                pending = track_recovery(recovery_s[i], pending, k, slip_steps, dt_s, e_pos,
+                                         recovery_threshold_m)
+                if k == n_steps:
+                    break
+                data.ctrl[:] = (tau_r, tau_l)
+                c, s = math.cos(theta), math.sin(theta)
+                data.xfrc_applied[chassis] = (-d1 * c, -d1 * s, 0.0, 0.0, 0.0, -d2)
+                touched, code = False, 0
+                for _ in range(plant.substeps):
+                    mujoco.mj_step(model, data)
+                    code = warned.cause()
+                    if code:
+                        break
+                    touched = touched or reader.wheels_on_ground()
+                off_ground = 0 if touched else off_ground + 1
+                state = reader.state()  # the next step's, and the orientation upright() reads
+                state_ok = all(math.isfinite(c) for c in state)
+                code = (code or (1 if not state_ok else CAUSE_TIPPED if not reader.upright()
+                        else CAUSE_LOST_CONTACT if off_ground >= lost_limit else 0))
+                if code:
+                    n_valid[i], cause[i], diverged_at_s[i] = k + 1, code, (k + 1) * dt_s
+                    break

@@ -73,6 +73,15 @@ DIVERGENCE_CAUSES = {
     5: "the controller's output became non-finite",
     6: "the robot tipped over (chassis more than 45 degrees from upright)",
     7: "a driven wheel lost contact with the ground for more than 0.2 s",
+    # MuJoCo's warnings (mujoco_plant.MUJOCO_WARNINGS, from CAUSE_MUJOCO_WARNING = 8)
+    8: "MuJoCo warned of a bad qpos (a position became non-finite or above 1e10)",
+    9: "MuJoCo warned of a bad qvel (a velocity became non-finite or above 1e10)",
+    10: "MuJoCo warned of a bad ctrl (a wheel torque became non-finite or above 1e10 N m)",
+    11: "MuJoCo warned that the mass matrix became singular (bad inertia)",
+    12: "MuJoCo warned that its contact buffer is full",
+    13: "MuJoCo warned that its constraint buffer is full",
+    14: "MuJoCo warned of a bad qacc (an acceleration became non-finite or above 1e10)",
+    15: "MuJoCo raised a warning (see its message on stderr)",
 }
 
 
