@@ -81,7 +81,7 @@ DIVERGENCE_CAUSES = {
     12: "MuJoCo warned that its contact buffer is full",
     13: "MuJoCo warned that its constraint buffer is full",
     14: "MuJoCo warned of a bad qacc (an acceleration became non-finite or above 1e10)",
-    15: "MuJoCo raised a warning (see its message on stderr)",
+    15: "MuJoCo raised a warning of a kind syntrack does not know",
 }
 
 
