@@ -1,4 +1,4 @@
-"""Actuators, sensing, delay, command shaping and the MuJoCo plant."""
+"""Actuators, sensing, delay, command shaping and the realism keys (MuJoCo: tests/mujoco/)."""
 
 import math
 
@@ -7,7 +7,6 @@ import pytest
 
 from syntrack import scenario as sc
 from syntrack.actuators import SAT_SPEED, SAT_TORQUE, SAT_VOLTAGE, Actuator, DCMotor, actuate
-from syntrack.cli import main
 from syntrack.controllers import CascadeSynergetic, KinematicController
 from syntrack.controllers.shaping import Shaping
 from syntrack.disturbances import Slips
@@ -197,86 +196,22 @@ def test_synergetic_identity_holds_for_the_shaped_command():
         assert dw - rate_w == pytest.approx(-(w - w_s) / 0.1, abs=1e-9)
 
 
-# --- MuJoCo ------------------------------------------------------------------------------------
-
-mujoco = pytest.importorskip("mujoco")
-from syntrack.mujoco_plant import MuJoCoPlant, _Reader  # noqa: E402
-
-
-@pytest.mark.parametrize("tau_r,tau_l", [(1.0, 1.0), (1.0, -1.0), (2.0, 0.5), (-0.5, 1.5)])
-def test_mujoco_accelerations_match_the_dynamic_model(tau_r, tau_l):
-    """Small torques, frictionless casters, the inertias of eq. (9): within 5 %."""
-    robot = RobotParams()
-    plant = MuJoCoPlant(robot, caster_friction=0.0)
-    model, data = plant.build(0.005, (0, 0, 0, 0.5, 0.2))
-    reader = _Reader(mujoco, model, data, 0.0)
-    for _ in range(200):  # let the contacts settle
-        mujoco.mj_step(model, data)
-    s0 = reader.state()
-    data.ctrl[:] = (tau_r, tau_l)
-    for _ in range(50):
-        mujoco.mj_step(model, data)
-    s1 = reader.state()
-    measured = np.array([(s1[3] - s0[3]) / 0.05, (s1[4] - s0[4]) / 0.05])
-    expected = DynamicPlant(robot).state_derivative((0, 0, 0, s0[3], s0[4]), tau_r, tau_l)[3:]
-    scale = np.abs(expected).max()
-    assert np.abs(measured - expected).max() < 0.05 * scale
-
-
-def short(name, extra=()):
-    return sc.load(name, ["duration_s=30", "metrics.steady_from_s=10", *extra])
-
-
-def test_mujoco_scenario_tracks_like_the_ideal_model_with_the_same_limits():
-    s, label = short("mujoco-eight")
-    m = sc.Setup.of(s, label).simulate()
-    s2, label2 = short("mujoco-eight", ["plant=dynamic"])
-    ideal = sc.Setup.of(s2, label2).simulate()
-    assert not m.diverged and not ideal.diverged
-    ratio = m.metrics.steady["rmse_position_m"] / ideal.metrics.steady["rmse_position_m"]
-    assert 0.8 < ratio < 1.5
-    assert m.metrics.whole["max_abs_wheel_torque_Nm"] <= 10.0
-    k = 800  # the slip at 4 s jumps the free joint by (0.5, 0.5)
-    assert m.x_m[k] - m.x_m[k - 1] == pytest.approx(0.5 + (m.x_m[k - 1] - m.x_m[k - 2]), abs=5e-3)
-    again = sc.Setup.of(s, label).simulate()
-    assert np.array_equal(again.x_m, m.x_m)  # deterministic
-
-
-def test_mujoco_without_limits_or_shaping_is_flagged_not_silent():
-    s, label = short("paper-eight", ["plant=mujoco"])
-    r = sc.Setup.of(s, label).simulate()
-    assert r.diverged and r.metrics.divergence_cause in (
-        "a driven wheel lost contact with the ground for more than 0.2 s",
-        "the robot tipped over (chassis more than 45 degrees from upright)")
-    assert r.metrics.diverged_at_s < 5.0 and np.isfinite(r.x_m).all()
-    assert len(r.t_s) == round(r.metrics.diverged_at_s / 0.005)
-
-
-def test_mujoco_cli_run_and_compare(tmp_path, capsys):
-    assert main(["run", "mujoco-square", "--set", "duration_s=10", "--set",
-                 "metrics.steady_from_s=5", "--out", str(tmp_path / "run")]) == 0
-    assert len(list((tmp_path / "run").glob("*.png"))) == 4
-    assert main(["compare", "mujoco-square", "--controllers", "cascade-synergetic,cascade-pi",
-                 "--set", "duration_s=10", "--set", "metrics.steady_from_s=5", "--no-plots",
-                 "--out", str(tmp_path / "cmp")]) == 0
-    assert "cascade-pi" in capsys.readouterr().out
-
-
 # --- scenario tables ----------------------------------------------------------------------------
 
-@pytest.mark.parametrize("override,expected", [
-    ("sensor.source=gps", "sensor.source: 'gps' is not one of"),
-    ("actuator.efficiency=1.5", "actuator.efficiency: should be less than or equal to 1"),
-    ("sensor.delay_steps=-1", "sensor.delay_steps: should be greater than or equal to 0"),
-    ("mujoco.substeps=0", "mujoco.substeps: should be greater than or equal to 1"),
-    ("shaping.max_speed_m_s=-1", "shaping.max_speed_m_s: should be greater than 0"),
-    ("sensor.pose_period_s=0.0033", "sensor.pose_period_s: 0.0033 s is not a whole number"),
-    ("actuator.gear_ratio=0", "actuator.gear_ratio: should be greater than 0"),
-    ("shaping.bandwith_rad_s=3", "did you mean 'bandwidth_rad_s'"),
+@pytest.mark.parametrize("overrides,expected", [
+    (["sensor.source=gps"], "sensor.source: 'gps' is not one of"),
+    (["actuator.efficiency=1.5"], "actuator.efficiency: should be less than or equal to 1"),
+    (["sensor.delay_steps=-1"], "sensor.delay_steps: should be greater than or equal to 0"),
+    (["mujoco.substeps=0"], "mujoco.substeps: should be greater than or equal to 1"),
+    (["shaping.max_speed_m_s=-1"], "shaping.max_speed_m_s: should be greater than 0"),
+    (["sensor.source=estimate", "sensor.pose_period_s=0.0033"],
+     "sensor.pose_period_s: 0.0033 s is not a whole number"),
+    (["actuator.gear_ratio=0"], "actuator.gear_ratio: should be greater than 0"),
+    (["shaping.bandwith_rad_s=3"], "did you mean 'bandwidth_rad_s'"),
 ])
-def test_realism_keys_are_validated(override, expected):
+def test_realism_keys_are_validated(overrides, expected):
     with pytest.raises(UserError) as info:
-        sc.load("paper-eight", [override])
+        sc.load("paper-eight", overrides)
     assert expected in str(info.value)
 
 
