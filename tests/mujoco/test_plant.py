@@ -86,9 +86,8 @@ def test_eq9_centripetal_term_matches_mujoco_spinning_on_the_spot(mujoco, omega_
 def test_eq9_coriolis_term_matches_mujoco_driving_on_a_tight_turn(mujoco, v_m_s, omega_rad_s):
     """With tau_omega = 0, omega' = -m_c d v omega / M_omega in eq. (9): the term is all of it.
 
-    The tolerance is 2 % of that term (MuJoCo agrees within 1 %); a model without it, or with
-    the paper's m_c d omega^2 in its place (erratum 3: 3x too large here, and of the wrong sign
-    when v < 0), misses by 100 % or more.
+    The tolerance is 2 % of that term (MuJoCo agrees within 1 %); a model without it misses by
+    100 % of it, and one with the paper's m_c d omega^2 in its place (erratum 3) by 900 %.
     """
     robot = RobotParams()
     plant = MuJoCoPlant(robot, caster_friction=0.0)
