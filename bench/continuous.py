@@ -53,22 +53,18 @@ def closed_loop_rhs(t: float, s, robot: RobotParams):
             (l / r * tau_w - mcd * v * w) / M_w]
 
 
-def position_error(t_s: np.ndarray, states: np.ndarray) -> np.ndarray:
-    """|p_r - p| at each time; states shape (5, n)."""
-    ref = np.array([figure_eight(t)[:2] for t in t_s]).T
-    return np.hypot(ref[0] - states[0], ref[1] - states[1])
-
-
 def solve_ivp_run(t_s: np.ndarray, x0, rtol=1e-8, atol=1e-10) -> np.ndarray:
+    """Positions (x, y) [m] at the times t_s, shape (n, 2)."""
     from scipy.integrate import solve_ivp
 
     robot = RobotParams()
     sol = solve_ivp(closed_loop_rhs, (t_s[0], t_s[-1]), list(x0), method="RK45", t_eval=t_s,
                     args=(robot,), rtol=rtol, atol=atol)
-    return position_error(t_s, sol.y)
+    return sol.y[:2].T.copy()
 
 
 def python_control_run(t_s: np.ndarray, x0, rtol=1e-8, atol=1e-10) -> np.ndarray:
+    """Positions (x, y) [m] at the times t_s, shape (n, 2)."""
     import control as ct
 
     robot = RobotParams()
@@ -76,4 +72,4 @@ def python_control_run(t_s: np.ndarray, x0, rtol=1e-8, atol=1e-10) -> np.ndarray
                    outputs=5, states=5, name="cascade")
     resp = ct.input_output_response(sys, t_s, 0, list(x0), solve_ivp_method="RK45",
                                     solve_ivp_kwargs={"rtol": rtol, "atol": atol})
-    return position_error(t_s, resp.states)
+    return resp.states[:2].T.copy()

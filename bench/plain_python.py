@@ -16,13 +16,13 @@ from syntrack.robot import RobotParams
 
 def simulate_plain(ref_table: np.ndarray, robot: RobotParams, x0, dt_s: float,
                    k_x=2.8, k_y=0.1, k_theta=0.1, T_v=0.1, T_w=0.1) -> np.ndarray:
-    """Position error |p_r - p| per sample, shape (n,), for a clean run (no disturbance)."""
+    """Positions (x, y) [m] per sample, shape (n, 2), of a clean run (no disturbance)."""
     mcd = robot.chassis_mass_kg * robot.com_offset_m
     r, l = robot.wheel_radius_m, robot.half_track_m
     M_v, M_w = robot.linear_inertia_kg, robot.angular_inertia_kgm2
     x, y, th, v, w = (float(c) for c in x0)
     n = ref_table.shape[0]
-    err = np.empty(n)
+    xy = np.empty((n, 2))
 
     def rates(th, v, w, tau_v, tau_w):
         return (v * math.cos(th), v * math.sin(th), w,
@@ -33,7 +33,7 @@ def simulate_plain(ref_table: np.ndarray, robot: RobotParams, x0, dt_s: float,
         c, s = math.cos(th), math.sin(th)
         ex, ey = c * (xr - x) + s * (yr - y), -s * (xr - x) + c * (yr - y)
         eth = math.atan2(math.sin(thr - th), math.cos(thr - th))
-        err[k] = math.hypot(xr - x, yr - y)
+        xy[k] = x, y
         if k == n - 1:
             break
         ce, se = math.cos(eth), math.sin(eth)
@@ -55,4 +55,4 @@ def simulate_plain(ref_table: np.ndarray, robot: RobotParams, x0, dt_s: float,
         k4 = rates(s3[2], s3[3], s3[4], tau_v, tau_w)
         x, y, th, v, w = (a + dt_s / 6.0 * (b + 2 * c2 + 2 * d + e)
                           for a, b, c2, d, e in zip(s0, k1, k2, k3, k4, strict=True))
-    return err
+    return xy

@@ -6,9 +6,14 @@ Scenario: clean paper-eight (figure-eight, start (0, 2, 0), no noise or slips), 
 dt = 0.005 s: 20 000 RK4 steps per robot. Measured in one process, one after the other:
 syntrack cold (new processes, with and without a compile cache) and warm, batches of N
 robots; python-control's input_output_response and scipy's solve_ivp (RK45) of the same closed
-loop in continuous time; a plain-Python RK4 loop of the same discrete loop. Then a 10 000-run
-Monte Carlo of paper-eight with its disturbances, as a separate process (wall time and peak
-memory). Prints a markdown table with the machine's description and writes it to
+loop in continuous time; a plain-Python RK4 loop of the same discrete loop. Each peer's whole
+trajectory must agree with syntrack's: the largest position difference over the run, relative
+to the size of the trajectory (its largest |p|), within a tolerance (1e-9 for the same discrete
+loop, 2e-3 for continuous control against control held over 5 ms steps); the bench exits 1
+otherwise. Then, as separate processes (wall time and peak resident memory of the whole
+`syntrack montecarlo` process): a 10 000-run Monte Carlo of paper-eight with its
+disturbances, and a 10^6-run one of 1 s each (200 steps, disturbances on) whose peak must stay
+within 1 GiB. Prints a markdown table with the machine's description and writes it to
 bench/results/latest.md. Timings are wall-clock, best of several repeats.
 """
 
@@ -17,7 +22,6 @@ from __future__ import annotations
 import argparse
 import os
 import platform
-import resource
 import subprocess
 import sys
 import tempfile
@@ -42,8 +46,11 @@ DURATION_S, DT_S = 100.0, 0.005
 N_STEPS = round(DURATION_S / DT_S)
 STEADY_FROM_S = 20.0
 REFERENCE = FigureEight(10.0, 0.2)
-SAME_LOOP_TOL_M = 1e-9  # plain Python runs the identical discrete loop
-CONTINUOUS_TOL_M = 1e-4  # continuous control vs control held over 5 ms steps
+SAME_LOOP_RTOL = 1e-9  # plain Python runs the identical discrete loop (measured 4e-16)
+CONTINUOUS_RTOL = 2e-3  # continuous control vs control held over 5 ms steps (measured 8.5e-4)
+MC_MEMORY_RUNS = 1_000_000
+MC_MEMORY_DURATION_S = 1.0  # 200 steps a run: the rows, not the steps, are what grows
+MC_MEMORY_LIMIT_MIB = 1024.0
 
 COLD_SCRIPT = """
 import time
@@ -90,9 +97,16 @@ def run_batch(n: int, record: bool):
                           record=record, steady_from_s=STEADY_FROM_S)
 
 
-def steady_rmse(err: np.ndarray) -> float:
+def steady_rmse(xy: np.ndarray, ref_xy: np.ndarray) -> float:
+    """Steady position RMSE [m] of positions xy against the reference, both shape (n, 2)."""
+    err = np.hypot(*(ref_xy - xy).T)
     t = np.arange(err.shape[0]) * DT_S
     return float(np.sqrt(np.mean(err[t >= STEADY_FROM_S] ** 2)))
+
+
+def trajectory_difference(xy: np.ndarray, xy_syntrack: np.ndarray) -> float:
+    """Largest position difference over the whole run relative to the trajectory's size."""
+    return float(np.hypot(*(xy - xy_syntrack).T).max() / np.hypot(*xy_syntrack.T).max())
 
 
 def cold_start() -> tuple[float, float, float]:
@@ -107,15 +121,20 @@ def cold_start() -> tuple[float, float, float]:
     return out[1][0], out[0][1], out[1][1]
 
 
-def monte_carlo(n_runs: int) -> tuple[float, float]:
-    """(wall time [s], peak resident memory [MiB]) of `syntrack montecarlo` in a new process."""
+def monte_carlo(n_runs: int, *extra: str) -> tuple[float, float]:
+    """(wall time [s], peak resident memory [MiB] of that process alone) of
+    `syntrack montecarlo paper-eight --runs n_runs *extra` in a new process."""
     exe = Path(sys.executable).parent / "syntrack"
     with tempfile.TemporaryDirectory() as out:
         t = time.perf_counter()
-        subprocess.run([str(exe), "montecarlo", "paper-eight", "--runs", str(n_runs),
-                        "--no-plots", "--quiet", "--out", out], check=True)
+        proc = subprocess.Popen([str(exe), "montecarlo", "paper-eight", "--runs", str(n_runs),
+                                 *extra, "--no-plots", "--quiet", "--out", f"{out}/mc"])
+        _, status, usage = os.wait4(proc.pid, 0)  # this child's own peak, not the largest child's
+        proc.returncode = os.waitstatus_to_exitcode(status)
         wall = time.perf_counter() - t
-    return wall, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+    if proc.returncode != 0:
+        raise SystemExit(f"syntrack montecarlo --runs {n_runs} exited with {proc.returncode}")
+    return wall, usage.ru_maxrss / 1024
 
 
 def cli_run_s(repeats: int) -> float:
@@ -141,72 +160,89 @@ def main() -> None:
     rmse_syntrack = float(batch.run_metrics(0).steady["rmse_position_m"])
     t_warm_metrics, _ = best_of(lambda: run_batch(1, False), reps)
 
+    run0 = batch.run(0)
+    xy_syntrack = np.column_stack([run0["x_m"], run0["y_m"]])
     ref = reference_table(REFERENCE, DT_S, N_STEPS)
+    ref_xy = np.ascontiguousarray(ref[:, :2])
     t_grid = np.arange(N_STEPS + 1) * DT_S
     peers = [
         ("python-control input_output_response (RK45, rtol 1e-8)",
-         lambda: python_control_run(t_grid, X0), CONTINUOUS_TOL_M),
+         lambda: python_control_run(t_grid, X0), CONTINUOUS_RTOL),
         ("scipy solve_ivp RK45, Python right-hand side (rtol 1e-8)",
-         lambda: solve_ivp_run(t_grid, X0), CONTINUOUS_TOL_M),
+         lambda: solve_ivp_run(t_grid, X0), CONTINUOUS_RTOL),
         ("plain-Python RK4 loop, same discrete loop",
-         lambda: simulate_plain(ref, RobotParams(), X0, DT_S), SAME_LOOP_TOL_M),
+         lambda: simulate_plain(ref, RobotParams(), X0, DT_S), SAME_LOOP_RTOL),
     ]
     peer_rows = []
-    for name, fn, tol in peers:
-        t, err = best_of(fn, 1 if args.quick else 2)
-        peer_rows.append((name, t, steady_rmse(err), tol))
+    for name, fn, rtol in peers:
+        t, xy = best_of(fn, 1 if args.quick else 2)
+        peer_rows.append((name, t, steady_rmse(xy, ref_xy),
+                          trajectory_difference(xy, xy_syntrack), rtol))
 
     lines = [
         f"Machine: {machine()}",
         f"Scenario: clean paper-eight, {DURATION_S:g} s at dt = {DT_S:g} s "
         f"({N_STEPS} RK4 steps per robot)",
         "",
-        "| what | wall time | robot-steps/s | time / syntrack's warm run | steady RMSE |",
-        "|---|---:|---:|---:|---:|",
+        "| what | wall time | robot-steps/s | time / syntrack's warm run | steady RMSE "
+        "| trajectory vs syntrack's |",
+        "|---|---:|---:|---:|---:|---:|",
         f"| syntrack, first run in a new process, empty compile cache | {cold_s:.2f} s | | "
-        f"{cold_s / t_warm:,.0f}x | |",
+        f"{cold_s / t_warm:,.0f}x | | |",
         f"| syntrack, first run in a new process, compile cache warm | {cached_s * 1e3:.0f} ms "
-        f"| | {cached_s / t_warm:,.0f}x | |",
+        f"| | {cached_s / t_warm:,.0f}x | | |",
         f"| **syntrack, one run, warm (full time series)** | **{t_warm * 1e3:.1f} ms** | "
-        f"{N_STEPS / t_warm:,.0f} | 1x | {rmse_syntrack:.3e} m |",
+        f"{N_STEPS / t_warm:,.0f} | 1x | {rmse_syntrack:.3e} m | |",
         f"| syntrack, one run, warm, metrics only | {t_warm_metrics * 1e3:.1f} ms | "
-        f"{N_STEPS / t_warm_metrics:,.0f} | {t_warm_metrics / t_warm:.2f}x | |",
+        f"{N_STEPS / t_warm_metrics:,.0f} | {t_warm_metrics / t_warm:.2f}x | | |",
     ]
     best_rate = 0.0
     for n in sizes:
         t, _ = best_of(lambda n=n: run_batch(n, False), reps if n <= 100 else 2)
         best_rate = max(best_rate, n * N_STEPS / t)
         lines.append(f"| syntrack, batch of N = {n:,}, metrics only | {t * 1e3:,.0f} ms | "
-                     f"{n * N_STEPS / t:,.0f} | | |")
+                     f"{n * N_STEPS / t:,.0f} | | | |")
     floor = floor_rate(2000, N_STEPS)
     lines.append(f"| bound: the loop's 12 sin/cos + 1 hypot per step alone, N = 2,000 "
-                 f"(bench/floor.py) | | {floor:,.0f} | | |")
+                 f"(bench/floor.py) | | {floor:,.0f} | | | |")
     agree = True
-    for name, t, rmse, tol in peer_rows:
-        ok = abs(rmse - rmse_syntrack) <= tol
+    for name, t, rmse, diff, rtol in peer_rows:
+        ok = diff <= rtol
         agree &= ok
         lines.append(f"| {name} | {t * 1e3:,.0f} ms | {N_STEPS / t:,.0f} | "
-                     f"**{t / t_warm:,.0f}x** | {rmse:.3e} m ({'agrees' if ok else 'DIFFERS'} "
-                     f"within {tol:g} m) |")
+                     f"**{t / t_warm:,.0f}x** | {rmse:.3e} m | {diff:.1e} "
+                     f"({'agrees' if ok else 'DIFFERS'}: rtol {rtol:g}) |")
     lines += ["", f"`syntrack run paper-square` again (4 figures, 20 001-row CSV): "
               f"{cli_run_s(3):.2f} s wall.",
               f"Import of syntrack in a new process: {import_s * 1e3:.0f} ms. "
               f"The best batch runs at {best_rate / floor:.0%} of the transcendental-function "
               "bound."]
+    memory_ok = True
     if not args.quick:
         wall, peak = monte_carlo(10000)
         lines.append(f"`syntrack montecarlo paper-eight --runs 10000 --no-plots` (torque noise "
                      f"and slips, 2e8 RK4 steps): {wall:.1f} s wall, peak memory "
                      f"{peak:.0f} MiB, {10000 * N_STEPS / wall:,.0f} robot-steps/s end to end.")
+        steps = round(MC_MEMORY_DURATION_S / DT_S)
+        wall, peak = monte_carlo(MC_MEMORY_RUNS, "--set", f"duration_s={MC_MEMORY_DURATION_S:g}",
+                                 "--set", "metrics.steady_from_s=0")
+        memory_ok = peak <= MC_MEMORY_LIMIT_MIB
+        lines.append(f"`syntrack montecarlo paper-eight --runs {MC_MEMORY_RUNS:,} --set "
+                     f"duration_s={MC_MEMORY_DURATION_S:g} --set metrics.steady_from_s=0 "
+                     f"--no-plots` ({steps} steps a run, {MC_MEMORY_RUNS * steps:.0e} RK4 steps): "
+                     f"{wall:.1f} s wall, peak memory of the process {peak:.0f} MiB "
+                     f"({'within' if memory_ok else 'OVER'} the {MC_MEMORY_LIMIT_MIB:.0f} MiB "
+                     "bound).")
     lines.append(f"Continuous-time peers control continuously; syntrack holds the control over "
-                 f"each {DT_S * 1e3:g} ms step (as the paper's dt), hence the {CONTINUOUS_TOL_M:g}"
-                 " m tolerance; the plain-Python loop is the same discrete loop.")
+                 f"each {DT_S * 1e3:g} ms step (as the paper's dt), hence the relative tolerance "
+                 f"of {CONTINUOUS_RTOL:g} on the whole trajectory; the plain-Python loop is the "
+                 f"same discrete loop ({SAME_LOOP_RTOL:g}).")
     text = "\n".join(lines)
     print(text)
     out = Path(__file__).resolve().parent / "results"
     out.mkdir(exist_ok=True)
     (out / "latest.md").write_text(text + "\n")
-    if not agree:
+    if not (agree and memory_ok):
         sys.exit(1)
 
 
