@@ -14,6 +14,13 @@ import pytest
 HERE = Path(__file__).resolve().parent
 REASON = "needs the mujoco extra: pip install 'syntrack[mujoco]'"
 
+# pytest imports every conftest.py outside a package as the module `conftest`, the last one
+# loaded replacing the one before in sys.modules: once this one is loaded, a test module's
+# `from conftest import ROOT` (tests/test_cli.py) finds it here: the paths of tests/conftest.py.
+ROOT = HERE.parents[1]
+DATA = ROOT / "tests" / "data"
+EXAMPLES = ROOT / "examples"
+
 
 def _mujoco_or_none():
     try:
