@@ -55,10 +55,11 @@ def plant_of(source: str) -> str:
     return raw_of(source).get("plant", "dynamic")
 
 
-def overrides(source: str, kind: str, integrator: str, plant: str) -> list[str]:
-    """--set assignments: shortened, the controller table replaced by `kind`, on `plant`;
+def overrides(source: str, kind: str, integrator: str, plant: str,
+              short: list[str] = SHORT) -> list[str]:
+    """--set assignments: `short`, the controller table replaced by `kind`, on `plant`;
     a kinematic plant has its torque noise off (it would have nothing to disturb)."""
-    out = [*SHORT, f'controller={{kind="{kind}"}}', f"integrator={integrator}"]
+    out = [*short, f'controller={{kind="{kind}"}}', f"integrator={integrator}"]
     if plant != plant_of(source):
         out.append(f'plant="{plant}"')
     if plant == "kinematic":
