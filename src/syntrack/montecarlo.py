@@ -188,13 +188,15 @@ def run_components(setup: Setup, variations: list[Variation], values: list[float
             noise_changes[name] = value
         else:
             initial[order.index(name)] = value
+    # dataclasses.replace checks the fields again, as RobotParams.replace does, without its
+    # deep copy (a third of a short run's time)
     if robot_changes:
-        robot = robot.replace(**robot_changes)
+        robot = dataclasses.replace(robot, **robot_changes)
     controller = setup.controller
     if model_changes:
         if model is None:
             raise UserError("controller.model: this controller has no model to vary")
-        ctrl_changes["model"] = model.replace(**model_changes)
+        ctrl_changes["model"] = dataclasses.replace(model, **model_changes)
     if ctrl_changes:
         controller = dataclasses.replace(controller, **ctrl_changes)
     plant = dataclasses.replace(setup.plant, robot=robot) if robot_changes else setup.plant
