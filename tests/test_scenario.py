@@ -110,6 +110,50 @@ def test_bad_values_give_one_line_naming_key(overrides, expected):
     assert expected in message
 
 
+NO_OPS = [  # combinations that would silently do nothing, or could only diverge
+    (["shaping.enabled=true", "controller.kind=cascade-synergetic-fd"],
+     "controller.derivative: 'finite-difference' (or controller.kind = 'cascade-synergetic-fd') "
+     "has no effect with shaping.enabled = true"),
+    (["shaping.enabled=true", "controller.kind=cascade-smc",
+      "controller.derivative=finite-difference"], "has no effect with shaping.enabled = true"),
+    (["controller.kind=cascade-pi", "controller.feedforward=false",
+      "controller.derivative=finite-difference"],
+     "controller.derivative: 'finite-difference' has no effect with controller.feedforward = "
+     "false"),
+    (["plant=kinematic"], 'controller.kind: a torque controller has no effect on plant = '
+     '"kinematic"'),
+    (["plant=kinematic", "controller.kind=kinematic"],
+     'disturbance.torque_noise.enabled: torque noise has no effect on plant = "kinematic"'),
+    (["initial.theta_rad=2e6"], "initial.theta_rad: should be less than or equal to 1e+06"),
+    (["initial.v_m_s=1e4"], "initial.v_m_s: should be less than or equal to 1000 (where a run "
+     "counts as diverged), got 10000.0"),
+    (["sensor.encoder_ticks_per_rev=1024"],
+     "sensor.encoder_ticks_per_rev: has no effect with sensor.source = 'true'"),
+    (["sensor.source=estimate", "sensor.pose_noise_m=0.1"],
+     "sensor.pose_noise_m: has no effect without a pose source (sensor.pose_period_s = 0)"),
+    (["metrics.recovery_threshold_m=nan"], "metrics.recovery_threshold_m: should be a finite"),
+]
+
+
+@pytest.mark.parametrize("overrides,expected", NO_OPS)
+def test_no_op_combinations_are_refused_naming_both_keys(overrides, expected):
+    with pytest.raises(UserError) as info:
+        sc.load("paper-eight", overrides)
+    assert expected in str(info.value) and "\n" not in str(info.value)
+
+
+def test_the_refused_combinations_load_when_made_to_matter():
+    for overrides in (["controller.kind=cascade-synergetic-fd"],
+                      ["controller.kind=cascade-pi", "controller.derivative=finite-difference"],
+                      ["plant=kinematic", "controller.kind=kinematic",
+                       "disturbance.torque_noise.enabled=false"],
+                      ["initial.theta_rad=1e6"],
+                      ["sensor.source=estimate", "sensor.encoder_ticks_per_rev=1024"],
+                      ["sensor.source=estimate", "sensor.pose_noise_m=0.1",
+                       "sensor.pose_period_s=0.1"]):
+        sc.load("paper-eight", overrides)
+
+
 def test_formula_errors_name_the_key():
     base = {"trajectory": {"kind": "expression", "x": "sin(t)", "y": "t"}}
     for x, expected in [("sin(u)", "trajectory.x: unknown name 'u'"),

@@ -296,27 +296,29 @@ def _sim(**kw):
     (dict(duration_s=1.0012), r"duration_s: 1\.0012 s is not a whole number of steps"),
     (dict(duration_s=100.001), r"not a whole number of steps of dt_s = 0\.005"),
     (dict(dt_s=2.0), r"dt_s: 2\.0 s is longer than duration_s = 1\.0 s"),
-    (dict(dt_s=-0.005), r"dt_s: must be positive and finite"),
-    (dict(dt_s=0.0), r"dt_s: must be positive and finite"),
-    (dict(duration_s=math.nan), r"duration_s: must be positive and finite"),
-    (dict(duration_s="10"), r"duration_s: expected a number"),
-    (dict(seed=-1), r"seed: expected an integer >= 0, got -1"),
-    (dict(seed=1.5), r"seed: expected an integer >= 0, got 1\.5"),
-    (dict(seed=True), r"seed: expected an integer >= 0"),
+    (dict(dt_s=-0.005), r"dt_s: should be greater than 0, got -0\.005"),
+    (dict(dt_s=0.0), r"dt_s: should be greater than 0, got 0\.0"),
+    (dict(duration_s=math.nan), r"duration_s: should be a finite number, got nan"),
+    (dict(duration_s="10"), r"duration_s: should be a valid number, got '10'"),
+    (dict(seed=-1), r"seed: should be greater than or equal to 0, got -1"),
+    (dict(seed=1.5), r"seed: should be a valid integer, got 1\.5"),
+    (dict(seed=True), r"seed: should be a valid integer, got True"),
     (dict(seed=[1, 2], controller=[CascadeSynergetic()] * 3),
      r"seed: batch of 2, but another input has 3"),
     (dict(seed=[1, 2, 3], initial_state=[(0.0, 0.0, 0.0)] * 2),
      r"initial_state: batch of 2, but another input has 3"),
     (dict(seed=[]), r"seed: empty batch"),
     (dict(initial_state=(0.0, 1.0)), r"initial_state: expected \(x, y, theta\[, v, omega\]\)"),
-    (dict(initial_state=(0.0, math.inf, 0.0)), r"initial_state: values must be finite"),
+    (dict(initial_state=(0.0, math.inf, 0.0)), r"initial\.y_m: should be a finite number"),
+    (dict(initial_state=(2e7, 0.0, 0.0)), r"initial\.x_m: should be less than or equal to "
+     r"1e\+07 \(where a run counts as diverged\), got 20000000\.0"),
     (dict(controller=KinematicController()),
-     r"controller: KinematicController makes no torques; use the kinematic plant"),
+     r'controller\.kind: the kinematic controller makes no torques; use plant = "kinematic"'),
     (dict(controller=[CascadeSynergetic(), KinematicController()]),
      r"controller: a batch must use one controller kind"),
     (dict(plant=[DynamicPlant(), KinematicPlant()]), r"plant: a batch must use one plant kind"),
-    (dict(integrator="rk45"), r"integrator: 'rk45' is not one of \['euler', 'rk4'\]"),
-    (dict(steady_from_s=-1.0), r"metrics\.steady_from_s: must be >= 0"),
+    (dict(integrator="rk45"), r"integrator: 'rk45' is not one of euler, rk4"),
+    (dict(steady_from_s=-1.0), r"metrics\.steady_from_s: should be greater than or equal to 0"),
     (dict(reference=ExpressionReference(x="sqrt(t - 0.5)", y="t")), r"not finite at t = 0 s"),
 ])
 def test_bad_inputs_raise_user_error(kw, message):
@@ -366,3 +368,40 @@ def test_torque_limit_saturates_applied_torque():
     assert np.abs(r.tau_right_cmd_Nm).max() > 20.0
     np.testing.assert_array_equal(r.tau_right_Nm, np.clip(r.tau_right_cmd_Nm, -20.0, 20.0))
     assert r.metrics.whole["max_abs_wheel_torque_Nm"] == 20.0
+
+
+# --- refused: what would be ignored, or could only diverge ----------------------------------
+
+
+@pytest.mark.parametrize("kw, message", [
+    (dict(steady_from_s=1.0), r"metrics\.steady_from_s: 1\.0 s is not before the end of the run "
+     r"\(duration_s = 1\.0 s\)"),
+    (dict(steady_from_s=5.0), r"metrics\.steady_from_s: 5\.0 s is not before the end"),
+    (dict(recovery_threshold_m=math.nan), r"metrics\.recovery_threshold_m: should be a finite"),
+    (dict(recovery_threshold_m=0.0), r"metrics\.recovery_threshold_m: should be greater than 0"),
+    (dict(initial_state=(0.0, 0.0, 2e6)), r"initial\.theta_rad: should be less than or equal "
+     r"to 1e\+06"),
+    (dict(initial_state=[(0.0, 0.0, 0.0), (0.0, 0.0, -1e7)], seed=[0, 1]),
+     r"initial\.theta_rad: should be greater than or equal to -1e\+06 .*got -10000000\.0"),
+    (dict(initial_state=(0.0, 0.0, 0.0, 2e3, 0.0)), r"initial\.v_m_s: should be less than"),
+    (dict(initial_state=(0.0, 0.0, 0.0, 0.0, -2e4)), r"initial\.omega_rad_s: should be greater"),
+    (dict(plant=KinematicPlant()), r'controller\.kind: a torque controller has no effect on '
+     r'plant = "kinematic"'),
+    (dict(plant=KinematicPlant(), controller=KinematicController(), torque_noise=TorqueNoise()),
+     r'disturbance\.torque_noise\.enabled: torque noise has no effect on plant = "kinematic"'),
+])
+def test_no_op_or_hopeless_options_are_refused(kw, message):
+    with pytest.raises(UserError, match=message) as info:
+        _sim(**kw)
+    assert "\n" not in str(info.value)
+
+
+def test_a_heading_within_the_bound_runs_like_its_wrapped_heading():
+    """1e6 rad is accepted: the run is that of the wrapped heading up to rounding."""
+    theta = 1e6
+    wrapped = math.remainder(theta, 2 * math.pi)
+    runs = [simulate(FigureEight(), CascadeSynergetic(), DynamicPlant(),
+                     initial_state=(0.0, 2.0, th), duration_s=10.0) for th in (theta, wrapped)]
+    assert not runs[0].diverged
+    np.testing.assert_allclose(runs[0].x_m, runs[1].x_m, atol=1e-6)
+    np.testing.assert_allclose(runs[0].y_m, runs[1].y_m, atol=1e-6)

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from syntrack.constraints import FRACTION, POSITIVE, POSITIVE_OR_INF, check_fields, ruled
 from syntrack.errors import UserError
 
 A_MOTOR, A_RESISTANCE, A_TORQUE_CONST, A_BACK_EMF, A_GEAR, A_EFFICIENCY, A_SUPPLY = range(7)
@@ -22,15 +23,6 @@ A_MAX_WHEEL_SPEED = 7
 N_ACTUATOR_PARAMS = 8
 
 SAT_TORQUE, SAT_VOLTAGE, SAT_SPEED = 1, 2, 4
-
-
-def _positive(name: str, value, allow_inf: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise UserError(f"actuator.{name}: expected a number, got {value!r}")
-    if math.isnan(value) or value <= 0 or (math.isinf(value) and not allow_inf):
-        raise UserError(f"actuator.{name}: must be positive{'' if allow_inf else ' and finite'}"
-                        f", got {value!r}")
-    return float(value)
 
 
 @dataclass(frozen=True)
@@ -41,19 +33,15 @@ class DCMotor:
     9.4 N m and free speed 12.3 rad/s (1.2 m/s) at the wheel.
     """
 
-    resistance_ohm: float = 1.0
-    torque_constant_Nm_A: float = 0.0255
-    back_emf_V_s_rad: float = 0.0255
-    gear_ratio: float = 38.3
-    efficiency: float = 0.8
-    supply_voltage_V: float = 12.0
+    resistance_ohm: float = ruled(1.0, POSITIVE)
+    torque_constant_Nm_A: float = ruled(0.0255, POSITIVE)
+    back_emf_V_s_rad: float = ruled(0.0255, POSITIVE)
+    gear_ratio: float = ruled(38.3, POSITIVE)
+    efficiency: float = ruled(0.8, FRACTION)
+    supply_voltage_V: float = ruled(12.0, POSITIVE)
 
     def __post_init__(self):
-        for name in ("resistance_ohm", "torque_constant_Nm_A", "back_emf_V_s_rad", "gear_ratio",
-                     "efficiency", "supply_voltage_V"):
-            _positive(name, getattr(self, name))
-        if self.efficiency > 1:
-            raise UserError(f"actuator.efficiency: must be at most 1, got {self.efficiency!r}")
+        check_fields(self, "actuator")
 
     @property
     def stall_torque_Nm(self) -> float:
@@ -79,10 +67,12 @@ class Actuator:
     """Per-wheel actuation beyond the robot's torque limit: a DC motor and a speed limit."""
 
     motor: DCMotor | None = None
-    max_wheel_speed_rad_s: float = math.inf
+    max_wheel_speed_rad_s: float = ruled(math.inf, POSITIVE_OR_INF)
 
     def __post_init__(self):
-        _positive("max_wheel_speed_rad_s", self.max_wheel_speed_rad_s, allow_inf=True)
+        check_fields(self, "actuator")
+        if self.motor is not None and not isinstance(self.motor, DCMotor):
+            raise UserError(f"actuator.motor: expected a DCMotor or None, got {self.motor!r}")
 
     def pack(self) -> np.ndarray:
         p = np.zeros(N_ACTUATOR_PARAMS)

@@ -1,9 +1,10 @@
 """One control period, controller side: everything between the plant's state and its input.
 
-Order within the period at t_k: the torque noise for [t_k, t_k+1) is drawn; the sensors turn
-the true state into what the controller sees; the controller computes its command; the delay
-line releases the command of delay_steps ago; each wheel's actuator turns it into the applied
-torque at the wheel's true speed; metrics accumulate and the sample is logged. The compiled
+Order within the period at t_k: the torque noise for [t_k, t_k+1) is drawn (from its own
+stream); the sensors turn the true state into what the controller sees (their noise from their
+own stream); the controller computes its command; the delay line releases the command of
+delay_steps ago; each wheel's actuator turns it into the applied torque at the wheel's true
+speed; metrics accumulate and the sample is logged. The compiled
 plants (simulate.py) and the MuJoCo plant (mujoco_plant.py) both call this one kernel, so
 controllers, sensing, actuation and metrics are the same code whatever the plant.
 """
@@ -20,6 +21,7 @@ from syntrack.controllers.kinematic import wrap_angle
 from syntrack.disturbances import draw_torque_noise
 from syntrack.metrics import accumulate
 from syntrack.models import wheel_torques
+from syntrack.pcg64 import STREAM_SENSORS, STREAM_TORQUE_NOISE
 from syntrack.results import (
     LOG_D1,
     LOG_D2,
@@ -61,7 +63,8 @@ def control_period(k, n_steps, dt_s, ref, ctrl_kind, cp, cs, dp, sp, es, delay_b
 
     ref: the reference table (n_steps + 1, N_REF); cp, cs: controller parameters and memory;
     dp, sp, ap, pp: packed noise, sensor, actuator and plant-robot parameters; es: estimator state;
-    delay_buffer: (max(1, delay), 4); rng: PCG64 state; (x .. omega): the true state;
+    delay_buffer: (max(1, delay), 4); rng: the robot's PCG64 streams, (N_STREAMS, 4) uint64
+    (torque noise and sensors draw from their own rows); (x .. omega): the true state;
     wheel angles and speeds: the true ones; acc: (2, N_ACC); log: (n_steps + 1, N_LOG), row k
     written when record. (Rows are indexed, not sliced: a view per step would cost a reference
     count on arrays every robot of a batch shares.)
@@ -73,12 +76,12 @@ def control_period(k, n_steps, dt_s, ref, ctrl_kind, cp, cs, dp, sp, es, delay_b
     d1 = 0.0
     d2 = 0.0
     if not last:
-        d1, d2 = draw_torque_noise(dp, rng)
+        d1, d2 = draw_torque_noise(dp, rng[STREAM_TORQUE_NOISE])
     # Each stage is called only when configured: the default loop stays as lean as the paper's.
     estimate = sp[S_ESTIMATE] != 0.0
     if estimate:
-        xm, ym, thm, vm, wm = sense(sp, es, rng, k, dt_s, x, y, theta, v, omega,
-                                    wheel_right_rad, wheel_left_rad)
+        xm, ym, thm, vm, wm = sense(sp, es, rng[STREAM_SENSORS], k, dt_s, x, y, theta, v,
+                                    omega, wheel_right_rad, wheel_left_rad)
     else:
         xm, ym, thm, vm, wm = x, y, theta, v, omega
     x_r = ref[k, 0]

@@ -1,8 +1,9 @@
 """Disturbances, seeded and reproducible: the paper's torque noise and its periodic slips.
 
 Torque noise (Sec. IV): d1 = mean_1 + U(-w, w) [N] on the v channel and d2 = mean_2 + U(-w, w)
-[N m] on the omega channel, drawn once per control step from the robot's own PCG64 stream
-(d1 first, then d2, each as numpy's `uniform(mean - w, mean + w)`) and held over the step.
+[N m] on the omega channel, drawn once per control step from the robot's torque-noise stream
+(pcg64.STREAM_TORQUE_NOISE: d1 first, then d2, each as numpy's `uniform(mean - w, mean + w)`)
+and held over the step.
 Slips: pose jumps (dx, dy) applied at the step boundary nearest at or after each time
 first_s + j period_s that falls before the end of the run.
 """
@@ -15,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from syntrack.errors import UserError
+from syntrack.constraints import FINITE, FLAG, NON_NEGATIVE, POSITIVE, check_fields, ruled
 from syntrack.pcg64 import pcg64_next_double
 
 # Packed torque-noise parameters, shape (N_NOISE_PARAMS,).
@@ -23,31 +24,17 @@ D_ENABLED, D_FORCE_MEAN, D_TORQUE_MEAN, D_HALF_WIDTH = 0, 1, 2, 3
 N_NOISE_PARAMS = 4
 
 
-def _check(name: str, value, *, positive=False, nonnegative=False) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise UserError(f"disturbance.{name}: expected a number, got {value!r}")
-    if not math.isfinite(value):
-        raise UserError(f"disturbance.{name}: must be finite, got {value!r}")
-    if positive and value <= 0:
-        raise UserError(f"disturbance.{name}: must be positive, got {value!r}")
-    if nonnegative and value < 0:
-        raise UserError(f"disturbance.{name}: must be >= 0, got {value!r}")
-    return float(value)
-
-
 @dataclass(frozen=True)
 class TorqueNoise:
     """Uniform torque noise around a bias, the paper's d1 = -1 + U(-2, 2), d2 = 1 + U(-2, 2)."""
 
-    enabled: bool = True
-    force_mean_N: float = -1.0
-    torque_mean_Nm: float = 1.0
-    half_width: float = 2.0
+    enabled: bool = ruled(True, FLAG)
+    force_mean_N: float = ruled(-1.0, FINITE)
+    torque_mean_Nm: float = ruled(1.0, FINITE)
+    half_width: float = ruled(2.0, NON_NEGATIVE)
 
     def __post_init__(self):
-        _check("torque_noise.force_mean_N", self.force_mean_N)
-        _check("torque_noise.torque_mean_Nm", self.torque_mean_Nm)
-        _check("torque_noise.half_width", self.half_width, nonnegative=True)
+        check_fields(self, "disturbance.torque_noise")
 
     def pack(self) -> np.ndarray:
         return np.array(
@@ -59,17 +46,14 @@ class TorqueNoise:
 class Slips:
     """Periodic pose jumps: (dx_m, dy_m) at first_s, first_s + period_s, ... before the end."""
 
-    enabled: bool = True
-    first_s: float = 4.0
-    period_s: float = 8.0
-    dx_m: float = 0.5
-    dy_m: float = 0.5
+    enabled: bool = ruled(True, FLAG)
+    first_s: float = ruled(4.0, NON_NEGATIVE)
+    period_s: float = ruled(8.0, POSITIVE)
+    dx_m: float = ruled(0.5, FINITE)
+    dy_m: float = ruled(0.5, FINITE)
 
     def __post_init__(self):
-        _check("slip.first_s", self.first_s, nonnegative=True)
-        _check("slip.period_s", self.period_s, positive=True)
-        _check("slip.dx_m", self.dx_m)
-        _check("slip.dy_m", self.dy_m)
+        check_fields(self, "disturbance.slip")
 
     def steps(self, dt_s: float, n_steps: int) -> np.ndarray:
         """Step indices k (int64, shape (n_slips,)) at which a slip is applied, k < n_steps."""

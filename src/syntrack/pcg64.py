@@ -6,6 +6,12 @@ run draws alone, on any thread. The stream is bit-identical to
 thing inside and outside the compiled loop.
 
 State layout, shape (4,) uint64: (state_hi, state_lo, inc_hi, inc_lo).
+
+Each random source of a robot has its own stream, so that turning one source on or off never
+changes what another draws: `pcg64_streams(seed)` has shape (N_STREAMS, 4), row
+STREAM_TORQUE_NOISE is `PCG64(seed)` itself (the torque noise draws what it always drew) and
+row STREAM_SENSORS is `PCG64(SeedSequence(seed, spawn_key=(STREAM_SENSORS,)))`, a child of
+the same seed (numpy's recipe for independent streams).
 """
 
 from __future__ import annotations
@@ -26,12 +32,25 @@ _MULT_LO = np.uint64(0x4385DF649FCCF645)
 _TWO_POW_M53 = 1.0 / 9007199254740992.0
 
 
-def pcg64_state(seed: int) -> np.ndarray:
-    """The 4-word state of `numpy.random.PCG64(seed)` (seeded through SeedSequence)."""
-    st = np.random.PCG64(seed).state["state"]
+STREAM_TORQUE_NOISE = 0
+STREAM_SENSORS = 1
+N_STREAMS = 2
+
+
+def pcg64_state(seed: int, stream: int = STREAM_TORQUE_NOISE) -> np.ndarray:
+    """The 4-word state of `numpy.random.PCG64(seed)` (seeded through SeedSequence), or for
+    stream > 0 of its child `PCG64(SeedSequence(seed, spawn_key=(stream,)))`."""
+    seq = seed if stream == STREAM_TORQUE_NOISE else np.random.SeedSequence(
+        seed, spawn_key=(stream,))
+    st = np.random.PCG64(seq).state["state"]
     mask = (1 << 64) - 1
     s, inc = int(st["state"]), int(st["inc"])
     return np.array([s >> 64, s & mask, inc >> 64, inc & mask], dtype=np.uint64)
+
+
+def pcg64_streams(seed: int) -> np.ndarray:
+    """One robot's streams, shape (N_STREAMS, 4) uint64: row i is `pcg64_state(seed, i)`."""
+    return np.stack([pcg64_state(seed, i) for i in range(N_STREAMS)])
 
 
 @njit(cache=True, error_model="numpy")

@@ -11,6 +11,7 @@ from dataclasses import asdict, dataclass, fields
 
 import numpy as np
 
+from syntrack.constraints import POSITIVE, POSITIVE_OR_INF, check_fields, ruled
 from syntrack.errors import UserError
 
 # Layout of the packed parameter vector that the compiled kernels read (see `RobotParams.pack`).
@@ -32,26 +33,23 @@ class RobotParams:
     wheels weigh as much as the robot (m_c <= 0). `max_wheel_torque_Nm` may be `inf` (no limit).
     """
 
-    mass_kg: float = 27.0  # m: total mass, chassis and both driving wheels
-    wheel_mass_kg: float = 0.5  # m_w: each driving wheel with its motor
-    chassis_inertia_kgm2: float = 0.732  # I_c: chassis about the vertical axis through C
-    wheel_inertia_kgm2: float = 0.0025  # I_w: each wheel and motor about the wheel axis
-    wheel_diameter_inertia_kgm2: float = 0.0012  # I_m: each wheel and motor about a diameter
-    com_offset_m: float = 0.05  # d: from the axle midpoint A forward to the centre of mass C
-    wheel_radius_m: float = 0.0975  # R
-    half_track_m: float = 0.164  # l: half the distance between the wheels
-    max_wheel_torque_Nm: float = math.inf  # per-wheel saturation of the applied torque
+    mass_kg: float = ruled(27.0, POSITIVE)  # m: total mass, chassis and both driving wheels
+    wheel_mass_kg: float = ruled(0.5, POSITIVE)  # m_w: each driving wheel with its motor
+    # I_c: chassis about the vertical axis through C
+    chassis_inertia_kgm2: float = ruled(0.732, POSITIVE)
+    # I_w: each wheel and motor about the wheel axis
+    wheel_inertia_kgm2: float = ruled(0.0025, POSITIVE)
+    # I_m: each wheel and motor about a diameter
+    wheel_diameter_inertia_kgm2: float = ruled(0.0012, POSITIVE)
+    # d: from the axle midpoint A forward to the centre of mass C
+    com_offset_m: float = ruled(0.05, POSITIVE)
+    wheel_radius_m: float = ruled(0.0975, POSITIVE)  # R
+    half_track_m: float = ruled(0.164, POSITIVE)  # l: half the distance between the wheels
+    # per-wheel saturation of the applied torque
+    max_wheel_torque_Nm: float = ruled(math.inf, POSITIVE_OR_INF)
 
     def __post_init__(self) -> None:
-        for f in fields(self):
-            value = getattr(self, f.name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise UserError(f"robot.{f.name}: expected a number, got {value!r}")
-            if math.isnan(value) or value <= 0:
-                raise UserError(f"robot.{f.name}: must be positive, got {value!r}")
-            if math.isinf(value) and f.name != "max_wheel_torque_Nm":
-                raise UserError(f"robot.{f.name}: must be finite, got {value!r}")
-            object.__setattr__(self, f.name, float(value))
+        check_fields(self, "robot")
         if self.chassis_mass_kg <= 0:
             raise UserError(
                 f"robot.wheel_mass_kg: two wheels of {self.wheel_mass_kg} kg weigh at least the "

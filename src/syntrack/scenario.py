@@ -19,9 +19,28 @@ from types import SimpleNamespace
 from typing import Annotated, Any, Literal
 
 import tomli_w
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    PlainValidator,
+    ValidationError,
+    create_model,
+    model_validator,
+)
 
 from syntrack.actuators import Actuator, DCMotor
+from syntrack.constraints import (
+    FLAG,
+    NON_NEGATIVE,
+    POSITIVE,
+    RULE,
+    Flag,
+    Number,
+    OneOf,
+    Rule,
+    ruled_fields,
+)
 from syntrack.controllers import (
     CascadeComputedTorque,
     CascadePI,
@@ -37,15 +56,29 @@ from syntrack.mujoco_plant import MuJoCoPlant
 from syntrack.results import BatchResult, RunResult
 from syntrack.robot import RobotParams
 from syntrack.sensors import Sensors
-from syntrack.simulate import check_memory, simulate_batch, step_count
-from syntrack.trajectories import Circle, ExpressionReference, FigureEight, Line, Reference, Square
-
-Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
-NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
-Finite = Annotated[float, Field(allow_inf_nan=False)]
-Fraction = Annotated[float, Field(gt=0, le=1, allow_inf_nan=False)]
-Derivative = Literal["analytic", "finite-difference"]
-TorqueLimit = Annotated[float, Field(gt=0)]  # inf allowed: no limit
+from syntrack.simulate import (
+    DT_S,
+    DURATION_S,
+    INITIAL_STATE,
+    INTEGRATOR,
+    RECOVERY_THRESHOLD_M,
+    SEED,
+    STEADY_FROM_S,
+    check_memory,
+    check_metrics,
+    refuse_no_ops,
+    simulate_batch,
+    step_count,
+)
+from syntrack.trajectories import (
+    CONSTANT,
+    Circle,
+    ExpressionReference,
+    FigureEight,
+    Line,
+    Reference,
+    Square,
+)
 
 
 def _default(component, name: str):
@@ -53,88 +86,81 @@ def _default(component, name: str):
     return next(f.default for f in dataclasses.fields(component) if f.name == name)
 
 
+SHAPING_BOUNDS = ("max_speed_m_s", "max_turn_rate_rad_s", "max_accel_m_s2",
+                  "max_angular_accel_rad_s2")  # omitted: resolved from the robot's limits
+
+
+def _annotation(rule: Rule, optional: bool = False):
+    """A schema type that applies `rule` (None passes when `optional`): the same check, and the
+    same message, as the component's own __post_init__."""
+
+    def apply(value):
+        if optional and value is None:
+            return None
+        problem = rule.problem(value)
+        if problem is not None:
+            raise ValueError(problem)
+        return rule.normalise(value)
+
+    base = (bool if isinstance(rule, Flag) else str if isinstance(rule, OneOf)
+            else int if rule.integer else float)  # the type the value has once checked
+    return Annotated[base | None if optional else base, PlainValidator(apply)]
+
+
+def _fields(component, *, optional: tuple[str, ...] = (), exclude: tuple[str, ...] = ()) -> dict:
+    """Schema fields for a component's ruled fields: its rule and its default (one source for
+    both); the names in `optional` default to None instead."""
+    return {f.name: (_annotation(f.metadata[RULE], f.name in optional),
+                     None if f.name in optional else f.default)
+            for f in ruled_fields(component) if f.name not in exclude}
+
+
+def _rule_fields(rules: dict[str, Rule], defaults: dict[str, Any]) -> dict:
+    return {name: (_annotation(rule), defaults[name]) for name, rule in rules.items()}
+
+
 class _Table(BaseModel):
     model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
 
 
-class RobotSpec(_Table):
-    """[robot]: the plant's parameters (units in the names)."""
-
-    mass_kg: Positive = _default(RobotParams, "mass_kg")
-    wheel_mass_kg: Positive = _default(RobotParams, "wheel_mass_kg")
-    chassis_inertia_kgm2: Positive = _default(RobotParams, "chassis_inertia_kgm2")
-    wheel_inertia_kgm2: Positive = _default(RobotParams, "wheel_inertia_kgm2")
-    wheel_diameter_inertia_kgm2: Positive = _default(RobotParams, "wheel_diameter_inertia_kgm2")
-    com_offset_m: Positive = _default(RobotParams, "com_offset_m")
-    wheel_radius_m: Positive = _default(RobotParams, "wheel_radius_m")
-    half_track_m: Positive = _default(RobotParams, "half_track_m")
-    max_wheel_torque_Nm: TorqueLimit = _default(RobotParams, "max_wheel_torque_Nm")
+def _table(name: str, doc: str, *parts: dict, base: type[BaseModel] = _Table, **fields):
+    return create_model(name, __base__=base, __doc__=doc, **fields,
+                        **{k: v for part in parts for k, v in part.items()})
 
 
-RobotOverrides = create_model(
+RobotSpec = _table("RobotSpec", "[robot]: the plant's parameters (units in the names).",
+                   _fields(RobotParams))
+RobotOverrides = _table(
     "RobotOverrides",
-    __base__=_Table,
-    __doc__="[controller.model]: what the controller believes, where it differs from [robot].",
-    **{name: (Annotated[field.annotation | None, *field.metadata], None)
-       for name, field in RobotSpec.model_fields.items()},
+    "[controller.model]: what the controller believes, where it differs from [robot].",
+    _fields(RobotParams, optional=tuple(RobotSpec.model_fields)),
 )
 
 
-class _KinematicGains(_Table):
-    k_x: Positive = _default(CascadeSynergetic, "k_x")
-    k_y: Positive = _default(CascadeSynergetic, "k_y")
-    k_theta: Positive = _default(CascadeSynergetic, "k_theta")
-
-
-class KinematicSpec(_KinematicGains):
-    """The law (19) alone, on the kinematic plant ("kinematic-ideal" is the same)."""
-
-    kind: Literal["kinematic", "kinematic-ideal"] = "kinematic"
-
-
-class _TorqueController(_KinematicGains):
+class _TorqueController(_Table):
     model: RobotOverrides = RobotOverrides()
 
 
-class SynergeticSpec(_TorqueController):
-    kind: Literal["cascade-synergetic"] = "cascade-synergetic"
-    T_v_s: Positive = _default(CascadeSynergetic, "T_v_s")
-    T_omega_s: Positive = _default(CascadeSynergetic, "T_omega_s")
-    derivative: Derivative = _default(CascadeSynergetic, "derivative")
+def _kind(name: str, *others: str):
+    return (Literal[name, *others], name)
 
 
-class SynergeticFDSpec(_TorqueController):
-    """The paper's law with v_c', omega_c' by finite differences."""
-
-    kind: Literal["cascade-synergetic-fd"] = "cascade-synergetic-fd"
-    T_v_s: Positive = _default(CascadeSynergetic, "T_v_s")
-    T_omega_s: Positive = _default(CascadeSynergetic, "T_omega_s")
-
-
-class PISpec(_TorqueController):
-    kind: Literal["cascade-pi"] = "cascade-pi"
-    bandwidth_rad_s: Positive = _default(CascadePI, "bandwidth_rad_s")
-    integral_ratio: Positive = _default(CascadePI, "integral_ratio")
-    feedforward: bool = _default(CascadePI, "feedforward")
-    derivative: Derivative = _default(CascadePI, "derivative")
-
-
-class ComputedTorqueSpec(_TorqueController):
-    kind: Literal["cascade-computed-torque"] = "cascade-computed-torque"
-    K_v_rad_s: Positive = _default(CascadeComputedTorque, "K_v_rad_s")
-    K_omega_rad_s: Positive = _default(CascadeComputedTorque, "K_omega_rad_s")
-    derivative: Derivative = _default(CascadeComputedTorque, "derivative")
-
-
-class SMCSpec(_TorqueController):
-    kind: Literal["cascade-smc"] = "cascade-smc"
-    lambda_rad_s: Positive = _default(CascadeSMC, "lambda_rad_s")
-    eta_v_m_s2: Positive = _default(CascadeSMC, "eta_v_m_s2")
-    eta_omega_rad_s2: Positive = _default(CascadeSMC, "eta_omega_rad_s2")
-    boundary_v_m_s: Positive = _default(CascadeSMC, "boundary_v_m_s")
-    boundary_omega_rad_s: Positive = _default(CascadeSMC, "boundary_omega_rad_s")
-    derivative: Derivative = _default(CascadeSMC, "derivative")
-
+KinematicSpec = _table(
+    "KinematicSpec", 'The law (19) alone, on the kinematic plant ("kinematic-ideal" is the same).',
+    _fields(KinematicController), kind=_kind("kinematic", "kinematic-ideal"))
+SynergeticSpec = _table("SynergeticSpec", "The paper's cascade.", _fields(CascadeSynergetic),
+                        base=_TorqueController, kind=_kind("cascade-synergetic"))
+SynergeticFDSpec = _table(
+    "SynergeticFDSpec", "The paper's law with v_c', omega_c' by finite differences.",
+    _fields(CascadeSynergetic, exclude=("derivative",)), base=_TorqueController,
+    kind=_kind("cascade-synergetic-fd"))
+PISpec = _table("PISpec", "PI velocity loops.", _fields(CascadePI), base=_TorqueController,
+                kind=_kind("cascade-pi"))
+ComputedTorqueSpec = _table("ComputedTorqueSpec", "Backstepping computed torque.",
+                            _fields(CascadeComputedTorque), base=_TorqueController,
+                            kind=_kind("cascade-computed-torque"))
+SMCSpec = _table("SMCSpec", "Sliding mode.", _fields(CascadeSMC), base=_TorqueController,
+                 kind=_kind("cascade-smc"))
 
 ControllerSpec = Annotated[
     SynergeticSpec | SynergeticFDSpec | PISpec | ComputedTorqueSpec | SMCSpec | KinematicSpec,
@@ -150,41 +176,19 @@ CONTROLLER_KINDS = {
     "kinematic-ideal": KinematicSpec,
 }
 
-
-class SquareSpec(_Table):
-    kind: Literal["square"] = "square"
-    amplitude_m: Positive = _default(Square, "amplitude_m")
-    frequency_rad_s: Positive = _default(Square, "frequency_rad_s")
-
-
-class FigureEightSpec(_Table):
-    kind: Literal["figure-eight"] = "figure-eight"
-    amplitude_m: Positive = _default(FigureEight, "amplitude_m")
-    frequency_rad_s: Positive = _default(FigureEight, "frequency_rad_s")
-
-
-class CircleSpec(_Table):
-    kind: Literal["circle"] = "circle"
-    radius_m: Positive = _default(Circle, "radius_m")
-    frequency_rad_s: Finite = _default(Circle, "frequency_rad_s")
-    center_x_m: Finite = _default(Circle, "center_x_m")
-    center_y_m: Finite = _default(Circle, "center_y_m")
-    phase_rad: Finite = _default(Circle, "phase_rad")
-
-
-class LineSpec(_Table):
-    kind: Literal["line"] = "line"
-    speed_m_s: Finite = _default(Line, "speed_m_s")
-    heading_rad: Finite = _default(Line, "heading_rad")
-    start_x_m: Finite = _default(Line, "start_x_m")
-    start_y_m: Finite = _default(Line, "start_y_m")
+SquareSpec = _table("SquareSpec", "The paper's square, eq. (26).", _fields(Square),
+                    kind=_kind("square"))
+FigureEightSpec = _table("FigureEightSpec", "The paper's figure-eight, eq. (27).",
+                         _fields(FigureEight), kind=_kind("figure-eight"))
+CircleSpec = _table("CircleSpec", "A circle.", _fields(Circle), kind=_kind("circle"))
+LineSpec = _table("LineSpec", "A straight line.", _fields(Line), kind=_kind("line"))
 
 
 class ExpressionSpec(_Table):
     kind: Literal["expression"] = "expression"
     x: str
     y: str
-    constants: dict[str, Finite] = {}
+    constants: dict[str, _annotation(CONSTANT)] = {}
 
 
 TrajectorySpec = Annotated[
@@ -199,31 +203,11 @@ TRAJECTORY_KINDS = {
     "expression": ExpressionSpec,
 }
 
-
-StartCoordinate = Annotated[float, Field(ge=-1e7, le=1e7, allow_inf_nan=False)]  # the 1e7 m box
-
-
-class InitialSpec(_Table):
-    x_m: StartCoordinate = 0.0
-    y_m: StartCoordinate = 0.0
-    theta_rad: Finite = 0.0
-    v_m_s: Finite = 0.0
-    omega_rad_s: Finite = 0.0
-
-
-class TorqueNoiseSpec(_Table):
-    enabled: bool = _default(TorqueNoise, "enabled")
-    force_mean_N: Finite = _default(TorqueNoise, "force_mean_N")
-    torque_mean_Nm: Finite = _default(TorqueNoise, "torque_mean_Nm")
-    half_width: NonNegative = _default(TorqueNoise, "half_width")
-
-
-class SlipSpec(_Table):
-    enabled: bool = _default(Slips, "enabled")
-    first_s: NonNegative = _default(Slips, "first_s")
-    period_s: Positive = _default(Slips, "period_s")
-    dx_m: Finite = _default(Slips, "dx_m")
-    dy_m: Finite = _default(Slips, "dy_m")
+InitialSpec = _table("InitialSpec", "[initial]: the start state (a start that would count as "
+                     "diverged is refused).",
+                     _rule_fields(INITIAL_STATE, dict.fromkeys(INITIAL_STATE, 0.0)))
+TorqueNoiseSpec = _table("TorqueNoiseSpec", "[disturbance.torque_noise]", _fields(TorqueNoise))
+SlipSpec = _table("SlipSpec", "[disturbance.slip]", _fields(Slips))
 
 
 class DisturbanceSpec(_Table):
@@ -231,57 +215,26 @@ class DisturbanceSpec(_Table):
     slip: SlipSpec = SlipSpec()
 
 
-class ActuatorSpec(_Table):
-    """[actuator]: a DC motor per wheel (when `motor`) and a wheel-speed limit."""
+ActuatorSpec = _table(
+    "ActuatorSpec", "[actuator]: a DC motor per wheel (when `motor`) and a wheel-speed limit.",
+    _fields(DCMotor), _fields(Actuator), motor=(_annotation(FLAG), False))
+SensorSpec = _table("SensorSpec", "[sensor]: what the controller sees, and the control delay.",
+                    _fields(Sensors))
+ShapingSpec = _table(
+    "ShapingSpec", "[shaping]: bounds on the kinematic command; omitted bounds come from the "
+    "robot.", _fields(Shaping, optional=SHAPING_BOUNDS))
 
-    motor: bool = False
-    resistance_ohm: Positive = _default(DCMotor, "resistance_ohm")
-    torque_constant_Nm_A: Positive = _default(DCMotor, "torque_constant_Nm_A")
-    back_emf_V_s_rad: Positive = _default(DCMotor, "back_emf_V_s_rad")
-    gear_ratio: Positive = _default(DCMotor, "gear_ratio")
-    efficiency: Fraction = _default(DCMotor, "efficiency")
-    supply_voltage_V: Positive = _default(DCMotor, "supply_voltage_V")
-    max_wheel_speed_rad_s: TorqueLimit = _default(Actuator, "max_wheel_speed_rad_s")
-
-
-class SensorSpec(_Table):
-    """[sensor]: what the controller sees, and the control delay."""
-
-    source: Literal["true", "estimate"] = _default(Sensors, "source")
-    encoder_ticks_per_rev: Annotated[int, Field(ge=0)] = _default(Sensors, "encoder_ticks_per_rev")
-    encoder_noise_ticks: NonNegative = _default(Sensors, "encoder_noise_ticks")
-    pose_noise_m: NonNegative = _default(Sensors, "pose_noise_m")
-    pose_noise_rad: NonNegative = _default(Sensors, "pose_noise_rad")
-    pose_period_s: NonNegative = _default(Sensors, "pose_period_s")
-    pose_gain: Fraction = _default(Sensors, "pose_gain")
-    delay_steps: Annotated[int, Field(ge=0, le=1000)] = _default(Sensors, "delay_steps")
-
-
-class ShapingSpec(_Table):
-    """[shaping]: bounds on the kinematic command; omitted bounds come from the robot."""
-
-    enabled: bool = _default(Shaping, "enabled")
-    max_speed_m_s: TorqueLimit | None = None
-    max_turn_rate_rad_s: TorqueLimit | None = None
-    max_accel_m_s2: TorqueLimit | None = None
-    max_angular_accel_rad_s2: TorqueLimit | None = None
-    bandwidth_rad_s: Positive = _default(Shaping, "bandwidth_rad_s")
-    max_lateral_accel_m_s2: TorqueLimit = _default(Shaping, "max_lateral_accel_m_s2")
-
-
-class MuJoCoSpec(_Table):
-    """[mujoco]: the physics-engine plant's contact and stepping settings."""
-
-    substeps: Annotated[int, Field(ge=1, le=100)] = _default(MuJoCoPlant, "substeps")
-    wheel_friction: Positive = _default(MuJoCoPlant, "wheel_friction")
-    caster_friction: NonNegative = _default(MuJoCoPlant, "caster_friction")
-    caster_distance_m: Positive = _default(MuJoCoPlant, "caster_distance_m")
-    caster_clearance_m: NonNegative = _default(MuJoCoPlant, "caster_clearance_m")
-
-
-class MetricsSpec(_Table):
-    steady_from_s: NonNegative = 20.0
-    recovery_threshold_m: Positive = 0.05
+# mujoco_plant.py does not declare its rules yet: until it does, they are declared here.
+_MUJOCO_RULES = {"substeps": Number(ge=1, le=100, integer=True), "wheel_friction": POSITIVE,
+                 "caster_friction": NON_NEGATIVE, "caster_distance_m": POSITIVE,
+                 "caster_clearance_m": NON_NEGATIVE}
+MuJoCoSpec = _table(
+    "MuJoCoSpec", "[mujoco]: the physics-engine plant's contact and stepping settings.",
+    _fields(MuJoCoPlant) if ruled_fields(MuJoCoPlant) else _rule_fields(
+        _MUJOCO_RULES, {name: _default(MuJoCoPlant, name) for name in _MUJOCO_RULES}))
+MetricsSpec = _table("MetricsSpec", "[metrics]", _rule_fields(
+    {"steady_from_s": STEADY_FROM_S, "recovery_threshold_m": RECOVERY_THRESHOLD_M},
+    {"steady_from_s": 20.0, "recovery_threshold_m": 0.05}))
 
 
 class Scenario(_Table):
@@ -289,10 +242,10 @@ class Scenario(_Table):
 
     name: str = "scenario"
     description: str = ""
-    duration_s: Positive = 100.0
-    dt_s: Positive = 0.005
-    integrator: Literal["rk4", "euler"] = "rk4"
-    seed: Annotated[int, Field(ge=0, le=2**63 - 1)] = 0
+    duration_s: _annotation(DURATION_S) = 100.0
+    dt_s: _annotation(DT_S) = 0.005
+    integrator: _annotation(INTEGRATOR) = "rk4"
+    seed: _annotation(SEED) = 0
     plant: Literal["dynamic", "kinematic", "mujoco"] = "dynamic"
     robot: RobotSpec = RobotSpec()
     actuator: ActuatorSpec = ActuatorSpec()
@@ -306,19 +259,8 @@ class Scenario(_Table):
     mujoco: MuJoCoSpec = MuJoCoSpec()
 
     @model_validator(mode="after")
-    def _consistent(self) -> Scenario:
-        if self.dt_s > self.duration_s:
-            raise ValueError(f"dt_s: {self.dt_s} s is longer than duration_s = {self.duration_s} s")
-        if self.metrics.steady_from_s >= self.duration_s:
-            raise ValueError(
-                f"metrics.steady_from_s: {self.metrics.steady_from_s} s is not before the end of "
-                f"the run (duration_s = {self.duration_s} s)"
-            )
-        if self.plant != "kinematic" and isinstance(self.controller, KinematicSpec):
-            raise ValueError(
-                f"controller.kind: '{self.controller.kind}' makes no torques; "
-                'use plant = "kinematic"'
-            )
+    def _resolve(self) -> Scenario:
+        # the checks across tables run in Setup.of, by the components and simulate's own
         if self.shaping.enabled:  # resolve omitted bounds from the robot's limits
             missing = {k for k, v in self.shaping.model_dump().items() if v is None}
             if missing:
@@ -466,8 +408,8 @@ def _describe(error: dict) -> tuple[str, str]:
         return key, f"expected a table, got {value!r}"
     if kind == "missing":
         return key, "is required"
-    if kind == "value_error":
-        return "", str(error["ctx"]["error"])
+    if kind == "value_error":  # a rule's problem at a key, or a check across keys (no key)
+        return (key if error["loc"] else ""), str(error["ctx"]["error"])
     return key, f"{error['msg'].replace('Input should be', 'should be')}, got {value!r}"
 
 
@@ -603,19 +545,22 @@ class Setup:
             sensors.pack(s.dt_s, robot.wheel_radius_m, robot.half_track_m)  # checks the period
             reference = _reference(s.trajectory)
             n_steps = step_count(s.duration_s, s.dt_s)
+            check_metrics(s.duration_s, s.metrics.steady_from_s, s.metrics.recovery_threshold_m)
+            torque_noise = TorqueNoise(**s.disturbance.torque_noise.model_dump())
+            slips = Slips(**s.disturbance.slip.model_dump())
+            refuse_no_ops(controller, plant, torque_noise)
             reference.evaluate([0.0])  # formulas undefined at the start fail here, cheaply
         except UserError as exc:
             raise UserError(f"{label}: {exc}") from None
-        noise, slip, i = s.disturbance.torque_noise, s.disturbance.slip, s.initial
+        i = s.initial
         return cls(
             scenario=s,
             label=label,
             reference=reference,
             controller=controller,
             plant=plant,
-            torque_noise=TorqueNoise(noise.enabled, noise.force_mean_N, noise.torque_mean_Nm,
-                                     noise.half_width),
-            slips=Slips(slip.enabled, slip.first_s, slip.period_s, slip.dx_m, slip.dy_m),
+            torque_noise=torque_noise,
+            slips=slips,
             actuator=actuator,
             sensors=sensors,
             initial_state=(i.x_m, i.y_m, i.theta_rad, i.v_m_s, i.omega_rad_s),

@@ -6,7 +6,8 @@ to `encoder_ticks_per_rev` (0: an ideal encoder); the pose advances along the ex
 measured wheel increments (odometry), and v, omega are the increments over dt. Every
 `pose_period_s` a pose fix (true pose plus Gaussian noise) pulls the estimate towards itself by
 `pose_gain` (1: replace). Odometry does not see slips (the wheels do not turn); only the pose
-source corrects them. Noise draws come from the robot's PCG64 stream after the torque noise.
+source corrects them. Noise draws come from the robot's own sensor stream (pcg64.STREAM_SENSORS),
+so turning sensor noise on leaves the torque noise unchanged.
 
 Delay: the control computed at step k acts at step k + delay_steps (zero command before).
 """
@@ -14,11 +15,12 @@ Delay: the control computed at step k acts at step k + delay_steps (zero command
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 from numba import njit
 
+from syntrack.constraints import FRACTION, NON_NEGATIVE, Number, OneOf, check_fields, ruled
 from syntrack.controllers.kinematic import TWO_PI, wrap_angle
 from syntrack.errors import UserError
 from syntrack.pcg64 import pcg64_next_double
@@ -29,46 +31,40 @@ N_SENSOR_PARAMS = 10
 E_X, E_Y, E_THETA, E_V, E_OMEGA, E_ENC_R, E_ENC_L, E_INIT = range(8)
 N_ESTIMATOR_STATE = 8
 SOURCES = ("true", "estimate")
-
-
-def _check(name, value, *, integer=False, positive=False, upper=None):
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise UserError(f"sensor.{name}: expected a number, got {value!r}")
-    if not math.isfinite(value) or value < 0 or (positive and value == 0):
-        raise UserError(f"sensor.{name}: must be {'positive' if positive else '>= 0'} and "
-                        f"finite, got {value!r}")
-    if integer and value != int(value):
-        raise UserError(f"sensor.{name}: must be a whole number, got {value!r}")
-    if upper is not None and value > upper:
-        raise UserError(f"sensor.{name}: must be at most {upper}, got {value!r}")
+ESTIMATOR_KEYS = ("encoder_ticks_per_rev", "encoder_noise_ticks", "pose_noise_m", "pose_noise_rad",
+                  "pose_period_s", "pose_gain")  # what only the estimate uses
 
 
 @dataclass(frozen=True)
 class Sensors:
     """The controller's view of the robot. Defaults: the true state, no delay."""
 
-    source: str = "true"
-    encoder_ticks_per_rev: int = 0  # 0: ideal (no quantisation)
-    encoder_noise_ticks: float = 0.0
-    pose_noise_m: float = 0.0
-    pose_noise_rad: float = 0.0
-    pose_period_s: float = 0.0  # 0: no pose source
-    pose_gain: float = 1.0
-    delay_steps: int = 0
+    source: str = ruled("true", OneOf(SOURCES))
+    encoder_ticks_per_rev: int = ruled(0, Number(ge=0, integer=True))  # 0: ideal (no quantisation)
+    encoder_noise_ticks: float = ruled(0.0, NON_NEGATIVE)
+    pose_noise_m: float = ruled(0.0, NON_NEGATIVE)
+    pose_noise_rad: float = ruled(0.0, NON_NEGATIVE)
+    pose_period_s: float = ruled(0.0, NON_NEGATIVE)  # 0: no pose source
+    pose_gain: float = ruled(1.0, FRACTION)
+    delay_steps: int = ruled(0, Number(ge=0, le=1000, integer=True))
 
     def __post_init__(self):
-        if self.source not in SOURCES:
-            raise UserError(f"sensor.source: {self.source!r} is not one of {', '.join(SOURCES)}")
-        _check("encoder_ticks_per_rev", self.encoder_ticks_per_rev, integer=True)
-        _check("encoder_noise_ticks", self.encoder_noise_ticks)
-        _check("pose_noise_m", self.pose_noise_m)
-        _check("pose_noise_rad", self.pose_noise_rad)
-        _check("pose_period_s", self.pose_period_s)
-        _check("pose_gain", self.pose_gain, positive=True, upper=1.0)
-        _check("delay_steps", self.delay_steps, integer=True, upper=1000)
+        check_fields(self, "sensor")
         if self.encoder_noise_ticks > 0 and self.encoder_ticks_per_rev == 0:
             raise UserError("sensor.encoder_noise_ticks: needs encoder_ticks_per_rev > 0 "
                             "(noise is counted in ticks; 0 ticks means an ideal encoder)")
+        # settings that would silently do nothing
+        defaults = {f.name: f.default for f in fields(self)}
+        if self.source == "true":
+            for name in ESTIMATOR_KEYS:
+                if getattr(self, name) != defaults[name]:
+                    raise UserError(f"sensor.{name}: has no effect with sensor.source = 'true' "
+                                    "(the controller sees the true state); use 'estimate'")
+        if self.pose_period_s == 0:
+            for name in ("pose_noise_m", "pose_noise_rad", "pose_gain"):
+                if getattr(self, name) != defaults[name]:
+                    raise UserError(f"sensor.{name}: has no effect without a pose source "
+                                    "(sensor.pose_period_s = 0)")
 
     def pack(self, dt_s: float, wheel_radius_m: float, half_track_m: float) -> np.ndarray:
         """Packed parameters; the odometry uses the given (believed) wheel geometry."""

@@ -27,6 +27,7 @@ from numba import njit, prange
 
 from syntrack.actuators import Actuator
 from syntrack.closed_loop import control_period
+from syntrack.constraints import NON_NEGATIVE, POSITIVE, Number, OneOf
 from syntrack.controllers.layout import N_CTRL_STATE
 from syntrack.disturbances import Slips, TorqueNoise
 from syntrack.errors import UserError
@@ -39,7 +40,7 @@ from syntrack.models import (
     step_dynamic_travel,
     step_kinematic,
 )
-from syntrack.pcg64 import pcg64_state
+from syntrack.pcg64 import N_STREAMS, pcg64_streams
 from syntrack.results import N_LOG, BatchResult, RunResult
 from syntrack.robot import P_HALF_TRACK, P_WHEEL_RADIUS
 from syntrack.sensors import N_ESTIMATOR_STATE, S_DELAY, S_ESTIMATE, Sensors
@@ -48,6 +49,25 @@ from syntrack.trajectories import Reference, reference_table
 MAX_SPEED_M_S = 1e3
 MAX_TURN_RATE_RAD_S = 1e4
 MAX_POSITION_M = 1e7
+# Beyond this a heading's rounding (1e6 rad: 1.2e-10 rad per ulp) swamps the step's rotation
+MAX_HEADING_RAD = 1e6
+
+# The rules on simulate_batch's options, shared with the scenario schema (constraints.py).
+DURATION_S = POSITIVE
+DT_S = POSITIVE
+SEED = Number(ge=0, integer=True)
+INTEGRATOR = OneOf(tuple(INTEGRATORS))
+STEADY_FROM_S = NON_NEGATIVE
+RECOVERY_THRESHOLD_M = POSITIVE
+_DIVERGES = "where a run counts as diverged"
+INITIAL_STATE = {  # (x, y, theta, v, omega): a start that would count as diverged is refused
+    "x_m": Number(ge=-MAX_POSITION_M, le=MAX_POSITION_M, note=_DIVERGES),
+    "y_m": Number(ge=-MAX_POSITION_M, le=MAX_POSITION_M, note=_DIVERGES),
+    "theta_rad": Number(ge=-MAX_HEADING_RAD, le=MAX_HEADING_RAD,
+                        note="where the heading's rounding swamps a step's rotation"),
+    "v_m_s": Number(ge=-MAX_SPEED_M_S, le=MAX_SPEED_M_S, note=_DIVERGES),
+    "omega_rad_s": Number(ge=-MAX_TURN_RATE_RAD_S, le=MAX_TURN_RATE_RAD_S, note=_DIVERGES),
+}
 
 
 @njit(cache=True, error_model="numpy")
@@ -71,10 +91,12 @@ def simulate_one(ref, plant_kind, pp, ctrl_kind, cp, dp, sp, ap, rng, s_init, sl
     """Simulate one robot; returns (n_valid, cause, diverged_at_s).
 
     ref: (n_steps+1, N_REF) reference table; pp, cp, dp, sp, ap: packed plant, controller,
-    noise, sensor and actuator parameters; rng: PCG64 state (4,) uint64, advanced in place;
+    noise, sensor and actuator parameters; rng: the PCG64 streams (N_STREAMS, 4) uint64,
+    advanced in place;
     s_init: (5,) state; log: (n_steps+1, N_LOG), written when record; acc: (2, N_ACC);
     recovery_s: (n_slips,).
     """
+    streams = rng.copy()  # the robot's own: a per-step row view touches no shared refcount
     x, y, theta, v, omega = s_init[0], s_init[1], s_init[2], s_init[3], s_init[4]
     inv_r = 1.0 / pp[P_WHEEL_RADIUS]
     l_half = pp[P_HALF_TRACK]
@@ -94,11 +116,12 @@ def simulate_one(ref, plant_kind, pp, ctrl_kind, cp, dp, sp, ap, rng, s_init, sl
             pending = next_slip
             next_slip += 1
         ok, tau_r, tau_l, d1, d2, v_cmd, omega_cmd, e_pos = control_period(
-            k, n_steps, dt_s, ref, ctrl_kind, cp, cs, dp, sp, es, delay_buffer, ap, pp, rng,
+            k, n_steps, dt_s, ref, ctrl_kind, cp, cs, dp, sp, es, delay_buffer, ap, pp, streams,
             x, y, theta, v, omega, wheel_r, wheel_l, (v + l_half * omega) * inv_r,
             (v - l_half * omega) * inv_r, steady_step, acc, record, log,
         )
         if not ok:
+            rng[:, :] = streams
             return k, 5, k * dt_s
         pending = track_recovery(recovery_s, pending, k, slip_steps, dt_s, e_pos,
                                  recovery_threshold_m)
@@ -120,7 +143,9 @@ def simulate_one(ref, plant_kind, pp, ctrl_kind, cp, dp, sp, ap, rng, s_init, sl
             wheel_l += (travel - turn) * inv_r
         cause = _divergence_cause(x, y, theta, v, omega)
         if cause != 0:
+            rng[:, :] = streams
             return k + 1, cause, (k + 1) * dt_s
+    rng[:, :] = streams
     return n_steps + 1, 0, 0.0
 
 
@@ -131,7 +156,8 @@ def simulate_packed(ref, plant_kind, pp, ctrl_kind, cp, dp, sp, ap, rng, s_init,
                     diverged_at_s):
     """Simulate N robots in parallel; per-robot arrays have a leading axis of length N.
 
-    pp (N, 7), cp (N, P), dp (N, 4), sp (N, 10), ap (N, 8), rng (N, 4) uint64, s_init (N, 5),
+    pp (N, 7), cp (N, P), dp (N, 4), sp (N, 10), ap (N, 8), rng (N, N_STREAMS, 4) uint64,
+    s_init (N, 5),
     log (N, n, N_LOG) when record (else any (1, 1, N_LOG)), acc (N, 2, N_ACC),
     recovery_s (N, n_slips); outputs n_valid, cause (N,) int64 and diverged_at_s (N,).
     """
@@ -150,11 +176,8 @@ def simulate_packed(ref, plant_kind, pp, ctrl_kind, cp, dp, sp, ap, rng, s_init,
 
 def step_count(duration_s: float, dt_s: float) -> int:
     """Number of steps of dt_s in duration_s; refuses a duration that is not a whole number."""
-    for name, value in (("duration_s", duration_s), ("dt_s", dt_s)):
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise UserError(f"{name}: expected a number, got {value!r}")
-        if not math.isfinite(value) or value <= 0:
-            raise UserError(f"{name}: must be positive and finite, got {value!r}")
+    duration_s = DURATION_S.check("duration_s", duration_s)
+    dt_s = DT_S.check("dt_s", dt_s)
     if dt_s > duration_s:
         raise UserError(f"dt_s: {dt_s} s is longer than duration_s = {duration_s} s")
     n = round(duration_s / dt_s)
@@ -164,6 +187,40 @@ def step_count(duration_s: float, dt_s: float) -> int:
             f"({duration_s / dt_s:.4g} steps)"
         )
     return n
+
+
+def check_metrics(duration_s: float, steady_from_s: float, recovery_threshold_m: float) -> None:
+    """Refuse a steady window that starts at or after the end, or a bad recovery threshold."""
+    steady_from_s = STEADY_FROM_S.check("metrics.steady_from_s", steady_from_s)
+    RECOVERY_THRESHOLD_M.check("metrics.recovery_threshold_m", recovery_threshold_m)
+    if steady_from_s >= duration_s:
+        raise UserError(
+            f"metrics.steady_from_s: {steady_from_s} s is not before the end of the run "
+            f"(duration_s = {duration_s} s)"
+        )
+
+
+def refuse_no_ops(controller, plant, torque_noise: TorqueNoise) -> None:
+    """Refuse combinations that would silently do nothing, naming both keys."""
+    kinematic = plant.kind == PLANT_KINEMATIC
+    if not kinematic and not controller.produces_torque:
+        raise UserError('controller.kind: the kinematic controller makes no torques; use '
+                        'plant = "kinematic"')
+    if kinematic and controller.produces_torque:
+        raise UserError('controller.kind: a torque controller has no effect on plant = '
+                        '"kinematic", which follows the velocity command and never applies '
+                        'torques; use controller.kind = "kinematic" or plant = "dynamic"')
+    if kinematic and torque_noise.enabled:
+        raise UserError('disturbance.torque_noise.enabled: torque noise has no effect on '
+                        'plant = "kinematic", which never applies torques; set it to false')
+
+
+def check_initial_state(s: np.ndarray) -> None:
+    """Refuse a start, shape (N, 5), that breaks a rule of INITIAL_STATE (naming the key)."""
+    for j, (name, rule) in enumerate(INITIAL_STATE.items()):
+        bad = ~rule.holds(s[:, j])
+        if bad.any():
+            rule.check(f"initial.{name}", float(s[np.argmax(bad), j]))
 
 
 def available_memory_bytes() -> int:
@@ -219,8 +276,26 @@ def _rows(items: list, n: int, pack) -> np.ndarray:
     return np.broadcast_to(rows, (n, rows.shape[1])).copy()
 
 
+def _check_initial_values(initial_state) -> None:
+    """Each value of a start given as Python objects, by its key's rule (a float array, the
+    fast path, is checked by check_initial_state)."""
+    try:
+        rows = np.asarray(initial_state, dtype=object)
+    except ValueError:  # ragged
+        return
+    if rows.ndim in (1, 2) and rows.shape[-1] in (3, 5):
+        for row in rows.reshape(-1, rows.shape[-1]):
+            for (name, rule), value in zip(INITIAL_STATE.items(), row, strict=False):
+                rule.check(f"initial.{name}", value)
+
+
 def _initial_rows(initial_state, n: int) -> np.ndarray:
-    s = np.asarray(initial_state, dtype=float)
+    if not (isinstance(initial_state, np.ndarray) and initial_state.dtype.kind == "f"):
+        _check_initial_values(initial_state)
+    try:
+        s = np.asarray(initial_state, dtype=float)
+    except (TypeError, ValueError):
+        s = np.zeros((0, 0))  # the shape check below says what is wrong
     if s.ndim == 1:
         s = s[None, :]
     if s.ndim != 2 or s.shape[1] not in (3, 5):
@@ -229,11 +304,7 @@ def _initial_rows(initial_state, n: int) -> np.ndarray:
         )
     if s.shape[1] == 3:
         s = np.concatenate([s, np.zeros((s.shape[0], 2))], axis=1)
-    if not np.isfinite(s).all():
-        raise UserError("initial_state: values must be finite")
-    if (np.abs(s[:, :2]) > MAX_POSITION_M).any():
-        raise UserError(f"initial_state: the start lies outside the {MAX_POSITION_M:g} m box "
-                        "where runs count as diverged")
+    check_initial_state(s)
     if s.shape[0] not in (1, n):
         raise UserError(f"initial_state: batch of {s.shape[0]}, but another input has {n}")
     return np.broadcast_to(s, (n, 5)).copy()
@@ -265,9 +336,9 @@ def simulate_batch(
     plants one kind. With record=False only metrics are kept, and memory does not grow with N
     times the duration. A MuJoCo plant runs its robots one after the other (mujoco_plant.py).
     """
-    if integrator not in INTEGRATORS:
-        raise UserError(f"integrator: {integrator!r} is not one of {sorted(INTEGRATORS)}")
+    INTEGRATOR.check("integrator", integrator)
     n_steps = step_count(duration_s, dt_s)
+    check_metrics(duration_s, steady_from_s, recovery_threshold_m)
     noise = TorqueNoise(enabled=False) if torque_noise is None else torque_noise
     batches = {
         "controller": _batch("controller", controller),
@@ -285,16 +356,11 @@ def simulate_batch(
     ctrl0, plant0 = batches["controller"][0], batches["plant"][0]
     for ctrl in batches["controller"]:
         ctrl.shaping.check_step(dt_s)
-    if plant0.kind != PLANT_KINEMATIC and not ctrl0.produces_torque:
-        raise UserError(
-            f"controller: {type(ctrl0).__name__} makes no torques; use the kinematic plant"
-        )
-    seeds = batches["seed"]
-    for s in seeds:
-        if isinstance(s, bool) or not isinstance(s, (int, np.integer)) or s < 0:
-            raise UserError(f"seed: expected an integer >= 0, got {s!r}")
-    rng = np.stack([pcg64_state(int(s)) for s in seeds])
-    rng = np.broadcast_to(rng, (n, 4)).copy()
+    for noise_i in batches["torque_noise"]:
+        refuse_no_ops(ctrl0, plant0, noise_i)
+    seeds = [SEED.check("seed", s) for s in batches["seed"]]
+    rng = np.stack([pcg64_streams(s) for s in seeds])
+    rng = np.broadcast_to(rng, (n, N_STREAMS, 4)).copy()
     s_init = _initial_rows(initial_state, n)
 
     t_s = np.arange(n_steps + 1) * dt_s
@@ -303,8 +369,6 @@ def simulate_batch(
     ref_table = reference_table(reference, dt_s, n_steps)
     slips = Slips(enabled=False) if slips is None else slips
     slip_steps = slips.steps(dt_s, n_steps)
-    if not (steady_from_s >= 0 and math.isfinite(steady_from_s)):
-        raise UserError(f"metrics.steady_from_s: must be >= 0 and finite, got {steady_from_s!r}")
     steady_step = math.ceil(steady_from_s / dt_s - 1e-9)
 
     log = np.full((n, n_steps + 1, N_LOG) if record else (1, 1, N_LOG), np.nan)

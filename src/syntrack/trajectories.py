@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from syntrack.constraints import FINITE, POSITIVE, check_fields, ruled
 from syntrack.errors import UserError
 from syntrack.expressions import compile_formula
 from syntrack.jet import Jet, absolute, as_jet, cos, sin
@@ -34,6 +35,7 @@ from syntrack.jet import Jet, absolute, as_jet, cos, sin
 REF_X, REF_Y, REF_THETA, REF_V, REF_OMEGA, REF_DV, REF_DOMEGA = range(7)
 N_REF = 7
 SPEED_EPS_M_S = 1e-12
+CONSTANT = FINITE  # each value of an expression's [trajectory.constants]
 
 
 @dataclass(frozen=True)
@@ -147,9 +149,12 @@ class Square(Reference):
     A square with corners (0, +-a), (+-a, 0); the reference stops at each corner (v_r = 0).
     """
 
-    amplitude_m: float = 10.0
-    frequency_rad_s: float = 0.2
+    amplitude_m: float = ruled(10.0, POSITIVE)
+    frequency_rad_s: float = ruled(0.2, POSITIVE)
     kind: str = field(default="square", init=False, repr=False)
+
+    def __post_init__(self):
+        check_fields(self, "trajectory")
 
     def position(self, t):
         s, c = sin(self.frequency_rad_s * t), cos(self.frequency_rad_s * t)
@@ -164,9 +169,12 @@ class Square(Reference):
 class FigureEight(Reference):
     """The paper's figure-eight, eq. (27): x = a sin wt, y = a sin wt cos wt."""
 
-    amplitude_m: float = 10.0
-    frequency_rad_s: float = 0.2
+    amplitude_m: float = ruled(10.0, POSITIVE)
+    frequency_rad_s: float = ruled(0.2, POSITIVE)
     kind: str = field(default="figure-eight", init=False, repr=False)
+
+    def __post_init__(self):
+        check_fields(self, "trajectory")
 
     def position(self, t):
         s, c = sin(self.frequency_rad_s * t), cos(self.frequency_rad_s * t)
@@ -181,12 +189,15 @@ class FigureEight(Reference):
 class Circle(Reference):
     """x = cx + r cos(w t + phi), y = cy + r sin(w t + phi): counter-clockwise for w > 0."""
 
-    radius_m: float = 5.0
-    frequency_rad_s: float = 0.2
-    center_x_m: float = 0.0
-    center_y_m: float = 0.0
-    phase_rad: float = 0.0
+    radius_m: float = ruled(5.0, POSITIVE)
+    frequency_rad_s: float = ruled(0.2, FINITE)
+    center_x_m: float = ruled(0.0, FINITE)
+    center_y_m: float = ruled(0.0, FINITE)
+    phase_rad: float = ruled(0.0, FINITE)
     kind: str = field(default="circle", init=False, repr=False)
+
+    def __post_init__(self):
+        check_fields(self, "trajectory")
 
     def position(self, t):
         angle = self.frequency_rad_s * t + self.phase_rad
@@ -204,11 +215,14 @@ class Circle(Reference):
 class Line(Reference):
     """A straight line at constant speed: p = p0 + speed t (cos heading, sin heading)."""
 
-    speed_m_s: float = 1.0
-    heading_rad: float = 0.0
-    start_x_m: float = 0.0
-    start_y_m: float = 0.0
+    speed_m_s: float = ruled(1.0, FINITE)
+    heading_rad: float = ruled(0.0, FINITE)
+    start_x_m: float = ruled(0.0, FINITE)
+    start_y_m: float = ruled(0.0, FINITE)
     kind: str = field(default="line", init=False, repr=False)
+
+    def __post_init__(self):
+        check_fields(self, "trajectory")
 
     def position(self, t):
         s = self.speed_m_s * t
@@ -231,7 +245,8 @@ class ExpressionReference(Reference):
     kind: str = field(default="expression", init=False, repr=False)
 
     def __post_init__(self):
-        consts = dict(self.constants)
+        consts = {name: CONSTANT.check(f"trajectory.constants.{name}", value)
+                  for name, value in dict(self.constants).items()}
         object.__setattr__(self, "constants", consts)
         object.__setattr__(self, "_fx", compile_formula(self.x, consts, "trajectory.x"))
         object.__setattr__(self, "_fy", compile_formula(self.y, consts, "trajectory.y"))

@@ -23,7 +23,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
-from syntrack.controllers.cascade import check_derivative, check_gains, pack_controller
+from syntrack.constraints import FLAG, ruled
+from syntrack.controllers.cascade import DERIVATIVE, GAIN, check_controller, pack_controller
 from syntrack.controllers.layout import (
     CTRL_CASCADE_COMPUTED_TORQUE,
     CTRL_CASCADE_PI,
@@ -33,6 +34,7 @@ from syntrack.controllers.layout import (
     S_INT_V,
 )
 from syntrack.controllers.shaping import Shaping
+from syntrack.errors import UserError
 from syntrack.models import body_torques, saturate, wheel_torques
 from syntrack.robot import P_MAX_WHEEL_TORQUE, RobotParams
 
@@ -89,22 +91,24 @@ class CascadePI:
     PI's lag and oscillates (docs/baselines.md).
     """
 
-    k_x: float = 2.8
-    k_y: float = 0.1
-    k_theta: float = 0.1
-    bandwidth_rad_s: float = BANDWIDTH_RAD_S
-    integral_ratio: float = 0.25
+    k_x: float = ruled(2.8, GAIN)
+    k_y: float = ruled(0.1, GAIN)
+    k_theta: float = ruled(0.1, GAIN)
+    bandwidth_rad_s: float = ruled(BANDWIDTH_RAD_S, GAIN)
+    integral_ratio: float = ruled(0.25, GAIN)
     model: RobotParams = field(default_factory=RobotParams)
-    feedforward: bool = True
-    derivative: str = "analytic"
+    feedforward: bool = ruled(True, FLAG)
+    derivative: str = ruled("analytic", DERIVATIVE)
     shaping: Shaping = field(default_factory=Shaping)
     kind: int = field(default=CTRL_CASCADE_PI, init=False, repr=False)
     produces_torque = True
 
     def __post_init__(self):
-        check_gains(k_x=self.k_x, k_y=self.k_y, k_theta=self.k_theta,
-                    bandwidth_rad_s=self.bandwidth_rad_s, integral_ratio=self.integral_ratio)
-        check_derivative(self.derivative)
+        check_controller(self)
+        if self.derivative == "finite-difference" and not self.feedforward:
+            raise UserError("controller.derivative: 'finite-difference' has no effect with "
+                            "controller.feedforward = false (plain PI loops use no v_c', "
+                            "omega_c')")
 
     def gains(self) -> tuple[float, float, float, float]:
         """(kp_v, kp_omega, ki_v, ki_omega)."""
@@ -124,21 +128,19 @@ class CascadePI:
 class CascadeComputedTorque:
     """Law (19) with the backstepping computed-torque inner loop (gains K_v, K_w [1/s])."""
 
-    k_x: float = 2.8
-    k_y: float = 0.1
-    k_theta: float = 0.1
-    K_v_rad_s: float = BANDWIDTH_RAD_S
-    K_omega_rad_s: float = BANDWIDTH_RAD_S
+    k_x: float = ruled(2.8, GAIN)
+    k_y: float = ruled(0.1, GAIN)
+    k_theta: float = ruled(0.1, GAIN)
+    K_v_rad_s: float = ruled(BANDWIDTH_RAD_S, GAIN)
+    K_omega_rad_s: float = ruled(BANDWIDTH_RAD_S, GAIN)
     model: RobotParams = field(default_factory=RobotParams)
-    derivative: str = "analytic"
+    derivative: str = ruled("analytic", DERIVATIVE)
     shaping: Shaping = field(default_factory=Shaping)
     kind: int = field(default=CTRL_CASCADE_COMPUTED_TORQUE, init=False, repr=False)
     produces_torque = True
 
     def __post_init__(self):
-        check_gains(k_x=self.k_x, k_y=self.k_y, k_theta=self.k_theta, K_v_rad_s=self.K_v_rad_s,
-                    K_omega_rad_s=self.K_omega_rad_s)
-        check_derivative(self.derivative)
+        check_controller(self)
 
     def pack(self) -> np.ndarray:
         return pack_controller(self.k_x, self.k_y, self.k_theta,
@@ -155,26 +157,22 @@ class CascadeSMC:
     boundary_v_m_s, boundary_omega_rad_s: boundary-layer widths.
     """
 
-    k_x: float = 2.8
-    k_y: float = 0.1
-    k_theta: float = 0.1
-    lambda_rad_s: float = BANDWIDTH_RAD_S
-    eta_v_m_s2: float = 0.16
-    eta_omega_rad_s2: float = 5.4
-    boundary_v_m_s: float = 0.02
-    boundary_omega_rad_s: float = 0.5
+    k_x: float = ruled(2.8, GAIN)
+    k_y: float = ruled(0.1, GAIN)
+    k_theta: float = ruled(0.1, GAIN)
+    lambda_rad_s: float = ruled(BANDWIDTH_RAD_S, GAIN)
+    eta_v_m_s2: float = ruled(0.16, GAIN)
+    eta_omega_rad_s2: float = ruled(5.4, GAIN)
+    boundary_v_m_s: float = ruled(0.02, GAIN)
+    boundary_omega_rad_s: float = ruled(0.5, GAIN)
     model: RobotParams = field(default_factory=RobotParams)
-    derivative: str = "analytic"
+    derivative: str = ruled("analytic", DERIVATIVE)
     shaping: Shaping = field(default_factory=Shaping)
     kind: int = field(default=CTRL_CASCADE_SMC, init=False, repr=False)
     produces_torque = True
 
     def __post_init__(self):
-        check_gains(k_x=self.k_x, k_y=self.k_y, k_theta=self.k_theta,
-                    lambda_rad_s=self.lambda_rad_s, eta_v_m_s2=self.eta_v_m_s2,
-                    eta_omega_rad_s2=self.eta_omega_rad_s2, boundary_v_m_s=self.boundary_v_m_s,
-                    boundary_omega_rad_s=self.boundary_omega_rad_s)
-        check_derivative(self.derivative)
+        check_controller(self)
 
     def pack(self) -> np.ndarray:
         return pack_controller(self.k_x, self.k_y, self.k_theta,

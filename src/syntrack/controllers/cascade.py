@@ -11,11 +11,11 @@ The kernels are in kinematic.py, synergetic.py and dispatch.py; baselines in bas
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from syntrack.constraints import POSITIVE, OneOf, check_fields, ruled
 from syntrack.controllers.layout import (
     C_DERIVATIVE,
     C_K_THETA,
@@ -34,20 +34,24 @@ from syntrack.controllers.shaping import Shaping
 from syntrack.errors import UserError
 from syntrack.robot import RobotParams
 
-
-def check_gains(**gains: float) -> None:
-    """Refuse non-numeric, non-finite or non-positive gains, naming the key."""
-    for name, value in gains.items():
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise UserError(f"controller.{name}: expected a number, got {value!r}")
-        if not math.isfinite(value) or value <= 0:
-            raise UserError(f"controller.{name}: must be positive and finite, got {value!r}")
+GAIN = POSITIVE  # every gain and time constant: positive and finite
+DERIVATIVE = OneOf(tuple(DERIVATIVES))
 
 
-def check_derivative(derivative: str) -> None:
-    if derivative not in DERIVATIVES:
+def check_controller(controller) -> None:
+    """Check a controller's ruled fields, its parts, and refuse settings that do nothing."""
+    check_fields(controller, "controller")
+    if not isinstance(controller.shaping, Shaping):
+        raise UserError(f"controller.shaping: expected a Shaping, got {controller.shaping!r}")
+    model = getattr(controller, "model", None)
+    if controller.produces_torque and not isinstance(model, RobotParams):
+        raise UserError(f"controller.model: expected a RobotParams, got {model!r}")
+    if getattr(controller, "derivative", None) == "finite-difference" and (
+            controller.shaping.enabled):
         raise UserError(
-            f"controller.derivative: {derivative!r} is not one of {sorted(DERIVATIVES)}"
+            "controller.derivative: 'finite-difference' (or controller.kind = "
+            "'cascade-synergetic-fd') has no effect with shaping.enabled = true: the inner loop "
+            "takes the shaped command's exact rate"
         )
 
 
@@ -72,15 +76,15 @@ class KinematicController:
     Gains: k_x [1/s], k_y [m^2/s], k_theta [m^2] (V adds m^2 and k_theta (1 - cos e_theta)).
     """
 
-    k_x: float = 2.8
-    k_y: float = 0.1
-    k_theta: float = 0.1
+    k_x: float = ruled(2.8, GAIN)
+    k_y: float = ruled(0.1, GAIN)
+    k_theta: float = ruled(0.1, GAIN)
     shaping: Shaping = field(default_factory=Shaping)
     kind: int = field(default=CTRL_KINEMATIC, init=False, repr=False)
     produces_torque = False
 
     def __post_init__(self):
-        check_gains(k_x=self.k_x, k_y=self.k_y, k_theta=self.k_theta)
+        check_controller(self)
 
     def pack(self) -> np.ndarray:
         return pack_controller(self.k_x, self.k_y, self.k_theta, shaping=self.shaping)
@@ -94,21 +98,19 @@ class CascadeSynergetic:
     believes about the robot; `derivative` is "analytic" or "finite-difference".
     """
 
-    k_x: float = 2.8
-    k_y: float = 0.1
-    k_theta: float = 0.1
-    T_v_s: float = 0.1
-    T_omega_s: float = 0.1
+    k_x: float = ruled(2.8, GAIN)
+    k_y: float = ruled(0.1, GAIN)
+    k_theta: float = ruled(0.1, GAIN)
+    T_v_s: float = ruled(0.1, GAIN)
+    T_omega_s: float = ruled(0.1, GAIN)
     model: RobotParams = field(default_factory=RobotParams)
-    derivative: str = "analytic"
+    derivative: str = ruled("analytic", DERIVATIVE)
     shaping: Shaping = field(default_factory=Shaping)
     kind: int = field(default=CTRL_CASCADE_SYNERGETIC, init=False, repr=False)
     produces_torque = True
 
     def __post_init__(self):
-        check_gains(k_x=self.k_x, k_y=self.k_y, k_theta=self.k_theta, T_v_s=self.T_v_s,
-                    T_omega_s=self.T_omega_s)
-        check_derivative(self.derivative)
+        check_controller(self)
 
     def pack(self) -> np.ndarray:
         return pack_controller(self.k_x, self.k_y, self.k_theta, (self.T_v_s, self.T_omega_s),

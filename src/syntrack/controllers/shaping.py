@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 from numba import njit
 
+from syntrack.constraints import FLAG, POSITIVE, POSITIVE_OR_INF, check_fields, ruled
 from syntrack.controllers.layout import N_SHAPING_PARAMS, PAPER_INNER_BANDWIDTH_RAD_S
 from syntrack.errors import UserError
 from syntrack.models import saturate
@@ -30,23 +31,17 @@ SHARE_V, SHARE_OMEGA = 0.3, 0.5  # of the wheel-torque budget |tau_v| + |tau_w| 
 class Shaping:
     """Bounds on the kinematic command [SI]; inf leaves a bound out. Disabled by default."""
 
-    enabled: bool = False
-    max_speed_m_s: float = math.inf
-    max_turn_rate_rad_s: float = math.inf
-    max_accel_m_s2: float = math.inf
-    max_angular_accel_rad_s2: float = math.inf
-    bandwidth_rad_s: float = 100.0
-    max_lateral_accel_m_s2: float = math.inf  # |v omega|: what the tyres can hold sideways
+    enabled: bool = ruled(False, FLAG)
+    max_speed_m_s: float = ruled(math.inf, POSITIVE_OR_INF)
+    max_turn_rate_rad_s: float = ruled(math.inf, POSITIVE_OR_INF)
+    max_accel_m_s2: float = ruled(math.inf, POSITIVE_OR_INF)
+    max_angular_accel_rad_s2: float = ruled(math.inf, POSITIVE_OR_INF)
+    bandwidth_rad_s: float = ruled(100.0, POSITIVE)
+    # |v omega|: what the tyres can hold sideways
+    max_lateral_accel_m_s2: float = ruled(math.inf, POSITIVE_OR_INF)
 
     def __post_init__(self):
-        for name in ("max_speed_m_s", "max_turn_rate_rad_s", "max_accel_m_s2",
-                     "max_angular_accel_rad_s2", "bandwidth_rad_s", "max_lateral_accel_m_s2"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise UserError(f"shaping.{name}: expected a number, got {value!r}")
-            if math.isnan(value) or value <= 0 or (name == "bandwidth_rad_s"
-                                                    and math.isinf(value)):
-                raise UserError(f"shaping.{name}: must be positive, got {value!r}")
+        check_fields(self, "shaping")
 
     def check_step(self, dt_s: float) -> None:
         """Refuse a follower that would be unstable at this control step (bandwidth dt < 2)."""

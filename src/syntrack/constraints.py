@@ -1,0 +1,157 @@
+"""Constraints on values, declared once, next to the field they constrain.
+
+A component declares each field's rule in its dataclass metadata (`ruled(default, rule)`);
+its `__post_init__` calls `check_fields`, and the scenario schema builds its pydantic fields
+from the same rules (`syntrack.scenario`), so a Python caller and a scenario file get the same
+message for the same bad value: `KEY: should be greater than 0, got -1.0`.
+
+Rules: `Number` (bounds, finite or not, integer or not), `OneOf` (a choice of strings) and
+`Flag` (a bool). A rule's `problem(value)` says what is wrong, or None; `check(key, value)`
+raises the one-line `UserError` and returns the value normalised (float, int, str or bool).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import numbers
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from syntrack.errors import UserError
+
+RULE = "syntrack.rule"  # the dataclass-metadata key of a field's rule
+
+
+def _fmt(bound: float) -> str:
+    return f"{bound:g}"
+
+
+@dataclass(frozen=True)
+class Number:
+    """A real number (or an integer) within bounds; NaN is always refused, inf unless allowed."""
+
+    gt: float | None = None
+    ge: float | None = None
+    le: float | None = None
+    finite: bool = True
+    integer: bool = False
+    note: str = ""  # why the bounds are where they are, said with a bound's message
+
+    def holds(self, values) -> np.ndarray:
+        """Elementwise: whether each of an array of floats keeps the rule (types not checked)."""
+        x = np.asarray(values, dtype=float)
+        ok = ~np.isnan(x) & (np.isfinite(x) if self.finite else True)
+        if self.gt is not None:
+            ok &= x > self.gt
+        if self.ge is not None:
+            ok &= x >= self.ge
+        if self.le is not None:
+            ok &= x <= self.le
+        if self.integer:
+            ok &= x == np.round(x)
+        return ok
+
+    def problem(self, value: Any) -> str | None:
+        if self.integer:
+            if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+                return f"should be a valid integer, got {value!r}"
+        elif isinstance(value, bool) or not isinstance(value, numbers.Real):
+            return f"should be a valid number, got {value!r}"
+        try:
+            x = float(value)
+        except OverflowError:
+            x = math.copysign(math.inf, value)
+        if self.finite and not math.isfinite(x):
+            return f"should be a finite number, got {value!r}"
+        note = f" ({self.note})" if self.note else ""
+        if self.gt is not None and not x > self.gt:
+            return f"should be greater than {_fmt(self.gt)}{note}, got {value!r}"
+        if self.ge is not None and not x >= self.ge:
+            return f"should be greater than or equal to {_fmt(self.ge)}{note}, got {value!r}"
+        if self.le is not None and not x <= self.le:
+            return f"should be less than or equal to {_fmt(self.le)}{note}, got {value!r}"
+        return None
+
+    def normalise(self, value: Any):
+        return int(value) if self.integer else float(value)
+
+    def check(self, key: str, value: Any):
+        """The value as a float (int if `integer`); raises `UserError` naming `key`."""
+        problem = self.problem(value)
+        if problem is not None:
+            raise UserError(f"{key}: {problem}")
+        return self.normalise(value)
+
+
+@dataclass(frozen=True)
+class OneOf:
+    """One of a few strings."""
+
+    options: tuple[str, ...]
+
+    def problem(self, value: Any) -> str | None:
+        if not isinstance(value, str) or value not in self.options:
+            return f"{value!r} is not one of {', '.join(self.options)}"
+        return None
+
+    def normalise(self, value: Any) -> str:
+        return str(value)
+
+    def check(self, key: str, value: Any) -> str:
+        problem = self.problem(value)
+        if problem is not None:
+            raise UserError(f"{key}: {problem}")
+        return self.normalise(value)
+
+
+@dataclass(frozen=True)
+class Flag:
+    """A bool (true or false; not 0 or 1)."""
+
+    def problem(self, value: Any) -> str | None:
+        return None if isinstance(value, bool) else f"should be a valid boolean, got {value!r}"
+
+    def normalise(self, value: Any) -> bool:
+        return bool(value)
+
+    def check(self, key: str, value: Any) -> bool:
+        problem = self.problem(value)
+        if problem is not None:
+            raise UserError(f"{key}: {problem}")
+        return self.normalise(value)
+
+
+Rule = Number | OneOf | Flag
+
+POSITIVE = Number(gt=0)  # > 0, finite
+POSITIVE_OR_INF = Number(gt=0, finite=False)  # > 0; inf: no limit
+NON_NEGATIVE = Number(ge=0)
+FINITE = Number()
+FRACTION = Number(gt=0, le=1)  # (0, 1]
+FLAG = Flag()
+
+
+def ruled(default: Any, rule: Rule) -> Any:
+    """A dataclass field with a default and its rule (read by `check_fields` and the schema)."""
+    return dataclasses.field(default=default, metadata={RULE: rule})
+
+
+def rule_of(component, name: str) -> Rule:
+    """The rule declared on a component's field."""
+    return next(f.metadata[RULE] for f in dataclasses.fields(component) if f.name == name)
+
+
+def ruled_fields(component) -> list[dataclasses.Field]:
+    """The fields of a component class that declare a rule, in declaration order."""
+    return [f for f in dataclasses.fields(component) if RULE in f.metadata]
+
+
+def check_fields(obj, table: str) -> None:
+    """Check every ruled field of a (frozen) dataclass instance and store its normalised value;
+    messages name `table.field`."""
+    for f in ruled_fields(type(obj)):
+        value = f.metadata[RULE].check(f"{table}.{f.name}", getattr(obj, f.name))
+        object.__setattr__(obj, f.name, value)
