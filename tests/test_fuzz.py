@@ -121,6 +121,32 @@ def _typos(name: str, breaks: bool = False) -> st.SearchStrategy[str]:
     return st.sampled_from(near)
 
 
+LITERALS = {"integrator": ["rk4", "euler"], "plant": ["dynamic", "kinematic", "mujoco"],
+            "source": ["true", "estimate"], "derivative": ["analytic", "finite-difference"]}
+
+
+@st.composite
+def field_values(draw, model: type[BaseModel], name: str, keys: st.SearchStrategy[str]):
+    """Mostly a plausible value for the field (near its default, so that loading gets past it
+    to the checks behind), one time in ten anything at all."""
+    if not draw(st.integers(0, 9)):
+        return draw(values(keys))
+    default = model.model_fields[name].default
+    if name in LITERALS:
+        return draw(st.sampled_from(LITERALS[name]))
+    if isinstance(default, bool):
+        return draw(st.booleans())
+    if isinstance(default, int):
+        return draw(st.sampled_from([default, default + 1, 0, 1, 2, 10]))
+    if isinstance(default, float) or default is None:
+        base = default if default is not None and math.isfinite(default) else 1.0
+        return draw(st.sampled_from([base, 2 * base, base / 2, -base, 0.0, math.inf])
+                    | st.floats(-1e3, 1e3))
+    if isinstance(default, str):
+        return draw(TEXT)
+    return draw(values(keys))
+
+
 @st.composite
 def tables(draw, model: type[BaseModel], keys: st.SearchStrategy[str], depth: int = 0) -> dict:
     """A raw table for `model`: some of its keys with near-miss values, typos, random keys."""
@@ -133,11 +159,11 @@ def tables(draw, model: type[BaseModel], keys: st.SearchStrategy[str], depth: in
         if sub is not None and depth < 2 and draw(st.integers(0, 4)):
             out[name] = draw(tables(sub, keys, depth + 1))
         else:
-            out[name] = draw(values(keys))
-    if fields and not draw(st.integers(0, 3)):
+            out[name] = draw(field_values(model, name, keys))
+    if fields and not draw(st.integers(0, 5)):
         out[draw(st.sampled_from(fields).flatmap(lambda n: _typos(n, breaks)))] = draw(
             values(keys))
-    if not draw(st.integers(0, 5)):
+    if not draw(st.integers(0, 9)):
         out[draw(keys)] = draw(values(keys))
     return out
 
@@ -200,10 +226,10 @@ def scenario_trees(draw, keys: st.SearchStrategy[str] = LINE) -> dict:
             out[name] = draw(expression_tables(keys)
                              | union_tables(sc.TRAJECTORY_KINDS, keys))
         elif (sub := _table(sc.Scenario.model_fields[name].annotation)) is not None:
-            out[name] = draw(tables(sub, keys) | values(keys))
+            out[name] = draw(tables(sub, keys) if draw(st.integers(0, 9)) else values(keys))
         else:
-            out[name] = draw(NUMBERS_NEAR_MISS | values(keys))
-    if not draw(st.integers(0, 4)):
+            out[name] = draw(field_values(sc.Scenario, name, keys))
+    if not draw(st.integers(0, 5)):
         out[draw(st.sampled_from(fields).flatmap(_typos) | keys)] = draw(values(keys))
     return out
 
