@@ -285,7 +285,7 @@ BAD_SPECS = [
     ("robot.mass_kg=normal:-1", "standard deviation must be positive"),
     ("robot.mass_kg=normal:abc", "'abc' is not a number or a percentage"),
     ("robot.mass_kg", "expected KEY=SPEC"),
-    ("robot.mass_kg=uniform:-30,1", "robot.mass_kg: must be positive"),
+    ("robot.mass_kg=uniform:-30,1", "}: robot.mass_kg: "),  # the run, its values, the key
 ]
 
 
@@ -339,8 +339,18 @@ def test_errors_of_a_study_name_the_run(tmp_path):
 
 
 def test_kinematic_plant_varies_only_what_it_uses():
-    s, _ = sc.load("paper-eight", ["plant=kinematic", "controller.kind=kinematic"])
+    s, _ = sc.load("paper-eight", ["plant=kinematic", "controller.kind=kinematic",
+                                   "disturbance.torque_noise.enabled=false"])
     with pytest.raises(UserError, match="'robot.mass_kg' cannot be varied"):
         mc.parse_variation("robot.mass_kg=uniform:-20%,+20%", s)
+    with pytest.raises(UserError, match="'disturbance.torque_noise.half_width' cannot be"):
+        mc.parse_variation("disturbance.torque_noise.half_width=uniform:0,1", s)
     assert mc.parse_variation("robot.wheel_radius_m=uniform:-5%,+5%", s).key == (
         "robot.wheel_radius_m")
+
+
+def test_noise_that_is_off_is_not_varied():
+    s, _ = short(["disturbance.torque_noise.enabled=false"])
+    with pytest.raises(UserError, match="disturbance.torque_noise.enabled is false, so varying "
+                                        "disturbance.torque_noise.half_width would change"):
+        mc.parse_variation("disturbance.torque_noise.half_width=uniform:0,1", s)

@@ -18,6 +18,7 @@ SCENARIOS = {
     "unshaped": ("paper-eight", SHORT),
     "shaped": ("mujoco-eight", ["plant=dynamic", *SHORT]),
     "kinematic-shaped": ("paper-eight", ["plant=kinematic", "controller.kind=kinematic",
+                                         "disturbance.torque_noise.enabled=false",
                                          "shaping.enabled=true", "robot.max_wheel_torque_Nm=10",
                                          "actuator.max_wheel_speed_rad_s=60", *SHORT]),
 }
@@ -31,8 +32,9 @@ FAMILIES = {
 SPREAD = {"initial.x_m": "uniform:-0.5,0.5", "initial.y_m": "uniform:1.5,2.5",
           "initial.theta_rad": "uniform:-0.5,0.5", "initial.v_m_s": "uniform:0,0.5",
           "initial.omega_rad_s": "uniform:-0.5,0.5"}
+# the kinematic plant has no controller model and applies no torques to add noise to
 CASES = [(s, f) for s in SCENARIOS for f in FAMILIES
-         if not (s == "kinematic-shaped" and f == "controller.model")]  # it has no model
+         if not (s == "kinematic-shaped" and f in ("controller.model", "torque-noise"))]
 
 
 def family_keys(scenario, family: str) -> list[str]:

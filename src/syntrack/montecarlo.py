@@ -55,6 +55,7 @@ from syntrack.metrics import METRIC_NAMES, WINDOWS
 from syntrack.scenario import RobotSpec, Scenario, Setup
 
 _ROBOT_KEYS = tuple(k for k in RobotSpec.model_fields if k != "max_wheel_torque_Nm")
+_NOISE_KEYS = ("force_mean_N", "torque_mean_Nm", "half_width")
 
 
 def variable_keys(scenario: Scenario) -> tuple[str, ...]:
@@ -65,12 +66,12 @@ def variable_keys(scenario: Scenario) -> tuple[str, ...]:
     model = (tuple(f"controller.model.{k}" for k in _ROBOT_KEYS)
              if hasattr(controller, "model") else ())
     # the kinematic plant ignores masses and inertias: only its wheel geometry matters
-    robot = (("wheel_radius_m", "half_track_m") if scenario.plant == "kinematic"
-             else _ROBOT_KEYS)
+    kinematic = scenario.plant == "kinematic"
+    robot = ("wheel_radius_m", "half_track_m") if kinematic else _ROBOT_KEYS
+    # nor does it apply torques, so torque noise has nothing to act on
+    noise = () if kinematic else tuple(f"disturbance.torque_noise.{k}" for k in _NOISE_KEYS)
     return (
-        *(f"robot.{k}" for k in robot), *model, *gains,
-        "disturbance.torque_noise.force_mean_N", "disturbance.torque_noise.torque_mean_Nm",
-        "disturbance.torque_noise.half_width",
+        *(f"robot.{k}" for k in robot), *model, *gains, *noise,
         "initial.x_m", "initial.y_m", "initial.theta_rad", "initial.v_m_s", "initial.omega_rad_s",
     )
 
@@ -133,6 +134,10 @@ def parse_variation(assignment: str, scenario: Scenario) -> Variation:
         close = difflib.get_close_matches(key, keys, n=1)
         hint = f" (did you mean '{close[0]}'?)" if close else ""
         raise UserError(f"{where}: {key!r} cannot be varied{hint}")
+    if key.startswith("disturbance.torque_noise.") and not (
+            scenario.disturbance.torque_noise.enabled):
+        raise UserError(f"{where}: disturbance.torque_noise.enabled is false, so varying "
+                        f"{key} would change nothing")
     nominal = nominal_value(scenario, key)
     kind, _, args = spec.partition(":")
     if kind == "uniform":
