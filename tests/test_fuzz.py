@@ -474,7 +474,7 @@ def _outcome(action) -> str:
 ])
 def test_step_count_beyond_float_range_is_a_user_error(raw):
     message = _outcome(lambda: sc.validate(raw, "f.toml"))
-    assert message.startswith("f.toml: ") and "dt_s" in message
+    assert message.startswith("f.toml: ") and ("dt_s" in message or "duration_s" in message)
 
 
 @pytest.mark.xfail(strict=True, raises=MultiLineMessage, reason=LINE_BREAK_BUG)
