@@ -1,13 +1,18 @@
 """The `syntrack` command, run as a subprocess on built-in and checked-in scenarios."""
 
+import importlib.metadata
 import json
+import os
+import signal
 import subprocess
+import tomllib
 
 import numpy as np
 import pandas as pd
 import pytest
 
-from conftest import DATA, EXAMPLES
+from conftest import DATA, EXAMPLES, ROOT
+from syntrack import cli
 from syntrack.cli import main
 from syntrack.results import SIGNALS
 
@@ -121,3 +126,136 @@ def test_bad_input_as_a_process_has_no_traceback(syntrack_cmd, cli_env):
     assert p.returncode == 2
     assert "Traceback" not in p.stderr and p.stderr.count("\n") == 1
     assert "did you mean 'kx'" not in p.stderr and "unknown key" in p.stderr
+
+
+SHORT = ["--set", "duration_s=24"]  # the steady window (t >= 20 s) still inside the run
+
+
+def _tree(folder):
+    return sorted(str(p.relative_to(folder)) for p in folder.rglob("*"))
+
+
+COMMANDS = {  # each command, and the function that would do its simulation work
+    "run": (["run", "paper-eight", *SHORT], "syntrack.scenario.Setup.simulate"),
+    "montecarlo": (["montecarlo", "paper-eight", "--runs", "4", *SHORT],
+                   "syntrack.montecarlo.run_study"),
+    "compare": (["compare", "paper-eight", "--controllers", "cascade-pi", *SHORT],
+                "syntrack.compare.run_comparison"),
+}
+
+
+@pytest.mark.parametrize("command", COMMANDS)
+def test_existing_out_is_refused_before_anything_runs(command, tmp_path, capsys, monkeypatch):
+    argv, work = COMMANDS[command]
+
+    def must_not_run(*args, **kwargs):
+        raise AssertionError(f"{work} ran although --out was refused")
+
+    monkeypatch.setattr(work, must_not_run)
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "metrics.json").write_text("an earlier run")
+    code = main([*argv, "--out", str(out)])
+    err = capsys.readouterr().err
+    assert code == 2, err
+    assert err.count("\n") == 1 and err.startswith(f"error: --out {out}: exists and is not empty")
+    assert "--force" in err and "Traceback" not in err
+    assert _tree(tmp_path) == ["out", "out/metrics.json"]
+    assert (out / "metrics.json").read_text() == "an earlier run"
+
+
+def test_existing_out_refused_as_a_process_without_traceback(syntrack_cmd, cli_env, tmp_path):
+    (tmp_path / "old.txt").write_text("x")
+    p = run(syntrack_cmd, "run", "paper-eight", "--out", str(tmp_path), env=cli_env)
+    assert p.returncode == 2 and p.stdout == ""
+    assert p.stderr.count("\n") == 1 and "--force" in p.stderr and "Traceback" not in p.stderr
+    assert _tree(tmp_path) == ["old.txt"]
+
+
+def test_force_replaces_the_folder_as_a_whole(tmp_path):
+    out = tmp_path / "out"
+    assert main(["run", "paper-eight", *SHORT, "--quiet", "--out", str(out)]) == 0
+    assert len(list(out.glob("*.png"))) == 4
+    (out / "notes.txt").write_text("a file of mine")
+    assert main(["run", "paper-eight", *SHORT, "--no-plots", "--quiet", "--out", str(out)]) == 2
+    assert main(["run", "paper-eight", *SHORT, "--no-plots", "--quiet", "--force",
+                 "--out", str(out)]) == 0
+    assert _tree(out) == ["metrics.json", "scenario.toml", "timeseries.csv"]  # no stale figure
+    assert _tree(tmp_path) == ["out", *(f"out/{n}" for n in _tree(out))]  # nothing beside it
+    assert main(["run", "paper-eight", "--force", "--out", str(out / "metrics.json")]) == 2
+
+
+def _interrupt_while_writing_figures(monkeypatch, module, name, how):
+    """Make the figure writer write one file, then be interrupted (or fail)."""
+    import importlib
+
+    target = importlib.import_module(module)
+
+    def interrupted(*args, **kwargs):
+        out = next(a for a in args if hasattr(a, "mkdir"))
+        (out / "half-a-figure.png").write_bytes(b"\x89PNG")
+        if how == "SIGTERM":
+            os.kill(os.getpid(), signal.SIGTERM)  # main()'s handler raises here
+        elif how == "SIGINT":
+            raise KeyboardInterrupt
+        raise RuntimeError("a bug in the figures")
+
+    monkeypatch.setattr(target, name, interrupted)
+
+
+CASES = {"run": (["run", "paper-eight", *SHORT], "syntrack.plotting", "save_figures"),
+         "compare": (["compare", "paper-eight", "--controllers", "cascade-pi", *SHORT],
+                     "syntrack.plotting", "save_comparison_figures")}
+
+
+@pytest.mark.parametrize("how,code", [("SIGINT", 130), ("SIGTERM", 143)])
+@pytest.mark.parametrize("command", CASES)
+def test_an_interrupted_command_leaves_no_folder(command, how, code, tmp_path, monkeypatch,
+                                                 capsys):
+    argv, module, name = CASES[command]
+    _interrupt_while_writing_figures(monkeypatch, module, name, how)
+
+    def not_main(signum, frame):  # what a SIGTERM does without main()'s own handler
+        raise AssertionError("SIGTERM reached the handler outside main()")
+
+    before = signal.signal(signal.SIGTERM, not_main)
+    try:
+        assert main([*argv, "--quiet", "--out", str(tmp_path / "new" / "out")]) == code
+        assert signal.getsignal(signal.SIGTERM) is not_main  # main() put it back
+    finally:
+        signal.signal(signal.SIGTERM, before)
+    assert capsys.readouterr().err == f"syntrack: interrupted by {how}; nothing was written\n"
+    assert _tree(tmp_path) == []  # no folder, no staging folder, no parents it created
+
+
+def test_an_interrupted_force_keeps_the_earlier_folder_intact(tmp_path, monkeypatch):
+    out = tmp_path / "out"
+    assert main(["run", "paper-eight", *SHORT, "--no-plots", "--quiet", "--out", str(out)]) == 0
+    before = {n: (out / n).read_bytes() for n in _tree(out)}
+    _interrupt_while_writing_figures(monkeypatch, "syntrack.plotting", "save_figures", "SIGINT")
+    assert main(["run", "paper-eight", "--seed", "5", *SHORT, "--force", "--quiet",
+                 "--out", str(out)]) == 130
+    assert {n: (out / n).read_bytes() for n in _tree(out)} == before
+    assert _tree(tmp_path) == ["out", *(f"out/{n}" for n in before)]
+
+
+def test_a_failing_command_leaves_no_folder(tmp_path, monkeypatch):
+    _interrupt_while_writing_figures(monkeypatch, "syntrack.plotting", "save_figures", "bug")
+    with pytest.raises(RuntimeError, match="a bug in the figures"):
+        main(["run", "paper-eight", *SHORT, "--quiet", "--out", str(tmp_path / "out")])
+    assert _tree(tmp_path) == []
+
+
+def test_version(syntrack_cmd, cli_env):
+    p = run(syntrack_cmd, "--version", env=cli_env)
+    assert p.returncode == 0 and p.stderr == ""
+    assert p.stdout == f"syntrack {importlib.metadata.version('syntrack')}\n"
+
+
+def test_version_falls_back_to_pyproject_when_not_installed(monkeypatch):
+    def not_installed(name):
+        raise importlib.metadata.PackageNotFoundError(name)
+
+    monkeypatch.setattr(importlib.metadata, "version", not_installed)
+    pyproject = tomllib.loads((ROOT / "pyproject.toml").read_text())
+    assert cli.version() == pyproject["project"]["version"]

@@ -1,20 +1,67 @@
 """The `syntrack` command.
 
-Exit codes: 0 success, 2 bad input (one line on stderr, no traceback), 3 a run that diverged.
+Exit codes: 0 success, 2 bad input (one line on stderr, no traceback), 3 a run that diverged,
+130 interrupted (SIGINT, Ctrl-C), 143 terminated (SIGTERM). Outputs go through
+`syntrack.outputs`: written beside `--out` and renamed into place when complete, so an
+interrupted or failed command leaves no folder that looks complete. The one exception is
+`montecarlo`, which on an interruption keeps the runs completed so far (see `cmd_montecarlo`).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import shlex
+import shutil
+import signal
 import sys
 import time
+from contextlib import contextmanager
 from pathlib import Path
 
 from syntrack.errors import UserError
+from syntrack.outputs import StagedFolder, check_out, default_out
 
 EXIT_OK, EXIT_USAGE, EXIT_DIVERGED = 0, 2, 3
+EXIT_SIGINT, EXIT_SIGTERM = 128 + signal.SIGINT, 128 + signal.SIGTERM  # 130, 143
+PROGRESS_INTERVAL_S = 10.0  # the least time between two progress lines when not on a terminal
+LONG_STUDY_S = 3600.0  # a study estimated to take longer is said to, plainly
+
+
+class Terminated(BaseException):
+    """SIGTERM, raised in the main thread so that cleanup runs (a BaseException, like
+    KeyboardInterrupt, so that no `except Exception` swallows it)."""
+
+
+_INTERRUPTS = (KeyboardInterrupt, Terminated)
+
+
+def _signal_name(exc: BaseException) -> str:
+    return "SIGTERM" if isinstance(exc, Terminated) else "SIGINT"
+
+
+def _exit_code(exc: BaseException) -> int:
+    return EXIT_SIGTERM if isinstance(exc, Terminated) else EXIT_SIGINT
+
+
+def version() -> str:
+    """The installed distribution's version; from pyproject.toml in a source checkout that is
+    not installed; else "unknown"."""
+    from importlib.metadata import PackageNotFoundError
+    from importlib.metadata import version as installed_version
+
+    try:
+        return installed_version("syntrack")
+    except PackageNotFoundError:
+        pass
+    try:
+        import tomllib
+
+        pyproject = Path(__file__).resolve().parents[2] / "pyproject.toml"
+        return str(tomllib.loads(pyproject.read_text())["project"]["version"])
+    except (OSError, KeyError, ValueError):
+        return "unknown"
 
 
 class _Parser(argparse.ArgumentParser):
@@ -36,6 +83,8 @@ def _add_scenario_options(p: argparse.ArgumentParser) -> None:
 
 def _add_output_options(p: argparse.ArgumentParser, default_out: str) -> None:
     p.add_argument("--out", type=Path, default=None, help=f"output folder (default {default_out})")
+    p.add_argument("--force", action="store_true",
+                   help="replace an existing --out folder as a whole (refused without it)")
     p.add_argument("--no-plots", action="store_true", help="write no figures")
     p.add_argument("--quiet", action="store_true", help="print nothing on success")
 
@@ -72,6 +121,7 @@ def _positive_float(text: str) -> float:
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="syntrack", description="Trajectory tracking of differential-drive "
                      "robots: the paper's cascade synergetic controller and studies around it.")
+    parser.add_argument("--version", action="version", version=f"syntrack {version()}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     run = sub.add_parser("run", help="simulate one scenario; write metrics, time series, figures",
@@ -84,7 +134,9 @@ def build_parser() -> argparse.ArgumentParser:
     mc = sub.add_parser("montecarlo", help="N runs with sampled parameters: robustness study",
                         description="Simulate N runs of a scenario, run i with a seed derived "
                         "from --seed and i and with the --vary parameters sampled, and write "
-                        "runs.csv, summary.json, distribution plots and the worst run.")
+                        "runs.csv, summary.json, distribution plots and the worst run. "
+                        "Interrupted (Ctrl-C, SIGTERM), it keeps the completed runs: runs.csv "
+                        "and a summary.json that says \"complete\": false.")
     _add_scenario_options(mc)
     mc.add_argument("--runs", type=_positive_int, required=True, help="number of runs N")
     mc.add_argument("--vary", action="append", default=[], metavar="KEY=SPEC",
@@ -148,15 +200,13 @@ def cmd_show(args) -> int:
     return EXIT_OK
 
 
-def _output_folder(args, default_name: str) -> Path:
-    """--out (or runs/NAME), refused before any work if it cannot be a folder."""
-    out = args.out if args.out is not None else Path("runs") / default_name
-    for parent in (out, *out.parents):
-        if parent.exists():
-            if not parent.is_dir():
-                raise UserError(f"--out {out}: {parent} is a file, not a folder")
-            break
-    return out
+def _checked_out(args, default_name: str) -> Path:
+    """--out (or runs/NAME), refused before any work if it cannot take the results."""
+    return check_out(default_out(args.out, default_name), args.force)
+
+
+def _cannot_write(out: Path, exc: OSError) -> UserError:
+    return UserError(f"--out {out}: cannot write: {exc.strerror or exc}")
 
 
 def write_run(result, scenario, out: Path, plots: bool) -> list[Path]:
@@ -180,14 +230,16 @@ def cmd_run(args) -> int:
 
     scenario, label = _load(args)
     setup = Setup.of(scenario, label)
-    out = _output_folder(args, scenario.name)
-    started = time.perf_counter()
-    result = setup.simulate()
-    elapsed = time.perf_counter() - started
-    try:
-        write_run(result, scenario, out, plots=not args.no_plots)
-    except OSError as exc:
-        raise UserError(f"--out {out}: cannot write: {exc.strerror or exc}") from None
+    out = _checked_out(args, scenario.name)
+    with StagedFolder(out, args.force) as stage:
+        started = time.perf_counter()
+        result = setup.simulate()
+        elapsed = time.perf_counter() - started
+        try:
+            write_run(result, scenario, stage.path, plots=not args.no_plots)
+        except OSError as exc:
+            raise _cannot_write(out, exc) from None
+        stage.publish()
     m = result.metrics
     if m.diverged:
         print(f"syntrack run: {scenario.name} diverged at t = {m.diverged_at_s:g} s: "
@@ -211,6 +263,15 @@ def cmd_run(args) -> int:
 
 
 def cmd_montecarlo(args) -> int:
+    """The study, streamed to runs.csv chunk by chunk.
+
+    Interrupted (SIGINT or SIGTERM) after at least one chunk, it keeps what is done: the
+    folder is put in place with scenario.toml, runs.csv (the completed runs) and a
+    summary.json with "complete": false, the counts and the worst completed run with its
+    replay command, but without `worst/` and the figures: the worst run is not replayed, so
+    that stopping is immediate (replay it with the printed command). A second Ctrl-C while
+    that is saved is ignored. Exit 130 (SIGINT) or 143 (SIGTERM).
+    """
     from syntrack import montecarlo as mc
     from syntrack.scenario import Setup
 
@@ -218,39 +279,108 @@ def cmd_montecarlo(args) -> int:
     setup = Setup.of(scenario, label)
     variations = [mc.parse_variation(v, scenario) for v in args.vary]
     master_seed = scenario.seed
-    out = _output_folder(args, f"{scenario.name}-montecarlo")
-    started = time.perf_counter()
-    with _progress(args.runs, quiet=args.quiet) as advance:
-        study = mc.run_study(setup, args.runs, master_seed, variations, progress=advance)
-    elapsed = time.perf_counter() - started
-    summary = mc.summarize(study)
-    worst = study.worst_index()
-    replay = mc.replay_overrides(setup, variations, list(study.values[worst]),
-                                 study.seeds[worst])
-    summary["seed"] = master_seed
-    summary["worst_run"] = {"run": worst, "seed": study.seeds[worst],
-                            "replay": ["syntrack", "run", args.scenario,
-                                       *(["--no-disturbance"] if args.no_disturbance else []),
-                                       *[a for o in [*args.overrides, *replay]
-                                         for a in ("--set", o)]]}
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        (out / "scenario.toml").write_text(scenario.to_toml())
-        study.frame().to_csv(out / "runs.csv", index=False)
-        (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
-        worst_setup = Setup.of(_load(args, replay)[0], label)
-        worst_result = worst_setup.simulate()
-        write_run(worst_result, worst_setup.scenario, out / "worst", plots=not args.no_plots)
-        if not args.no_plots:
-            from syntrack.plotting import save_distribution_figures
+    out = _checked_out(args, f"{scenario.name}-montecarlo")
+    with StagedFolder(out, args.force) as stage:
+        rows_path = stage.path / "runs.csv"
+        progress = _StudyProgress(args.runs, setup.n_steps, quiet=args.quiet)
+        try:
+            (stage.path / "scenario.toml").write_text(scenario.to_toml())
+            # run 0 alone, untimed: loads the compiled loop and checks its sampled values
+            warm_up = stage.path / ".warm-up.csv"
+            progress.start(scenario.name, warm_up=lambda: mc.run_study(
+                setup, 1, master_seed, variations, warm_up))
+            warm_up.unlink(missing_ok=True)
+            mc.run_study(setup, args.runs, master_seed, variations, rows_path,
+                         progress=progress.advance)
+            elapsed = progress.close()
+            summary, replay = _study_summary(args, setup, variations, rows_path, master_seed)
+            (stage.path / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+            worst_setup = Setup.of(_load(args, replay)[0], label)
+            write_run(worst_setup.simulate(), worst_setup.scenario, stage.path / "worst",
+                      plots=not args.no_plots)
+            if not args.no_plots:
+                from syntrack.plotting import save_distribution_figures
 
-            save_distribution_figures(study.frame(), out, title=f"{scenario.name}: "
-                                      f"{args.runs} runs")
-    except OSError as exc:
-        raise UserError(f"--out {out}: cannot write: {exc.strerror or exc}") from None
+                save_distribution_figures(mc.read_rows(rows_path), stage.path,
+                                          title=f"{scenario.name}: {args.runs} runs")
+            stage.publish()
+        except OSError as exc:
+            raise _cannot_write(out, exc) from None
+        except _INTERRUPTS as exc:
+            progress.close()
+            with _signals_ignored():
+                return _keep_completed_runs(args, setup, variations, stage, master_seed, exc)
     if not args.quiet:
-        _print_summary(summary, args.runs, elapsed, out)
+        _print_summary(summary, elapsed, out)
     return EXIT_OK
+
+
+def _study_summary(args, setup, variations, rows_path: Path,
+                   master_seed: int) -> tuple[dict, list[str]]:
+    """summary.json from the written rows, with the command that replays the worst run; and
+    the --set overrides of that replay."""
+    from syntrack import montecarlo as mc
+
+    summary = mc.summarize(rows_path, variations, args.runs)
+    summary["seed"] = master_seed
+    worst = summary["worst_run"]
+    overrides = mc.replay_overrides(setup, variations,
+                                    [worst["values"][v.key] for v in variations], worst["seed"])
+    worst["replay"] = ["syntrack", "run", args.scenario,
+                       *(["--no-disturbance"] if args.no_disturbance else []),
+                       *[a for o in [*args.overrides, *overrides] for a in ("--set", o)]]
+    return summary, overrides
+
+
+def _has_rows(rows_path: Path) -> bool:
+    """Whether runs.csv holds at least one run (a header line and a row)."""
+    try:
+        with rows_path.open() as f:
+            return bool(f.readline()) and bool(f.readline().strip())
+    except OSError:
+        return False
+
+
+def _keep_completed_runs(args, setup, variations, stage: StagedFolder, master_seed: int,
+                         exc: BaseException) -> int:
+    """Put the completed runs in place after an interruption (see cmd_montecarlo)."""
+    name, code = _signal_name(exc), _exit_code(exc)
+    rows_path = stage.path / "runs.csv"
+    if not _has_rows(rows_path):
+        stage.discard()
+        print(f"syntrack montecarlo: interrupted by {name} before any run completed; nothing "
+              f"was written to {stage.out}", file=sys.stderr)
+        return code
+    for partial in ("worst", "distributions.png", "summary.json"):  # maybe half-written
+        path = stage.path / partial
+        if path.is_dir():
+            shutil.rmtree(path)
+        elif path.exists():
+            path.unlink()
+    summary, _ = _study_summary(args, setup, variations, rows_path, master_seed)
+    summary["interrupted"] = name
+    summary["not_written"] = ["worst/", "distributions.png"]
+    try:
+        (stage.path / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+        stage.publish()
+    except OSError as err:
+        raise _cannot_write(stage.out, err) from None
+    print(f"syntrack montecarlo: interrupted by {name}: kept {summary['runs']:,} of "
+          f"{summary['runs_planned']:,} runs in {stage.out} (runs.csv, summary.json with "
+          f"\"complete\": {json.dumps(summary['complete'])}; no worst/ or figures)",
+          file=sys.stderr)
+    return code
+
+
+@contextmanager
+def _signals_ignored():
+    """Ignore SIGINT and SIGTERM for a moment (while completed work is being saved)."""
+    held = {s: signal.signal(s, signal.SIG_IGN) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for s, handler in held.items():
+            signal.signal(s, handler)
 
 
 def cmd_compare(args) -> int:
@@ -260,25 +390,26 @@ def cmd_compare(args) -> int:
     if args.max_wheel_torque is not None:
         args.overrides = [*args.overrides, f"robot.max_wheel_torque_Nm={args.max_wheel_torque!r}"]
     scenario, label = _load(args)
-    out = _output_folder(args, f"{scenario.name}-compare")
-    started = time.perf_counter()
-    comparison = compare.run_comparison(scenario, label, names, args.runs)
-    elapsed = time.perf_counter() - started
-    limit = scenario.robot.max_wheel_torque_Nm
-    title = f"{scenario.name}, wheel-torque limit {limit:g} N m"
-    try:
-        import pandas as pd
+    out = _checked_out(args, f"{scenario.name}-compare")
+    with StagedFolder(out, args.force) as stage:
+        started = time.perf_counter()
+        comparison = compare.run_comparison(scenario, label, names, args.runs)
+        elapsed = time.perf_counter() - started
+        limit = scenario.robot.max_wheel_torque_Nm
+        title = f"{scenario.name}, wheel-torque limit {limit:g} N m"
+        try:
+            import pandas as pd
 
-        out.mkdir(parents=True, exist_ok=True)
-        (out / "scenario.toml").write_text(scenario.to_toml())
-        pd.DataFrame(comparison.table()).to_csv(out / "comparison.csv", index=False)
-        (out / "comparison.md").write_text(compare.markdown(comparison, title))
-        if not args.no_plots:
-            from syntrack.plotting import save_comparison_figures
+            (stage.path / "scenario.toml").write_text(scenario.to_toml())
+            pd.DataFrame(comparison.table()).to_csv(stage.path / "comparison.csv", index=False)
+            (stage.path / "comparison.md").write_text(compare.markdown(comparison, title))
+            if not args.no_plots:
+                from syntrack.plotting import save_comparison_figures
 
-            save_comparison_figures(comparison.examples, out, title=title)
-    except OSError as exc:
-        raise UserError(f"--out {out}: cannot write: {exc.strerror or exc}") from None
+                save_comparison_figures(comparison.examples, stage.path, title=title)
+        except OSError as exc:
+            raise _cannot_write(out, exc) from None
+        stage.publish()
     if not args.quiet:
         print(f"{title}: {len(names)} controllers x {args.runs} run(s) in {elapsed:.1f} s "
               f"-> {out}")
@@ -286,28 +417,99 @@ def cmd_compare(args) -> int:
     return EXIT_OK
 
 
-class _progress:
-    """A tqdm bar on a terminal, nothing otherwise; yields advance(n)."""
+def _duration(seconds: float) -> str:
+    """A duration for people: 12 s, 3.4 min, 2.1 h, 5.3 days."""
+    if not math.isfinite(seconds):
+        return "an unknown time"
+    for unit, size in (("days", 86400.0), ("h", 3600.0), ("min", 60.0)):
+        if seconds >= 1.5 * size:
+            return f"{seconds / size:.1f} {unit}"
+    return f"{seconds:.0f} s" if seconds >= 10 else f"{seconds:.2g} s"
 
-    def __init__(self, total: int, quiet: bool):
+
+class _StudyProgress:
+    """What a study prints on stderr while it runs (nothing with quiet).
+
+    Before it starts: runs x steps = robot-steps. After the first (short) chunk: an estimate of
+    the whole, said plainly when over LONG_STUDY_S with the number of runs that fit in an
+    hour. Then a tqdm bar on a terminal, else a line (runs done, rate, ETA) at most every
+    PROGRESS_INTERVAL_S. `clock` and `tty` are for tests.
+    """
+
+    def __init__(self, total_runs: int, n_steps: int, quiet: bool, stream=None,
+                 clock=time.monotonic, tty: bool | None = None):
+        self.total, self.n_steps, self.quiet = total_runs, n_steps, quiet
+        self.stream = sys.stderr if stream is None else stream
+        self.clock = clock
+        self.tty = self.stream.isatty() if tty is None else tty
+        self.done = 0
         self.bar = None
-        if not quiet and sys.stderr.isatty():
-            from tqdm import tqdm
+        self.started = self.last_line = self.clock()
 
-            self.bar = tqdm(total=total, unit="run", file=sys.stderr, dynamic_ncols=True)
+    def _say(self, line: str) -> None:
+        if self.bar is not None:
+            self.bar.write(line, file=self.stream)
+        else:
+            print(line, file=self.stream, flush=True)
 
-    def __enter__(self):
-        return self.bar.update if self.bar is not None else None
+    def start(self, name: str, warm_up=None) -> None:
+        """Run `warm_up` untimed (it loads the compiled loop, so that the first chunk times
+        the simulation alone; not needed with quiet), then print the size of the study."""
+        if not self.quiet:
+            if warm_up is not None:
+                warm_up()
+            self._say(f"{name}: {self.total:,} runs x {self.n_steps:,} steps = "
+                      f"{self.total * self.n_steps:,} robot-steps")
+        self.started = self.last_line = self.clock()
 
-    def __exit__(self, *exc):
+    def advance(self, n_runs: int) -> None:
+        """Called after each chunk with the number of runs it completed."""
+        first = self.done == 0
+        self.done += n_runs
+        if self.quiet:
+            return
+        now = self.clock()
+        elapsed = now - self.started
+        rate = self.done / elapsed if elapsed > 0 else math.inf
+        remaining_s = (self.total - self.done) / rate
+        if first and self.done < self.total:
+            total_s = self.total / rate
+            line = (f"first {self.done:,} runs in {_duration(elapsed)}: about "
+                    f"{_duration(total_s)} for all {self.total:,}")
+            if total_s > LONG_STUDY_S:
+                fit = max(1, int(rate * LONG_STUDY_S))
+                line += (f"; that is over an hour: use fewer runs (--runs {fit:,} takes about "
+                         "an hour), or Ctrl-C keeps the completed runs")
+            self._say(line)
+            if self.tty:
+                from tqdm import tqdm
+
+                self.bar = tqdm(total=self.total, initial=self.done, unit="run",
+                                file=self.stream, dynamic_ncols=True)
+            self.last_line = now
+            return
+        if self.bar is not None:
+            self.bar.update(n_runs)
+        elif now - self.last_line >= PROGRESS_INTERVAL_S and self.done < self.total:
+            self._say(f"  {self.done:,} of {self.total:,} runs ({100 * self.done / self.total:.0f}"
+                      f" %), {rate:.4g} runs/s, ETA {_duration(remaining_s)}")
+            self.last_line = now
+
+    def close(self) -> float:
+        """Close the bar; the seconds since the start."""
         if self.bar is not None:
             self.bar.close()
-        return False
+            self.bar = None
+        return self.clock() - self.started
 
 
-def _print_summary(summary: dict, n_runs: int, elapsed: float, out: Path) -> None:
+def _cell(value) -> str:
+    return f"{value:>10.4g}" if isinstance(value, (int, float)) else f"{value!s:>10}"
+
+
+def _print_summary(summary: dict, elapsed: float, out: Path) -> None:
     m = summary["metrics"]
-    print(f"{n_runs} runs in {elapsed:.1f} s -> {out}")
+    print(f"{summary['runs']} runs in {elapsed:.1f} s -> {out}")
     print(f"  {'metric':<38} {'mean':>10} {'std':>10} {'p5':>10} {'p50':>10} {'p95':>10} "
           f"{'max':>10}")
     for name in ("steady.rmse_position_m", "steady.max_position_error_m",
@@ -316,26 +518,49 @@ def _print_summary(summary: dict, n_runs: int, elapsed: float, out: Path) -> Non
         st = m.get(name)
         if st is None:
             continue
-        print(f"  {name:<38} " + " ".join(f"{st[k]:>10.4g}" for k in
+        print(f"  {name:<38} " + " ".join(_cell(st.get(k, "-")) for k in
                                           ("mean", "std", "p5", "p50", "p95", "max")))
+    n_runs = summary["runs"]
     d = summary["diverged"]
     print(f"  diverged: {d['count']} of {n_runs}" + (f" (seeds {d['seeds'][:5]}"
                                                     f"{' ...' if d['count'] > 5 else ''})"
                                                     if d["count"] else ""))
+    if summary.get("unrecovered_slip_runs"):
+        print(f"  runs with a slip not recovered from: {summary['unrecovered_slip_runs']}")
     print("  worst run: " + shlex.join(summary["worst_run"]["replay"]))
+
+
+def _raise_terminated(signum, frame):
+    raise Terminated()
+
+
+@contextmanager
+def _sigterm_raises():
+    """SIGTERM raises Terminated while the command runs (main thread only)."""
+    try:
+        previous = signal.signal(signal.SIGTERM, _raise_terminated)
+    except ValueError:  # not the main thread: leave signals alone
+        previous = None
+    try:
+        yield
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
-    try:
-        args = parser.parse_args(argv)
-        return args.handler(args)
-    except UserError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return EXIT_USAGE
-    except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
-        return 130
+    with _sigterm_raises():
+        try:
+            args = parser.parse_args(argv)
+            return args.handler(args)
+        except UserError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return EXIT_USAGE
+        except _INTERRUPTS as exc:
+            print(f"syntrack: interrupted by {_signal_name(exc)}; nothing was written",
+                  file=sys.stderr)
+            return _exit_code(exc)
 
 
 if __name__ == "__main__":

@@ -1,0 +1,194 @@
+"""`syntrack montecarlo` from the command line: outputs, progress, and interruption."""
+
+import io
+import json
+import signal
+import subprocess
+import threading
+
+import pytest
+
+from syntrack import cli
+from syntrack import montecarlo as mc
+from syntrack import scenario as sc
+from syntrack.cli import main
+
+# 2 s runs (400 steps), the steady window inside them, no slip before the end
+SHORT = ["--set", "duration_s=2", "--set", "metrics.steady_from_s=1"]
+VARY = ["--vary", "robot.mass_kg=uniform:-20%,+20%"]
+
+
+def _tree(folder):
+    return sorted(str(p.relative_to(folder)) for p in folder.rglob("*"))
+
+
+@pytest.mark.parametrize("sig,code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)],
+                         ids=["SIGINT", "SIGTERM"])
+def test_an_interrupted_study_keeps_its_completed_chunks(sig, code, syntrack_cmd, cli_env,
+                                                         tmp_path):
+    out, n_runs, seed = tmp_path / "mc", 200_000, 3
+    proc = subprocess.Popen(
+        [*syntrack_cmd, "montecarlo", "paper-eight", "--runs", str(n_runs), "--seed", str(seed),
+         *VARY, *SHORT, "--no-plots", "--out", str(out)],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=cli_env)
+    guard = threading.Timer(300, proc.kill)  # never hang the suite
+    guard.start()
+    try:
+        seen = []
+        for line in proc.stderr:  # the estimate comes after the first chunk is written
+            seen.append(line)
+            if line.startswith("first "):
+                proc.send_signal(sig)
+                break
+        stdout, rest = proc.communicate(timeout=300)
+    finally:
+        guard.cancel()
+        proc.kill()
+    err = "".join(seen) + rest
+    assert proc.returncode == code, err
+    name = signal.Signals(sig).name
+    last = err.strip().splitlines()[-1]
+    assert last.startswith(f"syntrack montecarlo: interrupted by {name}: kept ")
+    assert f"of {n_runs:,} runs in {out}" in last and "Traceback" not in err and stdout == ""
+    assert _tree(tmp_path) == ["mc", "mc/runs.csv", "mc/scenario.toml", "mc/summary.json"]
+
+    summary = json.loads((out / "summary.json").read_text())
+    kept = summary["runs"]
+    assert summary["complete"] is False and summary["runs_planned"] == n_runs
+    assert summary["interrupted"] == name and 0 < kept < n_runs
+    runs = mc.read_rows(out / "runs.csv")
+    assert len(runs) == kept and list(runs["run"]) == list(range(kept))
+    assert list(runs["seed"]) == [mc.run_seed(seed, i) for i in range(kept)]
+    assert runs["steady.rmse_position_m"].notna().all()
+    assert summary["worst_run"]["replay"][:3] == ["syntrack", "run", "paper-eight"]
+
+    # the kept rows are the study's own: the first chunk, byte for byte, as run here
+    scenario, label = sc.load("paper-eight", ["duration_s=2", "metrics.steady_from_s=1",
+                                              f"seed={seed}"])
+    variations = [mc.parse_variation(VARY[1], scenario)]
+    mc.run_study(sc.Setup.of(scenario, label), mc.FIRST_CHUNK_RUNS, seed, variations,
+                 tmp_path / "first.csv")
+    first = (tmp_path / "first.csv").read_text()
+    assert (out / "runs.csv").read_text().startswith(first)
+
+
+def test_interrupted_before_any_run_completed_leaves_nothing(tmp_path, capsys, monkeypatch):
+    def interrupted(setup, n_runs, master_seed, variations, rows_path, progress=None):
+        rows_path.write_text(",".join(mc.columns(variations)) + "\n")  # the header only
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(mc, "run_study", interrupted)
+    code = main(["montecarlo", "paper-eight", "--runs", "5", *SHORT, "--quiet",
+                 "--out", str(tmp_path / "mc")])
+    assert code == 130
+    assert capsys.readouterr().err == (
+        "syntrack montecarlo: interrupted by SIGINT before any run completed; nothing was "
+        f"written to {tmp_path / 'mc'}\n")
+    assert _tree(tmp_path) == []
+
+
+def test_interrupted_after_the_last_run_keeps_the_rows_without_worst(tmp_path, capsys,
+                                                                     monkeypatch):
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(cli, "write_run", interrupted)  # the worst run's replay
+    out = tmp_path / "mc"
+    assert main(["montecarlo", "paper-eight", "--runs", "6", *VARY, *SHORT, "--quiet",
+                 "--out", str(out)]) == 130
+    assert "kept 6 of 6 runs" in capsys.readouterr().err
+    assert _tree(out) == ["runs.csv", "scenario.toml", "summary.json"]
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["complete"] is True and summary["interrupted"] == "SIGINT"
+    assert summary["not_written"] == ["worst/", "distributions.png"]
+
+
+def test_study_outputs_summary_and_progress_on_a_pipe(syntrack_cmd, cli_env, tmp_path):
+    """A study whose slips are never recovered from (a 1 um threshold): the censored
+    statistics print as they are; progress goes to stderr as lines, no bar."""
+    out = tmp_path / "mc"
+    p = subprocess.run(
+        [*syntrack_cmd, "montecarlo", "paper-eight", "--runs", "40", *VARY, "--set",
+         "duration_s=24", "--set", "metrics.recovery_threshold_m=1e-6", "--out", str(out)],
+        capture_output=True, text=True, env=cli_env, timeout=300)
+    assert p.returncode == 0, p.stderr
+    err = p.stderr.splitlines()
+    assert err[0] == "paper-eight: 40 runs x 4,800 steps = 192,000 robot-steps"
+    assert err[1].startswith(f"first {mc.FIRST_CHUNK_RUNS} runs in ") and " for all 40" in err[1]
+    assert "\r" not in p.stderr and len(err) == 2
+    recovery = next(line for line in p.stdout.splitlines() if "max_recovery_time_s" in line)
+    assert recovery.split()[1:] == ["not", "recovered"] * 6
+    assert "runs with a slip not recovered from: 40" in p.stdout
+
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["complete"] is True and summary["runs"] == 40 and "interrupted" not in summary
+    assert summary["metrics"]["max_recovery_time_s"]["p95"] == "not recovered"
+    runs = mc.read_rows(out / "runs.csv")
+    worst = json.loads((out / "worst" / "metrics.json").read_text())
+    assert worst["steady"]["rmse_position_m"] == runs["steady.rmse_position_m"].max()
+    assert (out / "distributions.png").exists() and len(list((out / "worst").glob("*.png"))) == 4
+    assert [p.name for p in tmp_path.iterdir()] == ["mc"]  # nothing beside it
+
+
+class _Clock:
+    def __init__(self):
+        self.t = 0.0
+
+    def __call__(self):
+        return self.t
+
+
+class _Stream(io.StringIO):
+    """stderr that notes the clock at each line."""
+
+    def __init__(self, clock):
+        super().__init__()
+        self.clock, self.times = clock, []
+
+    def write(self, text):
+        self.times += [self.clock()] * text.count("\n")
+        return super().write(text)
+
+
+def test_progress_lines_at_most_every_interval_with_rate_and_eta():
+    clock = _Clock()
+    stream = _Stream(clock)
+    progress = cli._StudyProgress(10_000, 400, quiet=False, stream=stream, clock=clock,
+                                  tty=False)
+    progress.start("s")
+    clock.t = 1.0
+    progress.advance(100)  # the first chunk: 100 runs/s
+    while progress.done < 10_000:
+        clock.t += 3.0
+        progress.advance(300)
+    lines = stream.getvalue().splitlines()
+    assert lines[0] == "s: 10,000 runs x 400 steps = 4,000,000 robot-steps"
+    assert lines[1] == "first 100 runs in 1 s: about 1.7 min for all 10,000"
+    periodic = lines[2:]
+    assert len(periodic) >= 2
+    gaps = [b - a for a, b in zip(stream.times[1:], stream.times[2:], strict=False)]
+    assert min(gaps) >= cli.PROGRESS_INTERVAL_S
+    # 12 s after the estimate: 100 + 4 * 300 runs in 13 s
+    assert periodic[0] == "  1,300 of 10,000 runs (13 %), 100 runs/s, ETA 87 s"
+
+
+def test_an_estimate_over_an_hour_is_said_plainly():
+    clock = _Clock()
+    stream = _Stream(clock)
+    progress = cli._StudyProgress(1_000_000, 20_000, quiet=False, stream=stream, clock=clock,
+                                  tty=False)
+    progress.start("s")
+    clock.t = 2.0
+    progress.advance(32)  # 16 runs/s: 17 h for the whole
+    estimate = stream.getvalue().splitlines()[1]
+    assert estimate.startswith("first 32 runs in 2 s: about 17.4 h for all 1,000,000; that is "
+                               "over an hour: use fewer runs (--runs 57,600 takes about an hour)")
+
+
+def test_quiet_prints_nothing():
+    stream = _Stream(_Clock())
+    progress = cli._StudyProgress(100, 400, quiet=True, stream=stream, tty=False)
+    progress.start("s", warm_up=lambda: pytest.fail("no warm-up needed without an estimate"))
+    progress.advance(32)
+    progress.advance(68)
+    assert stream.getvalue() == ""
