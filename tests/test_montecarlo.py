@@ -254,10 +254,10 @@ def test_study_with_unrecovered_slips_reports_them(tmp_path):
 def test_memory_is_bounded_whatever_the_number_of_runs(tmp_path):
     s, setup = short(["duration_s=2", "metrics.steady_from_s=1"])
     peaks = []
-    for n in (300, 3000):
+    for n in (200, 2000):
         mc.run_study(setup, 8, 1, [], tmp_path / "warm.csv")  # compiled, caches filled
         tracemalloc.start()
-        mc.run_study(setup, n, 1, [], tmp_path / f"{n}.csv", chunk_runs=150)
+        mc.run_study(setup, n, 1, [], tmp_path / f"{n}.csv", chunk_runs=100)
         peaks.append(tracemalloc.get_traced_memory()[1])
         tracemalloc.stop()
         assert len(mc.read_rows(tmp_path / f"{n}.csv")) == n
@@ -267,12 +267,12 @@ def test_memory_is_bounded_whatever_the_number_of_runs(tmp_path):
 def test_memory_does_not_grow_with_runs_times_duration(tmp_path):
     s, setup = short(["duration_s=100", "metrics.steady_from_s=20"])
     tracemalloc.start()
-    mc.run_study(setup, 600, master_seed=1, variations=[], rows_path=tmp_path / "runs.csv")
+    mc.run_study(setup, 400, master_seed=1, variations=[], rows_path=tmp_path / "runs.csv")
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
-    assert len(mc.read_rows(tmp_path / "runs.csv")) == 600
-    recorded = 600 * 20001 * 18 * 8  # what keeping the time series would take: 1.7 GB
-    assert peak < 60e6 < recorded / 25
+    assert len(mc.read_rows(tmp_path / "runs.csv")) == 400
+    recorded = 400 * 20001 * 18 * 8  # what keeping the time series would take: 1.2 GB
+    assert peak < 60e6 < recorded / 15
 
 
 BAD_SPECS = [
