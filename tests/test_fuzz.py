@@ -384,8 +384,6 @@ def _parses_or_user_error(assignment: str, scenario: sc.Scenario) -> None:
         raise NonFiniteAccepted(f"{assignment!r} accepted as {v}")
 
 
-@pytest.mark.xfail(strict=True, raises=NonFiniteAccepted, reason=(
-    "bug: --vary accepts bounds that overflow to inf (uniform:1,1e999, normal:1e999)"))
 @fuzz(45)
 @example(base="paper-square", assignment="robot.mass_kg=uniform:1,1e999")
 @given(base=st.sampled_from(sorted(VARY_BASES)), assignment=vary_assignments(LINE))
@@ -502,8 +500,6 @@ def test_set_value_with_a_second_toml_line_is_not_silently_dropped():
     assert _outcome(lambda: sc.load("paper-square", ["seed=1\nname = 'other'"])) != "loaded"
 
 
-@pytest.mark.xfail(strict=True, raises=NonFiniteAccepted, reason=(
-    "bug: --vary accepts bounds that overflow to inf (uniform:1,1e999, normal:1e999)"))
 @pytest.mark.parametrize("assignment", [
     "robot.mass_kg=uniform:1,1e999",
     "robot.mass_kg=uniform:-1e999,1",

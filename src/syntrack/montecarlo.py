@@ -116,9 +116,15 @@ def _amount(text: str, nominal: float, where: str) -> tuple[float, bool]:
     if m := re.fullmatch(rf"({_NUMBER})%", text):
         if nominal == 0.0:
             raise UserError(f"{where}: a relative spread ({text}) of a nominal value of 0")
-        return float(m.group(1)) / 100.0 * abs(nominal), True
+        value = float(m.group(1)) / 100.0 * abs(nominal)
+        if not math.isfinite(value):
+            raise UserError(f"{where}: {text!r} is not a finite percentage")
+        return value, True
     if re.fullmatch(_NUMBER, text):
-        return float(text), False
+        value = float(text)
+        if not math.isfinite(value):  # 1e999 overflows to inf
+            raise UserError(f"{where}: {text!r} is not a finite number")
+        return value, False
     raise UserError(f"{where}: {text!r} is not a number or a percentage")
 
 
@@ -149,6 +155,8 @@ def parse_variation(assignment: str, scenario: Scenario) -> Variation:
             raise UserError(f"{where}: give both bounds as percentages or both as values")
         if rel_lo:
             lo, hi = nominal + lo, nominal + hi
+        if not (math.isfinite(lo) and math.isfinite(hi)):
+            raise UserError(f"{where}: the bounds {lo:g}, {hi:g} are not finite")
         if not lo < hi:
             raise UserError(f"{where}: the low bound {lo:g} is not below the high bound {hi:g}")
         return Variation(key, "uniform", low=lo, high=hi, nominal=nominal, text=assignment)
