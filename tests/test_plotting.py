@@ -145,3 +145,34 @@ def test_import_is_cheap():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_distribution_percentiles_count_unrecovered_runs_as_the_largest():
+    from syntrack.plotting import _censored_percentile
+
+    times = np.arange(1.0, 21.0)  # 20 runs, 1..20 s
+    none = np.zeros(20, dtype=bool)
+    assert _censored_percentile(times, none, 95) == np.percentile(times, 95)
+    one = none.copy()
+    one[0] = True  # the 1 s run in fact never recovered: it ranks last
+    assert _censored_percentile(times, one, 50) == np.percentile(np.r_[times[1:], 99.0], 50)
+    assert _censored_percentile(times, one, 95) is None  # p95 depends on it
+    assert _censored_percentile(times, one, 95) != np.percentile(times[1:], 95)  # not dropna
+
+
+def test_distribution_figure_marks_unrecovered_runs(tmp_path):
+    import pandas as pd
+
+    from syntrack.plotting import save_distribution_figures
+
+    n = 40
+    runs = pd.DataFrame({
+        "diverged": [False] * n,
+        "steady.rmse_position_m": np.linspace(0.1, 0.2, n),
+        "steady.max_position_error_m": np.linspace(0.2, 0.4, n),
+        "whole.max_abs_wheel_torque_Nm": np.linspace(5, 10, n),
+        "max_recovery_time_s": [np.nan] * 4 + list(np.linspace(1, 2, n - 4)),
+        "unrecovered_slips": [1] * 4 + [0] * (n - 4),
+    })
+    (path,) = save_distribution_figures(runs, tmp_path, title="censored")
+    assert path.stat().st_size > 0

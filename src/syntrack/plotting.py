@@ -301,6 +301,15 @@ DISTRIBUTION_METRICS = (
 )
 
 
+def _censored_percentile(values: np.ndarray, censored: np.ndarray, q: float) -> float | None:
+    """Percentile q of values (n,) where censored (n,) ones are only known to be larger than
+    all others; None when it depends on a censored value (it would look better than the data).
+    """
+    top = float(np.max(values[~censored], initial=0.0))
+    low, high = (np.percentile(np.where(censored, fill, values), q) for fill in (top, 1e300))
+    return float(low) if low == high else None
+
+
 def save_distribution_figures(runs, out_dir: pathlib.Path, title: str = "") -> list[pathlib.Path]:
     """Histograms of the main metrics over a Monte Carlo study's runs (`distributions.png`).
 
@@ -318,15 +327,27 @@ def save_distribution_figures(runs, out_dir: pathlib.Path, title: str = "") -> l
     axes = fig.subplots(2, 2)
     fig.subplots_adjust(left=0.08, right=0.97, bottom=0.08, top=0.88, hspace=0.35, wspace=0.25)
     for ax, (column, label) in zip(axes.ravel(), DISTRIBUTION_METRICS, strict=True):
-        values = ok[column].astype(float).to_numpy() if column in ok else np.zeros(0)
-        values = values[np.isfinite(values)]
+        every = ok[column].astype(float).to_numpy() if column in ok else np.zeros(0)
+        censored = np.zeros(every.size, dtype=bool)
+        if column == "max_recovery_time_s" and "unrecovered_slips" in ok:
+            censored = ok["unrecovered_slips"].to_numpy() > 0
+        kept = np.isfinite(every) | censored  # runs without slips have no recovery time
+        every, censored = every[kept], censored[kept]
+        values = every[~censored]
         if values.size:
             ax.hist(values, bins=min(50, max(5, values.size // 20)), color=_ROBOT_COLOR,
                     alpha=0.85)
             for q, style in ((50, "-"), (95, "--")):
-                ax.axvline(np.percentile(values, q), color="k", linestyle=style, linewidth=1,
-                           label=f"p{q}")
-            ax.legend(fontsize=8)
+                level = _censored_percentile(every, censored, q)
+                if level is None:
+                    ax.plot([], [], color="k", linestyle=style, label=f"p{q}: not recovered")
+                else:
+                    ax.axvline(level, color="k", linestyle=style, linewidth=1, label=f"p{q}")
+            if censored.any():
+                ax.text(0.98, 0.95, f"{int(censored.sum())} runs not recovered (not shown)",
+                        ha="right", va="top", fontsize=8, transform=ax.transAxes,
+                        bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.8})
+            ax.legend(fontsize=8, loc="center right")
         else:
             ax.text(0.5, 0.5, "no data", ha="center", va="center", transform=ax.transAxes)
         ax.xaxis.set_major_locator(MaxNLocator(5))
