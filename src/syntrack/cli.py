@@ -299,9 +299,10 @@ def cmd_montecarlo(args) -> int:
             write_run(worst_setup.simulate(), worst_setup.scenario, stage.path / "worst",
                       plots=not args.no_plots)
             if not args.no_plots:
-                from syntrack.plotting import save_distribution_figures
+                from syntrack.plotting import DISTRIBUTION_METRICS, save_distribution_figures
 
-                save_distribution_figures(mc.read_rows(rows_path), stage.path,
+                shown = [*(column for column, _ in DISTRIBUTION_METRICS), "diverged"]
+                save_distribution_figures(mc.read_rows(rows_path, shown), stage.path,
                                           title=f"{scenario.name}: {args.runs} runs")
             stage.publish()
         except OSError as exc:
@@ -324,6 +325,8 @@ def _study_summary(args, setup, variations, rows_path: Path,
     summary = mc.summarize(rows_path, variations, args.runs)
     summary["seed"] = master_seed
     worst = summary["worst_run"]
+    if worst is None:  # no run written
+        return summary, []
     overrides = mc.replay_overrides(setup, variations,
                                     [worst["values"][v.key] for v in variations], worst["seed"])
     worst["replay"] = ["syntrack", "run", args.scenario,
@@ -332,32 +335,26 @@ def _study_summary(args, setup, variations, rows_path: Path,
     return summary, overrides
 
 
-def _has_rows(rows_path: Path) -> bool:
-    """Whether runs.csv holds at least one run (a header line and a row)."""
-    try:
-        with rows_path.open() as f:
-            return bool(f.readline()) and bool(f.readline().strip())
-    except OSError:
-        return False
-
-
 def _keep_completed_runs(args, setup, variations, stage: StagedFolder, master_seed: int,
                          exc: BaseException) -> int:
     """Put the completed runs in place after an interruption (see cmd_montecarlo)."""
     name, code = _signal_name(exc), _exit_code(exc)
     rows_path = stage.path / "runs.csv"
-    if not _has_rows(rows_path):
+    summary = None
+    if rows_path.exists():
+        summary, _ = _study_summary(args, setup, variations, rows_path, master_seed)
+    if summary is None or summary["runs"] == 0:
         stage.discard()
         print(f"syntrack montecarlo: interrupted by {name} before any run completed; nothing "
               f"was written to {stage.out}", file=sys.stderr)
         return code
-    for partial in ("worst", "distributions.png", "summary.json"):  # maybe half-written
+    # what may be half-written
+    for partial in ("worst", "distributions.png", "summary.json", ".warm-up.csv"):
         path = stage.path / partial
         if path.is_dir():
             shutil.rmtree(path)
         elif path.exists():
             path.unlink()
-    summary, _ = _study_summary(args, setup, variations, rows_path, master_seed)
     summary["interrupted"] = name
     summary["not_written"] = ["worst/", "distributions.png"]
     try:
