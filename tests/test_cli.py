@@ -259,3 +259,14 @@ def test_version_falls_back_to_pyproject_when_not_installed(monkeypatch):
     monkeypatch.setattr(importlib.metadata, "version", not_installed)
     pyproject = tomllib.loads((ROOT / "pyproject.toml").read_text())
     assert cli.version() == pyproject["project"]["version"]
+
+
+def test_compare_with_the_kinematic_reference_on_a_noisy_scenario(tmp_path, capsys):
+    """paper-eight has torque noise on, which the kinematic plant refuses: the kinematic
+    reference runs without it (it applies no torques), every other controller with it."""
+    out = tmp_path / "cmp"
+    assert main(["compare", "paper-eight", "--controllers", "kinematic-ideal,cascade-pi",
+                 *SHORT, "--no-plots", "--quiet", "--out", str(out)]) == 0, capsys.readouterr()
+    table = pd.read_csv(out / "comparison.csv")
+    assert list(table["controller"]) == ["kinematic-ideal", "cascade-pi"]
+    assert (table["diverged"] == 0).all() and table["steady.rmse_position_m.mean"].notna().all()

@@ -2,10 +2,11 @@
 
 Each controller keeps the scenario's kinematic gains (k_x, k_y, k_theta) and model overrides,
 so only the inner loop differs; its own inner-loop gains take their documented defaults
-(docs/baselines.md). `kinematic-ideal` runs on the kinematic plant; every other controller on
-the scenario's plant (the dynamic model, or MuJoCo: `--set plant=mujoco`). Run i of every controller
-uses the seed `montecarlo.run_seed(S, i)`, S the scenario's seed, so each row aggregates runs
-that `syntrack run SCENARIO --set controller.kind=K --seed SEED` repeats one by one.
+(docs/baselines.md). `kinematic-ideal` runs on the kinematic plant, without torque noise (it
+applies no torques); every other controller on the scenario's plant (the dynamic model, or
+MuJoCo: `--set plant=mujoco`). Run i of every controller uses the seed
+`montecarlo.run_seed(S, i)`, S the scenario's seed, so each row aggregates runs that
+`syntrack run SCENARIO --set controller.kind=K --seed SEED` repeats one by one.
 """
 
 from __future__ import annotations
@@ -56,7 +57,8 @@ def parse_controllers(text: str | None) -> list[str]:
 
 def scenario_for(scenario: Scenario, name: str, label: str) -> Scenario:
     """The scenario with controller `name` (common gains and model kept) and its plant: the
-    kinematic plant for `kinematic-ideal`, else the scenario's (dynamic if it was kinematic)."""
+    kinematic plant, without torque noise, for `kinematic-ideal`, else the scenario's (dynamic
+    if it was kinematic)."""
     raw = scenario.model_dump()
     old = raw["controller"]
     new = {"kind": name, "k_x": old["k_x"], "k_y": old["k_y"], "k_theta": old["k_theta"]}
@@ -66,6 +68,8 @@ def scenario_for(scenario: Scenario, name: str, label: str) -> Scenario:
     raw["controller"] = new
     if kinematic:
         raw["plant"] = "kinematic"
+        # it never applies torques, so torque noise would do nothing (and is refused there)
+        raw["disturbance"]["torque_noise"]["enabled"] = False
     elif raw["plant"] == "kinematic":
         raw["plant"] = "dynamic"
     return validate(raw, label)
