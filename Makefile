@@ -16,8 +16,8 @@ $(STAMP): pyproject.toml requirements.lock
 	@touch $(STAMP)
 
 demo: $(STAMP)
-	$(VENV)/bin/syntrack run paper-square --out runs/paper-square
-	$(VENV)/bin/syntrack run paper-eight --out runs/paper-eight
+	$(VENV)/bin/syntrack run paper-square --force --out runs/paper-square
+	$(VENV)/bin/syntrack run paper-eight --force --out runs/paper-eight
 	@echo "figures and metrics in runs/paper-square and runs/paper-eight"
 
 # Every extra is installed here, so a skipped test fails the run (tests/conftest.py).

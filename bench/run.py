@@ -141,7 +141,7 @@ def cli_run_s(repeats: int) -> float:
     """Best wall time of `syntrack run paper-square` (figures and files included), cache warm."""
     exe = Path(sys.executable).parent / "syntrack"
     with tempfile.TemporaryDirectory() as out:
-        cmd = [str(exe), "run", "paper-square", "--quiet", "--out", out]
+        cmd = [str(exe), "run", "paper-square", "--quiet", "--force", "--out", out]
         subprocess.run(cmd, check=True)  # the first run may fill caches
         return best_of(lambda: subprocess.run(cmd, check=True), repeats)[0]
 
