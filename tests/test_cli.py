@@ -6,15 +6,19 @@ import os
 import signal
 import subprocess
 import tomllib
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
 
-from conftest import DATA, EXAMPLES, ROOT
 from syntrack import cli
 from syntrack.cli import main
 from syntrack.results import SIGNALS
+
+ROOT = Path(__file__).resolve().parents[1]
+DATA = ROOT / "tests" / "data"
+EXAMPLES = ROOT / "examples"
 
 
 def run(cmd, *args, env=None):

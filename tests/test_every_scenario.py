@@ -3,7 +3,7 @@ shortened to 20 s: no non-finite value in any output (the time series, the metri
 `syntrack run` writes, the latter over the first 5 s: writing the CSV is what takes the time),
 and no divergence. A combination the loader refuses must be one of
 the documented refusals, and its message names both keys. The MuJoCo scenarios' torque
-controllers run in tests/mujoco/test_every_kind.py.
+controllers run in tests/needs_mujoco/test_every_kind.py.
 """
 
 from __future__ import annotations
@@ -159,7 +159,7 @@ def cases():
                 plants = [own, "dynamic"] if own == "kinematic" else [own]
             for plant in plants:
                 if plant == "mujoco":
-                    continue  # tests/mujoco/test_every_kind.py
+                    continue  # tests/needs_mujoco/test_every_kind.py
                 for integrator in INTEGRATORS:
                     name = Path(source).stem
                     yield pytest.param(source, kind, integrator, plant,

@@ -1,4 +1,4 @@
-"""Actuators, sensing, delay, command shaping and the realism keys (MuJoCo: tests/mujoco/)."""
+"""Actuators, sensing, delay, command shaping and the realism keys (MuJoCo: tests/needs_mujoco/)."""
 
 import math
 
