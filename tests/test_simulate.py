@@ -3,18 +3,20 @@ divergence, options and input errors."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 
-from syntrack.controllers import CascadeSynergetic, KinematicController
+from syntrack.controllers import CascadePI, CascadeSynergetic, KinematicController
 from syntrack.disturbances import Slips, TorqueNoise
 from syntrack.errors import UserError
 from syntrack.metrics import N_ACC, accumulate_series, window_metrics
 from syntrack.models import DynamicPlant, KinematicPlant
 from syntrack.results import DIVERGENCE_CAUSES, LOG_SIGNALS, SIGNALS
 from syntrack.robot import RobotParams
+from syntrack.sensors import Sensors
 from syntrack.simulate import simulate, simulate_batch
 from syntrack.trajectories import ExpressionReference, FigureEight, Square
 
@@ -405,3 +407,32 @@ def test_a_heading_within_the_bound_runs_like_its_wrapped_heading():
     assert not runs[0].diverged
     np.testing.assert_allclose(runs[0].x_m, runs[1].x_m, atol=1e-6)
     np.testing.assert_allclose(runs[0].y_m, runs[1].y_m, atol=1e-6)
+
+
+# --- windows: a long run's reference is evaluated window by window ---------------------------
+
+
+@pytest.mark.parametrize("controller", [CascadeSynergetic(derivative="finite-difference"),
+                                        CascadePI()], ids=["synergetic-fd", "pi"])
+def test_results_do_not_depend_on_the_window_length(controller, monkeypatch):
+    """Everything a robot carries from one step to the next (state, wheel angles, controller,
+    estimator and delay memory, streams, pending slip) crosses a window boundary intact."""
+    from syntrack import trajectories
+
+    sensors = Sensors(source="estimate", encoder_ticks_per_rev=2048, encoder_noise_ticks=1.0,
+                      pose_noise_m=0.01, pose_period_s=0.5, delay_steps=3)
+    kw = dict(initial_state=[(0.0, 2.0, 0.0), (0.0, 2.0, 0.0)], torque_noise=TorqueNoise(),
+              slips=Slips(first_s=1.0, period_s=2.3), duration_s=12.0, steady_from_s=2.0,
+              seed=[5, 6], sensors=sensors)
+    controllers = [controller, dataclasses.replace(controller, k_theta=1e-300)]  # 2nd diverges
+    whole = simulate_batch(Square(), controllers, DynamicPlant(), **kw)
+    assert whole.diverged.tolist() == [False, True]
+    for steps in (997, 1000, 2401):  # 2 401 samples: one window; 1 000 and 997: several
+        monkeypatch.setattr(trajectories, "WINDOW_STEPS", steps)
+        for record in (True, False):
+            part = simulate_batch(Square(), controllers, DynamicPlant(), record=record, **kw)
+            assert part.metric_rows() == whole.metric_rows()
+            np.testing.assert_array_equal(part.recovery_s, whole.recovery_s)
+            if record:
+                np.testing.assert_array_equal(part.log, whole.log)
+                np.testing.assert_array_equal(part.reference_table, whole.reference_table)

@@ -58,11 +58,24 @@ def control_period(k, n_steps, dt_s, ref, ctrl_kind, cp, cs, dp, sp, es, delay_b
                    rng, x, y, theta, v, omega, wheel_right_rad, wheel_left_rad,
                    wheel_speed_right_rad_s, wheel_speed_left_rad_s, steady_step, acc, record,
                    log):
+    """control_period_at with the whole reference table, (n_steps + 1, N_REF): row k."""
+    return control_period_at(k, k, n_steps, dt_s, ref, ctrl_kind, cp, cs, dp, sp, es,
+                             delay_buffer, ap, pp, rng, x, y, theta, v, omega, wheel_right_rad,
+                             wheel_left_rad, wheel_speed_right_rad_s, wheel_speed_left_rad_s,
+                             steady_step, acc, record, log)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def control_period_at(k, row, n_steps, dt_s, ref, ctrl_kind, cp, cs, dp, sp, es, delay_buffer,
+                      ap, pp, rng, x, y, theta, v, omega, wheel_right_rad, wheel_left_rad,
+                      wheel_speed_right_rad_s, wheel_speed_left_rad_s, steady_step, acc, record,
+                      log):
     """Run the controller side of step k; returns
     (ok, tau_right, tau_left, d1, d2, v_cmd, omega_cmd, e_pos).
 
-    ref: the reference table (n_steps + 1, N_REF); cp, cs: controller parameters and memory;
-    dp, sp, ap, pp: packed noise, sensor, actuator and plant-robot parameters; es: estimator state;
+    ref: a window of the reference table (n, N_REF) whose `row` is step k's; cp, cs: controller
+    parameters and memory; dp, sp, ap, pp: packed noise, sensor, actuator and plant-robot
+    parameters; es: estimator state;
     delay_buffer: (max(1, delay), 4); rng: the robot's PCG64 streams, (N_STREAMS, 4) uint64
     (torque noise and sensors draw from their own rows); (x .. omega): the true state;
     wheel angles and speeds: the true ones; acc: (2, N_ACC); log: (n_steps + 1, N_LOG), row k
@@ -84,11 +97,12 @@ def control_period(k, n_steps, dt_s, ref, ctrl_kind, cp, cs, dp, sp, es, delay_b
                                     omega, wheel_right_rad, wheel_left_rad)
     else:
         xm, ym, thm, vm, wm = x, y, theta, v, omega
-    x_r = ref[k, 0]
-    y_r = ref[k, 1]
-    theta_r = ref[k, 2]
+    x_r = ref[row, 0]
+    y_r = ref[row, 1]
+    theta_r = ref[row, 2]
     e_x, e_y, e_theta, v_c, omega_c, tau_v, tau_omega, lyap = control_step(
-        ctrl_kind, cp, cs, dt_s, x_r, y_r, theta_r, ref[k, 3], ref[k, 4], ref[k, 5], ref[k, 6],
+        ctrl_kind, cp, cs, dt_s, x_r, y_r, theta_r, ref[row, 3], ref[row, 4], ref[row, 5],
+        ref[row, 6],
         xm, ym, thm, vm, wm,
     )
     if not (math.isfinite(v_c) and math.isfinite(omega_c) and math.isfinite(tau_v)

@@ -26,7 +26,7 @@ import numpy as np
 from numba import njit, prange
 
 from syntrack.actuators import Actuator
-from syntrack.closed_loop import control_period
+from syntrack.closed_loop import control_period_at
 from syntrack.constraints import NON_NEGATIVE, POSITIVE, Number, OneOf
 from syntrack.controllers.layout import N_CTRL_STATE
 from syntrack.disturbances import Slips, TorqueNoise
@@ -41,11 +41,19 @@ from syntrack.models import (
     step_kinematic,
 )
 from syntrack.pcg64 import N_STREAMS, pcg64_streams
-from syntrack.results import N_LOG, BatchResult, RunResult
+from syntrack.results import N_LOG, SIGNALS, BatchResult, RunResult
 from syntrack.robot import P_HALF_TRACK, P_WHEEL_RADIUS
 from syntrack.sensors import N_ESTIMATOR_STATE, S_DELAY, S_ESTIMATE, Sensors
-from syntrack.trajectories import Reference, reference_table
+from syntrack.trajectories import (
+    N_REF,
+    REF_THETA,
+    Reference,
+    reference_table,
+    reference_window,
+    windows,
+)
 
+N_RUN_STATE = 7  # what simulate_one carries between windows: x, y, theta, v, omega, wheels
 MAX_SPEED_M_S = 1e3
 MAX_TURN_RATE_RAD_S = 1e4
 MAX_POSITION_M = 1e7
@@ -84,48 +92,54 @@ def _divergence_cause(x, y, theta, v, omega):
     return 0
 
 
-@njit(cache=True, error_model="numpy")
-def simulate_one(ref, plant_kind, pp, ctrl_kind, cp, dp, sp, ap, rng, s_init, slip_steps,
-                 slip_dx_m, slip_dy_m, dt_s, n_steps, integrator, steady_step,
-                 recovery_threshold_m, record, log, acc, recovery_s):
-    """Simulate one robot; returns (n_valid, cause, diverged_at_s).
+RUNNING = -1  # the cause of a robot still running at the end of a window
 
-    ref: (n_steps+1, N_REF) reference table; pp, cp, dp, sp, ap: packed plant, controller,
-    noise, sensor and actuator parameters; rng: the PCG64 streams (N_STREAMS, 4) uint64,
-    advanced in place;
-    s_init: (5,) state; log: (n_steps+1, N_LOG), written when record; acc: (2, N_ACC);
-    recovery_s: (n_slips,).
+
+@njit(cache=True, error_model="numpy")
+def simulate_one(ref, k_first, plant_kind, pp, ctrl_kind, cp, dp, sp, ap, rng, state, cs, es,
+                 delay_buffer, counters, slip_steps, slip_dx_m, slip_dy_m, dt_s, n_steps,
+                 integrator, steady_step, recovery_threshold_m, record, log, acc, recovery_s):
+    """Simulate one robot over the window of steps k = k_first .. k_first + len(ref) - 1;
+    returns (n_valid, cause, diverged_at_s), cause RUNNING if the run goes on after it.
+
+    ref: the window's reference table (len, N_REF), row k - k_first for step k; pp, cp, dp,
+    sp, ap: packed plant, controller, noise, sensor and actuator parameters. Carried from one
+    window to the next, updated in place: rng, the PCG64 streams (N_STREAMS, 4) uint64; state
+    (N_RUN_STATE,): x, y, theta, v, omega and the wheel angles; cs, es: controller and
+    estimator memory; delay_buffer (>= max(1, delay), 4); counters (2,): the next slip and the
+    slip being recovered from (-1: none); acc (2, N_ACC); recovery_s (n_slips,).
+    log: (n_steps+1, N_LOG), row k written when record.
     """
     streams = rng.copy()  # the robot's own: a per-step row view touches no shared refcount
-    x, y, theta, v, omega = s_init[0], s_init[1], s_init[2], s_init[3], s_init[4]
+    x, y, theta, v, omega = state[0], state[1], state[2], state[3], state[4]
+    wheel_r, wheel_l = state[5], state[6]
     inv_r = 1.0 / pp[P_WHEEL_RADIUS]
     l_half = pp[P_HALF_TRACK]
     odometry = sp[S_ESTIMATE] != 0.0  # the true wheel angles matter only to the encoders
-    wheel_r = 0.0
-    wheel_l = 0.0
-    cs = np.zeros(N_CTRL_STATE)
-    es = np.zeros(N_ESTIMATOR_STATE)
-    delay_buffer = np.zeros((max(1, int(sp[S_DELAY])), 4))
     n_slips = slip_steps.shape[0]
-    next_slip = 0
-    pending = -1
-    for k in range(n_steps + 1):
+    next_slip = counters[0]
+    pending = counters[1]
+    k_last = k_first + ref.shape[0] - 1
+    n_valid, cause, diverged_at_s = n_steps + 1, RUNNING, 0.0
+    for k in range(k_first, k_last + 1):
         if next_slip < n_slips and slip_steps[next_slip] == k:
             x += slip_dx_m
             y += slip_dy_m
             pending = next_slip
             next_slip += 1
-        ok, tau_r, tau_l, d1, d2, v_cmd, omega_cmd, e_pos = control_period(
-            k, n_steps, dt_s, ref, ctrl_kind, cp, cs, dp, sp, es, delay_buffer, ap, pp, streams,
-            x, y, theta, v, omega, wheel_r, wheel_l, (v + l_half * omega) * inv_r,
-            (v - l_half * omega) * inv_r, steady_step, acc, record, log,
+        ok, tau_r, tau_l, d1, d2, v_cmd, omega_cmd, e_pos = control_period_at(
+            k, k - k_first, n_steps, dt_s, ref, ctrl_kind, cp, cs, dp, sp, es, delay_buffer,
+            ap, pp, streams, x, y, theta, v, omega, wheel_r, wheel_l,
+            (v + l_half * omega) * inv_r, (v - l_half * omega) * inv_r, steady_step, acc,
+            record, log,
         )
         if not ok:
-            rng[:, :] = streams
-            return k, 5, k * dt_s
+            n_valid, cause, diverged_at_s = k, 5, k * dt_s
+            break
         pending = track_recovery(recovery_s, pending, k, slip_steps, dt_s, e_pos,
                                  recovery_threshold_m)
         if k == n_steps:
+            cause = 0
             break
         theta_before = theta
         if plant_kind == PLANT_DYNAMIC:
@@ -141,33 +155,41 @@ def simulate_one(ref, plant_kind, pp, ctrl_kind, cp, dp, sp, ap, rng, s_init, sl
             turn = l_half * (theta - theta_before)
             wheel_r += (travel + turn) * inv_r
             wheel_l += (travel - turn) * inv_r
-        cause = _divergence_cause(x, y, theta, v, omega)
-        if cause != 0:
-            rng[:, :] = streams
-            return k + 1, cause, (k + 1) * dt_s
+        code = _divergence_cause(x, y, theta, v, omega)
+        if code != 0:
+            n_valid, cause, diverged_at_s = k + 1, code, (k + 1) * dt_s
+            break
     rng[:, :] = streams
-    return n_steps + 1, 0, 0.0
+    state[0], state[1], state[2], state[3], state[4] = x, y, theta, v, omega
+    state[5], state[6] = wheel_r, wheel_l
+    counters[0], counters[1] = next_slip, pending
+    return n_valid, cause, diverged_at_s
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
-def simulate_packed(ref, plant_kind, pp, ctrl_kind, cp, dp, sp, ap, rng, s_init, slip_steps,
-                    slip_dx_m, slip_dy_m, dt_s, n_steps, integrator, steady_step,
-                    recovery_threshold_m, record, log, acc, recovery_s, n_valid, cause,
-                    diverged_at_s):
-    """Simulate N robots in parallel; per-robot arrays have a leading axis of length N.
+def simulate_packed(ref, k_first, plant_kind, pp, ctrl_kind, cp, dp, sp, ap, rng, state, cs,
+                    es, delay_buffer, counters, slip_steps, slip_dx_m, slip_dy_m, dt_s, n_steps,
+                    integrator, steady_step, recovery_threshold_m, record, log, acc, recovery_s,
+                    n_valid, cause, diverged_at_s):
+    """Advance N robots in parallel over one window of steps (see simulate_one); robots whose
+    cause is no longer RUNNING are left alone. Per-robot arrays have a leading axis of length N:
 
     pp (N, 7), cp (N, P), dp (N, 4), sp (N, 10), ap (N, 8), rng (N, N_STREAMS, 4) uint64,
-    s_init (N, 5),
-    log (N, n, N_LOG) when record (else any (1, 1, N_LOG)), acc (N, 2, N_ACC),
-    recovery_s (N, n_slips); outputs n_valid, cause (N,) int64 and diverged_at_s (N,).
+    state (N, N_RUN_STATE), cs (N, N_CTRL_STATE), es (N, N_ESTIMATOR_STATE),
+    delay_buffer (N, D, 4), counters (N, 2) int64, log (N, n, N_LOG) when record (else any
+    (1, 1, N_LOG)), acc (N, 2, N_ACC), recovery_s (N, n_slips); outputs n_valid, cause (N,)
+    int64 (RUNNING until the robot's run ends) and diverged_at_s (N,).
     """
-    n = s_init.shape[0]
+    n = state.shape[0]
     for i in prange(n):
+        if cause[i] != RUNNING:
+            continue
         robot_log = log[i] if record else log[0]
         nv, c, td = simulate_one(
-            ref, plant_kind, pp[i], ctrl_kind, cp[i], dp[i], sp[i], ap[i], rng[i], s_init[i],
-            slip_steps, slip_dx_m, slip_dy_m, dt_s, n_steps, integrator, steady_step,
-            recovery_threshold_m, record, robot_log, acc[i], recovery_s[i],
+            ref, k_first, plant_kind, pp[i], ctrl_kind, cp[i], dp[i], sp[i], ap[i], rng[i],
+            state[i], cs[i], es[i], delay_buffer[i], counters[i], slip_steps, slip_dx_m,
+            slip_dy_m, dt_s, n_steps, integrator, steady_step, recovery_threshold_m, record,
+            robot_log, acc[i], recovery_s[i],
         )
         n_valid[i] = nv
         cause[i] = c
@@ -235,12 +257,25 @@ def available_memory_bytes() -> int:
     return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
 
 
-WRITE_OVERHEAD = 3.0  # the log, its DataFrame and the CSV writer's buffers (measured 2.7x)
+# Writing one recorded run out (`syntrack run`): its DataFrame of every signal, and the copies
+# the figures make (about 6 signals); and what the CSV writer, pandas and matplotlib take
+# whatever the length. Measured as the peak RSS of a fresh process (tests/test_soak.py): 574 B
+# per sample and 17 MB, for 20 001 to 400 001 samples.
+WRITTEN_COLUMNS = len(SIGNALS) + 6
+WRITE_BASE_BYTES = 17 * 2**20
+
+
+def memory_needed_bytes(n_robots: int, n_samples: int) -> int:
+    """Peak memory [bytes] of n_robots recorded runs of n_samples each, one of them then written
+    out: every robot's log (N_LOG signals), the reference table and time grid they share, and
+    the written run's columns."""
+    per_sample = 8 * (n_robots * N_LOG + N_REF + 1 + WRITTEN_COLUMNS)
+    return per_sample * n_samples + WRITE_BASE_BYTES
 
 
 def check_memory(n_robots: int, n_samples: int) -> None:
     """Refuse recorded time series that would not fit in memory once written out."""
-    need = WRITE_OVERHEAD * n_robots * n_samples * N_LOG * 8
+    need = memory_needed_bytes(n_robots, n_samples)
     have = available_memory_bytes()
     if need > 0.8 * have:
         raise UserError(
@@ -363,10 +398,8 @@ def simulate_batch(
     rng = np.broadcast_to(rng, (n, N_STREAMS, 4)).copy()
     s_init = _initial_rows(initial_state, n)
 
-    t_s = np.arange(n_steps + 1) * dt_s
     if record:
         check_memory(n, n_steps + 1)
-    ref_table = reference_table(reference, dt_s, n_steps)
     slips = Slips(enabled=False) if slips is None else slips
     slip_steps = slips.steps(dt_s, n_steps)
     steady_step = math.ceil(steady_from_s / dt_s - 1e-9)
@@ -375,7 +408,7 @@ def simulate_batch(
     acc = np.zeros((n, 2, N_ACC))
     recovery = np.full((n, slip_steps.shape[0]), np.nan)
     n_valid = np.zeros(n, dtype=np.int64)
-    cause = np.zeros(n, dtype=np.int64)
+    cause = np.full(n, RUNNING, dtype=np.int64)
     diverged_at = np.zeros(n)
     controllers = batches["controller"] * (n if len(batches["controller"]) == 1 else 1)
     sensor_rows = np.stack([
@@ -384,21 +417,27 @@ def simulate_batch(
             batches["sensors"] * (n if len(batches["sensors"]) == 1 else 1), controllers,
             batches["plant"] * (n if len(batches["plant"]) == 1 else 1), strict=True)
     ])
-    args = (
-        ref_table, np.int64(plant0.kind), _rows(batches["plant"], n, lambda p: p.pack()),
+    params = (
+        np.int64(plant0.kind), _rows(batches["plant"], n, lambda p: p.pack()),
         np.int64(ctrl0.kind), _rows(batches["controller"], n, lambda c: c.pack()),
         _rows(batches["torque_noise"], n, lambda d: d.pack()), sensor_rows,
-        _rows(batches["actuator"], n, lambda a: a.pack()), rng, s_init, slip_steps,
-        float(slips.dx_m), float(slips.dy_m), float(dt_s), np.int64(n_steps),
+        _rows(batches["actuator"], n, lambda a: a.pack()), rng,
+    )
+    tail = (
+        slip_steps, float(slips.dx_m), float(slips.dy_m), float(dt_s), np.int64(n_steps),
         np.int64(INTEGRATORS[integrator]), np.int64(steady_step), float(recovery_threshold_m),
         bool(record), log, acc, recovery, n_valid, cause, diverged_at,
     )
     if plant0.kind == PLANT_MUJOCO:
         from syntrack.mujoco_plant import simulate_mujoco
 
-        simulate_mujoco(batches["plant"] * (n if len(batches["plant"]) == 1 else 1), *args)
+        ref_table = reference_table(reference, dt_s, n_steps)
+        simulate_mujoco(batches["plant"] * (n if len(batches["plant"]) == 1 else 1), ref_table,
+                        *params, s_init, *tail)
     else:
-        simulate_packed(*args)
+        ref_table = _simulate_windows(reference, dt_s, n_steps, params, s_init, tail, cause,
+                                      record)
+    t_s = np.arange(n_steps + 1) * dt_s if record else np.zeros(0)
     return BatchResult(
         t_s=t_s,
         reference_table=ref_table,
@@ -413,6 +452,36 @@ def simulate_batch(
         slip_times_s=slip_steps * dt_s,
         steady_from_s=float(steady_from_s),
     )
+
+
+def _simulate_windows(reference, dt_s, n_steps, params, s_init, tail, cause,
+                      record) -> np.ndarray:
+    """Run simulate_packed window by window (trajectories.windows), each window's reference
+    evaluated only for it, so that memory does not grow with the duration when nothing is
+    recorded; `cause` is tail's. Returns the whole reference table when recorded, else an
+    empty one."""
+    n = s_init.shape[0]
+    sp = params[5]
+    state = np.zeros((n, N_RUN_STATE))
+    state[:, :5] = s_init
+    cs = np.zeros((n, N_CTRL_STATE))
+    es = np.zeros((n, N_ESTIMATOR_STATE))
+    delay_buffer = np.zeros((n, max(1, int(sp[:, S_DELAY].max())), 4))
+    counters = np.zeros((n, 2), dtype=np.int64)
+    counters[:, 1] = -1
+    parts, theta_r = [], 0.0
+    for first, last in windows(n_steps):
+        ref = reference_window(reference, dt_s, first, last, theta_r)
+        theta_r = float(ref[-1, REF_THETA])
+        simulate_packed(ref, np.int64(first), *params, state, cs, es, delay_buffer, counters,
+                        *tail)
+        if record:  # the whole table is kept, for the time series
+            parts.append(ref)
+        elif not (cause == RUNNING).any():
+            break
+    if not record:
+        return np.zeros((0, N_REF))
+    return parts[0] if len(parts) == 1 else np.concatenate(parts)
 
 
 def simulate(reference: Reference, controller, plant, **options) -> RunResult:

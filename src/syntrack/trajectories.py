@@ -67,8 +67,10 @@ def _as_array_jet(j, n: int) -> Jet:
     return Jet(*(np.broadcast_to(np.asarray(d, dtype=float), (n,)).copy() for d in j.derivatives))
 
 
-def unicycle_reference(t_s: np.ndarray, px: Jet, py: Jet) -> UnicycleReference:
-    """Unicycle reference from position jets at times t_s (shape (n,)), with the v_r = 0 rule."""
+def unicycle_reference(t_s: np.ndarray, px: Jet, py: Jet,
+                       theta_start_rad: float = 0.0) -> UnicycleReference:
+    """Unicycle reference from position jets at times t_s (shape (n,)), with the v_r = 0 rule;
+    `theta_start_rad` is held where no earlier sample defines the heading."""
     t_s = np.asarray(t_s, dtype=float)
     n = t_s.shape[0]
     px, py = _as_array_jet(px, n), _as_array_jet(py, n)
@@ -101,7 +103,7 @@ def unicycle_reference(t_s: np.ndarray, px: Jet, py: Jet) -> UnicycleReference:
     if not defined.all():
         idx = np.where(defined, np.arange(n), -1)
         np.maximum.accumulate(idx, out=idx)
-        theta = np.where(idx >= 0, theta[np.maximum(idx, 0)], 0.0)
+        theta = np.where(idx >= 0, theta[np.maximum(idx, 0)], theta_start_rad)
     ref = UnicycleReference(t_s, px.d0, py.d0, theta, v, omega, dv, domega)
     names = ("x_m", "y_m", "theta_rad", "v_m_s", "omega_rad_s", "dv_m_s2", "domega_rad_s2")
     bad = ~np.isfinite(np.stack([getattr(ref, name) for name in names]))
@@ -130,12 +132,13 @@ class Reference(ABC):
         t = Jet.variable(np.atleast_1d(np.asarray(t_s, dtype=float)))
         return self.position(t)
 
-    def evaluate(self, t_s) -> UnicycleReference:
-        """The unicycle reference at times t_s [s], shape (n,); callable one sample at a time."""
+    def evaluate(self, t_s, theta_start_rad: float = 0.0) -> UnicycleReference:
+        """The unicycle reference at times t_s [s], shape (n,); callable one sample at a time;
+        `theta_start_rad`: the heading before t_s[0], held where the heading is undefined."""
         t_s = np.atleast_1d(np.asarray(t_s, dtype=float))
         with np.errstate(all="ignore"):  # non-finite values are reported, with their time
             jets = self.position_jets(t_s)
-        return unicycle_reference(t_s, *jets)
+        return unicycle_reference(t_s, *jets, theta_start_rad=theta_start_rad)
 
     def to_dict(self) -> dict:
         """Scenario keys of this reference (for the resolved scenario file)."""
@@ -278,30 +281,51 @@ class FunctionReference(Reference):
         return as_jet(x), as_jet(y)
 
 
-_TABLE_CACHE_MAX_BYTES = 16 * 2**20
+WINDOW_STEPS = 32768  # samples per window of the reference table (1.8 MB): see reference_window
 
 
-@functools.lru_cache(maxsize=16)
-def _cached_table(reference: Reference, dt_s: float, n_steps: int) -> np.ndarray:
-    table = reference.evaluate(np.arange(n_steps + 1) * dt_s).table()
+def windows(n_steps: int) -> list[tuple[int, int]]:
+    """The windows (first, last) of k = 0 .. n_steps, inclusive, WINDOW_STEPS samples each (the
+    last one shorter): they depend on n_steps alone, so a run is the same alone or in a batch."""
+    return [(k, min(k + WINDOW_STEPS - 1, n_steps)) for k in range(0, n_steps + 1, WINDOW_STEPS)]
+
+
+@functools.lru_cache(maxsize=8)  # at most 15 MB of windows
+def _cached_window(reference: Reference, dt_s: float, first: int, last: int,
+                   theta_start_rad: float) -> np.ndarray:
+    return _window(reference, dt_s, first, last, theta_start_rad)
+
+
+def _window(reference, dt_s, first, last, theta_start_rad) -> np.ndarray:
+    table = reference.evaluate(np.arange(first, last + 1) * dt_s, theta_start_rad).table()
     table.flags.writeable = False
     return table
 
 
-def reference_table(reference: Reference, dt_s: float, n_steps: int) -> np.ndarray:
-    """The reference at t_k = k dt_s, k = 0 .. n_steps: shape (n_steps + 1, N_REF), read-only.
+def reference_window(reference: Reference, dt_s: float, first: int, last: int,
+                     theta_start_rad: float = 0.0) -> np.ndarray:
+    """The reference at t_k = k dt_s, k = first .. last: shape (last - first + 1, N_REF),
+    read-only. `theta_start_rad` is the heading before `first` (held where the reference's
+    heading is undefined; see the module's rule).
 
-    References are pure functions of time, so the table is computed once per (reference, grid)
-    and shared by every run and every robot of a batch (memoised for small tables).
+    A long run evaluates its reference window by window, so memory does not grow with its
+    duration. References are pure functions of time (evaluated elementwise), so a window is
+    computed once per (reference, grid) and shared by every robot of a batch (memoised).
     """
     try:
         hash(reference)
     except TypeError:
-        hashable = False
-    else:
-        hashable = (n_steps + 1) * N_REF * 8 <= _TABLE_CACHE_MAX_BYTES
-    if hashable:
-        return _cached_table(reference, float(dt_s), int(n_steps))
-    table = reference.evaluate(np.arange(n_steps + 1) * dt_s).table()
+        return _window(reference, dt_s, first, last, theta_start_rad)
+    return _cached_window(reference, float(dt_s), int(first), int(last), float(theta_start_rad))
+
+
+def reference_table(reference: Reference, dt_s: float, n_steps: int) -> np.ndarray:
+    """The reference at t_k = k dt_s, k = 0 .. n_steps: shape (n_steps + 1, N_REF), read-only;
+    the windows the simulator evaluates, joined."""
+    parts, theta = [], 0.0
+    for first, last in windows(n_steps):
+        parts.append(reference_window(reference, dt_s, first, last, theta))
+        theta = float(parts[-1][-1, REF_THETA])
+    table = parts[0] if len(parts) == 1 else np.concatenate(parts)
     table.flags.writeable = False
     return table

@@ -1,0 +1,91 @@
+"""Long runs: an hour simulated with metrics only keeps memory flat, and the memory check
+predicts what a recorded run really takes once written out as `syntrack run` writes it."""
+
+from __future__ import annotations
+
+import json
+import re
+import subprocess
+import sys
+import textwrap
+
+from syntrack import scenario as sc
+
+MB = 2**20
+
+
+def _status_bytes(key: str) -> int:
+    with open("/proc/self/status") as f:
+        return int(re.search(rf"^{key}:\s+(\d+) kB", f.read(), re.M).group(1)) * 1024
+
+
+def _peak_growth_bytes(fn) -> int:
+    """How far above the resident memory at the call fn's run peaks (the kernel's peak RSS,
+    reset first where /proc allows it)."""
+    base = _status_bytes("VmRSS")
+    try:
+        with open("/proc/self/clear_refs", "w") as f:
+            f.write("5")  # resets VmHWM to the current RSS
+    except OSError:
+        pass
+    fn()
+    return _status_bytes("VmHWM") - base
+
+
+def _metrics_only(duration_s: float):
+    s, label = sc.load("paper-square", [f"duration_s={duration_s}"])
+    batch = sc.Setup.of(s, label).simulate_batch(record=False)
+    assert not batch.diverged[0] and batch.n_valid[0] == round(duration_s / 0.005) + 1
+    return batch
+
+
+def test_an_hour_with_metrics_only_keeps_memory_flat():
+    """720 000 steps: a recorded series would take 144 MB, and evaluating the whole reference
+    at once peaked 190 MB above the start; the run now peaks the same as one half as long."""
+    _metrics_only(1800.0)  # compile, fill the caches and the allocator's pools
+    half = _peak_growth_bytes(lambda: _metrics_only(1800.0))
+    hour = _peak_growth_bytes(lambda: _metrics_only(3600.0))
+    assert hour - half < 8 * MB, (half / MB, hour / MB)
+    assert hour < 32 * MB, hour / MB
+
+
+_RECORDED_RUN = textwrap.dedent("""
+    import json, re, sys, tempfile
+    from pathlib import Path
+    from syntrack import scenario as sc
+    from syntrack.cli import write_run
+
+    def status(key):
+        with open("/proc/self/status") as f:
+            return int(re.search(rf"^{key}:\\s+(\\d+) kB", f.read(), re.M).group(1)) * 1024
+
+    def run(duration_s, folder):
+        s, label = sc.load("paper-eight", [f"duration_s={duration_s}",
+                                           "metrics.steady_from_s=5"])
+        setup = sc.Setup.of(s, label)
+        write_run(setup.simulate(), s, Path(folder) / "out", plots=True)
+        return setup
+
+    with tempfile.TemporaryDirectory() as d:
+        run(20.0, d + "/warm")  # imports, the compiled loop, the writers
+        base = status("VmRSS")
+        try:
+            open("/proc/self/clear_refs", "w").write("5")
+        except OSError:
+            pass
+        setup = run(float(sys.argv[1]), d)
+        print(json.dumps({"peak": status("VmHWM") - base, "samples": setup.n_steps + 1}))
+""")
+
+
+def test_the_memory_check_predicts_a_written_run_within_20_percent():
+    """A fresh process, so that the allocator's pools hold nothing from earlier tests."""
+    from syntrack.simulate import memory_needed_bytes
+
+    out = subprocess.run([sys.executable, "-c", _RECORDED_RUN, "200"], capture_output=True,
+                         text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    measured = json.loads(out.stdout.strip().splitlines()[-1])
+    predicted = memory_needed_bytes(1, measured["samples"])
+    assert measured["samples"] == 40001
+    assert abs(predicted / measured["peak"] - 1.0) < 0.2, (predicted / MB, measured["peak"] / MB)
