@@ -170,8 +170,8 @@ def test_compare_rows_equal_separate_runs():
         values = []
         for i in range(3):
             extra = [f"controller.kind={name}", f"seed={run_seed(s.seed, i)}"]
-            if name == "kinematic-ideal":
-                extra.append("plant=kinematic")
+            if name == "kinematic-ideal":  # torques, and so torque noise, never act there
+                extra += ["plant=kinematic", "disturbance.torque_noise.enabled=false"]
             s_i, lab = short(extra)
             values.append(sc.Setup.of(s_i, lab).simulate().metrics.steady["rmse_position_m"])
         assert table[name]["steady.rmse_position_m.mean"] == pytest.approx(np.mean(values),
