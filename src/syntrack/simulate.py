@@ -57,7 +57,8 @@ N_RUN_STATE = 7  # what simulate_one carries between windows: x, y, theta, v, om
 MAX_SPEED_M_S = 1e3
 MAX_TURN_RATE_RAD_S = 1e4
 MAX_POSITION_M = 1e7
-# Beyond this a heading's rounding (1e6 rad: 1.2e-10 rad per ulp) swamps the step's rotation
+# A start heading beyond this is a mistake: it only loses precision (measured on paper-eight:
+# the rounding of theta spoils the tracking from 1e14 rad, and the run diverges from 1e17 rad)
 MAX_HEADING_RAD = 1e6
 
 # The rules on simulate_batch's options, shared with the scenario schema (constraints.py).
@@ -72,7 +73,7 @@ INITIAL_STATE = {  # (x, y, theta, v, omega): a start that would count as diverg
     "x_m": Number(ge=-MAX_POSITION_M, le=MAX_POSITION_M, note=_DIVERGES),
     "y_m": Number(ge=-MAX_POSITION_M, le=MAX_POSITION_M, note=_DIVERGES),
     "theta_rad": Number(ge=-MAX_HEADING_RAD, le=MAX_HEADING_RAD,
-                        note="where the heading's rounding swamps a step's rotation"),
+                        note="a heading far from (-pi, pi] only loses precision"),
     "v_m_s": Number(ge=-MAX_SPEED_M_S, le=MAX_SPEED_M_S, note=_DIVERGES),
     "omega_rad_s": Number(ge=-MAX_TURN_RATE_RAD_S, le=MAX_TURN_RATE_RAD_S, note=_DIVERGES),
 }
