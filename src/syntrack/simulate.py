@@ -3,17 +3,22 @@
 Per control step k (t_k = k dt, k = 0 .. n_steps):
   1. a slip scheduled at k jumps the pose (before anything sees it);
   2. the controller side runs (closed_loop.control_period): the torque noise for
-     [t_k, t_k+1) is drawn from the robot's own PCG64 stream, the sensors give the
-     controller its view of the state, the controller commands, the delay line and the
-     actuators turn the command into applied wheel torques, the sample is logged and the
-     metrics accumulated;
+     [t_k, t_k+1) is drawn from the robot's torque-noise stream, the sensors (with noise from
+     their own stream) give the controller its view of the state, the controller commands,
+     the delay line and the actuators turn the command into applied wheel torques, the
+     sample is logged and the metrics accumulated;
   3. the plant advances one step (RK4 or explicit Euler) with torques and noise held, and the
      wheels turn by the distance travelled and the heading change.
 A robot whose state turns non-finite or absurd is stopped and flagged with the time and cause.
 
 Robots of a batch run in parallel (numba prange) and independently: run i of a batch is the
-same run alone, bit for bit. The whole loop is compiled and cached on disk (numba cache=True),
-so a second process does not compile again.
+same run alone, bit for bit. The loop runs window by window (trajectories.windows), each
+window's reference evaluated alone, so a run with metrics only takes the same memory whatever
+its duration; the windows depend on the number of steps alone, never on the batch.
+The whole loop is compiled and cached on disk (numba cache=True), so a second process does
+not compile again. The options are checked by the rules declared here (DURATION_S ..
+INITIAL_STATE), which the scenario schema applies too: a file and a Python caller get the same
+message for the same bad value.
 """
 
 from __future__ import annotations
@@ -369,8 +374,10 @@ def simulate_batch(
     `controller`, `plant`, `torque_noise`, `actuator`, `sensors` and `seed` are one object
     (shared) or a sequence of N; `initial_state` has shape (5,) / (3,) or (N, 5) / (N, 3)
     (x [m], y [m], theta [rad], v [m/s], omega [rad/s]). All controllers share one kind, all
-    plants one kind. With record=False only metrics are kept, and memory does not grow with N
-    times the duration. A MuJoCo plant runs its robots one after the other (mujoco_plant.py).
+    plants one kind. With record=False only metrics are kept, memory does not grow with the
+    duration, and the result's t_s and reference_table are empty. Combinations that would
+    silently do nothing are refused (refuse_no_ops). A MuJoCo plant runs its robots one after
+    the other (mujoco_plant.py).
     """
     INTEGRATOR.check("integrator", integrator)
     n_steps = step_count(duration_s, dt_s)
