@@ -274,3 +274,21 @@ def test_compare_with_the_kinematic_reference_on_a_noisy_scenario(tmp_path, caps
     table = pd.read_csv(out / "comparison.csv")
     assert list(table["controller"]) == ["kinematic-ideal", "cascade-pi"]
     assert (table["diverged"] == 0).all() and table["steady.rmse_position_m.mean"].notna().all()
+
+
+def test_compare_on_a_shaped_scenario_leaves_out_the_finite_difference_variant(tmp_path, capsys):
+    """With shaping on, the inner loop takes the shaped command's exact rate, so
+    cascade-synergetic-fd would be cascade-synergetic under another name: the default set
+    leaves it out, and asking for it is refused naming both keys."""
+    out = tmp_path / "cmp"
+    shaped = ["--set", "plant=dynamic", *SHORT, "--no-plots", "--quiet"]
+    assert main(["compare", "mujoco-square", *shaped, "--out", str(out)]) == 0, (
+        capsys.readouterr())
+    names = list(pd.read_csv(out / "comparison.csv")["controller"])
+    assert "cascade-synergetic-fd" not in names and "cascade-synergetic" in names
+    assert len(names) == len(set(names)) == 5
+    capsys.readouterr()
+    assert main(["compare", "mujoco-square", *shaped, "--controllers", "cascade-synergetic-fd",
+                 "--out", str(tmp_path / "fd")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "shaping" in err and "cascade-synergetic-fd" in err, err

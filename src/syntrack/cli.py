@@ -153,7 +153,7 @@ def build_parser() -> argparse.ArgumentParser:
     cmp.add_argument("--controllers", default=None, metavar="A,B,...",
                      help="controller kinds, comma-separated (default: all of "
                      "kinematic-ideal, cascade-pi, cascade-computed-torque, cascade-smc, "
-                     "cascade-synergetic-fd, cascade-synergetic)")
+                     "cascade-synergetic-fd (not on a shaped scenario), cascade-synergetic)")
     cmp.add_argument("--runs", type=_positive_int, default=1, help="seeds per controller")
     cmp.add_argument("--max-wheel-torque", type=_positive_float, default=None, metavar="NM",
                      help="the same per-wheel torque limit [N m] for every controller")
@@ -387,6 +387,7 @@ def cmd_compare(args) -> int:
     if args.max_wheel_torque is not None:
         args.overrides = [*args.overrides, f"robot.max_wheel_torque_Nm={args.max_wheel_torque!r}"]
     scenario, label = _load(args)
+    names = names or compare.default_controllers(scenario)
     out = _checked_out(args, f"{scenario.name}-compare")
     with StagedFolder(out, args.force) as stage:
         started = time.perf_counter()

@@ -40,10 +40,18 @@ SUMMARY_METRICS = (
 )
 
 
-def parse_controllers(text: str | None) -> list[str]:
-    """`a,b,...` -> names, each a known controller; None -> all of CONTROLLERS."""
+def default_controllers(scenario: Scenario) -> list[str]:
+    """CONTROLLERS, less cascade-synergetic-fd on a shaped scenario: there the inner loop takes
+    the shaped command's exact rate, so it would be cascade-synergetic under another name (and
+    the scenario refuses it)."""
+    return [n for n in CONTROLLERS
+            if not (scenario.shaping.enabled and n == "cascade-synergetic-fd")]
+
+
+def parse_controllers(text: str | None) -> list[str] | None:
+    """`a,b,...` -> names, each a known controller; None -> None (default_controllers)."""
     if text is None:
-        return list(CONTROLLERS)
+        return None
     names = [n.strip() for n in text.split(",") if n.strip()]
     if not names:
         raise UserError("--controllers: expected a comma-separated list of controller kinds")
