@@ -24,6 +24,7 @@ from syntrack.controllers.shaping import Shaping
 from syntrack.disturbances import Slips, TorqueNoise
 from syntrack.errors import UserError
 from syntrack.models import DynamicPlant
+from syntrack.mujoco_plant import MuJoCoPlant
 from syntrack.robot import RobotParams
 from syntrack.sensors import Sensors
 from syntrack.simulate import INITIAL_STATE, simulate_batch
@@ -48,8 +49,10 @@ COMPONENTS = {
     Actuator: ("actuator", {}),
     Sensors: ("sensor", {"sensor": {"source": "estimate"}}),
     Shaping: ("shaping", {"shaping": {"enabled": True}}),
+    MuJoCoPlant: ("mujoco", {"plant": "mujoco"}),
 }
-PARTS = {"model", "shaping", "motor", "kind"}  # fields that are components, or the kind code
+# fields that are components, or the kind code
+PARTS = {"model", "shaping", "motor", "kind", "robot"}
 
 
 def bad_values(rule) -> list:

@@ -33,6 +33,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from syntrack.closed_loop import control_period
+from syntrack.constraints import NON_NEGATIVE, POSITIVE, Number, check_fields, ruled
 from syntrack.controllers.layout import N_CTRL_STATE
 from syntrack.errors import UserError
 from syntrack.metrics import track_recovery
@@ -69,18 +70,15 @@ class MuJoCoPlant:
     """The robot in MuJoCo; contact and stepping settings as in the scenario's [mujoco]."""
 
     robot: RobotParams = field(default_factory=RobotParams)
-    substeps: int = 5
-    wheel_friction: float = 1.0
-    caster_friction: float = 0.01
-    caster_distance_m: float = 0.25
-    caster_clearance_m: float = 0.001
+    substeps: int = ruled(5, Number(ge=1, le=100, integer=True))  # physics steps per control step
+    wheel_friction: float = ruled(1.0, POSITIVE)  # sliding friction coefficient
+    caster_friction: float = ruled(0.01, NON_NEGATIVE)
+    caster_distance_m: float = ruled(0.25, POSITIVE)  # front and rear, from the axle midpoint
+    caster_clearance_m: float = ruled(0.001, NON_NEGATIVE)  # gap under the casters at rest
     kind: int = field(default=PLANT_MUJOCO, init=False, repr=False)
 
     def __post_init__(self):
-        if isinstance(self.substeps, bool) or not isinstance(self.substeps, int) or not (
-                1 <= self.substeps <= 100):
-            raise UserError(f"mujoco.substeps: expected an integer in 1..100, got "
-                            f"{self.substeps!r}")
+        check_fields(self, "mujoco")
         if self.caster_friction > self.wheel_friction:
             raise UserError(f"mujoco.caster_friction: {self.caster_friction} above the wheels' "
                             f"{self.wheel_friction} (MuJoCo takes the larger friction of two "

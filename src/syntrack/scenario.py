@@ -32,11 +32,8 @@ from pydantic import (
 from syntrack.actuators import Actuator, DCMotor
 from syntrack.constraints import (
     FLAG,
-    NON_NEGATIVE,
-    POSITIVE,
     RULE,
     Flag,
-    Number,
     OneOf,
     Rule,
     ruled_fields,
@@ -224,14 +221,9 @@ ShapingSpec = _table(
     "ShapingSpec", "[shaping]: bounds on the kinematic command; omitted bounds come from the "
     "robot.", _fields(Shaping, optional=SHAPING_BOUNDS))
 
-# mujoco_plant.py does not declare its rules yet: until it does, they are declared here.
-_MUJOCO_RULES = {"substeps": Number(ge=1, le=100, integer=True), "wheel_friction": POSITIVE,
-                 "caster_friction": NON_NEGATIVE, "caster_distance_m": POSITIVE,
-                 "caster_clearance_m": NON_NEGATIVE}
 MuJoCoSpec = _table(
     "MuJoCoSpec", "[mujoco]: the physics-engine plant's contact and stepping settings.",
-    _fields(MuJoCoPlant) if ruled_fields(MuJoCoPlant) else _rule_fields(
-        _MUJOCO_RULES, {name: _default(MuJoCoPlant, name) for name in _MUJOCO_RULES}))
+    _fields(MuJoCoPlant))
 MetricsSpec = _table("MetricsSpec", "[metrics]", _rule_fields(
     {"steady_from_s": STEADY_FROM_S, "recovery_threshold_m": RECOVERY_THRESHOLD_M},
     {"steady_from_s": 20.0, "recovery_threshold_m": 0.05}))
