@@ -6,8 +6,10 @@ inf, booleans, unicode strings, arrays, tables, dates, times, datetimes), mixed 
 schema's own keys, near-miss names and near-miss values. Hypothesis runs derandomized with no
 example database, so a run reproduces on every machine; the budget is about 300 examples over
 the file. Keys and command-line text are drawn without line-break characters in the main
-tests, and with them in `test_line_breaks_*`, so that one known bug (user text quoted raw in
-messages) does not mask others. The explicit cases at the end are minimal reproductions.
+tests, and with them in `test_line_breaks_*`. The explicit cases at the end are minimal
+reproductions of what the fuzzing found (each fixed): user text with a line break split a
+message over lines, a subnormal dt_s overflowed the step count, `--vary` took bounds that
+overflow to inf, and `--set` dropped a second TOML line of its value.
 """
 
 from __future__ import annotations
@@ -425,12 +427,7 @@ def test_cli_show_with_random_set_exits_0_or_2_with_one_line(base, overrides, jo
 
 # --- line breaks in user text -----------------------------------------------------------------
 
-LINE_BREAK_BUG = ("bug: messages quote user text raw, so a key or --set/--vary text with a line "
-                  "break splits the error over lines (scenario._describe, apply_overrides, "
-                  "montecarlo.parse_variation)")
 
-
-@pytest.mark.xfail(strict=True, raises=MultiLineMessage, reason=LINE_BREAK_BUG)
 @fuzz(25)
 @example(surface="file", tree={"\r": []}, text="", base="paper-square")
 @given(surface=st.sampled_from(["file", "set", "vary", "show"]),
@@ -464,8 +461,6 @@ def _outcome(action) -> str:
     return "loaded"
 
 
-@pytest.mark.xfail(strict=True, raises=OverflowError, reason=(
-    "bug: simulate.step_count does round(duration_s / dt_s) on an infinite quotient"))
 @pytest.mark.parametrize("raw", [
     pytest.param({"duration_s": 1e308, "dt_s": 1e-10}, id="steps-overflow"),
     pytest.param({"dt_s": 5e-324}, id="subnormal-dt"),
@@ -475,7 +470,6 @@ def test_step_count_beyond_float_range_is_a_user_error(raw):
     assert message.startswith("f.toml: ") and ("dt_s" in message or "duration_s" in message)
 
 
-@pytest.mark.xfail(strict=True, raises=MultiLineMessage, reason=LINE_BREAK_BUG)
 @pytest.mark.parametrize("raw", [
     pytest.param({"a\nb": 1}, id="top-level"),
     pytest.param({"robot": {"ma\nss_kg": 1.0}}, id="in-table"),
@@ -485,7 +479,6 @@ def test_unknown_key_with_a_line_break_is_named_on_one_line(raw):
     assert "unknown key" in _outcome(lambda: sc.validate(raw, "f.toml"))
 
 
-@pytest.mark.xfail(strict=True, raises=MultiLineMessage, reason=LINE_BREAK_BUG)
 @pytest.mark.parametrize("assignment", [
     pytest.param("robot.mass\nkg=1", id="unknown-key"),
     pytest.param("name.x=1\n2", id="not-a-table"),
@@ -494,8 +487,6 @@ def test_set_with_a_line_break_is_refused_on_one_line(assignment):
     assert _outcome(lambda: sc.load("paper-square", [assignment])) != "loaded"
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "bug: parse_override reads `v = TEXT` as a TOML document, so a second line is dropped"))
 def test_set_value_with_a_second_toml_line_is_not_silently_dropped():
     assert _outcome(lambda: sc.load("paper-square", ["seed=1\nname = 'other'"])) != "loaded"
 
@@ -511,7 +502,6 @@ def test_vary_refuses_bounds_that_are_not_finite(assignment):
         "loaded")
 
 
-@pytest.mark.xfail(strict=True, raises=MultiLineMessage, reason=LINE_BREAK_BUG)
 @pytest.mark.parametrize("assignment", [
     "robot.mass_kg=uniform:x\n,2",
     "robot.mass_kg=normal:x\ny",

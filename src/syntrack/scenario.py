@@ -326,6 +326,8 @@ def parse_override(assignment: str) -> tuple[list[str], Any]:
     key = key.strip()
     if not sep or not key or any(not part for part in key.split(".")):
         raise UserError(f"--set {assignment!r}: expected KEY=VALUE, e.g. controller.k_x=2.0")
+    if len(text.strip().splitlines()) > 1:  # TOML would read the lines after as more keys
+        raise UserError(f"--set {assignment!r}: the value spans several lines; give one line")
     try:
         value = tomllib.loads(f"v = {text.strip()}")["v"]
     except tomllib.TOMLDecodeError:

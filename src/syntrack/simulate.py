@@ -62,6 +62,7 @@ N_RUN_STATE = 7  # what simulate_one carries between windows: x, y, theta, v, om
 MAX_SPEED_M_S = 1e3
 MAX_TURN_RATE_RAD_S = 1e4
 MAX_POSITION_M = 1e7
+MAX_STEPS = 1e12  # about two days of one robot at this loop's speed
 # A start heading beyond this is a mistake: it only loses precision (measured on paper-eight:
 # the rounding of theta spoils the tracking from 1e14 rad, and the run diverges from 1e17 rad)
 MAX_HEADING_RAD = 1e6
@@ -208,7 +209,11 @@ def step_count(duration_s: float, dt_s: float) -> int:
     dt_s = DT_S.check("dt_s", dt_s)
     if dt_s > duration_s:
         raise UserError(f"dt_s: {dt_s} s is longer than duration_s = {duration_s} s")
-    n = round(duration_s / dt_s)
+    steps = duration_s / dt_s
+    if not steps <= MAX_STEPS:  # also inf, when dt_s is subnormal
+        raise UserError(f"duration_s/dt_s: {steps:.3g} steps, more than the {MAX_STEPS:.0e} a "
+                        f"run may have")
+    n = round(steps)
     if abs(n * dt_s - duration_s) > 1e-9 * duration_s:
         raise UserError(
             f"duration_s: {duration_s} s is not a whole number of steps of dt_s = {dt_s} s "
