@@ -6,8 +6,9 @@ I_w = 0.0025 kg m^2, I_m = 0.0012 kg m^2, d = 0.05 m, R = 0.0975 m, l = 0.164 m.
 
 from __future__ import annotations
 
+import dataclasses
 import math
-from dataclasses import asdict, dataclass, fields
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -101,7 +102,7 @@ class RobotParams:
         unknown = set(changes) - {f.name for f in fields(self)}
         if unknown:
             raise UserError(f"robot: unknown parameter(s) {sorted(unknown)}")
-        return RobotParams(**{**asdict(self), **changes})
+        return dataclasses.replace(self, **changes)
 
     def to_dict(self) -> dict[str, float]:
-        return asdict(self)
+        return dataclasses.asdict(self)
