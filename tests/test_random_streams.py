@@ -9,7 +9,14 @@ import pytest
 from syntrack.controllers import CascadeSynergetic
 from syntrack.disturbances import TorqueNoise
 from syntrack.models import DynamicPlant
-from syntrack.pcg64 import N_STREAMS, STREAM_SENSORS, STREAM_TORQUE_NOISE, pcg64_streams
+from syntrack.pcg64 import (
+    N_STREAMS,
+    SAMPLING_SPAWN_KEY,
+    SPAWN_KEYS,
+    STREAM_SENSORS,
+    STREAM_TORQUE_NOISE,
+    pcg64_streams,
+)
 from syntrack.sensors import Sensors
 from syntrack.simulate import simulate, simulate_batch
 from syntrack.trajectories import FigureEight
@@ -56,8 +63,8 @@ def test_the_sensor_stream_is_a_child_of_the_seed():
         st = pcg64_streams(seed)
         assert st.shape == (N_STREAMS, 4) and st.dtype == np.uint64
         for row, bits in ((STREAM_TORQUE_NOISE, np.random.PCG64(seed)),
-                          (STREAM_SENSORS, np.random.PCG64(
-                              np.random.SeedSequence(seed, spawn_key=(STREAM_SENSORS,))))):
+                          (STREAM_SENSORS, np.random.PCG64(np.random.SeedSequence(
+                              seed, spawn_key=(SPAWN_KEYS[STREAM_SENSORS],))))):
             ref = bits.state["state"]
             assert (int(st[row, 0]) << 64) | int(st[row, 1]) == ref["state"]
             assert (int(st[row, 2]) << 64) | int(st[row, 3]) == ref["inc"]
@@ -80,3 +87,16 @@ def test_torque_noise_off_leaves_the_sensor_noise_draws_unchanged():
                                              torque_mean_Nm=0.0))]
     np.testing.assert_array_equal(runs[0].x_est_m, runs[1].x_est_m)
     np.testing.assert_array_equal(runs[0].x_m, runs[1].x_m)
+
+
+def test_monte_carlo_sampling_has_a_stream_of_its_own():
+    """The values a study samples for a run are not the bits of that run's sensor noise (or
+    torque noise): each source is seeded from its own spawn key."""
+    for seed in (0, 7, 2**62 + 5):
+        sampling = np.random.PCG64(np.random.SeedSequence(seed, spawn_key=(SAMPLING_SPAWN_KEY,)))
+        s = sampling.state["state"]
+        mask = (1 << 64) - 1
+        words = np.array([s["state"] >> 64, s["state"] & mask, s["inc"] >> 64, s["inc"] & mask],
+                         dtype=np.uint64)
+        for row in pcg64_streams(seed):
+            assert not np.array_equal(row, words)

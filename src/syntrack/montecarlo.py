@@ -52,6 +52,7 @@ import numpy as np
 
 from syntrack.errors import UserError
 from syntrack.metrics import METRIC_NAMES, WINDOWS
+from syntrack.pcg64 import SAMPLING_SPAWN_KEY
 from syntrack.scenario import RobotSpec, Scenario, Setup
 
 _ROBOT_KEYS = tuple(k for k in RobotSpec.model_fields if k != "max_wheel_torque_Nm")
@@ -178,7 +179,8 @@ def run_seed(master_seed: int, i: int) -> int:
 
 def sample_values(seed: int, variations: list[Variation]) -> list[float]:
     """The sampled values of a run, from a stream of its seed separate from its noise."""
-    rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence(seed, spawn_key=(1,))))
+    rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence(
+        seed, spawn_key=(SAMPLING_SPAWN_KEY,))))
     return [v.sample(rng) for v in variations]
 
 

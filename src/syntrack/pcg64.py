@@ -32,16 +32,21 @@ _MULT_LO = np.uint64(0x4385DF649FCCF645)
 _TWO_POW_M53 = 1.0 / 9007199254740992.0
 
 
+# A run's random sources, each its own stream of its seed: the rows of a robot's stream array
+# in the kernels, and the SeedSequence spawn key each row is seeded from (None: the seed itself).
 STREAM_TORQUE_NOISE = 0
 STREAM_SENSORS = 1
 N_STREAMS = 2
+SPAWN_KEYS = (None, 2)
+SAMPLING_SPAWN_KEY = 1  # Monte Carlo's sampled values (montecarlo.sample_values), drawn in numpy
 
 
 def pcg64_state(seed: int, stream: int = STREAM_TORQUE_NOISE) -> np.ndarray:
-    """The 4-word state of `numpy.random.PCG64(seed)` (seeded through SeedSequence), or for
-    stream > 0 of its child `PCG64(SeedSequence(seed, spawn_key=(stream,)))`."""
-    seq = seed if stream == STREAM_TORQUE_NOISE else np.random.SeedSequence(
-        seed, spawn_key=(stream,))
+    """The 4-word state of stream `stream` of a seed: `numpy.random.PCG64(seed)` (seeded
+    through SeedSequence) for the torque noise, `PCG64(SeedSequence(seed, spawn_key=(key,)))`
+    with key = SPAWN_KEYS[stream] for the others."""
+    key = SPAWN_KEYS[stream]
+    seq = seed if key is None else np.random.SeedSequence(seed, spawn_key=(key,))
     st = np.random.PCG64(seq).state["state"]
     mask = (1 << 64) - 1
     s, inc = int(st["state"]), int(st["inc"])
