@@ -242,3 +242,21 @@ def test_baseline_results_are_written_by_run(tmp_path):
                  "--no-plots", "--quiet", "--out", str(tmp_path)]) == 0
     m = json.loads((tmp_path / "metrics.json").read_text())
     assert m["steady"]["rmse_position_m"] < 0.2 and not m["diverged"]
+
+
+def test_compare_reports_recovery_times_some_runs_never_reached_as_not_recovered():
+    """A mean over the recovered runs only would look better than the data (censoring)."""
+    from syntrack.metrics import METRIC_NAMES, WINDOWS
+
+    def row(recovery, unrecovered):
+        return {"diverged": False, "max_recovery_time_s": recovery,
+                "unrecovered_slips": unrecovered,
+                **{f"{w}.{m}": 1.0 for w in WINDOWS for m in METRIC_NAMES}}
+
+    rows = {"a": [row(1.0, 0), row(2.0, 0)], "b": [row(1.0, 0), row(None, 1)]}
+    comp = compare.Comparison(["a", "b"], [0, 1], rows, {}, set())
+    a, b = comp.table()
+    assert a["max_recovery_time_s.mean"] == 1.5 and a["unrecovered_runs"] == 0
+    assert math.isnan(b["max_recovery_time_s.mean"]) and b["unrecovered_runs"] == 1
+    line_b = next(x for x in compare.markdown(comp, "t").splitlines() if x.startswith("| b "))
+    assert line_b.endswith("| not recovered |")

@@ -148,7 +148,7 @@ def test_import_is_cheap():
 
 
 def test_distribution_percentiles_count_unrecovered_runs_as_the_largest():
-    from syntrack.plotting import _censored_percentile
+    from syntrack.censoring import censored_percentile as _censored_percentile
 
     times = np.arange(1.0, 21.0)  # 20 runs, 1..20 s
     none = np.zeros(20, dtype=bool)

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from syntrack.censoring import NOT_RECOVERED
 from syntrack.errors import UserError
 from syntrack.metrics import METRIC_NAMES, WINDOWS
 from syntrack.montecarlo import run_seed
@@ -111,6 +112,9 @@ class Comparison:
                 row[f"{key}.mean"] = float(values.mean()) if values.size else math.nan
                 row[f"{key}.std"] = float(values.std(ddof=1)) if values.size > 1 else 0.0
             row["unrecovered_slips"] = int(sum(r["unrecovered_slips"] for r in ok))
+            row["unrecovered_runs"] = sum(r["unrecovered_slips"] > 0 for r in ok)
+            if row["unrecovered_runs"]:  # censored: a mean of the recovered ones looks better
+                row["max_recovery_time_s.mean"] = row["max_recovery_time_s.std"] = math.nan
             out.append(row)
         return out
 
@@ -133,10 +137,15 @@ def run_comparison(scenario: Scenario, label: str, names: list[str], n_runs: int
     return Comparison(names, seeds, rows, examples, torque_free)
 
 
-def _fmt(mean: float, std: float, runs: int) -> str:
+def _fmt(row: dict, key: str) -> str:
+    """A table cell: the metric's mean ± std over the row's runs, "not recovered" for a
+    recovery time some runs never reached, "–" for none."""
+    if key == "max_recovery_time_s" and row["unrecovered_runs"]:
+        return NOT_RECOVERED
+    mean, std = row[f"{key}.mean"], row[f"{key}.std"]
     if not math.isfinite(mean):
         return "–"
-    return f"{mean:.4g} ± {std:.2g}" if runs > 1 else f"{mean:.4g}"
+    return f"{mean:.4g} ± {std:.2g}" if row["runs"] > 1 else f"{mean:.4g}"
 
 
 def markdown(comparison: Comparison, title: str) -> str:
@@ -150,7 +159,7 @@ def markdown(comparison: Comparison, title: str) -> str:
              "| controller | diverged | unrecovered slips | " + " | ".join(keys) + " |",
              "|---|---:|---:|" + "---:|" * len(keys)]
     for row in table:
-        cells = [_fmt(row[f"{k}.mean"], row[f"{k}.std"], row["runs"]) for k in keys]
+        cells = [_fmt(row, k) for k in keys]
         lines.append(f"| {row['controller']} | {row['diverged']} | {row['unrecovered_slips']} | "
                      + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
@@ -163,8 +172,7 @@ def summary_lines(comparison: Comparison) -> list[str]:
     head = f"  {'controller':<{width}}" + "".join(f" {label:>26}" for _, label in SUMMARY_METRICS)
     lines = [head]
     for row in table:
-        cells = "".join(f" {_fmt(row[f'{k}.mean'], row[f'{k}.std'], row['runs']):>26}"
-                        for k, _ in SUMMARY_METRICS)
+        cells = "".join(f" {_fmt(row, k):>26}" for k, _ in SUMMARY_METRICS)
         flag = f"  ({row['diverged']} diverged)" if row["diverged"] else ""
         lines.append(f"  {row['controller']:<{width}}{cells}{flag}")
     return lines

@@ -24,14 +24,9 @@ Rows are simulated chunk by chunk in the compiled loop on all cores, metrics onl
 chunk is appended to runs.csv in one write (a file only ever holds whole chunks, also when
 interrupted); memory does not grow with N. The summary is computed from the written rows.
 
-Censored recovery times. A run's `max_recovery_time_s` is its slowest slip recovery; a slip
-not recovered from (before the next slip or the end of the run) is a censored value: longer
-than the run shows, by an unknown amount. The summary counts the runs with one
-(`not_recovered`), ranks them above every recovered run, and gives "not recovered" for any
-statistic that depends on them: the mean, std and max as soon as one run did not recover, and
-a percentile (numpy's linear rule, position (n - 1) q) whenever it interpolates towards a
-censored run with a non-zero weight: p95 as soon as about 5 % did not recover. The others are
-the plain percentiles. Runs without slips have no recovery time and are left out; diverged
+Censored recovery times: unrecovered slips are censored values (syntrack.censoring): counted
+(`not_recovered`), ranked above every recovered run, and a statistic that depends on them
+reads "not recovered". Runs without slips have no recovery time and are left out; diverged
 runs are left out of every statistic.
 """
 
@@ -50,6 +45,8 @@ from pathlib import Path
 
 import numpy as np
 
+from syntrack.censoring import censored_stats
+from syntrack.censoring import stats as _stats
 from syntrack.errors import UserError
 from syntrack.metrics import METRIC_NAMES, WINDOWS
 from syntrack.pcg64 import SAMPLING_SPAWN_KEY
@@ -359,7 +356,6 @@ def run_study(setup: Setup, n_runs: int, master_seed: int, variations: list[Vari
 
 READ_CHUNK_ROWS = 100_000
 SUMMARY_BUDGET_BYTES = 128 * 2**20  # metric columns held at once while summarizing
-NOT_RECOVERED = "not recovered"
 MAX_LISTED_SEEDS = 1000
 
 
@@ -391,42 +387,6 @@ def read_rows(rows_path: Path, columns: list[str] | None = None):
 
     return pd.concat(list(_chunks(Path(rows_path), columns, _complete_rows(rows_path))),
                      ignore_index=True)
-
-
-def _stats(col: np.ndarray) -> dict | None:
-    col = col[~np.isnan(col)]
-    if col.size == 0:
-        return None
-    return {
-        "mean": float(col.mean()),
-        "std": float(col.std(ddof=1)) if col.size > 1 else 0.0,
-        "p5": float(np.percentile(col, 5)),
-        "p50": float(np.percentile(col, 50)),
-        "p95": float(np.percentile(col, 95)),
-        "max": float(col.max()),
-    }
-
-
-def censored_stats(times_s: np.ndarray, censored: np.ndarray) -> dict | None:
-    """Statistics of recovery times with censored values (the rule in the module docstring).
-
-    times_s: (n,) recovery times [s], ignored where censored; censored: (n,) bool.
-    """
-    n, count = times_s.size, int(censored.sum())
-    if n == 0:
-        return None
-    if count == 0:
-        return {"not_recovered": 0, **_stats(times_s)}
-    # numpy's own interpolation, with the censored values at two different heights: a
-    # statistic that moves depends on a censored value
-    top = float(np.max(times_s[~censored], initial=0.0))
-    low, high = (np.where(censored, fill, times_s) for fill in (top, 1e300))
-    out = {"not_recovered": count, "mean": NOT_RECOVERED, "std": NOT_RECOVERED}
-    for q in (5, 50, 95):
-        a, b = float(np.percentile(low, q)), float(np.percentile(high, q))
-        out[f"p{q}"] = a if a == b else NOT_RECOVERED
-    out["max"] = NOT_RECOVERED
-    return out
 
 
 def _worst_in(chunk, best_rmse: float | None) -> int | None:

@@ -22,6 +22,7 @@ import pathlib
 
 import numpy as np
 
+from syntrack.censoring import censored_percentile
 from syntrack.results import RunResult
 
 DPI = 110
@@ -301,15 +302,6 @@ DISTRIBUTION_METRICS = (
 )
 
 
-def _censored_percentile(values: np.ndarray, censored: np.ndarray, q: float) -> float | None:
-    """Percentile q of values (n,) where censored (n,) ones are only known to be larger than
-    all others; None when it depends on a censored value (it would look better than the data).
-    """
-    top = float(np.max(values[~censored], initial=0.0))
-    low, high = (np.percentile(np.where(censored, fill, values), q) for fill in (top, 1e300))
-    return float(low) if low == high else None
-
-
 def save_distribution_figures(runs, out_dir: pathlib.Path, title: str = "") -> list[pathlib.Path]:
     """Histograms of the main metrics over a Monte Carlo study's runs (`distributions.png`).
 
@@ -338,7 +330,7 @@ def save_distribution_figures(runs, out_dir: pathlib.Path, title: str = "") -> l
             ax.hist(values, bins=min(50, max(5, values.size // 20)), color=_ROBOT_COLOR,
                     alpha=0.85)
             for q, style in ((50, "-"), (95, "--")):
-                level = _censored_percentile(every, censored, q)
+                level = censored_percentile(every, censored, q)
                 if level is None:
                     ax.plot([], [], color="k", linestyle=style, label=f"p{q}: not recovered")
                 else:
