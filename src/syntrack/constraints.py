@@ -139,11 +139,6 @@ def ruled(default: Any, rule: Rule) -> Any:
     return dataclasses.field(default=default, metadata={RULE: rule})
 
 
-def rule_of(component, name: str) -> Rule:
-    """The rule declared on a component's field."""
-    return next(f.metadata[RULE] for f in dataclasses.fields(component) if f.name == name)
-
-
 def ruled_fields(component) -> list[dataclasses.Field]:
     """The fields of a component class that declare a rule, in declaration order."""
     return [f for f in dataclasses.fields(component) if RULE in f.metadata]

@@ -50,7 +50,7 @@ from syntrack.censoring import stats as _stats
 from syntrack.errors import UserError
 from syntrack.metrics import METRIC_NAMES, WINDOWS
 from syntrack.pcg64 import SAMPLING_SPAWN_KEY
-from syntrack.scenario import RobotSpec, Scenario, Setup
+from syntrack.scenario import SHAPING_BOUNDS, RobotSpec, Scenario, Setup
 
 _ROBOT_KEYS = tuple(k for k in RobotSpec.model_fields if k != "max_wheel_torque_Nm")
 _NOISE_KEYS = ("force_mean_N", "torque_mean_Nm", "half_width")
@@ -217,9 +217,6 @@ def run_components(setup: Setup, variations: list[Variation], values: list[float
     return controller, plant, noise, tuple(initial)
 
 
-SHAPING_BOUNDS = ("max_speed_m_s", "max_turn_rate_rad_s", "max_accel_m_s2",
-                  "max_angular_accel_rad_s2")
-"""The [shaping] keys a scenario may leave to be derived from the robot."""
 
 
 def replay_overrides(setup: Setup, variations: list[Variation], values: list[float],

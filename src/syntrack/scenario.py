@@ -7,7 +7,6 @@ and the problem. `Setup` turns a valid scenario into the components the simulato
 
 from __future__ import annotations
 
-import dataclasses
 import difflib
 import math
 import tomllib
@@ -76,12 +75,6 @@ from syntrack.trajectories import (
     Reference,
     Square,
 )
-
-
-def _default(component, name: str):
-    """The default of a component's field: one source for the values a scenario leaves out."""
-    return next(f.default for f in dataclasses.fields(component) if f.name == name)
-
 
 SHAPING_BOUNDS = ("max_speed_m_s", "max_turn_rate_rad_s", "max_accel_m_s2",
                   "max_angular_accel_rad_s2")  # omitted: resolved from the robot's limits
