@@ -9,7 +9,8 @@ DATA = Path(__file__).resolve().parent / "data"
 EXAMPLES = ROOT / "examples"
 
 # CI (.ci/run, `make test`) installs every extra, so a skip there means a test did not run:
-# with this variable set, any skipped test or module fails the session. A developer running
+# with this variable set, any skipped test or module fails the session, and so does an
+# expected failure (an xfail is a known bug or a test that cannot pass). A developer running
 # `pytest` directly without the mujoco extra gets ordinary skips with their reasons.
 FORBID_SKIPS = "SYNTRACK_FORBID_SKIPS"
 _skipped: list[tuple[str, str]] = []
@@ -23,7 +24,9 @@ def _skip_reason(report) -> str:
 
 
 def _record_skip(report) -> None:
-    if report.skipped and not hasattr(report, "wasxfail"):
+    if report.skipped and hasattr(report, "wasxfail"):
+        _skipped.append((report.nodeid, f"xfail: {report.wasxfail}"))
+    elif report.skipped:
         _skipped.append((report.nodeid, _skip_reason(report)))
 
 
@@ -44,7 +47,7 @@ def pytest_sessionfinish(session, exitstatus):
 def pytest_terminal_summary(terminalreporter):
     if os.environ.get(FORBID_SKIPS) and _skipped:
         terminalreporter.section("skips are failures here", sep="=", red=True, bold=True)
-        terminalreporter.line(f"{len(_skipped)} test(s) skipped with {FORBID_SKIPS} set "
+        terminalreporter.line(f"{len(_skipped)} test(s) skipped or xfailed with {FORBID_SKIPS} set "
                               "(every extra is installed, so nothing may be skipped):")
         for nodeid, reason in _skipped:
             terminalreporter.line(f"  {nodeid}: {reason}")

@@ -183,6 +183,16 @@ def test_a_skipped_module_fails_the_session_in_ci(guarded, monkeypatch):
     result.stdout.fnmatch_lines(["*test_mod.py*no_such_module_xyz*"])
 
 
+def test_an_expected_failure_fails_the_session_in_ci(guarded, monkeypatch):
+    monkeypatch.setenv("SYNTRACK_FORBID_SKIPS", "1")
+    guarded.makepyfile(test_x='import pytest\n@pytest.mark.xfail(reason="known bug")\n'
+                              'def test_x():\n    assert False\n')
+    result = guarded.runpytest("-q")
+    result.assert_outcomes(xfailed=1)
+    assert result.ret == pytest.ExitCode.TESTS_FAILED
+    result.stdout.fnmatch_lines(["*test_x*xfail: known bug*"])
+
+
 def test_skips_are_clean_skips_for_a_developer(guarded, monkeypatch):
     monkeypatch.delenv("SYNTRACK_FORBID_SKIPS", raising=False)
     guarded.makepyfile(test_some=SKIPPING_TESTS)

@@ -9,6 +9,8 @@ import subprocess
 import sys
 import textwrap
 
+import pytest
+
 from syntrack import scenario as sc
 
 MB = 2**20
@@ -23,11 +25,8 @@ def _peak_growth_bytes(fn) -> int:
     """How far above the resident memory at the call fn's run peaks (the kernel's peak RSS,
     reset first where /proc allows it)."""
     base = _status_bytes("VmRSS")
-    try:
-        with open("/proc/self/clear_refs", "w") as f:
-            f.write("5")  # resets VmHWM to the current RSS
-    except OSError:
-        pass
+    with open("/proc/self/clear_refs", "w") as f:  # no peak measurement without it: fail
+        f.write("5")  # resets VmHWM to the current RSS
     fn()
     return _status_bytes("VmHWM") - base
 
@@ -69,23 +68,23 @@ _RECORDED_RUN = textwrap.dedent("""
     with tempfile.TemporaryDirectory() as d:
         run(20.0, d + "/warm")  # imports, the compiled loop, the writers
         base = status("VmRSS")
-        try:
-            open("/proc/self/clear_refs", "w").write("5")
-        except OSError:
-            pass
+        with open("/proc/self/clear_refs", "w") as f:
+            f.write("5")  # resets VmHWM to the current RSS
         setup = run(float(sys.argv[1]), d)
         print(json.dumps({"peak": status("VmHWM") - base, "samples": setup.n_steps + 1}))
 """)
 
 
-def test_the_memory_check_predicts_a_written_run_within_20_percent():
-    """A fresh process, so that the allocator's pools hold nothing from earlier tests."""
+@pytest.mark.parametrize("duration_s", [200, 600])
+def test_the_memory_check_predicts_a_written_run_within_20_percent(duration_s):
+    """A fresh process, so that the allocator's pools hold nothing from earlier tests; two
+    lengths, so that both the per-sample and the fixed part of the model are checked."""
     from syntrack.simulate import memory_needed_bytes
 
-    out = subprocess.run([sys.executable, "-c", _RECORDED_RUN, "200"], capture_output=True,
-                         text=True, timeout=120)
+    out = subprocess.run([sys.executable, "-c", _RECORDED_RUN, str(duration_s)],
+                         capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr
     measured = json.loads(out.stdout.strip().splitlines()[-1])
     predicted = memory_needed_bytes(1, measured["samples"])
-    assert measured["samples"] == 40001
+    assert measured["samples"] == duration_s * 200 + 1
     assert abs(predicted / measured["peak"] - 1.0) < 0.2, (predicted / MB, measured["peak"] / MB)
