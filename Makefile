@@ -6,7 +6,7 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test bench lint docs-check docs-check-fast clean
+.PHONY: demo test test-core bench lint docs-check docs-check-fast clean
 
 $(STAMP): pyproject.toml requirements.lock
 	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info >= (3, 11) else 1)' \
@@ -23,6 +23,14 @@ demo: $(STAMP)
 # Every extra is installed here, so a skipped test fails the run (tests/conftest.py).
 test: $(STAMP)
 	SYNTRACK_FORBID_SKIPS=1 $(PY) -m pytest -q
+
+# The suite on `pip install -e '.[dev]'` alone, in its own environment: only the MuJoCo tests
+# (tests/needs_mujoco/) may skip, each with its reason.
+CORE_VENV ?= .venv-core
+test-core:
+	@test -x $(CORE_VENV)/bin/python || $(PYTHON) -m venv $(CORE_VENV)
+	$(CORE_VENV)/bin/python -m pip install --quiet --disable-pip-version-check -c requirements.lock -e '.[dev]'
+	SYNTRACK_SKIPS_ONLY_UNDER=tests/needs_mujoco/ $(CORE_VENV)/bin/python -m pytest -q -rs -p no:cacheprovider
 
 bench: $(STAMP)
 	$(PY) -m pip install --quiet --disable-pip-version-check -c requirements.lock -e '.[dev,mujoco,bench]'

@@ -13,6 +13,8 @@ EXAMPLES = ROOT / "examples"
 # expected failure (an xfail is a known bug or a test that cannot pass). A developer running
 # `pytest` directly without the mujoco extra gets ordinary skips with their reasons.
 FORBID_SKIPS = "SYNTRACK_FORBID_SKIPS"
+# `make test-core` (the suite on the dev extra alone) allows the skips under this folder only
+SKIPS_ONLY_UNDER = "SYNTRACK_SKIPS_ONLY_UNDER"
 _skipped: list[tuple[str, str]] = []
 
 
@@ -23,7 +25,14 @@ def _skip_reason(report) -> str:
     return str(longrepr)
 
 
+def _guarded() -> bool:
+    return bool(os.environ.get(FORBID_SKIPS) or os.environ.get(SKIPS_ONLY_UNDER))
+
+
 def _record_skip(report) -> None:
+    allowed = os.environ.get(SKIPS_ONLY_UNDER)
+    if allowed and report.skipped and report.nodeid.startswith(allowed):
+        return
     if report.skipped and hasattr(report, "wasxfail"):
         _skipped.append((report.nodeid, f"xfail: {report.wasxfail}"))
     elif report.skipped:
@@ -40,15 +49,17 @@ def pytest_collectreport(report):
 
 def pytest_sessionfinish(session, exitstatus):
     passing = (pytest.ExitCode.OK, pytest.ExitCode.NO_TESTS_COLLECTED)
-    if os.environ.get(FORBID_SKIPS) and _skipped and exitstatus in passing:
+    if _guarded() and _skipped and exitstatus in passing:
         session.exitstatus = pytest.ExitCode.TESTS_FAILED
 
 
 def pytest_terminal_summary(terminalreporter):
-    if os.environ.get(FORBID_SKIPS) and _skipped:
+    if _guarded() and _skipped:
         terminalreporter.section("skips are failures here", sep="=", red=True, bold=True)
-        terminalreporter.line(f"{len(_skipped)} test(s) skipped or xfailed with {FORBID_SKIPS} set "
-                              "(every extra is installed, so nothing may be skipped):")
+        allowed = os.environ.get(SKIPS_ONLY_UNDER)
+        why = (f"{SKIPS_ONLY_UNDER}={allowed} set (only tests there may skip)" if allowed else
+               f"{FORBID_SKIPS} set (every extra is installed, so nothing may be skipped)")
+        terminalreporter.line(f"{len(_skipped)} test(s) skipped or xfailed with {why}:")
         for nodeid, reason in _skipped:
             terminalreporter.line(f"  {nodeid}: {reason}")
 

@@ -193,6 +193,21 @@ def test_an_expected_failure_fails_the_session_in_ci(guarded, monkeypatch):
     result.stdout.fnmatch_lines(["*test_x*xfail: known bug*"])
 
 
+def test_the_core_suite_may_skip_only_under_the_named_folder(guarded, monkeypatch):
+    monkeypatch.delenv("SYNTRACK_FORBID_SKIPS", raising=False)
+    monkeypatch.setenv("SYNTRACK_SKIPS_ONLY_UNDER", "needs_extra/")
+    guarded.mkpydir("needs_extra")
+    (guarded.path / "needs_extra" / "test_extra.py").write_text(
+        'import pytest\ndef test_e():\n    pytest.skip("needs the extra")\n')
+    guarded.makepyfile(test_core="def test_ok():\n    pass\n")
+    assert guarded.runpytest("-q").ret == pytest.ExitCode.OK
+    guarded.makepyfile(test_other='import pytest\ndef test_s():\n    pytest.skip("no")\n')
+    result = guarded.runpytest("-q")
+    assert result.ret == pytest.ExitCode.TESTS_FAILED
+    result.stdout.fnmatch_lines(["*SYNTRACK_SKIPS_ONLY_UNDER=needs_extra/ set*",
+                                 "*test_other.py::test_s: Skipped: no*"])
+
+
 def test_skips_are_clean_skips_for_a_developer(guarded, monkeypatch):
     monkeypatch.delenv("SYNTRACK_FORBID_SKIPS", raising=False)
     guarded.makepyfile(test_some=SKIPPING_TESTS)
