@@ -354,3 +354,15 @@ def test_noise_that_is_off_is_not_varied():
     with pytest.raises(UserError, match="disturbance.torque_noise.enabled is false, so varying "
                                         "disturbance.torque_noise.half_width would change"):
         mc.parse_variation("disturbance.torque_noise.half_width=uniform:0,1", s)
+
+
+def test_a_study_whose_summary_would_not_fit_in_memory_is_refused_before_it_runs(
+        monkeypatch, tmp_path):
+    s, label = sc.load("paper-eight", ["duration_s=1", "metrics.steady_from_s=0.5"])
+    setup = sc.Setup.of(s, label)
+    monkeypatch.setattr(mc, "available_memory_bytes", lambda: 2**30)
+    rows = tmp_path / "runs.csv"
+    with pytest.raises(mc.UserError, match=r"--runs 100000000: the summary's exact statistics "
+                       r"need 4\.5 GiB, more than the 1\.0 GiB"):
+        mc.run_study(setup, 100_000_000, 0, [], rows)
+    assert not rows.exists()

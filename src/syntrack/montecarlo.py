@@ -51,6 +51,7 @@ from syntrack.errors import UserError
 from syntrack.metrics import METRIC_NAMES, WINDOWS
 from syntrack.pcg64 import SAMPLING_SPAWN_KEY
 from syntrack.scenario import SHAPING_BOUNDS, RobotSpec, Scenario, Setup
+from syntrack.simulate import available_memory_bytes
 
 _ROBOT_KEYS = tuple(k for k in RobotSpec.model_fields if k != "max_wheel_torque_Nm")
 _NOISE_KEYS = ("force_mean_N", "torque_mean_Nm", "half_width")
@@ -259,9 +260,19 @@ def columns(variations: list[Variation]) -> list[str]:
     return ["run", "seed", *(v.key for v in variations), *RESULT_COLUMNS]
 
 
+# what the summary's exact percentiles and the distribution figure hold at once, per run: a
+# metric column and the recovery times with their censoring flags, or the figure's six columns
+SUMMARY_BYTES_PER_RUN = 48
+
+
 def _check_runs(n_runs, variations: list[Variation]) -> None:
     if isinstance(n_runs, bool) or not isinstance(n_runs, int) or n_runs < 1:
         raise UserError(f"--runs: expected an integer >= 1, got {n_runs!r}")
+    need, have = SUMMARY_BYTES_PER_RUN * n_runs, available_memory_bytes()
+    if need > 0.8 * have:  # refused before the study, not an out-of-memory after it
+        raise UserError(f"--runs {n_runs}: the summary's exact statistics need "
+                        f"{need / 2**30:.1f} GiB, more than the {have / 2**30:.1f} GiB of memory "
+                        f"available; use fewer runs")
     keys = [v.key for v in variations]
     for key in keys:
         if keys.count(key) > 1:
