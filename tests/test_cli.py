@@ -5,6 +5,7 @@ import json
 import os
 import signal
 import subprocess
+import threading
 import tomllib
 from pathlib import Path
 
@@ -292,3 +293,57 @@ def test_compare_on_a_shaped_scenario_leaves_out_the_finite_difference_variant(t
                  "--out", str(tmp_path / "fd")]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "shaping" in err and "cascade-synergetic-fd" in err, err
+
+
+@pytest.mark.parametrize("command", COMMANDS)
+def test_force_refuses_a_folder_that_is_not_a_syntrack_output(command, tmp_path, capsys,
+                                                              monkeypatch):
+    """`--out ~/Documents --force` used to delete ~/Documents: --force replaces only a folder
+    with scenario.toml at its top (every run, montecarlo and compare folder has one)."""
+    argv, work = COMMANDS[command]
+
+    def must_not_run(*args, **kwargs):
+        raise AssertionError(f"{work} ran although --out was refused")
+
+    monkeypatch.setattr(work, must_not_run)
+    out = tmp_path / "Documents"
+    (out / "photos").mkdir(parents=True)
+    (out / "thesis.tex").write_text("years of work")
+    code = main([*argv, "--force", "--out", str(out)])
+    err = capsys.readouterr().err
+    assert code == 2, err
+    assert err == (f"error: --out {out}: exists and is not a syntrack output folder (no "
+                   "scenario.toml in it); --force only replaces a syntrack output folder: "
+                   "choose another --out\n")
+    assert _tree(tmp_path) == ["Documents", "Documents/photos", "Documents/thesis.tex"]
+
+
+def _signal_after_publishing(monkeypatch, how: str):
+    """Send `how` (SIGINT or SIGTERM) to the main thread as the staging folder is renamed
+    into place (after that rename)."""
+    real = os.rename
+
+    def rename(src, dst):
+        real(src, dst)
+        if ".partial-" in Path(src).name:
+            signal.pthread_kill(threading.main_thread().ident, getattr(signal, how))
+
+    monkeypatch.setattr("syntrack.outputs.os.rename", rename)
+
+
+@pytest.mark.parametrize("how,code", [("SIGINT", 130), ("SIGTERM", 143)])
+@pytest.mark.parametrize("command", ["run", "compare"])
+def test_a_signal_as_the_results_are_put_in_place_says_they_are_complete(
+        command, how, code, tmp_path, monkeypatch, capsys):
+    """The signal is held through the renames and raised after them: --out is complete, the
+    earlier folder is gone (it survived as .out.replaced-PID), and the message says so instead
+    of "nothing was written"."""
+    argv = [*COMMANDS[command][0], "--no-plots", "--quiet", "--out", str(tmp_path / "out")]
+    assert main(argv) == 0
+    first = _tree(tmp_path / "out")
+    (tmp_path / "out" / "notes.txt").write_text("of the earlier run")
+    _signal_after_publishing(monkeypatch, how)
+    assert main([*argv, "--force"]) == code
+    assert capsys.readouterr().err == (f"syntrack: interrupted by {how} as its results were "
+                                       f"put in place; {tmp_path / 'out'} is complete\n")
+    assert _tree(tmp_path) == ["out", *(f"out/{n}" for n in first)]

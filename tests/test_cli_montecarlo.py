@@ -192,3 +192,190 @@ def test_quiet_prints_nothing():
     progress.advance(32)
     progress.advance(68)
     assert stream.getvalue() == ""
+
+
+def test_the_robot_steps_line_comes_before_the_warm_up():
+    """A cold start compiles and simulates a whole run in the warm-up: the size of the study
+    is said first, so that it is not silent meanwhile."""
+    stream = _Stream(_Clock())
+    progress = cli._StudyProgress(100, 400, quiet=False, stream=stream, tty=False)
+    seen = []
+    progress.start("s", warm_up=lambda: seen.append(stream.getvalue()))
+    assert seen == ["s: 100 runs x 400 steps = 40,000 robot-steps\n"]
+
+
+def _small_chunks(monkeypatch, first=4, later=4):
+    """run_study with small chunks, as the CLI calls it."""
+    real = mc.run_study
+
+    def run_study(*args, **kwargs):
+        return real(*args, **{"first_chunk_runs": first, "chunk_runs": later, **kwargs})
+
+    monkeypatch.setattr(mc, "run_study", run_study)
+
+
+def test_a_second_ctrl_c_while_the_bar_closes_keeps_the_chunks(tmp_path, capsys, monkeypatch):
+    """Interrupted after two chunks; a second Ctrl-C as the progress bar closes is ignored
+    (it used to arrive before the signals were ignored, and lose every chunk)."""
+    _small_chunks(monkeypatch)
+    real_close = cli._StudyProgress.close
+
+    def advance(self, n_runs):
+        self.done += n_runs
+        if self.done == 8:
+            raise KeyboardInterrupt
+
+    def close(self):
+        signal.raise_signal(signal.SIGINT)  # the second Ctrl-C, now
+        return real_close(self)
+
+    monkeypatch.setattr(cli._StudyProgress, "advance", advance)
+    monkeypatch.setattr(cli._StudyProgress, "close", close)
+    out = tmp_path / "mc"
+    code = main(["montecarlo", "paper-eight", "--runs", "20", *VARY, *SHORT, "--quiet",
+                 "--no-plots", "--out", str(out)])
+    err = capsys.readouterr().err
+    assert code == 130, err
+    assert err.startswith("syntrack montecarlo: interrupted by SIGINT: kept 8 of 20 runs")
+    assert _tree(tmp_path) == ["mc", "mc/runs.csv", "mc/scenario.toml", "mc/summary.json"]
+    assert len(mc.read_rows(out / "runs.csv")) == 8
+
+
+def _first_refused(spec: str, seed: int, refused) -> int:
+    scenario, _ = sc.load("paper-eight", ["duration_s=2", "metrics.steady_from_s=1"])
+    v = [mc.parse_variation(spec, scenario)]
+    return next(i for i in range(100_000)
+                if refused(mc.sample_values(mc.run_seed(seed, i), v)[0]))
+
+
+REFUSED = {  # a --vary spec, a seed, the values refused, what the error names
+    "normal-mass": ("robot.mass_kg=normal:60%", 0, lambda m: m <= 0, "robot.mass_kg"),
+    # refused by simulate_batch's check of the start, not when the run's robot is made
+    "initial-x": ("initial.x_m=normal:4e6", 19, lambda x: abs(x) > 1e7, "initial.x_m"),
+}
+
+
+@pytest.mark.parametrize("case", REFUSED)
+def test_a_late_run_refused_keeps_the_completed_chunks(case, tmp_path, capsys, monkeypatch):
+    """A run refused late in a study (a normal sample that makes a mass negative at run 500 000,
+    say) used to throw away every completed chunk with the staging folder."""
+    spec, seed, refused, key = REFUSED[case]
+    bad = _first_refused(spec, seed, refused)
+    assert bad >= 8  # the premise: two whole chunks of 4 before it
+    kept = bad // 4 * 4
+    _small_chunks(monkeypatch)
+    out = tmp_path / "mc"
+    code = main(["montecarlo", "paper-eight", "--runs", str(bad + 9), "--seed", str(seed),
+                 "--vary", spec, *SHORT, "--quiet", "--out", str(out)])
+    err = capsys.readouterr().err
+    assert code == 2, err
+    assert err.count("\n") == 1 and err.startswith("error: ") and key in err
+    assert err.endswith(f"; kept {kept} of {bad + 9} runs in {out} (runs.csv, summary.json "
+                        "with \"complete\": false; no worst/ or figures)\n")
+    if case == "normal-mass":  # the run is named (simulate_batch's errors do not say which)
+        assert f"run {bad} (seed {mc.run_seed(seed, bad)})" in err
+    assert _tree(tmp_path) == ["mc", "mc/runs.csv", "mc/scenario.toml", "mc/summary.json"]
+    runs = mc.read_rows(out / "runs.csv")
+    assert list(runs["run"]) == list(range(kept))
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["complete"] is False and summary["runs"] == kept
+    assert summary["error"] == err[len("error: "):err.index("; kept ")]
+    assert "interrupted" not in summary
+    assert summary["not_written"] == ["worst/", "distributions.png"]
+
+
+def test_a_refused_first_chunk_leaves_nothing(tmp_path, capsys, monkeypatch):
+    spec, seed, refused, _ = REFUSED["normal-mass"]
+    _small_chunks(monkeypatch, first=16)
+    code = main(["montecarlo", "paper-eight", "--runs", "30", "--seed", str(seed),
+                 "--vary", spec, *SHORT, "--quiet", "--out", str(tmp_path / "mc")])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and err.startswith("error: --vary: run "), err
+    assert _tree(tmp_path) == []
+
+
+def test_the_distribution_figure_sees_which_recovery_times_are_censored(tmp_path, monkeypatch):
+    """save_distribution_figures marks a run with an unrecovered slip as censored from its
+    unrecovered_slips column: the frame the CLI gives it must hold that column."""
+    from syntrack import plotting
+
+    frames = []
+
+    def capture(runs, out_dir, title=""):
+        frames.append(runs)
+        return []
+
+    monkeypatch.setattr(plotting, "save_distribution_figures", capture)
+    out = tmp_path / "mc"
+    assert main(["montecarlo", "paper-eight", "--runs", "40", "--vary",
+                 "controller.k_x=uniform:0.2,3", "--set", "duration_s=24", "--quiet",
+                 "--out", str(out)]) == 0
+    [frame] = frames
+    rows = mc.read_rows(out / "runs.csv")
+    assert "unrecovered_slips" in frame
+    assert list(frame["unrecovered_slips"]) == list(rows["unrecovered_slips"])
+    assert 0 < int((frame["unrecovered_slips"] > 0).sum()) < 40
+
+
+def test_a_signal_as_the_study_is_put_in_place_says_it_is_complete(tmp_path, capsys,
+                                                                   monkeypatch):
+    """Held through the renames, the signal is raised once --out is complete: it used to be
+    taken for an interruption with no runs.csv left, "nothing was written"."""
+    import os
+    from pathlib import Path
+
+    real = os.rename
+
+    def rename(src, dst):
+        real(src, dst)
+        if ".partial-" in Path(src).name:
+            signal.pthread_kill(threading.main_thread().ident, signal.SIGINT)
+
+    monkeypatch.setattr("syntrack.outputs.os.rename", rename)
+    out = tmp_path / "mc"
+    assert main(["montecarlo", "paper-eight", "--runs", "6", *VARY, *SHORT, "--quiet",
+                 "--no-plots", "--out", str(out)]) == 130
+    assert capsys.readouterr().err == ("syntrack: interrupted by SIGINT as its results were "
+                                       f"put in place; {out} is complete\n")
+    assert "worst" in _tree(out) and json.loads((out / "summary.json").read_text())["complete"]
+    assert [p.name for p in tmp_path.iterdir()] == ["mc"]
+
+
+def _as_written(value) -> str:
+    """A metrics.json value as runs.csv writes it."""
+    if value is None:
+        return ""
+    return repr(value) if isinstance(value, float) else str(value)
+
+
+@pytest.mark.parametrize("disturbance", ["on", "off"])
+def test_the_printed_replay_reproduces_the_worst_row(disturbance, tmp_path, capsys):
+    """The worst run's replay command from summary.json, run as `syntrack run`, gives
+    metrics.json equal to that run's row of runs.csv, bit for bit (floats as written)."""
+    import csv
+
+    flags = ["--no-disturbance"] if disturbance == "off" else []
+    sets = ["--set", "duration_s=10", "--set", "metrics.steady_from_s=5",
+            "--set", "controller.k_y=0.3", "--seed", "7"]
+    out = tmp_path / "mc"
+    assert main(["montecarlo", "paper-eight", "--runs", "24", *sets, *flags,
+                 "--vary", "robot.mass_kg=uniform:-20%,+20%",
+                 "--vary", "controller.k_x=uniform:0.5,3",
+                 "--vary", "initial.y_m=normal:0.3",
+                 "--no-plots", "--quiet", "--out", str(out)]) == 0, capsys.readouterr().err
+    worst = json.loads((out / "summary.json").read_text())["worst_run"]
+    replay = worst["replay"]
+    assert replay[0] == "syntrack" and ("--no-disturbance" in replay) == (disturbance == "off")
+    assert main([*replay[1:], "--no-plots", "--quiet", "--out", str(tmp_path / "replay")]) == 0
+    metrics = json.loads((tmp_path / "replay" / "metrics.json").read_text())
+    with open(out / "runs.csv", newline="") as f:
+        [row] = [r for r in csv.DictReader(f) if r["run"] == str(worst["run"])]
+    assert row["diverged"] == "False" and row["steady.rmse_position_m"]
+    if disturbance == "on":
+        assert metrics["recovery_times_s"]  # a slip at t = 4 s, so recovery is compared too
+    got = {f"{w}.{k}": _as_written(v) for w in ("whole", "steady") for k, v in metrics[w].items()}
+    got |= {k: _as_written(metrics[k]) for k in ("max_recovery_time_s", "unrecovered_slips",
+                                                  "diverged", "diverged_at_s",
+                                                  "divergence_cause")}
+    assert got == {k: row[k] for k in mc.RESULT_COLUMNS}
+    assert row["seed"] == str(worst["seed"])

@@ -4,7 +4,9 @@ Exit codes: 0 success, 2 bad input (one line on stderr, no traceback), 3 a run t
 130 interrupted (SIGINT, Ctrl-C), 143 terminated (SIGTERM). Outputs go through
 `syntrack.outputs`: written beside `--out` and renamed into place when complete, so an
 interrupted or failed command leaves no folder that looks complete. The one exception is
-`montecarlo`, which on an interruption keeps the runs completed so far (see `cmd_montecarlo`).
+`montecarlo`, which on an interruption, or a late run refused by a user error, keeps the runs
+completed so far (see `cmd_montecarlo`). A signal that arrives while the complete folder is
+renamed into place is raised once it is there, and the message says --out is complete.
 """
 
 from __future__ import annotations
@@ -135,8 +137,9 @@ def build_parser() -> argparse.ArgumentParser:
                         description="Simulate N runs of a scenario, run i with a seed derived "
                         "from --seed and i and with the --vary parameters sampled, and write "
                         "runs.csv, summary.json, distribution plots and the worst run. "
-                        "Interrupted (Ctrl-C, SIGTERM), it keeps the completed runs: runs.csv "
-                        "and a summary.json that says \"complete\": false.")
+                        "Interrupted (Ctrl-C, SIGTERM), or stopped by a run whose sampled values "
+                        "are refused, it keeps the completed runs: runs.csv and a summary.json "
+                        "that says \"complete\": false.")
     _add_scenario_options(mc)
     mc.add_argument("--runs", type=_positive_int, required=True, help="number of runs N")
     mc.add_argument("--vary", action="append", default=[], metavar="KEY=SPEC",
@@ -265,12 +268,16 @@ def cmd_run(args) -> int:
 def cmd_montecarlo(args) -> int:
     """The study, streamed to runs.csv chunk by chunk.
 
-    Interrupted (SIGINT or SIGTERM) after at least one chunk, it keeps what is done: the
-    folder is put in place with scenario.toml, runs.csv (the completed runs) and a
-    summary.json with "complete": false, the counts and the worst completed run with its
-    replay command, but without `worst/` and the figures: the worst run is not replayed, so
-    that stopping is immediate (replay it with the printed command). A second Ctrl-C while
-    that is saved is ignored. Exit 130 (SIGINT) or 143 (SIGTERM).
+    Stopped after at least one chunk, it keeps what is done: the folder is put in place with
+    scenario.toml, runs.csv (the completed chunks) and a summary.json with "complete": false,
+    the counts and the worst completed run with its replay command, but without `worst/` and
+    the figures: the worst run is not replayed, so that stopping is immediate (replay it with
+    the printed command). Stopped means interrupted (SIGINT or SIGTERM: exit 130 or 143,
+    summary.json "interrupted") or a run that a user error refuses, such as a sampled value
+    out of range (exit 2 with the one-line error, recorded in summary.json "error"). A second
+    Ctrl-C while that is saved is ignored. A signal that arrives as the complete folder is
+    being renamed into place is raised once it is there: exit 130 or 143, saying that --out
+    is complete.
     """
     from syntrack import montecarlo as mc
     from syntrack.scenario import Setup
@@ -290,8 +297,14 @@ def cmd_montecarlo(args) -> int:
             progress.start(scenario.name, warm_up=lambda: mc.run_study(
                 setup, 1, master_seed, variations, warm_up))
             warm_up.unlink(missing_ok=True)
-            mc.run_study(setup, args.runs, master_seed, variations, rows_path,
-                         progress=progress.advance)
+            try:
+                mc.run_study(setup, args.runs, master_seed, variations, rows_path,
+                             progress=progress.advance)
+            except UserError as exc:  # a late run refused: keep the chunks before it
+                with _signals_ignored():
+                    progress.close()
+                    return _keep_completed_runs(args, setup, variations, stage, master_seed,
+                                                exc)
             elapsed = progress.close()
             summary, replay = _study_summary(args, setup, variations, rows_path, master_seed)
             (stage.path / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
@@ -301,15 +314,19 @@ def cmd_montecarlo(args) -> int:
             if not args.no_plots:
                 from syntrack.plotting import DISTRIBUTION_METRICS, save_distribution_figures
 
-                shown = [*(column for column, _ in DISTRIBUTION_METRICS), "diverged"]
+                # unrecovered_slips: which recovery times are censored (not recovered)
+                shown = [*(column for column, _ in DISTRIBUTION_METRICS), "unrecovered_slips",
+                         "diverged"]
                 save_distribution_figures(mc.read_rows(rows_path, shown), stage.path,
                                           title=f"{scenario.name}: {args.runs} runs")
             stage.publish()
         except OSError as exc:
             raise _cannot_write(out, exc) from None
         except _INTERRUPTS as exc:
-            progress.close()
-            with _signals_ignored():
+            with _signals_ignored():  # first: a second Ctrl-C must not lose the chunks
+                progress.close()
+                if stage.published:  # the signal came as the complete folder was renamed
+                    raise
                 return _keep_completed_runs(args, setup, variations, stage, master_seed, exc)
     if not args.quiet:
         _print_summary(summary, elapsed, out)
@@ -337,14 +354,19 @@ def _study_summary(args, setup, variations, rows_path: Path,
 
 def _keep_completed_runs(args, setup, variations, stage: StagedFolder, master_seed: int,
                          exc: BaseException) -> int:
-    """Put the completed runs in place after an interruption (see cmd_montecarlo)."""
-    name, code = _signal_name(exc), _exit_code(exc)
+    """Put the completed runs in place after an interruption or a user error (see
+    cmd_montecarlo); the exit code. With no run completed, nothing is kept: an interruption
+    says so, a user error is raised again."""
+    error = isinstance(exc, UserError)
+    name, code = ("error", EXIT_USAGE) if error else (_signal_name(exc), _exit_code(exc))
     rows_path = stage.path / "runs.csv"
     summary = None
     if rows_path.exists():
         summary, _ = _study_summary(args, setup, variations, rows_path, master_seed)
     if summary is None or summary["runs"] == 0:
         stage.discard()
+        if error:
+            raise exc
         print(f"syntrack montecarlo: interrupted by {name} before any run completed; nothing "
               f"was written to {stage.out}", file=sys.stderr)
         return code
@@ -355,17 +377,20 @@ def _keep_completed_runs(args, setup, variations, stage: StagedFolder, master_se
             shutil.rmtree(path)
         elif path.exists():
             path.unlink()
-    summary["interrupted"] = name
+    summary["error" if error else "interrupted"] = str(exc) if error else name
     summary["not_written"] = ["worst/", "distributions.png"]
     try:
         (stage.path / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
         stage.publish()
     except OSError as err:
         raise _cannot_write(stage.out, err) from None
-    print(f"syntrack montecarlo: interrupted by {name}: kept {summary['runs']:,} of "
-          f"{summary['runs_planned']:,} runs in {stage.out} (runs.csv, summary.json with "
-          f"\"complete\": {json.dumps(summary['complete'])}; no worst/ or figures)",
-          file=sys.stderr)
+    kept = (f"kept {summary['runs']:,} of {summary['runs_planned']:,} runs in {stage.out} "
+            f"(runs.csv, summary.json with \"complete\": {json.dumps(summary['complete'])}; no "
+            "worst/ or figures)")
+    if error:
+        print(f"error: {exc}; {kept}", file=sys.stderr)
+    else:
+        print(f"syntrack montecarlo: interrupted by {name}: {kept}", file=sys.stderr)
     return code
 
 
@@ -451,13 +476,13 @@ class _StudyProgress:
             print(line, file=self.stream, flush=True)
 
     def start(self, name: str, warm_up=None) -> None:
-        """Run `warm_up` untimed (it loads the compiled loop, so that the first chunk times
-        the simulation alone; not needed with quiet), then print the size of the study."""
+        """Print the size of the study, then run `warm_up` untimed (it loads the compiled
+        loop, so that the first chunk times the simulation alone; not needed with quiet)."""
         if not self.quiet:
-            if warm_up is not None:
-                warm_up()
             self._say(f"{name}: {self.total:,} runs x {self.n_steps:,} steps = "
                       f"{self.total * self.n_steps:,} robot-steps")
+            if warm_up is not None:  # after the line: a cold start compiles for a while
+                warm_up()
         self.started = self.last_line = self.clock()
 
     def advance(self, n_runs: int) -> None:
@@ -556,8 +581,13 @@ def main(argv: list[str] | None = None) -> int:
             print(f"error: {exc}", file=sys.stderr)
             return EXIT_USAGE
         except _INTERRUPTS as exc:
-            print(f"syntrack: interrupted by {_signal_name(exc)}; nothing was written",
-                  file=sys.stderr)
+            published = getattr(exc, "published_out", None)  # see syntrack.outputs
+            if published is not None:
+                print(f"syntrack: interrupted by {_signal_name(exc)} as its results were put "
+                      f"in place; {published} is complete", file=sys.stderr)
+            else:
+                print(f"syntrack: interrupted by {_signal_name(exc)}; nothing was written",
+                      file=sys.stderr)
             return _exit_code(exc)
 
 

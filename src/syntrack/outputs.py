@@ -5,8 +5,14 @@ folder beside it (`.NAME.partial-PID`, same parent so the final rename stays on 
 a name that does not look like a result) and renames that into place only when it is complete
 (`StagedFolder.publish`). A command that fails or is interrupted removes its staging folder, so
 `--out` is either absent, untouched (what was there before) or complete. An existing non-empty
-`--out` is refused unless `force`, which replaces it as a whole: no file of an earlier run
-survives.
+`--out` is refused unless `force`, which replaces it as a whole (no file of an earlier run
+survives), and only if it looks like a syntrack output folder: `scenario.toml` at its top, which
+every `run`, `montecarlo` and `compare` folder has. `--force` never deletes another folder.
+
+A SIGINT or SIGTERM that arrives while `publish` renames is held until the renames and the
+removal of the replaced folder are done, then raised; the exception then carries
+`published_out` (the complete `--out`), so that a caller can say the results are in place
+rather than "nothing was written".
 """
 
 from __future__ import annotations
@@ -14,12 +20,19 @@ from __future__ import annotations
 import os
 import shutil
 import signal
+import threading
 from contextlib import contextmanager
 from pathlib import Path
 
 from syntrack.errors import UserError
 
 STAGING_MARK = ".partial-"
+OUTPUT_MARK = "scenario.toml"  # at the top of every output folder: --force replaces only those
+
+
+def is_output_folder(path: Path) -> bool:
+    """Whether `path` is a folder that syntrack wrote (it holds OUTPUT_MARK at its top)."""
+    return path.is_dir() and not path.is_symlink() and (path / OUTPUT_MARK).is_file()
 
 
 def default_out(out: Path | None, name: str) -> Path:
@@ -31,7 +44,9 @@ def check_out(out: Path, force: bool) -> Path:
     """Refuse `out` before any work if it cannot take this command's results.
 
     Refused: a file (or a file where a parent folder should be), a symbolic link, a folder
-    that holds the current folder, and a non-empty folder unless `force`. Returns `out`.
+    that holds the current folder, a non-empty folder unless `force`, and under `force` a
+    non-empty folder that is not a syntrack output folder (see `is_output_folder`). Returns
+    `out`.
     """
     if out.is_symlink():
         raise UserError(f"--out {out}: is a symbolic link; give the folder it points to")
@@ -42,21 +57,44 @@ def check_out(out: Path, force: bool) -> Path:
             break
     if Path.cwd().resolve().is_relative_to(out.resolve()):
         raise UserError(f"--out {out}: holds the current folder; choose another folder")
-    if out.is_dir() and any(out.iterdir()) and not force:
-        raise UserError(f"--out {out}: exists and is not empty; --force replaces it "
-                        "(the whole folder)")
+    if out.is_dir() and any(out.iterdir()):
+        if not force:
+            raise UserError(f"--out {out}: exists and is not empty; --force replaces it "
+                            "(the whole folder)")
+        if not is_output_folder(out):
+            raise UserError(f"--out {out}: exists and is not a syntrack output folder (no "
+                            f"{OUTPUT_MARK} in it); --force only replaces a syntrack output "
+                            "folder: choose another --out")
     return out
 
 
 @contextmanager
 def _signals_held():
-    """Hold SIGINT and SIGTERM for a few renames, so they happen all or not at all."""
-    held = {signal.SIGINT, signal.SIGTERM}
-    previous = signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    """Hold SIGINT and SIGTERM for a few renames, so they happen all or not at all.
+
+    Their Python handlers are swapped for one that notes the signal, and the first noted one
+    is passed to its own handler on leaving. (Blocking them with pthread_sigmask holds them in
+    this thread only: the kernel then hands a Ctrl-C to another thread, numba's workers, and
+    Python runs the handler in the main thread all the same, between two renames.) Outside
+    the main thread, where no signal handler runs, nothing is held.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    noted: list[int] = []
+    previous = {s: signal.signal(s, lambda signum, frame: noted.append(signum))
+                for s in (signal.SIGINT, signal.SIGTERM)}
     try:
         yield
     finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+        for s, handler in previous.items():
+            signal.signal(s, signal.SIG_DFL if handler is None else handler)
+        for s in noted[:1]:
+            handler = previous[s]
+            if callable(handler):
+                handler(s, None)  # default_int_handler raises KeyboardInterrupt, and so on
+            elif handler != signal.SIG_IGN:
+                signal.raise_signal(s)  # the default action
 
 
 def _remove(path: Path) -> None:
@@ -95,31 +133,40 @@ class StagedFolder:
         return self
 
     def publish(self) -> None:
-        """Rename the staging folder into place, replacing `out` as a whole under `force`."""
+        """Rename the staging folder into place, replacing `out` as a whole under `force`.
+
+        The renames and the removal of the replaced folder happen with SIGINT and SIGTERM
+        held (see `_signals_held`); one that arrived meanwhile is raised after them, with
+        `published` True and `published_out` set on the exception.
+        """
         old = self.out.parent / f".{self.out.name}.replaced-{os.getpid()}"
-        moved = False
-        with _signals_held():
-            if self.out.is_symlink() or self.out.exists():
-                if self.out.is_dir() and not self.out.is_symlink() and not any(
-                        self.out.iterdir()):
-                    self.out.rmdir()
-                elif self.force and self.out.is_dir() and not self.out.is_symlink():
-                    _remove(old)
-                    os.rename(self.out, old)
-                    moved = True
-                else:
-                    self._kept = True
-                    raise UserError(f"--out {self.out}: appeared while this command ran; "
-                                    f"its results are in {self.path}")
-            try:
+        try:
+            with _signals_held():
+                if self.out.is_symlink() or self.out.exists():
+                    if self.out.is_dir() and not self.out.is_symlink() and not any(
+                            self.out.iterdir()):
+                        self.out.rmdir()
+                    elif self.force and is_output_folder(self.out):
+                        _remove(old)
+                        os.rename(self.out, old)
+                        try:
+                            os.rename(self.path, self.out)
+                        except OSError:
+                            os.rename(old, self.out)
+                            raise
+                        self.published = True
+                        _remove(old)
+                        return
+                    else:
+                        self._kept = True
+                        raise UserError(f"--out {self.out}: appeared while this command ran; "
+                                        f"its results are in {self.path}")
                 os.rename(self.path, self.out)
-            except OSError:
-                if moved:
-                    os.rename(old, self.out)
-                raise
-            self.published = True
-        if moved:
-            _remove(old)
+                self.published = True
+        except BaseException as exc:
+            if self.published:
+                exc.published_out = self.out
+            raise
 
     def discard(self) -> None:
         """Remove the staging folder (and the parents it created, if they are empty)."""
