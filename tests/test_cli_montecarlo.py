@@ -272,8 +272,7 @@ def test_a_late_run_refused_keeps_the_completed_chunks(case, tmp_path, capsys, m
     assert err.count("\n") == 1 and err.startswith("error: ") and key in err
     assert err.endswith(f"; kept {kept} of {bad + 9} runs in {out} (runs.csv, summary.json "
                         "with \"complete\": false; no worst/ or figures)\n")
-    if case == "normal-mass":  # the run is named (simulate_batch's errors do not say which)
-        assert f"run {bad} (seed {mc.run_seed(seed, bad)})" in err
+    assert f"run {bad} (seed {mc.run_seed(seed, bad)})" in err  # the error names the run
     assert _tree(tmp_path) == ["mc", "mc/runs.csv", "mc/scenario.toml", "mc/summary.json"]
     runs = mc.read_rows(out / "runs.csv")
     assert list(runs["run"]) == list(range(kept))

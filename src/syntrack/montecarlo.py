@@ -51,7 +51,7 @@ from syntrack.errors import UserError
 from syntrack.metrics import METRIC_NAMES, WINDOWS
 from syntrack.pcg64 import SAMPLING_SPAWN_KEY
 from syntrack.scenario import SHAPING_BOUNDS, RobotSpec, Scenario, Setup
-from syntrack.simulate import available_memory_bytes
+from syntrack.simulate import available_memory_bytes, check_initial_state
 
 _ROBOT_KEYS = tuple(k for k in RobotSpec.model_fields if k != "max_wheel_torque_Nm")
 _NOISE_KEYS = ("force_mean_N", "torque_mean_Nm", "half_width")
@@ -201,8 +201,6 @@ def run_components(setup: Setup, variations: list[Variation], values: list[float
             noise_changes[name] = value
         else:
             initial[order.index(name)] = value
-    # dataclasses.replace checks the fields again, as RobotParams.replace does, without its
-    # deep copy (a third of a short run's time)
     if robot_changes:
         robot = dataclasses.replace(robot, **robot_changes)
     controller = setup.controller
@@ -215,6 +213,8 @@ def run_components(setup: Setup, variations: list[Variation], values: list[float
     plant = dataclasses.replace(setup.plant, robot=robot) if robot_changes else setup.plant
     noise = (dataclasses.replace(setup.torque_noise, **noise_changes) if noise_changes
              else setup.torque_noise)
+    if tuple(initial) != setup.initial_state:  # checked here, so the error names the run
+        check_initial_state(np.array([initial]))
     return controller, plant, noise, tuple(initial)
 
 
