@@ -157,8 +157,11 @@ def test_marked():
 
 
 @pytest.fixture
-def guarded(pytester):
-    """A pytester folder with the project's conftest (and so its skip guard)."""
+def guarded(pytester, monkeypatch):
+    """A pytester folder with the project's conftest (and so its skip guard), with neither of
+    the guard's variables set (the tests set what they test)."""
+    monkeypatch.delenv("SYNTRACK_FORBID_SKIPS", raising=False)
+    monkeypatch.delenv("SYNTRACK_SKIPS_ONLY_UNDER", raising=False)
     pytester.makeconftest((ROOT / "tests" / "conftest.py").read_text())
     return pytester
 

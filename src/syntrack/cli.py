@@ -287,6 +287,7 @@ def cmd_montecarlo(args) -> int:
     variations = [mc.parse_variation(v, scenario) for v in args.vary]
     master_seed = scenario.seed
     out = _checked_out(args, f"{scenario.name}-montecarlo")
+    mc.check_first_run(setup, variations, master_seed)  # before anything is printed
     with StagedFolder(out, args.force) as stage:
         rows_path = stage.path / "runs.csv"
         progress = _StudyProgress(args.runs, setup.n_steps, quiet=args.quiet)

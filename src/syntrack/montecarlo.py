@@ -286,18 +286,30 @@ def _cell(value):
     return value
 
 
+def _named_components(setup: Setup, variations: list[Variation], i: int, seed: int,
+                      values: list[float]):
+    """run_components of run i, its error naming the run, its seed and its sampled values."""
+    try:
+        return run_components(setup, variations, values)
+    except UserError as exc:
+        sampled = dict(zip([v.key for v in variations], values, strict=True))
+        raise UserError(f"--vary: run {i} (seed {seed}) sampled {sampled}: {exc}") from None
+
+
+def check_first_run(setup: Setup, variations: list[Variation], master_seed: int) -> None:
+    """Build run 0's components, simulating nothing: a sample that breaks a rule there is
+    refused before a study says anything."""
+    seed = run_seed(master_seed, 0)
+    _named_components(setup, variations, 0, seed, sample_values(seed, variations))
+
+
 def _chunk_text(setup: Setup, variations: list[Variation], master_seed: int, start: int,
                 stop: int) -> str:
     """The runs.csv lines of runs start..stop-1 (simulated together), without header."""
     seeds = [run_seed(master_seed, i) for i in range(start, stop)]
     values = [sample_values(s, variations) for s in seeds]
-    parts = []
-    for i, seed, vals in zip(range(start, stop), seeds, values, strict=True):
-        try:
-            parts.append(run_components(setup, variations, vals))
-        except UserError as exc:
-            sampled = dict(zip([v.key for v in variations], vals, strict=True))
-            raise UserError(f"--vary: run {i} (seed {seed}) sampled {sampled}: {exc}") from None
+    parts = [_named_components(setup, variations, i, seed, vals)
+             for i, seed, vals in zip(range(start, stop), seeds, values, strict=True)]
     controllers, plants, noises, initials = (list(c) for c in zip(*parts, strict=True))
     batch = setup.simulate_batch(
         record=False, seed=seeds, initial_state=np.array(initials),
