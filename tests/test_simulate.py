@@ -14,7 +14,7 @@ from syntrack.disturbances import Slips, TorqueNoise
 from syntrack.errors import UserError
 from syntrack.metrics import N_ACC, accumulate_series, window_metrics
 from syntrack.models import DynamicPlant, KinematicPlant
-from syntrack.results import DIVERGENCE_CAUSES, LOG_SIGNALS, SIGNALS
+from syntrack.results import DIVERGENCE_CAUSES, LOG_SIGNALS, SIGNALS, DivergenceCause
 from syntrack.robot import RobotParams
 from syntrack.sensors import Sensors
 from syntrack.simulate import simulate, simulate_batch
@@ -396,6 +396,22 @@ def test_no_op_or_hopeless_options_are_refused(kw, message):
     with pytest.raises(UserError, match=message) as info:
         _sim(**kw)
     assert "\n" not in str(info.value)
+
+
+def test_divergence_causes_are_one_int_enum():
+    """The codes the kernels return are DivergenceCause's; every code has one message, and the
+    integer table callers index (DIVERGENCE_CAUSES) is derived from it."""
+    from syntrack import simulate as sim
+
+    assert DIVERGENCE_CAUSES == {int(c): c.message for c in DivergenceCause}
+    assert list(DivergenceCause) == [DivergenceCause(i) for i in range(len(DivergenceCause))]
+    assert DivergenceCause.NONE.message is None
+    assert all(c.message for c in DivergenceCause if c != DivergenceCause.NONE)
+    assert len({c.message for c in DivergenceCause}) == len(DivergenceCause)
+    for name in ("NONE", "NON_FINITE_STATE", "SPEED", "TURN_RATE", "POSITION",
+                 "NON_FINITE_CONTROL"):
+        assert getattr(sim, f"CAUSE_{name}") == DivergenceCause[name]
+    assert sim.RUNNING not in DIVERGENCE_CAUSES
 
 
 def test_a_heading_within_the_bound_runs_like_its_wrapped_heading():

@@ -50,7 +50,7 @@ from syntrack.results import (
     LOG_Y_EST,
 )
 from syntrack.robot import P_MAX_WHEEL_TORQUE
-from syntrack.sensors import S_DELAY, S_ESTIMATE, delayed, sense
+from syntrack.sensors import SEN_DELAY, SEN_ESTIMATE, delayed, sense
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -91,7 +91,7 @@ def control_period_at(k, row, n_steps, dt_s, ref, ctrl_kind, cp, cs, dp, sp, es,
     if not last:
         d1, d2 = draw_torque_noise(dp, rng[STREAM_TORQUE_NOISE])
     # Each stage is called only when configured: the default loop stays as lean as the paper's.
-    estimate = sp[S_ESTIMATE] != 0.0
+    estimate = sp[SEN_ESTIMATE] != 0.0
     if estimate:
         xm, ym, thm, vm, wm = sense(sp, es, rng[STREAM_SENSORS], k, dt_s, x, y, theta, v,
                                     omega, wheel_right_rad, wheel_left_rad)
@@ -108,8 +108,8 @@ def control_period_at(k, row, n_steps, dt_s, ref, ctrl_kind, cp, cs, dp, sp, es,
     if not (math.isfinite(v_c) and math.isfinite(omega_c) and math.isfinite(tau_v)
             and math.isfinite(tau_omega)):
         return False, 0.0, 0.0, d1, d2, 0.0, 0.0, 0.0
-    if sp[S_DELAY] != 0.0:
-        tau_v_now, tau_omega_now, v_cmd, omega_cmd = delayed(delay_buffer, sp[S_DELAY], k,
+    if sp[SEN_DELAY] != 0.0:
+        tau_v_now, tau_omega_now, v_cmd, omega_cmd = delayed(delay_buffer, sp[SEN_DELAY], k,
                                                              tau_v, tau_omega, v_c, omega_c)
     else:
         tau_v_now, tau_omega_now, v_cmd, omega_cmd = tau_v, tau_omega, v_c, omega_c

@@ -16,8 +16,8 @@ import math
 import numpy as np
 from numba import njit
 
-A_COUNT, A_SUM_E2, A_MAX_E, A_SUM_ETH2, A_IAE, A_ISE, A_ITAE = 0, 1, 2, 3, 4, 5, 6
-A_MAX_TAU, A_EFFORT, A_MAX_TAU_CMD, A_SAT_TIME = 7, 8, 9, 10
+ACC_COUNT, ACC_SUM_E2, ACC_MAX_E, ACC_SUM_ETH2, ACC_IAE, ACC_ISE, ACC_ITAE = 0, 1, 2, 3, 4, 5, 6
+ACC_MAX_TAU, ACC_EFFORT, ACC_MAX_TAU_CMD, ACC_SAT_TIME = 7, 8, 9, 10
 N_ACC = 11
 WINDOWS = ("whole", "steady")
 
@@ -42,25 +42,25 @@ def accumulate(acc, t_s, step_s, e_pos, e_theta, tau_r, tau_l, tau_r_cmd, tau_l_
     step_s: the time the sample stands for (dt, or 0 for the final sample, whose torques are
     never applied).
     """
-    acc[A_COUNT] += 1.0
-    acc[A_SUM_E2] += e_pos * e_pos
-    if e_pos > acc[A_MAX_E]:
-        acc[A_MAX_E] = e_pos
-    acc[A_SUM_ETH2] += e_theta * e_theta
+    acc[ACC_COUNT] += 1.0
+    acc[ACC_SUM_E2] += e_pos * e_pos
+    if e_pos > acc[ACC_MAX_E]:
+        acc[ACC_MAX_E] = e_pos
+    acc[ACC_SUM_ETH2] += e_theta * e_theta
     if step_s > 0.0:
         ae = abs(e_pos)
-        acc[A_IAE] += ae * step_s
-        acc[A_ISE] += e_pos * e_pos * step_s
-        acc[A_ITAE] += t_s * ae * step_s
-        acc[A_EFFORT] += (tau_r * tau_r + tau_l * tau_l) * step_s
+        acc[ACC_IAE] += ae * step_s
+        acc[ACC_ISE] += e_pos * e_pos * step_s
+        acc[ACC_ITAE] += t_s * ae * step_s
+        acc[ACC_EFFORT] += (tau_r * tau_r + tau_l * tau_l) * step_s
         m = max(abs(tau_r), abs(tau_l))
-        if m > acc[A_MAX_TAU]:
-            acc[A_MAX_TAU] = m
+        if m > acc[ACC_MAX_TAU]:
+            acc[ACC_MAX_TAU] = m
         mc = max(abs(tau_r_cmd), abs(tau_l_cmd))
-        if mc > acc[A_MAX_TAU_CMD]:
-            acc[A_MAX_TAU_CMD] = mc
+        if mc > acc[ACC_MAX_TAU_CMD]:
+            acc[ACC_MAX_TAU_CMD] = mc
         if saturated:
-            acc[A_SAT_TIME] += step_s
+            acc[ACC_SAT_TIME] += step_s
 
 
 @njit(cache=True, error_model="numpy")
@@ -91,18 +91,18 @@ def accumulate_series(t_s, dt_s, e_pos, e_theta, tau_r, tau_l, tau_r_cmd, tau_l_
 
 def window_metrics(acc: np.ndarray) -> dict[str, float]:
     """Metric values of one window from its accumulator (shape (N_ACC,)); NaN if empty."""
-    n = acc[A_COUNT]
+    n = acc[ACC_COUNT]
     if n == 0:
         return {name: math.nan for name in METRIC_NAMES}
     return {
-        "rmse_position_m": math.sqrt(acc[A_SUM_E2] / n),
-        "max_position_error_m": float(acc[A_MAX_E]),
-        "rmse_heading_rad": math.sqrt(acc[A_SUM_ETH2] / n),
-        "iae_position_m_s": float(acc[A_IAE]),
-        "ise_position_m2_s": float(acc[A_ISE]),
-        "itae_position_m_s2": float(acc[A_ITAE]),
-        "max_abs_wheel_torque_Nm": float(acc[A_MAX_TAU]),
-        "max_abs_commanded_wheel_torque_Nm": float(acc[A_MAX_TAU_CMD]),
-        "control_effort_N2m2s": float(acc[A_EFFORT]),
-        "saturated_time_s": float(acc[A_SAT_TIME]),
+        "rmse_position_m": math.sqrt(acc[ACC_SUM_E2] / n),
+        "max_position_error_m": float(acc[ACC_MAX_E]),
+        "rmse_heading_rad": math.sqrt(acc[ACC_SUM_ETH2] / n),
+        "iae_position_m_s": float(acc[ACC_IAE]),
+        "ise_position_m2_s": float(acc[ACC_ISE]),
+        "itae_position_m_s2": float(acc[ACC_ITAE]),
+        "max_abs_wheel_torque_Nm": float(acc[ACC_MAX_TAU]),
+        "max_abs_commanded_wheel_torque_Nm": float(acc[ACC_MAX_TAU_CMD]),
+        "control_effort_N2m2s": float(acc[ACC_EFFORT]),
+        "saturated_time_s": float(acc[ACC_SAT_TIME]),
     }

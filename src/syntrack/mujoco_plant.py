@@ -38,20 +38,24 @@ from syntrack.controllers.layout import N_CTRL_STATE
 from syntrack.errors import UserError
 from syntrack.metrics import track_recovery
 from syntrack.models import PLANT_MUJOCO
+from syntrack.results import DivergenceCause
 from syntrack.robot import RobotParams
-from syntrack.sensors import N_ESTIMATOR_STATE, S_DELAY
+from syntrack.sensors import N_ESTIMATOR_STATE, SEN_DELAY
 
 CASTER_RADIUS_M = 0.03
 WHEEL_HALF_WIDTH_M = 0.02
 TIP_OVER_COS = math.cos(math.radians(45.0))
 LOST_CONTACT_S = 0.2
-CAUSE_TIPPED, CAUSE_LOST_CONTACT = 6, 7
+CAUSE_TIPPED = int(DivergenceCause.TIPPED_OVER)
+CAUSE_LOST_CONTACT = int(DivergenceCause.LOST_CONTACT)
 # MuJoCo's warnings, in the order one physics step can raise them (checkPos, checkVel, forward,
 # checkAcc): warning MUJOCO_WARNINGS[j] is divergence cause CAUSE_MUJOCO_WARNING + j, and one this
 # list does not name (a later MuJoCo's) is CAUSE_MUJOCO_WARNING + len(MUJOCO_WARNINGS).
 MUJOCO_WARNINGS = ("mjWARN_BADQPOS", "mjWARN_BADQVEL", "mjWARN_BADCTRL", "mjWARN_INERTIA",
                    "mjWARN_CONTACTFULL", "mjWARN_CNSTRFULL", "mjWARN_BADQACC")
-CAUSE_MUJOCO_WARNING = 8
+CAUSE_MUJOCO_WARNING = int(DivergenceCause.MUJOCO_BAD_QPOS)
+assert (CAUSE_MUJOCO_WARNING + len(MUJOCO_WARNINGS)
+        == int(DivergenceCause.MUJOCO_UNKNOWN_WARNING))
 
 
 def _mujoco():
@@ -239,7 +243,7 @@ def simulate_mujoco(plants, ref, plant_kind, pp, ctrl_kind, cp, dp, sp, ap, rng,
             warned = _Warnings(mujoco, data)  # a warning in mj_forward shows at the next step
             cs = np.zeros(N_CTRL_STATE)
             es = np.zeros(N_ESTIMATOR_STATE)
-            delay_buffer = np.zeros((max(1, int(sp[i][S_DELAY])), 4))
+            delay_buffer = np.zeros((max(1, int(sp[i][SEN_DELAY])), 4))
             robot_log = log[i] if record else log[0]
             next_slip, pending, off_ground = 0, -1, 0
             n_valid[i], cause[i], diverged_at_s[i] = n_steps + 1, 0, 0.0

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from enum import IntEnum
 
 import numpy as np
 
@@ -64,25 +65,65 @@ REFERENCE_SIGNALS = {
 SIGNALS = ("t_s", *LOG_SIGNALS[:5], *REFERENCE_SIGNALS, *LOG_SIGNALS[5:])
 """Every signal of a recorded run, in column order of `to_pandas()` and timeseries.csv."""
 
-DIVERGENCE_CAUSES = {
-    0: None,
-    1: "the state became non-finite",
-    2: "|v| exceeded 1e3 m/s",
-    3: "|omega| exceeded 1e4 rad/s",
-    4: "the position left the 1e7 m box",
-    5: "the controller's output became non-finite",
-    6: "the robot tipped over (chassis more than 45 degrees from upright)",
-    7: "a driven wheel lost contact with the ground for more than 0.2 s",
-    # MuJoCo's warnings (mujoco_plant.MUJOCO_WARNINGS, from CAUSE_MUJOCO_WARNING = 8)
-    8: "MuJoCo warned of a bad qpos (a position became non-finite or above 1e10)",
-    9: "MuJoCo warned of a bad qvel (a velocity became non-finite or above 1e10)",
-    10: "MuJoCo warned of a bad ctrl (a wheel torque became non-finite or above 1e10 N m)",
-    11: "MuJoCo warned that the mass matrix became singular (bad inertia)",
-    12: "MuJoCo warned that its contact buffer is full",
-    13: "MuJoCo warned that its constraint buffer is full",
-    14: "MuJoCo warned of a bad qacc (an acceleration became non-finite or above 1e10)",
-    15: "MuJoCo raised a warning of a kind syntrack does not know",
+
+class DivergenceCause(IntEnum):
+    """Why a run stopped early: the `cause` codes of a BatchResult (0: it did not).
+
+    The compiled kernels use the plain integers (numba reads them as global constants);
+    `message` is what metrics.json and the CLI say.
+    """
+
+    NONE = 0
+    NON_FINITE_STATE = 1
+    SPEED = 2
+    TURN_RATE = 3
+    POSITION = 4
+    NON_FINITE_CONTROL = 5
+    TIPPED_OVER = 6  # the MuJoCo plant
+    LOST_CONTACT = 7  # the MuJoCo plant
+    # MuJoCo's warnings, in mujoco_plant.MUJOCO_WARNINGS's order
+    MUJOCO_BAD_QPOS = 8
+    MUJOCO_BAD_QVEL = 9
+    MUJOCO_BAD_CTRL = 10
+    MUJOCO_INERTIA = 11
+    MUJOCO_CONTACT_FULL = 12
+    MUJOCO_CONSTRAINT_FULL = 13
+    MUJOCO_BAD_QACC = 14
+    MUJOCO_UNKNOWN_WARNING = 15
+
+    @property
+    def message(self) -> str | None:
+        return _CAUSE_MESSAGES[self]
+
+
+_CAUSE_MESSAGES = {
+    DivergenceCause.NONE: None,
+    DivergenceCause.NON_FINITE_STATE: "the state became non-finite",
+    DivergenceCause.SPEED: "|v| exceeded 1e3 m/s",
+    DivergenceCause.TURN_RATE: "|omega| exceeded 1e4 rad/s",
+    DivergenceCause.POSITION: "the position left the 1e7 m box",
+    DivergenceCause.NON_FINITE_CONTROL: "the controller's output became non-finite",
+    DivergenceCause.TIPPED_OVER:
+        "the robot tipped over (chassis more than 45 degrees from upright)",
+    DivergenceCause.LOST_CONTACT:
+        "a driven wheel lost contact with the ground for more than 0.2 s",
+    DivergenceCause.MUJOCO_BAD_QPOS:
+        "MuJoCo warned of a bad qpos (a position became non-finite or above 1e10)",
+    DivergenceCause.MUJOCO_BAD_QVEL:
+        "MuJoCo warned of a bad qvel (a velocity became non-finite or above 1e10)",
+    DivergenceCause.MUJOCO_BAD_CTRL:
+        "MuJoCo warned of a bad ctrl (a wheel torque became non-finite or above 1e10 N m)",
+    DivergenceCause.MUJOCO_INERTIA:
+        "MuJoCo warned that the mass matrix became singular (bad inertia)",
+    DivergenceCause.MUJOCO_CONTACT_FULL: "MuJoCo warned that its contact buffer is full",
+    DivergenceCause.MUJOCO_CONSTRAINT_FULL: "MuJoCo warned that its constraint buffer is full",
+    DivergenceCause.MUJOCO_BAD_QACC:
+        "MuJoCo warned of a bad qacc (an acceleration became non-finite or above 1e10)",
+    DivergenceCause.MUJOCO_UNKNOWN_WARNING:
+        "MuJoCo raised a warning of a kind syntrack does not know",
 }
+DIVERGENCE_CAUSES = {int(c): c.message for c in DivergenceCause}
+"""code -> message, for every DivergenceCause (kept for callers that index by integer)."""
 
 
 @dataclass(frozen=True)
@@ -163,7 +204,7 @@ class BatchResult:
 
     log: (N, n_samples, N_LOG) or None when not recorded; acc: (N, 2, N_ACC) metric
     accumulators; recovery_s: (N, n_slips), NaN where a slip was not recovered from;
-    n_valid: (N,) samples before divergence; cause: (N,) DIVERGENCE_CAUSES codes.
+    n_valid: (N,) samples before divergence; cause: (N,) DivergenceCause codes.
     """
 
     t_s: np.ndarray
@@ -195,7 +236,7 @@ class BatchResult:
             recovery_times_s=recov,
             diverged=diverged,
             diverged_at_s=float(self.diverged_at_s[i]) if diverged else None,
-            divergence_cause=DIVERGENCE_CAUSES[int(self.cause[i])],
+            divergence_cause=DivergenceCause(int(self.cause[i])).message,
         )
 
     def run(self, i: int) -> RunResult:

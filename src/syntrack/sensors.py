@@ -25,10 +25,10 @@ from syntrack.controllers.kinematic import TWO_PI, wrap_angle
 from syntrack.errors import UserError
 from syntrack.pcg64 import pcg64_next_double
 
-(S_ESTIMATE, S_TICKS, S_ENC_NOISE, S_POSE_NOISE_M, S_POSE_NOISE_RAD, S_POSE_PERIOD,
- S_POSE_GAIN, S_DELAY, S_WHEEL_RADIUS, S_HALF_TRACK) = range(10)
+(SEN_ESTIMATE, SEN_TICKS, SEN_ENC_NOISE, SEN_POSE_NOISE_M, SEN_POSE_NOISE_RAD, SEN_POSE_PERIOD,
+ SEN_POSE_GAIN, SEN_DELAY, SEN_WHEEL_RADIUS, SEN_HALF_TRACK) = range(10)
 N_SENSOR_PARAMS = 10
-E_X, E_Y, E_THETA, E_V, E_OMEGA, E_ENC_R, E_ENC_L, E_INIT = range(8)
+EST_X, EST_Y, EST_THETA, EST_V, EST_OMEGA, EST_ENC_R, EST_ENC_L, EST_INIT = range(8)
 N_ESTIMATOR_STATE = 8
 SOURCES = ("true", "estimate")
 ESTIMATOR_KEYS = ("encoder_ticks_per_rev", "encoder_noise_ticks", "pose_noise_m", "pose_noise_rad",
@@ -73,14 +73,14 @@ class Sensors:
             raise UserError(f"sensor.pose_period_s: {self.pose_period_s} s is not a whole "
                             f"number of steps of dt_s = {dt_s} s")
         p = np.zeros(N_SENSOR_PARAMS)
-        p[S_ESTIMATE] = float(self.source == "estimate")
-        p[S_TICKS] = self.encoder_ticks_per_rev
-        p[S_ENC_NOISE] = self.encoder_noise_ticks
-        p[S_POSE_NOISE_M], p[S_POSE_NOISE_RAD] = self.pose_noise_m, self.pose_noise_rad
-        p[S_POSE_PERIOD] = round(period) if self.pose_period_s else 0.0
-        p[S_POSE_GAIN] = self.pose_gain
-        p[S_DELAY] = self.delay_steps
-        p[S_WHEEL_RADIUS], p[S_HALF_TRACK] = wheel_radius_m, half_track_m
+        p[SEN_ESTIMATE] = float(self.source == "estimate")
+        p[SEN_TICKS] = self.encoder_ticks_per_rev
+        p[SEN_ENC_NOISE] = self.encoder_noise_ticks
+        p[SEN_POSE_NOISE_M], p[SEN_POSE_NOISE_RAD] = self.pose_noise_m, self.pose_noise_rad
+        p[SEN_POSE_PERIOD] = round(period) if self.pose_period_s else 0.0
+        p[SEN_POSE_GAIN] = self.pose_gain
+        p[SEN_DELAY] = self.delay_steps
+        p[SEN_WHEEL_RADIUS], p[SEN_HALF_TRACK] = wheel_radius_m, half_track_m
         return p
 
 
@@ -95,12 +95,12 @@ def standard_normal(rng):
 @njit(cache=True, error_model="numpy")
 def encoder_angle(sp, rng, wheel_angle_rad):
     """The angle an encoder reports [rad]: noise in ticks, then quantised to whole ticks."""
-    ticks = sp[S_TICKS]
+    ticks = sp[SEN_TICKS]
     if ticks <= 0.0:
         return wheel_angle_rad
     counts = wheel_angle_rad * ticks / TWO_PI
-    if sp[S_ENC_NOISE] > 0.0:
-        counts += sp[S_ENC_NOISE] * standard_normal(rng)
+    if sp[SEN_ENC_NOISE] > 0.0:
+        counts += sp[SEN_ENC_NOISE] * standard_normal(rng)
     return math.floor(counts) * TWO_PI / ticks
 
 
@@ -122,30 +122,30 @@ def odometry_arc(x, y, theta, d_right_rad, d_left_rad, wheel_radius_m, half_trac
 @njit(cache=True, error_model="numpy")
 def sense(sp, es, rng, k, dt_s, x, y, theta, v, omega, wheel_right_rad, wheel_left_rad):
     """(x, y, theta, v, omega) as the controller sees it at step k; es updated in place."""
-    if sp[S_ESTIMATE] == 0.0:
+    if sp[SEN_ESTIMATE] == 0.0:
         return x, y, theta, v, omega
     enc_r = encoder_angle(sp, rng, wheel_right_rad)
     enc_l = encoder_angle(sp, rng, wheel_left_rad)
-    if es[E_INIT] == 0.0:  # the start pose is known
-        es[E_X], es[E_Y], es[E_THETA], es[E_V], es[E_OMEGA] = x, y, theta, v, omega
-        es[E_INIT] = 1.0
+    if es[EST_INIT] == 0.0:  # the start pose is known
+        es[EST_X], es[EST_Y], es[EST_THETA], es[EST_V], es[EST_OMEGA] = x, y, theta, v, omega
+        es[EST_INIT] = 1.0
     else:
-        xe, ye, the, ds, dth = odometry_arc(es[E_X], es[E_Y], es[E_THETA], enc_r - es[E_ENC_R],
-                                            enc_l - es[E_ENC_L], sp[S_WHEEL_RADIUS],
-                                            sp[S_HALF_TRACK])
-        es[E_X], es[E_Y], es[E_THETA] = xe, ye, the
-        es[E_V], es[E_OMEGA] = ds / dt_s, dth / dt_s
-    es[E_ENC_R], es[E_ENC_L] = enc_r, enc_l
-    period = sp[S_POSE_PERIOD]
+        xe, ye, the, ds, dth = odometry_arc(es[EST_X], es[EST_Y], es[EST_THETA],
+                                            enc_r - es[EST_ENC_R], enc_l - es[EST_ENC_L],
+                                            sp[SEN_WHEEL_RADIUS], sp[SEN_HALF_TRACK])
+        es[EST_X], es[EST_Y], es[EST_THETA] = xe, ye, the
+        es[EST_V], es[EST_OMEGA] = ds / dt_s, dth / dt_s
+    es[EST_ENC_R], es[EST_ENC_L] = enc_r, enc_l
+    period = sp[SEN_POSE_PERIOD]
     if period > 0.0 and k % int(period) == 0:
-        g = sp[S_POSE_GAIN]
-        mx = x + sp[S_POSE_NOISE_M] * standard_normal(rng)
-        my = y + sp[S_POSE_NOISE_M] * standard_normal(rng)
-        mth = theta + sp[S_POSE_NOISE_RAD] * standard_normal(rng)
-        es[E_X] += g * (mx - es[E_X])
-        es[E_Y] += g * (my - es[E_Y])
-        es[E_THETA] += g * wrap_angle(mth - es[E_THETA])
-    return es[E_X], es[E_Y], es[E_THETA], es[E_V], es[E_OMEGA]
+        g = sp[SEN_POSE_GAIN]
+        mx = x + sp[SEN_POSE_NOISE_M] * standard_normal(rng)
+        my = y + sp[SEN_POSE_NOISE_M] * standard_normal(rng)
+        mth = theta + sp[SEN_POSE_NOISE_RAD] * standard_normal(rng)
+        es[EST_X] += g * (mx - es[EST_X])
+        es[EST_Y] += g * (my - es[EST_Y])
+        es[EST_THETA] += g * wrap_angle(mth - es[EST_THETA])
+    return es[EST_X], es[EST_Y], es[EST_THETA], es[EST_V], es[EST_OMEGA]
 
 
 @njit(cache=True, error_model="numpy")

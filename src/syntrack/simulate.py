@@ -46,9 +46,9 @@ from syntrack.models import (
     step_kinematic,
 )
 from syntrack.pcg64 import N_STREAMS, pcg64_streams
-from syntrack.results import N_LOG, SIGNALS, BatchResult, RunResult
+from syntrack.results import N_LOG, SIGNALS, BatchResult, DivergenceCause, RunResult
 from syntrack.robot import P_HALF_TRACK, P_WHEEL_RADIUS
-from syntrack.sensors import N_ESTIMATOR_STATE, S_DELAY, S_ESTIMATE, Sensors
+from syntrack.sensors import N_ESTIMATOR_STATE, SEN_DELAY, SEN_ESTIMATE, Sensors
 from syntrack.trajectories import (
     N_REF,
     REF_THETA,
@@ -85,21 +85,28 @@ INITIAL_STATE = {  # (x, y, theta, v, omega): a start that would count as diverg
 }
 
 
+# DivergenceCause codes as plain integers: numba reads them as compile-time constants.
+CAUSE_NONE = int(DivergenceCause.NONE)
+CAUSE_NON_FINITE_STATE = int(DivergenceCause.NON_FINITE_STATE)
+CAUSE_SPEED = int(DivergenceCause.SPEED)
+CAUSE_TURN_RATE = int(DivergenceCause.TURN_RATE)
+CAUSE_POSITION = int(DivergenceCause.POSITION)
+CAUSE_NON_FINITE_CONTROL = int(DivergenceCause.NON_FINITE_CONTROL)
+RUNNING = -1  # the cause of a robot still running at the end of a window (not a divergence)
+
+
 @njit(cache=True, error_model="numpy")
 def _divergence_cause(x, y, theta, v, omega):
     if not (np.isfinite(x) and np.isfinite(y) and np.isfinite(theta)
             and np.isfinite(v) and np.isfinite(omega)):
-        return 1
+        return CAUSE_NON_FINITE_STATE
     if abs(v) > MAX_SPEED_M_S:
-        return 2
+        return CAUSE_SPEED
     if abs(omega) > MAX_TURN_RATE_RAD_S:
-        return 3
+        return CAUSE_TURN_RATE
     if abs(x) > MAX_POSITION_M or abs(y) > MAX_POSITION_M:
-        return 4
-    return 0
-
-
-RUNNING = -1  # the cause of a robot still running at the end of a window
+        return CAUSE_POSITION
+    return CAUSE_NONE
 
 
 @njit(cache=True, error_model="numpy")
@@ -122,7 +129,7 @@ def simulate_one(ref, k_first, plant_kind, pp, ctrl_kind, cp, dp, sp, ap, rng, s
     wheel_r, wheel_l = state[5], state[6]
     inv_r = 1.0 / pp[P_WHEEL_RADIUS]
     l_half = pp[P_HALF_TRACK]
-    odometry = sp[S_ESTIMATE] != 0.0  # the true wheel angles matter only to the encoders
+    odometry = sp[SEN_ESTIMATE] != 0.0  # the true wheel angles matter only to the encoders
     n_slips = slip_steps.shape[0]
     next_slip = counters[0]
     pending = counters[1]
@@ -141,12 +148,12 @@ def simulate_one(ref, k_first, plant_kind, pp, ctrl_kind, cp, dp, sp, ap, rng, s
             record, log,
         )
         if not ok:
-            n_valid, cause, diverged_at_s = k, 5, k * dt_s
+            n_valid, cause, diverged_at_s = k, CAUSE_NON_FINITE_CONTROL, k * dt_s
             break
         pending = track_recovery(recovery_s, pending, k, slip_steps, dt_s, e_pos,
                                  recovery_threshold_m)
         if k == n_steps:
-            cause = 0
+            cause = CAUSE_NONE
             break
         theta_before = theta
         if plant_kind == PLANT_DYNAMIC:
@@ -163,7 +170,7 @@ def simulate_one(ref, k_first, plant_kind, pp, ctrl_kind, cp, dp, sp, ap, rng, s
             wheel_r += (travel + turn) * inv_r
             wheel_l += (travel - turn) * inv_r
         code = _divergence_cause(x, y, theta, v, omega)
-        if code != 0:
+        if code != CAUSE_NONE:
             n_valid, cause, diverged_at_s = k + 1, code, (k + 1) * dt_s
             break
     rng[:, :] = streams
@@ -479,7 +486,7 @@ def _simulate_windows(reference, dt_s, n_steps, params, s_init, tail, cause,
     state[:, :5] = s_init
     cs = np.zeros((n, N_CTRL_STATE))
     es = np.zeros((n, N_ESTIMATOR_STATE))
-    delay_buffer = np.zeros((n, max(1, int(sp[:, S_DELAY].max())), 4))
+    delay_buffer = np.zeros((n, max(1, int(sp[:, SEN_DELAY].max())), 4))
     counters = np.zeros((n, 2), dtype=np.int64)
     counters[:, 1] = -1
     parts, theta_r = [], 0.0
