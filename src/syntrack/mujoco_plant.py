@@ -12,9 +12,11 @@ I of eq. (9), so on flat ground with rolling wheels it reduces to the dynamic mo
 combines two geoms' friction by the larger one: the floor carries the casters' low friction
 and the wheels their own, so wheel contacts get the wheels' and caster contacts the casters'.)
 
-syntrack steps it at the control rate, with `substeps` physics steps per control step, and
-runs the same controller-side kernel as the compiled plants (closed_loop.control_period):
-controllers, sensing, actuation, metrics and logs are the same code. The torque noise acts as
+syntrack steps it at the control rate, with `substeps` physics steps per control step, from
+the episode driver of every plant stepped from Python (episode.py), which runs the same
+controller-side kernel as the compiled plants (closed_loop.control_period): slips, controllers,
+sensing, actuation, metrics, logs and divergence bookkeeping are the same code; this module
+supplies only the state read, the input write and the step. The torque noise acts as
 a force -d1 along the heading at the centre of mass and a torque -d2 about the vertical; a slip
 jumps the free joint. A tip-over (chassis more than 45 degrees from upright) or a driven wheel
 off the ground for over 0.2 s ends the run as diverged. So does any warning MuJoCo raises in a
@@ -32,20 +34,17 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from syntrack.closed_loop import control_period
 from syntrack.constraints import NON_NEGATIVE, POSITIVE, Number, check_fields, ruled
-from syntrack.controllers.layout import N_CTRL_STATE
 from syntrack.errors import UserError
-from syntrack.metrics import track_recovery
 from syntrack.models import PLANT_MUJOCO
 from syntrack.results import DivergenceCause
 from syntrack.robot import RobotParams
-from syntrack.sensors import N_ESTIMATOR_STATE, SEN_DELAY
 
 CASTER_RADIUS_M = 0.03
 WHEEL_HALF_WIDTH_M = 0.02
 TIP_OVER_COS = math.cos(math.radians(45.0))
 LOST_CONTACT_S = 0.2
+CAUSE_NON_FINITE_STATE = int(DivergenceCause.NON_FINITE_STATE)
 CAUSE_TIPPED = int(DivergenceCause.TIPPED_OVER)
 CAUSE_LOST_CONTACT = int(DivergenceCause.LOST_CONTACT)
 # MuJoCo's warnings, in the order one physics step can raise them (checkPos, checkVel, forward,
@@ -93,6 +92,13 @@ class MuJoCoPlant:
 
     def pack(self) -> np.ndarray:
         return self.robot.pack()
+
+    @contextmanager
+    def start_episode(self, dt_s: float, initial_state):
+        """One robot's episode (the plant seam of episode.py), MuJoCo's warnings silenced."""
+        mujoco = _mujoco()
+        with _quiet_warnings(mujoco):
+            yield _Episode(mujoco, self, dt_s, initial_state)
 
     def mjcf(self, dt_s: float) -> str:
         """The MJCF model text for a control step of dt_s."""
@@ -228,60 +234,44 @@ def _quiet_warnings(mujoco):
         mujoco.set_mju_user_warning(previous)
 
 
-def simulate_mujoco(plants, ref, plant_kind, pp, ctrl_kind, cp, dp, sp, ap, rng, s_init,
-                    slip_steps, slip_dx_m, slip_dy_m, dt_s, n_steps, integrator, steady_step,
-                    recovery_threshold_m, record, log, acc, recovery_s, n_valid, cause,
-                    diverged_at_s):
-    """simulate_packed's contract for MuJoCo plants (one MuJoCo model per robot, in turn)."""
-    mujoco = _mujoco()
-    lost_limit = max(1, round(LOST_CONTACT_S / dt_s))
-    with _quiet_warnings(mujoco):
-        for i, plant in enumerate(plants):
-            model, data = plant.build(dt_s, s_init[i])
-            reader = _Reader(mujoco, model, data, float(s_init[i][2]))
-            chassis = model.body("chassis").id
-            warned = _Warnings(mujoco, data)  # a warning in mj_forward shows at the next step
-            cs = np.zeros(N_CTRL_STATE)
-            es = np.zeros(N_ESTIMATOR_STATE)
-            delay_buffer = np.zeros((max(1, int(sp[i][SEN_DELAY])), 4))
-            robot_log = log[i] if record else log[0]
-            next_slip, pending, off_ground = 0, -1, 0
-            n_valid[i], cause[i], diverged_at_s[i] = n_steps + 1, 0, 0.0
-            state = reader.state()
-            for k in range(n_steps + 1):
-                if next_slip < slip_steps.shape[0] and slip_steps[next_slip] == k:
-                    data.qpos[0] += slip_dx_m
-                    data.qpos[1] += slip_dy_m
-                    mujoco.mj_forward(model, data)
-                    pending, next_slip = next_slip, next_slip + 1
-                    state = reader.state()
-                x, y, theta, v, omega, wr, wl, wsr, wsl = state
-                ok, tau_r, tau_l, d1, d2, _, _, e_pos = control_period(
-                    k, n_steps, dt_s, ref, ctrl_kind, cp[i], cs, dp[i], sp[i], es, delay_buffer,
-                    ap[i], pp[i], rng[i], x, y, theta, v, omega, wr, wl, wsr, wsl, steady_step,
-                    acc[i], record, robot_log)
-                if not ok:
-                    n_valid[i], cause[i], diverged_at_s[i] = k, 5, k * dt_s
-                    break
-                pending = track_recovery(recovery_s[i], pending, k, slip_steps, dt_s, e_pos,
-                                         recovery_threshold_m)
-                if k == n_steps:
-                    break
-                data.ctrl[:] = (tau_r, tau_l)
-                c, s = math.cos(theta), math.sin(theta)
-                data.xfrc_applied[chassis] = (-d1 * c, -d1 * s, 0.0, 0.0, 0.0, -d2)
-                touched, code = False, 0
-                for _ in range(plant.substeps):
-                    mujoco.mj_step(model, data)
-                    code = warned.cause()
-                    if code:
-                        break
-                    touched = touched or reader.wheels_on_ground()
-                off_ground = 0 if touched else off_ground + 1
-                state = reader.state()  # the next step's, and the orientation upright() reads
-                state_ok = all(math.isfinite(c) for c in state)
-                code = (code or (1 if not state_ok else CAUSE_TIPPED if not reader.upright()
-                        else CAUSE_LOST_CONTACT if off_ground >= lost_limit else 0))
-                if code:
-                    n_valid[i], cause[i], diverged_at_s[i] = k + 1, code, (k + 1) * dt_s
-                    break
+class _Episode:
+    """One robot's episode in MuJoCo (episode.PlantEpisode): the state read, the input write
+    and the step; a tip-over, a lost wheel contact or a MuJoCo warning ends it."""
+
+    def __init__(self, mujoco, plant: MuJoCoPlant, dt_s: float, initial_state):
+        self.mujoco = mujoco
+        self.model, self.data = plant.build(dt_s, initial_state)
+        self.reader = _Reader(mujoco, self.model, self.data, float(initial_state[2]))
+        self.chassis = self.model.body("chassis").id
+        self.warned = _Warnings(mujoco, self.data)  # a warning in mj_forward shows at the next step
+        self.substeps = plant.substeps
+        self.lost_limit = max(1, round(LOST_CONTACT_S / dt_s))
+        self.off_ground = 0
+        self.state = self.reader.state()
+
+    def jump(self, dx_m: float, dy_m: float) -> None:
+        self.data.qpos[0] += dx_m
+        self.data.qpos[1] += dy_m
+        self.mujoco.mj_forward(self.model, self.data)
+        self.state = self.reader.state()
+
+    def apply(self, tau_right_Nm: float, tau_left_Nm: float, d1_N: float, d2_Nm: float) -> None:
+        self.data.ctrl[:] = (tau_right_Nm, tau_left_Nm)
+        theta = self.state[2]
+        c, s = math.cos(theta), math.sin(theta)
+        self.data.xfrc_applied[self.chassis] = (-d1_N * c, -d1_N * s, 0.0, 0.0, 0.0, -d2_Nm)
+
+    def step(self) -> int:
+        touched, code = False, 0
+        for _ in range(self.substeps):
+            self.mujoco.mj_step(self.model, self.data)
+            code = self.warned.cause()
+            if code:
+                break
+            touched = touched or self.reader.wheels_on_ground()
+        self.off_ground = 0 if touched else self.off_ground + 1
+        self.state = self.reader.state()  # the next step's, and the orientation upright() reads
+        state_ok = all(math.isfinite(c) for c in self.state)
+        return (code or (CAUSE_NON_FINITE_STATE if not state_ok
+                         else CAUSE_TIPPED if not self.reader.upright()
+                         else CAUSE_LOST_CONTACT if self.off_ground >= self.lost_limit else 0))

@@ -35,13 +35,13 @@ from syntrack.closed_loop import control_period_at
 from syntrack.constraints import NON_NEGATIVE, POSITIVE, Number, OneOf
 from syntrack.controllers.layout import N_CTRL_STATE
 from syntrack.disturbances import Slips, TorqueNoise
+from syntrack.episode import is_stepped, run_episodes
 from syntrack.errors import UserError
 from syntrack.metrics import N_ACC, track_recovery
 from syntrack.models import (
     INTEGRATORS,
     PLANT_DYNAMIC,
     PLANT_KINEMATIC,
-    PLANT_MUJOCO,
     step_dynamic_travel,
     step_kinematic,
 )
@@ -388,8 +388,8 @@ def simulate_batch(
     (x [m], y [m], theta [rad], v [m/s], omega [rad/s]). All controllers share one kind, all
     plants one kind. With record=False only metrics are kept, memory does not grow with the
     duration, and the result's t_s and reference_table are empty. Combinations that would
-    silently do nothing are refused (refuse_no_ops). A MuJoCo plant runs its robots one after
-    the other (mujoco_plant.py).
+    silently do nothing are refused (refuse_no_ops). A plant stepped from Python (MuJoCo) runs
+    its robots one after the other, in the episode driver (episode.py).
     """
     INTEGRATOR.check("integrator", integrator)
     n_steps = step_count(duration_s, dt_s)
@@ -448,12 +448,11 @@ def simulate_batch(
         np.int64(INTEGRATORS[integrator]), np.int64(steady_step), float(recovery_threshold_m),
         bool(record), log, acc, recovery, n_valid, cause, diverged_at,
     )
-    if plant0.kind == PLANT_MUJOCO:
-        from syntrack.mujoco_plant import simulate_mujoco
-
+    if is_stepped(plant0):  # the plant seam: stepped from Python, one robot after the other
         ref_table = reference_table(reference, dt_s, n_steps)
-        simulate_mujoco(batches["plant"] * (n if len(batches["plant"]) == 1 else 1), ref_table,
-                        *params, s_init, *tail)
+        _, pp, ctrl_kind, cp, dp, sp, ap, rng = params
+        run_episodes(batches["plant"] * (n if len(batches["plant"]) == 1 else 1), ref_table,
+                     ctrl_kind, pp, cp, dp, sp, ap, rng, s_init, *tail[:5], *tail[6:])
     else:
         ref_table = _simulate_windows(reference, dt_s, n_steps, params, s_init, tail, cause,
                                       record)
