@@ -17,6 +17,7 @@ from syntrack.controllers import (
     CascadeSynergetic,
     KinematicController,
     control_step,
+    registry,
 )
 from syntrack.controllers.baselines import (
     backstepping_accelerations,
@@ -187,7 +188,7 @@ def test_each_controller_keeps_the_scenario_kinematic_gains_and_model():
     for name in compare.CONTROLLERS:
         setup = sc.Setup.of(compare.scenario_for(s, name, label), label)
         assert setup.controller.k_x == 2.0
-        if name.startswith("kinematic"):
+        if not registry.get(name).produces_torque:
             assert isinstance(setup.plant, KinematicPlant)
         else:
             assert setup.controller.model.mass_kg == 25 and setup.plant.robot.mass_kg == 27

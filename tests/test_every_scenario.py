@@ -21,14 +21,15 @@ import pytest
 
 from syntrack import cli, models
 from syntrack import scenario as sc
+from syntrack.controllers import registry
 from syntrack.errors import UserError
 from syntrack.results import SIGNALS
 
 EXAMPLES = sorted((Path(__file__).resolve().parents[1] / "examples").glob("*.toml"))
 SOURCES = [*sc.builtin_scenarios(), *map(str, EXAMPLES)]
-KINDS = sorted(sc.CONTROLLER_KINDS)
+KINDS = sorted(registry.names())  # every registered kind and alias
 INTEGRATORS = sorted(models.INTEGRATORS)
-KINEMATIC_KINDS = {k for k, spec in sc.CONTROLLER_KINDS.items() if spec is sc.KinematicSpec}
+KINEMATIC_KINDS = {n for k in registry.kinds() if not k.produces_torque for n in k.names}
 SHORT = ["duration_s=20.0", "metrics.steady_from_s=10.0"]
 SHORTER = ["duration_s=5.0", "metrics.steady_from_s=2.5"]  # for `syntrack run`: one slip, at 4 s
 
@@ -39,7 +40,8 @@ DOCUMENTED_REFUSALS = [
      ("controller.kind", "plant")),  # a torque controller's torques are never applied
     (lambda s: s["kind"] in KINEMATIC_KINDS and s["plant"] != "kinematic",
      ("controller.kind", "plant")),  # the kinematic controller makes no torques
-    (lambda s: s["kind"] == "cascade-synergetic-fd" and s["shaping"],
+    (lambda s: registry.get(s["kind"]).fixed.get("derivative") == "finite-difference"
+     and s["shaping"],
      ("controller.kind", "shaping.enabled")),  # shaping supplies the exact derivative
     (lambda s: s["plant"] == "kinematic" and s["torque_noise"],
      ("disturbance.torque_noise.enabled", "plant")),  # no torques for it to disturb
@@ -178,8 +180,9 @@ def test_the_cases_cover_every_source_kind_and_integrator():
             if s not in mujoco or k in KINEMATIC_KINDS}
     assert covered == want
     assert set(INTEGRATORS) == {"rk4", "euler"}
-    assert set(KINDS) >= {"cascade-synergetic", "cascade-synergetic-fd", "cascade-pi",
-                          "cascade-computed-torque", "cascade-smc", "kinematic"}
+    assert set(KINDS) == set(sc.CONTROLLER_KINDS) >= {
+        "cascade-synergetic", "cascade-synergetic-fd", "cascade-pi", "cascade-computed-torque",
+        "cascade-smc", "kinematic"}
     assert {"paper-square", "paper-eight"} <= set(SOURCES) and len(EXAMPLES) >= 3
 
 

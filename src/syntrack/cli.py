@@ -39,6 +39,22 @@ class Terminated(BaseException):
 _INTERRUPTS = (KeyboardInterrupt, Terminated)
 
 
+class _CompareHelp:
+    """compare's --controllers help, read from the controller registry when help is printed
+    (importing the controllers at every start would cost a third of a second)."""
+
+    def __str__(self) -> str:
+        from syntrack import compare
+
+        return compare.controllers_help()
+
+    def strip(self) -> str:
+        return str(self).strip()
+
+    def __mod__(self, params) -> str:
+        return str(self) % params
+
+
 def _signal_name(exc: BaseException) -> str:
     return "SIGTERM" if isinstance(exc, Terminated) else "SIGINT"
 
@@ -154,9 +170,7 @@ def build_parser() -> argparse.ArgumentParser:
                          "figures, and print the table.")
     _add_scenario_options(cmp)
     cmp.add_argument("--controllers", default=None, metavar="A,B,...",
-                     help="controller kinds, comma-separated (default: all of "
-                     "kinematic-ideal, cascade-pi, cascade-computed-torque, cascade-smc, "
-                     "cascade-synergetic-fd (not on a shaped scenario), cascade-synergetic)")
+                     help=_CompareHelp())
     cmp.add_argument("--runs", type=_positive_int, default=1, help="seeds per controller")
     cmp.add_argument("--max-wheel-torque", type=_positive_float, default=None, metavar="NM",
                      help="the same per-wheel torque limit [N m] for every controller")

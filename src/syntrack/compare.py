@@ -17,20 +17,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from syntrack.censoring import NOT_RECOVERED
+from syntrack.controllers import registry
 from syntrack.errors import UserError
 from syntrack.metrics import METRIC_NAMES, WINDOWS
 from syntrack.montecarlo import run_seed
 from syntrack.results import RunResult
 from syntrack.scenario import CONTROLLER_KINDS, Scenario, Setup, validate
 
-CONTROLLERS = (
-    "kinematic-ideal",
-    "cascade-pi",
-    "cascade-computed-torque",
-    "cascade-smc",
-    "cascade-synergetic-fd",
-    "cascade-synergetic",
-)
+CONTROLLERS = tuple(registry.compared())  # each registered kind's compare_name, in its order
 SUMMARY_METRICS = (
     ("steady.rmse_position_m", "steady RMSE [m]"),
     ("steady.max_position_error_m", "steady max error [m]"),
@@ -41,12 +35,23 @@ SUMMARY_METRICS = (
 )
 
 
-def default_controllers(scenario: Scenario) -> list[str]:
-    """CONTROLLERS, less cascade-synergetic-fd on a shaped scenario: there the inner loop takes
-    the shaped command's exact rate, so it would be cascade-synergetic under another name (and
+def _refused_when_shaped(name: str) -> bool:
+    """A kind that fixes finite-difference derivatives: on a shaped scenario the inner loop
+    takes the shaped command's exact rate, so it would be another kind under its own name (and
     the scenario refuses it)."""
-    return [n for n in CONTROLLERS
-            if not (scenario.shaping.enabled and n == "cascade-synergetic-fd")]
+    return registry.get(name).fixed.get("derivative") == "finite-difference"
+
+
+def default_controllers(scenario: Scenario) -> list[str]:
+    """CONTROLLERS, less those refused on a shaped scenario (cascade-synergetic-fd)."""
+    return [n for n in CONTROLLERS if not (scenario.shaping.enabled and _refused_when_shaped(n))]
+
+
+def controllers_help() -> str:
+    """The --controllers help: the default set, from the registry."""
+    names = ", ".join(f"{n} (not on a shaped scenario)" if _refused_when_shaped(n) else n
+                      for n in CONTROLLERS)
+    return f"controller kinds, comma-separated (default: all of {names})"
 
 
 def parse_controllers(text: str | None) -> list[str] | None:
@@ -71,7 +76,7 @@ def scenario_for(scenario: Scenario, name: str, label: str) -> Scenario:
     raw = scenario.model_dump()
     old = raw["controller"]
     new = {"kind": name, "k_x": old["k_x"], "k_y": old["k_y"], "k_theta": old["k_theta"]}
-    kinematic = name.startswith("kinematic")
+    kinematic = not registry.get(name).produces_torque
     if not kinematic and "model" in old:
         new["model"] = {k: v for k, v in old["model"].items() if v is not None}
     raw["controller"] = new

@@ -37,13 +37,7 @@ from syntrack.constraints import (
     Rule,
     ruled_fields,
 )
-from syntrack.controllers import (
-    CascadeComputedTorque,
-    CascadePI,
-    CascadeSMC,
-    CascadeSynergetic,
-    KinematicController,
-)
+from syntrack.controllers import registry
 from syntrack.controllers.shaping import Shaping
 from syntrack.disturbances import Slips, TorqueNoise
 from syntrack.errors import UserError
@@ -135,36 +129,30 @@ def _kind(name: str, *others: str):
     return (Literal[name, *others], name)
 
 
-KinematicSpec = _table(
-    "KinematicSpec", 'The law (19) alone, on the kinematic plant ("kinematic-ideal" is the same).',
-    _fields(KinematicController), kind=_kind("kinematic", "kinematic-ideal"))
-SynergeticSpec = _table("SynergeticSpec", "The paper's cascade.", _fields(CascadeSynergetic),
-                        base=_TorqueController, kind=_kind("cascade-synergetic"))
-SynergeticFDSpec = _table(
-    "SynergeticFDSpec", "The paper's law with v_c', omega_c' by finite differences.",
-    _fields(CascadeSynergetic, exclude=("derivative",)), base=_TorqueController,
-    kind=_kind("cascade-synergetic-fd"))
-PISpec = _table("PISpec", "PI velocity loops.", _fields(CascadePI), base=_TorqueController,
-                kind=_kind("cascade-pi"))
-ComputedTorqueSpec = _table("ComputedTorqueSpec", "Backstepping computed torque.",
-                            _fields(CascadeComputedTorque), base=_TorqueController,
-                            kind=_kind("cascade-computed-torque"))
-SMCSpec = _table("SMCSpec", "Sliding mode.", _fields(CascadeSMC), base=_TorqueController,
-                 kind=_kind("cascade-smc"))
+def _spec_name(kind: registry.ControllerKind) -> str:
+    return "".join(part.title() for part in kind.name.split("-")) + "Spec"
 
-ControllerSpec = Annotated[
-    SynergeticSpec | SynergeticFDSpec | PISpec | ComputedTorqueSpec | SMCSpec | KinematicSpec,
-    Field(discriminator="kind"),
-]
-CONTROLLER_KINDS = {
-    "cascade-synergetic": SynergeticSpec,
-    "cascade-synergetic-fd": SynergeticFDSpec,
-    "cascade-pi": PISpec,
-    "cascade-computed-torque": ComputedTorqueSpec,
-    "cascade-smc": SMCSpec,
-    "kinematic": KinematicSpec,
-    "kinematic-ideal": KinematicSpec,
-}
+
+def _controller_spec(kind: registry.ControllerKind) -> type[BaseModel]:
+    """The [controller] table of a registered kind: its class's ruled fields (less those the
+    kind fixes), and [controller.model] for a torque controller."""
+    return _table(_spec_name(kind), kind.doc, _fields(kind.cls, exclude=tuple(kind.fixed)),
+                  base=_TorqueController if kind.produces_torque else _Table,
+                  kind=_kind(*kind.names))
+
+
+CONTROLLER_SPECS = {kind.name: _controller_spec(kind) for kind in registry.kinds()}
+CONTROLLER_KINDS = {name: CONTROLLER_SPECS[kind.name]
+                    for kind in registry.kinds() for name in kind.names}
+ControllerSpec = Annotated[typing.Union[tuple(CONTROLLER_SPECS.values())],  # noqa: UP007
+                           Field(discriminator="kind")]
+DEFAULT_CONTROLLER = "cascade-synergetic"
+KinematicSpec = CONTROLLER_SPECS["kinematic"]  # the built-ins' tables, by their old names
+SynergeticSpec = CONTROLLER_SPECS["cascade-synergetic"]
+SynergeticFDSpec = CONTROLLER_SPECS["cascade-synergetic-fd"]
+PISpec = CONTROLLER_SPECS["cascade-pi"]
+ComputedTorqueSpec = CONTROLLER_SPECS["cascade-computed-torque"]
+SMCSpec = CONTROLLER_SPECS["cascade-smc"]
 
 SquareSpec = _table("SquareSpec", "The paper's square, eq. (26).", _fields(Square),
                     kind=_kind("square"))
@@ -235,7 +223,7 @@ class Scenario(_Table):
     robot: RobotSpec = RobotSpec()
     actuator: ActuatorSpec = ActuatorSpec()
     sensor: SensorSpec = SensorSpec()
-    controller: ControllerSpec = SynergeticSpec()
+    controller: ControllerSpec = CONTROLLER_SPECS[DEFAULT_CONTROLLER]()
     shaping: ShapingSpec = ShapingSpec()
     trajectory: TrajectorySpec = SquareSpec()
     initial: InitialSpec = InitialSpec()
@@ -401,7 +389,7 @@ def _describe(error: dict) -> tuple[str, str]:
 
 
 UNION_KINDS = {"trajectory": TRAJECTORY_KINDS, "controller": CONTROLLER_KINDS}
-DEFAULT_KINDS = {"trajectory": "square", "controller": "cascade-synergetic"}
+DEFAULT_KINDS = {"trajectory": "square", "controller": DEFAULT_CONTROLLER}
 
 
 def validate(raw: dict, label: str) -> Scenario:
@@ -443,26 +431,14 @@ def _reference(spec) -> Reference:
 
 
 def _controller(spec, robot: RobotParams, shaping: Shaping):
-    """The controller object of a [controller] table; its model is [robot] plus overrides."""
-    gains = (spec.k_x, spec.k_y, spec.k_theta)
-    if isinstance(spec, KinematicSpec):
-        return KinematicController(*gains, shaping=shaping)
-    model = robot.replace(**{k: v for k, v in spec.model.model_dump().items() if v is not None})
-    if isinstance(spec, SynergeticSpec):
-        return CascadeSynergetic(*gains, spec.T_v_s, spec.T_omega_s, model, spec.derivative,
-                                 shaping=shaping)
-    if isinstance(spec, SynergeticFDSpec):
-        return CascadeSynergetic(*gains, spec.T_v_s, spec.T_omega_s, model, "finite-difference",
-                                 shaping=shaping)
-    if isinstance(spec, PISpec):
-        return CascadePI(*gains, spec.bandwidth_rad_s, spec.integral_ratio, model,
-                         spec.feedforward, spec.derivative, shaping=shaping)
-    if isinstance(spec, ComputedTorqueSpec):
-        return CascadeComputedTorque(*gains, spec.K_v_rad_s, spec.K_omega_rad_s, model,
-                                     spec.derivative, shaping=shaping)
-    return CascadeSMC(*gains, spec.lambda_rad_s, spec.eta_v_m_s2, spec.eta_omega_rad_s2,
-                      spec.boundary_v_m_s, spec.boundary_omega_rad_s, model, spec.derivative,
-                      shaping=shaping)
+    """The controller object of a [controller] table, built by field name from its registered
+    kind; a torque controller's model is [robot] plus the table's overrides."""
+    kind = registry.get(spec.kind)
+    values = {name: getattr(spec, name) for name in kind.options}
+    if kind.produces_torque:
+        values["model"] = robot.replace(
+            **{k: v for k, v in spec.model.model_dump().items() if v is not None})
+    return kind.build(**values, shaping=shaping)
 
 
 def _believed_robot(s: Scenario) -> RobotParams:

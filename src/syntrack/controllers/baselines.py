@@ -24,7 +24,7 @@ import numpy as np
 from numba import njit
 
 from syntrack.constraints import FLAG, ruled
-from syntrack.controllers.cascade import DERIVATIVE, GAIN, check_controller, pack_controller
+from syntrack.controllers.cascade import DERIVATIVE, check_controller, pack_controller
 from syntrack.controllers.layout import (
     CTRL_CASCADE_COMPUTED_TORQUE,
     CTRL_CASCADE_PI,
@@ -33,6 +33,7 @@ from syntrack.controllers.layout import (
     S_INT_OMEGA,
     S_INT_V,
 )
+from syntrack.controllers.registry import ControllerKind, gain, register
 from syntrack.controllers.shaping import Shaping
 from syntrack.errors import UserError
 from syntrack.models import body_torques, saturate, wheel_torques
@@ -91,11 +92,11 @@ class CascadePI:
     PI's lag and oscillates (docs/baselines.md).
     """
 
-    k_x: float = ruled(2.8, GAIN)
-    k_y: float = ruled(0.1, GAIN)
-    k_theta: float = ruled(0.1, GAIN)
-    bandwidth_rad_s: float = ruled(BANDWIDTH_RAD_S, GAIN)
-    integral_ratio: float = ruled(0.25, GAIN)
+    k_x: float = gain(2.8, "1/s")
+    k_y: float = gain(0.1, "m^2/s")
+    k_theta: float = gain(0.1, "m^2")
+    bandwidth_rad_s: float = gain(BANDWIDTH_RAD_S, "rad/s")
+    integral_ratio: float = gain(0.25, "1")
     model: RobotParams = field(default_factory=RobotParams)
     feedforward: bool = ruled(True, FLAG)
     derivative: str = ruled("analytic", DERIVATIVE)
@@ -128,11 +129,11 @@ class CascadePI:
 class CascadeComputedTorque:
     """Law (19) with the backstepping computed-torque inner loop (gains K_v, K_w [1/s])."""
 
-    k_x: float = ruled(2.8, GAIN)
-    k_y: float = ruled(0.1, GAIN)
-    k_theta: float = ruled(0.1, GAIN)
-    K_v_rad_s: float = ruled(BANDWIDTH_RAD_S, GAIN)
-    K_omega_rad_s: float = ruled(BANDWIDTH_RAD_S, GAIN)
+    k_x: float = gain(2.8, "1/s")
+    k_y: float = gain(0.1, "m^2/s")
+    k_theta: float = gain(0.1, "m^2")
+    K_v_rad_s: float = gain(BANDWIDTH_RAD_S, "rad/s")
+    K_omega_rad_s: float = gain(BANDWIDTH_RAD_S, "rad/s")
     model: RobotParams = field(default_factory=RobotParams)
     derivative: str = ruled("analytic", DERIVATIVE)
     shaping: Shaping = field(default_factory=Shaping)
@@ -157,14 +158,14 @@ class CascadeSMC:
     boundary_v_m_s, boundary_omega_rad_s: boundary-layer widths.
     """
 
-    k_x: float = ruled(2.8, GAIN)
-    k_y: float = ruled(0.1, GAIN)
-    k_theta: float = ruled(0.1, GAIN)
-    lambda_rad_s: float = ruled(BANDWIDTH_RAD_S, GAIN)
-    eta_v_m_s2: float = ruled(0.16, GAIN)
-    eta_omega_rad_s2: float = ruled(5.4, GAIN)
-    boundary_v_m_s: float = ruled(0.02, GAIN)
-    boundary_omega_rad_s: float = ruled(0.5, GAIN)
+    k_x: float = gain(2.8, "1/s")
+    k_y: float = gain(0.1, "m^2/s")
+    k_theta: float = gain(0.1, "m^2")
+    lambda_rad_s: float = gain(BANDWIDTH_RAD_S, "rad/s")
+    eta_v_m_s2: float = gain(0.16, "m/s^2")
+    eta_omega_rad_s2: float = gain(5.4, "rad/s^2")
+    boundary_v_m_s: float = gain(0.02, "m/s")
+    boundary_omega_rad_s: float = gain(0.5, "rad/s")
     model: RobotParams = field(default_factory=RobotParams)
     derivative: str = ruled("analytic", DERIVATIVE)
     shaping: Shaping = field(default_factory=Shaping)
@@ -179,3 +180,12 @@ class CascadeSMC:
                                (self.lambda_rad_s, self.eta_v_m_s2, self.eta_omega_rad_s2,
                                 self.boundary_v_m_s, self.boundary_omega_rad_s),
                                self.derivative, self.model, self.shaping)
+
+
+PI = register(ControllerKind("cascade-pi", CTRL_CASCADE_PI, CascadePI, "PI velocity loops.",
+                             compare_name="cascade-pi", compare_rank=10))
+COMPUTED_TORQUE = register(ControllerKind(
+    "cascade-computed-torque", CTRL_CASCADE_COMPUTED_TORQUE, CascadeComputedTorque,
+    "Backstepping computed torque.", compare_name="cascade-computed-torque", compare_rank=20))
+SMC = register(ControllerKind("cascade-smc", CTRL_CASCADE_SMC, CascadeSMC, "Sliding mode.",
+                              compare_name="cascade-smc", compare_rank=30))

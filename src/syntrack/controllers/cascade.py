@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from syntrack.constraints import POSITIVE, OneOf, check_fields, ruled
+from syntrack.constraints import OneOf, check_fields, ruled
 from syntrack.controllers.layout import (
     C_DERIVATIVE,
     C_K_THETA,
@@ -30,11 +30,11 @@ from syntrack.controllers.layout import (
     N_CTRL_PARAMS,
     N_CTRL_STATE,  # noqa: F401  (re-exported: the memory layout)
 )
+from syntrack.controllers.registry import ControllerKind, gain, register
 from syntrack.controllers.shaping import Shaping
 from syntrack.errors import UserError
 from syntrack.robot import RobotParams
 
-GAIN = POSITIVE  # every gain and time constant: positive and finite
 DERIVATIVE = OneOf(tuple(DERIVATIVES))
 
 
@@ -76,9 +76,9 @@ class KinematicController:
     Gains: k_x [1/s], k_y [m^2/s], k_theta [m^2] (V adds m^2 and k_theta (1 - cos e_theta)).
     """
 
-    k_x: float = ruled(2.8, GAIN)
-    k_y: float = ruled(0.1, GAIN)
-    k_theta: float = ruled(0.1, GAIN)
+    k_x: float = gain(2.8, "1/s")
+    k_y: float = gain(0.1, "m^2/s")
+    k_theta: float = gain(0.1, "m^2")
     shaping: Shaping = field(default_factory=Shaping)
     kind: int = field(default=CTRL_KINEMATIC, init=False, repr=False)
     produces_torque = False
@@ -98,11 +98,11 @@ class CascadeSynergetic:
     believes about the robot; `derivative` is "analytic" or "finite-difference".
     """
 
-    k_x: float = ruled(2.8, GAIN)
-    k_y: float = ruled(0.1, GAIN)
-    k_theta: float = ruled(0.1, GAIN)
-    T_v_s: float = ruled(0.1, GAIN)
-    T_omega_s: float = ruled(0.1, GAIN)
+    k_x: float = gain(2.8, "1/s")
+    k_y: float = gain(0.1, "m^2/s")
+    k_theta: float = gain(0.1, "m^2")
+    T_v_s: float = gain(0.1, "s")
+    T_omega_s: float = gain(0.1, "s")
     model: RobotParams = field(default_factory=RobotParams)
     derivative: str = ruled("analytic", DERIVATIVE)
     shaping: Shaping = field(default_factory=Shaping)
@@ -115,3 +115,17 @@ class CascadeSynergetic:
     def pack(self) -> np.ndarray:
         return pack_controller(self.k_x, self.k_y, self.k_theta, (self.T_v_s, self.T_omega_s),
                                self.derivative, self.model, self.shaping)
+
+
+KINEMATIC = register(ControllerKind(
+    "kinematic", CTRL_KINEMATIC, KinematicController,
+    'The law (19) alone, on the kinematic plant ("kinematic-ideal" is the same).',
+    aliases=("kinematic-ideal",), compare_name="kinematic-ideal", compare_rank=0))
+SYNERGETIC = register(ControllerKind(
+    "cascade-synergetic", CTRL_CASCADE_SYNERGETIC, CascadeSynergetic, "The paper's cascade.",
+    compare_name="cascade-synergetic", compare_rank=50))
+SYNERGETIC_FD = register(ControllerKind(
+    "cascade-synergetic-fd", CTRL_CASCADE_SYNERGETIC, CascadeSynergetic,
+    "The paper's law with v_c', omega_c' by finite differences.",
+    fixed={"derivative": "finite-difference"}, compare_name="cascade-synergetic-fd",
+    compare_rank=40))

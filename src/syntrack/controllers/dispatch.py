@@ -2,10 +2,15 @@
 
 Every kind computes the pose error (12), the kinematic law (19) and V (17); torque controllers
 then obtain v_c', omega_c' (analytic, erratum 6, or a one-step backward difference) and run
-their inner loop. Adding a controller: a kind code in layout.py, its class, a branch here.
+their inner loop. Adding a controller: its module (class, kernel, kind code and registry
+record, controllers/registry.py), a branch here (importing the module registers it), its tests.
+A code without a branch returns NaN torques: the run stops as diverged instead of silently
+running another law.
 """
 
 from __future__ import annotations
+
+import math
 
 from numba import njit
 
@@ -35,6 +40,7 @@ from syntrack.controllers.layout import (
     CTRL_CASCADE_COMPUTED_TORQUE,
     CTRL_CASCADE_PI,
     CTRL_CASCADE_SMC,
+    CTRL_CASCADE_SYNERGETIC,
     CTRL_KINEMATIC,
     DERIVATIVE_ANALYTIC,
     S_HAS_PREV,
@@ -75,7 +81,8 @@ def control_step(kind, cp, cs, dt_s, x_r, y_r, theta_r, v_r, omega_r, dv_r, dome
 
     cp: packed controller parameters (layout.py); cs: controller memory, shape (N_CTRL_STATE,),
     updated in place. Returns (e_x, e_y, e_theta, v_c, omega_c, tau_v, tau_omega, V); torques
-    are the commanded ones (0 for the kinematic controller).
+    are the commanded ones (0 for the kinematic controller); an unknown kind returns NaN
+    commands and torques.
     """
     k_x, k_y, k_theta = cp[C_K_X], cp[C_K_Y], cp[C_K_THETA]
     e_x, e_y, e_theta = pose_error(x, y, theta, x_r, y_r, theta_r)
@@ -104,14 +111,16 @@ def control_step(kind, cp, cs, dt_s, x_r, y_r, theta_r, v_r, omega_r, dv_r, dome
         tau_v, tau_omega = pi_torques(model, cs, dt_s, v, omega, v_c, omega_c, cp[C_G0],
                                       cp[C_G1], cp[C_G2], cp[C_G3], ff_v, ff_omega)
         return e_x, e_y, e_theta, v_c, omega_c, tau_v, tau_omega, lyap
-    if kind == CTRL_CASCADE_COMPUTED_TORQUE:
+    if kind == CTRL_CASCADE_SYNERGETIC:
+        dv, domega = synergetic_accelerations(v, omega, v_c, omega_c, dv_c, domega_c, cp[C_G0],
+                                              cp[C_G1])
+    elif kind == CTRL_CASCADE_COMPUTED_TORQUE:
         dv, domega = backstepping_accelerations(v, omega, v_c, omega_c, dv_c, domega_c, e_x,
                                                 e_theta, cp[C_G0], cp[C_G1], k_theta)
     elif kind == CTRL_CASCADE_SMC:
         dv, domega = sliding_accelerations(v, omega, v_c, omega_c, dv_c, domega_c, cp[C_G0],
                                            cp[C_G1], cp[C_G2], cp[C_G3], cp[C_G4])
-    else:  # CTRL_CASCADE_SYNERGETIC
-        dv, domega = synergetic_accelerations(v, omega, v_c, omega_c, dv_c, domega_c, cp[C_G0],
-                                              cp[C_G1])
+    else:  # a code without a branch: non-finite commands, so the run fails loudly on any plant
+        return e_x, e_y, e_theta, math.nan, math.nan, math.nan, math.nan, lyap
     tau_v, tau_omega = inverse_dynamics(model, v, omega, dv, domega)
     return e_x, e_y, e_theta, v_c, omega_c, tau_v, tau_omega, lyap

@@ -1,4 +1,6 @@
-"""Kind codes and the packed layouts shared by every controller kernel.
+"""Kind codes of the built-in controllers and the packed layouts shared by every controller
+kernel (a new controller declares its code in its own module; registry.py refuses a code
+another class has).
 
 Parameters, shape (N_CTRL_PARAMS,): the kinematic gains of law (19), inner-loop gains
 whose meaning depends on the kind, how v_c', omega_c' are obtained, the controller's own
