@@ -1,0 +1,191 @@
+"""Building components from a valid scenario, every one by field name: `Setup.of(scenario)`
+constructs (and so checks) the reference, the controller, the plant, the actuator, the sensors
+and the disturbances, and runs the checks across them.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from types import SimpleNamespace
+from typing import TYPE_CHECKING, Any
+
+from syntrack.actuators import Actuator, DCMotor
+from syntrack.constraints import ruled_fields
+from syntrack.controllers import registry
+from syntrack.controllers.shaping import Shaping
+from syntrack.disturbances import Slips, TorqueNoise
+from syntrack.errors import UserError
+from syntrack.models import DynamicPlant, KinematicPlant
+from syntrack.mujoco_plant import MuJoCoPlant
+from syntrack.results import BatchResult, RunResult
+from syntrack.robot import RobotParams
+from syntrack.sensors import Sensors
+from syntrack.simulate import (
+    check_memory,
+    check_metrics,
+    refuse_no_ops,
+    simulate_batch,
+    step_count,
+)
+from syntrack.trajectories import (
+    Circle,
+    ExpressionReference,
+    FigureEight,
+    Line,
+    Reference,
+    Square,
+)
+
+if TYPE_CHECKING:
+    from syntrack.scenario.schema import Scenario
+
+REFERENCES = {"square": Square, "figure-eight": FigureEight, "circle": Circle, "line": Line}
+
+
+def _by_name(component, table) -> dict:
+    """The values of a component's ruled fields, read from a schema table by field name."""
+    return {f.name: getattr(table, f.name) for f in ruled_fields(component)}
+
+
+def _reference(spec) -> Reference:
+    if spec.kind == "expression":
+        return ExpressionReference(spec.x, spec.y, dict(spec.constants))
+    cls = REFERENCES[spec.kind]
+    return cls(**_by_name(cls, spec))
+
+
+def _controller(spec, robot: RobotParams, shaping: Shaping):
+    """The controller object of a [controller] table, built by field name from its registered
+    kind; a torque controller's model is [robot] plus the table's overrides."""
+    kind = registry.get(spec.kind)
+    values = {name: getattr(spec, name) for name in kind.options}
+    if kind.produces_torque:
+        values["model"] = robot.replace(
+            **{k: v for k, v in spec.model.model_dump().items() if v is not None})
+    return kind.build(**values, shaping=shaping)
+
+
+def _believed_robot(s: Scenario) -> RobotParams:
+    """The robot the controller believes in: [robot] with its [controller.model] overrides."""
+    robot = RobotParams(**s.robot.model_dump())
+    model = getattr(s.controller, "model", None)
+    if model is None:
+        return robot
+    return robot.replace(**{k: v for k, v in model.model_dump().items() if v is not None})
+
+
+def _actuator(s: Scenario) -> SimpleNamespace:
+    """The [actuator] table as objects: actuator, stall torque [N m] and wheel-speed bound
+    [rad/s] (inf where none)."""
+    a = s.actuator
+    motor = None
+    if a.motor:
+        motor = DCMotor(**_by_name(DCMotor, a))
+    return SimpleNamespace(
+        actuator=Actuator(motor, a.max_wheel_speed_rad_s),
+        stall_torque_Nm=motor.stall_torque_Nm if motor else math.inf,
+        # what bounds the wheel's speed: its limit, or the motor's free speed if lower
+        max_wheel_speed_rad_s=min(a.max_wheel_speed_rad_s,
+                                  motor.free_speed_rad_s if motor else math.inf),
+    )
+
+
+def _plant(s: Scenario, robot: RobotParams):
+    if s.plant == "dynamic":
+        return DynamicPlant(robot)
+    if s.plant == "kinematic":
+        return KinematicPlant(robot)
+    return MuJoCoPlant(robot, **_by_name(MuJoCoPlant, s.mujoco))
+
+
+@dataclass(frozen=True)
+class Setup:
+    """The simulator's components for a scenario; build with `Setup.of(scenario, label)`."""
+
+    scenario: Scenario
+    label: str
+    reference: Reference
+    controller: Any  # one of the syntrack.controllers classes
+    plant: DynamicPlant | KinematicPlant
+    torque_noise: TorqueNoise
+    slips: Slips
+    initial_state: tuple[float, float, float, float, float]
+    n_steps: int
+    actuator: Actuator
+    sensors: Sensors
+
+    @classmethod
+    def of(cls, scenario: Scenario, label: str = "scenario") -> Setup:
+        """Construct (and so check) every component; errors are prefixed with `label`."""
+        s = scenario
+        try:
+            robot = RobotParams(**s.robot.model_dump())
+            shaping = Shaping(**s.shaping.model_dump()) if s.shaping.enabled else Shaping()
+            shaping.check_step(s.dt_s)
+            controller = _controller(s.controller, robot, shaping)
+            plant = _plant(s, robot)
+            actuator = _actuator(s).actuator
+            sensors = Sensors(**s.sensor.model_dump())
+            sensors.pack(s.dt_s, robot.wheel_radius_m, robot.half_track_m)  # checks the period
+            reference = _reference(s.trajectory)
+            n_steps = step_count(s.duration_s, s.dt_s)
+            check_metrics(s.duration_s, s.metrics.steady_from_s, s.metrics.recovery_threshold_m)
+            torque_noise = TorqueNoise(**s.disturbance.torque_noise.model_dump())
+            slips = Slips(**s.disturbance.slip.model_dump())
+            refuse_no_ops(controller, plant, torque_noise)
+            reference.evaluate([0.0])  # formulas undefined at the start fail here, cheaply
+        except UserError as exc:
+            raise UserError(f"{label}: {exc}") from None
+        i = s.initial
+        return cls(
+            scenario=s,
+            label=label,
+            reference=reference,
+            controller=controller,
+            plant=plant,
+            torque_noise=torque_noise,
+            slips=slips,
+            actuator=actuator,
+            sensors=sensors,
+            initial_state=(i.x_m, i.y_m, i.theta_rad, i.v_m_s, i.omega_rad_s),
+            n_steps=n_steps,
+        )
+
+    def check_memory(self, n_runs: int = 1) -> None:
+        try:
+            check_memory(n_runs, self.n_steps + 1)
+        except UserError as exc:
+            raise UserError(f"{self.label}: {exc}") from None
+
+    def options(self) -> dict:
+        s = self.scenario
+        return dict(
+            initial_state=self.initial_state,
+            torque_noise=self.torque_noise,
+            slips=self.slips,
+            seed=s.seed,
+            duration_s=s.duration_s,
+            dt_s=s.dt_s,
+            integrator=s.integrator,
+            steady_from_s=s.metrics.steady_from_s,
+            recovery_threshold_m=s.metrics.recovery_threshold_m,
+            actuator=self.actuator,
+            sensors=self.sensors,
+        )
+
+    def simulate_batch(self, record: bool = True, **changes) -> BatchResult:
+        """simulate_batch on this scenario; `changes` replace options or components
+        (seed=[...], controller=[...], plant=[...], torque_noise=[...], initial_state=...)."""
+        opts = {**self.options(), **changes}
+        controller = opts.pop("controller", self.controller)
+        plant = opts.pop("plant", self.plant)
+        try:
+            return simulate_batch(self.reference, controller, plant, record=record, **opts)
+        except UserError as exc:
+            raise UserError(f"{self.label}: {exc}") from None
+
+    def simulate(self) -> RunResult:
+        """The scenario's run, recorded."""
+        return self.simulate_batch(record=True).run(0)
+

@@ -1,0 +1,225 @@
+"""The scenario schema: one strict pydantic table per component, generated from the component's
+ruled fields (`constraints.ruled`: the same default, rule and message as the component's own
+check), and `Scenario`, the whole file. Controller tables come from the controller registry.
+"""
+
+from __future__ import annotations
+
+import typing
+from typing import Annotated, Any, Literal
+
+import tomli_w
+from pydantic import BaseModel, ConfigDict, Field, PlainValidator, create_model, model_validator
+
+from syntrack.actuators import Actuator, DCMotor
+from syntrack.constraints import FLAG, Flag, OneOf, Rule, ruled_fields
+from syntrack.constraints import RULE as RULE
+from syntrack.controllers import registry
+from syntrack.controllers.shaping import Shaping
+from syntrack.disturbances import Slips, TorqueNoise
+from syntrack.errors import UserError
+from syntrack.mujoco_plant import MuJoCoPlant
+from syntrack.robot import RobotParams
+from syntrack.scenario.components import _actuator, _believed_robot
+from syntrack.sensors import Sensors
+from syntrack.simulate import (
+    DT_S,
+    DURATION_S,
+    INITIAL_STATE,
+    INTEGRATOR,
+    RECOVERY_THRESHOLD_M,
+    SEED,
+    STEADY_FROM_S,
+)
+from syntrack.trajectories import CONSTANT, Circle, FigureEight, Line, Square
+
+SHAPING_BOUNDS = ("max_speed_m_s", "max_turn_rate_rad_s", "max_accel_m_s2",
+                  "max_angular_accel_rad_s2")  # omitted: resolved from the robot's limits
+
+
+def _annotation(rule: Rule, optional: bool = False):
+    """A schema type that applies `rule` (None passes when `optional`): the same check, and the
+    same message, as the component's own __post_init__."""
+
+    def apply(value):
+        if optional and value is None:
+            return None
+        problem = rule.problem(value)
+        if problem is not None:
+            raise ValueError(problem)
+        return rule.normalise(value)
+
+    base = (bool if isinstance(rule, Flag) else str if isinstance(rule, OneOf)
+            else int if rule.integer else float)  # the type the value has once checked
+    return Annotated[base | None if optional else base, PlainValidator(apply)]
+
+
+def _fields(component, *, optional: tuple[str, ...] = (), exclude: tuple[str, ...] = ()) -> dict:
+    """Schema fields for a component's ruled fields: its rule and its default (one source for
+    both); the names in `optional` default to None instead."""
+    return {f.name: (_annotation(f.metadata[RULE], f.name in optional),
+                     None if f.name in optional else f.default)
+            for f in ruled_fields(component) if f.name not in exclude}
+
+
+def _rule_fields(rules: dict[str, Rule], defaults: dict[str, Any]) -> dict:
+    return {name: (_annotation(rule), defaults[name]) for name, rule in rules.items()}
+
+
+class _Table(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
+
+
+def _table(name: str, doc: str, *parts: dict, base: type[BaseModel] = _Table, **fields):
+    return create_model(name, __base__=base, __doc__=doc, **fields,
+                        **{k: v for part in parts for k, v in part.items()})
+
+
+RobotSpec = _table("RobotSpec", "[robot]: the plant's parameters (units in the names).",
+                   _fields(RobotParams))
+RobotOverrides = _table(
+    "RobotOverrides",
+    "[controller.model]: what the controller believes, where it differs from [robot].",
+    _fields(RobotParams, optional=tuple(RobotSpec.model_fields)),
+)
+
+
+class _TorqueController(_Table):
+    model: RobotOverrides = RobotOverrides()
+
+
+def _kind(name: str, *others: str):
+    return (Literal[name, *others], name)
+
+
+def _spec_name(kind: registry.ControllerKind) -> str:
+    return "".join(part.title() for part in kind.name.split("-")) + "Spec"
+
+
+def _controller_spec(kind: registry.ControllerKind) -> type[BaseModel]:
+    """The [controller] table of a registered kind: its class's ruled fields (less those the
+    kind fixes), and [controller.model] for a torque controller."""
+    return _table(_spec_name(kind), kind.doc, _fields(kind.cls, exclude=tuple(kind.fixed)),
+                  base=_TorqueController if kind.produces_torque else _Table,
+                  kind=_kind(*kind.names))
+
+
+CONTROLLER_SPECS = {kind.name: _controller_spec(kind) for kind in registry.kinds()}
+CONTROLLER_KINDS = {name: CONTROLLER_SPECS[kind.name]
+                    for kind in registry.kinds() for name in kind.names}
+ControllerSpec = Annotated[typing.Union[tuple(CONTROLLER_SPECS.values())],  # noqa: UP007
+                           Field(discriminator="kind")]
+DEFAULT_CONTROLLER = "cascade-synergetic"
+KinematicSpec = CONTROLLER_SPECS["kinematic"]  # the built-ins' tables, by their old names
+SynergeticSpec = CONTROLLER_SPECS["cascade-synergetic"]
+SynergeticFDSpec = CONTROLLER_SPECS["cascade-synergetic-fd"]
+PISpec = CONTROLLER_SPECS["cascade-pi"]
+ComputedTorqueSpec = CONTROLLER_SPECS["cascade-computed-torque"]
+SMCSpec = CONTROLLER_SPECS["cascade-smc"]
+
+SquareSpec = _table("SquareSpec", "The paper's square, eq. (26).", _fields(Square),
+                    kind=_kind("square"))
+FigureEightSpec = _table("FigureEightSpec", "The paper's figure-eight, eq. (27).",
+                         _fields(FigureEight), kind=_kind("figure-eight"))
+CircleSpec = _table("CircleSpec", "A circle.", _fields(Circle), kind=_kind("circle"))
+LineSpec = _table("LineSpec", "A straight line.", _fields(Line), kind=_kind("line"))
+
+
+class ExpressionSpec(_Table):
+    kind: Literal["expression"] = "expression"
+    x: str
+    y: str
+    constants: dict[str, _annotation(CONSTANT)] = {}
+
+
+TrajectorySpec = Annotated[
+    SquareSpec | FigureEightSpec | CircleSpec | LineSpec | ExpressionSpec,
+    Field(discriminator="kind"),
+]
+TRAJECTORY_KINDS = {
+    "square": SquareSpec,
+    "figure-eight": FigureEightSpec,
+    "circle": CircleSpec,
+    "line": LineSpec,
+    "expression": ExpressionSpec,
+}
+
+InitialSpec = _table("InitialSpec", "[initial]: the start state (a start that would count as "
+                     "diverged is refused).",
+                     _rule_fields(INITIAL_STATE, dict.fromkeys(INITIAL_STATE, 0.0)))
+TorqueNoiseSpec = _table("TorqueNoiseSpec", "[disturbance.torque_noise]", _fields(TorqueNoise))
+SlipSpec = _table("SlipSpec", "[disturbance.slip]", _fields(Slips))
+
+
+class DisturbanceSpec(_Table):
+    torque_noise: TorqueNoiseSpec = TorqueNoiseSpec()
+    slip: SlipSpec = SlipSpec()
+
+
+ActuatorSpec = _table(
+    "ActuatorSpec", "[actuator]: a DC motor per wheel (when `motor`) and a wheel-speed limit.",
+    _fields(DCMotor), _fields(Actuator), motor=(_annotation(FLAG), False))
+SensorSpec = _table("SensorSpec", "[sensor]: what the controller sees, and the control delay.",
+                    _fields(Sensors))
+ShapingSpec = _table(
+    "ShapingSpec", "[shaping]: bounds on the kinematic command; omitted bounds come from the "
+    "robot.", _fields(Shaping, optional=SHAPING_BOUNDS))
+
+MuJoCoSpec = _table(
+    "MuJoCoSpec", "[mujoco]: the physics-engine plant's contact and stepping settings.",
+    _fields(MuJoCoPlant))
+MetricsSpec = _table("MetricsSpec", "[metrics]", _rule_fields(
+    {"steady_from_s": STEADY_FROM_S, "recovery_threshold_m": RECOVERY_THRESHOLD_M},
+    {"steady_from_s": 20.0, "recovery_threshold_m": 0.05}))
+
+
+class Scenario(_Table):
+    """A whole scenario; see the README for the file format."""
+
+    name: str = "scenario"
+    description: str = ""
+    duration_s: _annotation(DURATION_S) = 100.0
+    dt_s: _annotation(DT_S) = 0.005
+    integrator: _annotation(INTEGRATOR) = "rk4"
+    seed: _annotation(SEED) = 0
+    plant: Literal["dynamic", "kinematic", "mujoco"] = "dynamic"
+    robot: RobotSpec = RobotSpec()
+    actuator: ActuatorSpec = ActuatorSpec()
+    sensor: SensorSpec = SensorSpec()
+    controller: ControllerSpec = CONTROLLER_SPECS[DEFAULT_CONTROLLER]()
+    shaping: ShapingSpec = ShapingSpec()
+    trajectory: TrajectorySpec = SquareSpec()
+    initial: InitialSpec = InitialSpec()
+    disturbance: DisturbanceSpec = DisturbanceSpec()
+    metrics: MetricsSpec = MetricsSpec()
+    mujoco: MuJoCoSpec = MuJoCoSpec()
+
+    @model_validator(mode="after")
+    def _resolve(self) -> Scenario:
+        # the checks across tables run in Setup.of, by the components and simulate's own
+        if self.shaping.enabled:  # resolve omitted bounds from the robot's limits
+            missing = {k for k, v in self.shaping.model_dump().items() if v is None}
+            if missing:
+                try:
+                    act = _actuator(self)
+                    limits = Shaping.limits_from_robot(
+                        _believed_robot(self), act.max_wheel_speed_rad_s, act.stall_torque_Nm)
+                except UserError:
+                    return self  # the robot itself is invalid: Setup.of says why
+                shaping = self.shaping.model_copy(update={k: limits[k] for k in missing})
+                return self.model_copy(update={"shaping": shaping})
+        return self
+
+    def to_toml(self) -> str:
+        """The fully resolved scenario as TOML: running it again reproduces the run."""
+        data = self.model_dump()
+        data["shaping"] = {k: v for k, v in data["shaping"].items() if v is not None}
+        if "model" in data["controller"]:
+            data["controller"]["model"] = {
+                **data["robot"],
+                **{k: v for k, v in data["controller"]["model"].items() if v is not None},
+            }
+        if data["trajectory"]["kind"] == "expression" and not data["trajectory"]["constants"]:
+            data["trajectory"].pop("constants")
+        return tomli_w.dumps(data)
+
