@@ -14,6 +14,7 @@ import pytest
 from syntrack.controllers import CascadeSynergetic
 from syntrack.disturbances import Slips, TorqueNoise
 from syntrack.episode import is_stepped
+from syntrack.errors import UserError
 from syntrack.models import INTEGRATORS, PLANT_DYNAMIC, DynamicPlant, step_dynamic_travel
 from syntrack.mujoco_plant import MuJoCoPlant
 from syntrack.results import DivergenceCause
@@ -111,6 +112,12 @@ def test_the_driver_reproduces_the_compiled_loop_bit_for_bit(reference, start):
     np.testing.assert_array_equal(stepped.reference_table, compiled.reference_table)
     slip_steps = [round(t / 0.005) for t in compiled.slip_times_s]
     assert [e.jumps for e in plant.episodes] == [slip_steps, slip_steps]
+
+
+def test_a_batch_does_not_mix_compiled_and_stepped_plants():
+    with pytest.raises(UserError, match="must not mix compiled plants and plants stepped"):
+        simulate_batch(FigureEight(), CascadeSynergetic(), [DynamicPlant(), PythonDynamicPlant()],
+                       duration_s=1.0)
 
 
 def test_a_cause_named_by_the_plant_ends_the_run():

@@ -414,6 +414,23 @@ def test_divergence_causes_are_one_int_enum():
     assert sim.RUNNING not in DIVERGENCE_CAUSES
 
 
+def test_a_compiled_plant_kind_without_a_branch_is_refused():
+    """A plant neither stepped from Python nor of a kind models.step_compiled_plant steps is
+    refused before anything runs, instead of silently running another plant."""
+
+    @dataclasses.dataclass(frozen=True)
+    class Unwired:
+        robot: RobotParams = dataclasses.field(default_factory=RobotParams)
+        kind: int = 99
+
+        def pack(self):
+            return self.robot.pack()
+
+    with pytest.raises(UserError, match="plant: kind 99 is neither a compiled plant"):
+        simulate(FigureEight(), CascadeSynergetic(), Unwired(), initial_state=(0.0, 2.0, 0.0),
+                 duration_s=1.0)
+
+
 def test_a_heading_within_the_bound_runs_like_its_wrapped_heading():
     """1e6 rad is accepted: the run is that of the wrapped heading up to rounding."""
     theta = 1e6

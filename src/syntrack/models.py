@@ -26,6 +26,7 @@ from syntrack.robot import (
 PLANT_KINEMATIC = 0  # velocity commands tracked ideally: v = v_c, omega = omega_c over each step
 PLANT_DYNAMIC = 1  # torque input through eq. (9)
 PLANT_MUJOCO = 2  # a MuJoCo physics model of the robot, stepped from Python (mujoco_plant.py)
+COMPILED_PLANTS = (PLANT_KINEMATIC, PLANT_DYNAMIC)  # the kinds step_compiled_plant steps
 
 INTEGRATOR_EULER = 0
 INTEGRATOR_RK4 = 1
@@ -177,6 +178,22 @@ def step_kinematic(s0, s1, s2, v_m_s, omega_rad_s, dt_s, integrator):
         s1 + c * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
         s2 + c * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]),
     )
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def step_compiled_plant(plant_kind, pp, x, y, theta, v, omega, tau_right_Nm, tau_left_Nm, d1_N,
+                        d2_Nm, v_cmd_m_s, omega_cmd_rad_s, dt_s, integrator):
+    """One step of a compiled plant (the compiled side of the plant seam; plants stepped from
+    Python go through episode.py): the new (x, y, theta, v, omega) and the distance travelled
+    [m]. The dynamic plant takes the wheel torques and the noise; the kinematic one follows the
+    velocity command. plant_kind is one of COMPILED_PLANTS (simulate_batch refuses any other
+    before it runs: a check here would cost the loop its speed, measured in its machine code).
+    """
+    if plant_kind == PLANT_DYNAMIC:
+        return step_dynamic_travel(pp, x, y, theta, v, omega, tau_right_Nm + tau_left_Nm,
+                                   tau_right_Nm - tau_left_Nm, d1_N, d2_Nm, dt_s, integrator)
+    x, y, theta = step_kinematic(x, y, theta, v_cmd_m_s, omega_cmd_rad_s, dt_s, integrator)
+    return x, y, theta, v_cmd_m_s, omega_cmd_rad_s, v_cmd_m_s * dt_s
 
 
 @dataclass(frozen=True)

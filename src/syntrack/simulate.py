@@ -38,13 +38,7 @@ from syntrack.disturbances import Slips, TorqueNoise
 from syntrack.episode import is_stepped, run_episodes
 from syntrack.errors import UserError
 from syntrack.metrics import N_ACC, track_recovery
-from syntrack.models import (
-    INTEGRATORS,
-    PLANT_DYNAMIC,
-    PLANT_KINEMATIC,
-    step_dynamic_travel,
-    step_kinematic,
-)
+from syntrack.models import COMPILED_PLANTS, INTEGRATORS, PLANT_KINEMATIC, step_compiled_plant
 from syntrack.pcg64 import N_STREAMS, pcg64_streams
 from syntrack.results import N_LOG, SIGNALS, BatchResult, DivergenceCause, RunResult
 from syntrack.robot import P_HALF_TRACK, P_WHEEL_RADIUS
@@ -156,15 +150,9 @@ def simulate_one(ref, k_first, plant_kind, pp, ctrl_kind, cp, dp, sp, ap, rng, s
             cause = CAUSE_NONE
             break
         theta_before = theta
-        if plant_kind == PLANT_DYNAMIC:
-            x, y, theta, v, omega, travel = step_dynamic_travel(
-                pp, x, y, theta, v, omega, tau_r + tau_l, tau_r - tau_l, d1, d2, dt_s, integrator
-            )
-        else:
-            x, y, theta = step_kinematic(x, y, theta, v_cmd, omega_cmd, dt_s, integrator)
-            v = v_cmd
-            omega = omega_cmd
-            travel = v_cmd * dt_s
+        x, y, theta, v, omega, travel = step_compiled_plant(
+            plant_kind, pp, x, y, theta, v, omega, tau_r, tau_l, d1, d2, v_cmd, omega_cmd, dt_s,
+            integrator)
         if odometry:
             turn = l_half * (theta - theta_before)
             wheel_r += (travel + turn) * inv_r
@@ -409,6 +397,13 @@ def simulate_batch(
         if len(kinds) != 1:
             raise UserError(f"{name}: a batch must use one {name} kind")
     ctrl0, plant0 = batches["controller"][0], batches["plant"][0]
+    stepped = is_stepped(plant0)  # the plant seam: compiled, or stepped from Python
+    if any(is_stepped(p) != stepped for p in batches["plant"]):
+        raise UserError("plant: a batch must not mix compiled plants and plants stepped from "
+                        "Python")
+    if not stepped and plant0.kind not in COMPILED_PLANTS:
+        raise UserError(f"plant: kind {plant0.kind} is neither a compiled plant "
+                        f"(models.COMPILED_PLANTS) nor stepped from Python (start_episode)")
     for ctrl in batches["controller"]:
         ctrl.shaping.check_step(dt_s)
     for noise_i in batches["torque_noise"]:
@@ -448,7 +443,7 @@ def simulate_batch(
         np.int64(INTEGRATORS[integrator]), np.int64(steady_step), float(recovery_threshold_m),
         bool(record), log, acc, recovery, n_valid, cause, diverged_at,
     )
-    if is_stepped(plant0):  # the plant seam: stepped from Python, one robot after the other
+    if stepped:  # one robot after the other, in the episode driver
         ref_table = reference_table(reference, dt_s, n_steps)
         _, pp, ctrl_kind, cp, dp, sp, ap, rng = params
         run_episodes(batches["plant"] * (n if len(batches["plant"]) == 1 else 1), ref_table,
