@@ -173,3 +173,23 @@ def test_missing_file_and_syntax_error(tmp_path):
     bad.write_text("duration_s = = 3\n")
     with pytest.raises(UserError, match=r"bad.toml: TOML syntax error: .*line 1"):
         sc.load(str(bad))
+
+
+def test_scenario_package_one_concern_per_module_none_over_300_lines():
+    """schema, loading, components (issue 10 §2): small modules, imports one way (components
+    needs no schema at run time; the schema does not read files)."""
+    import ast
+    from pathlib import Path
+
+    folder = Path(sc.__file__).parent
+    imports = {}
+    for path in folder.glob("*.py"):
+        text = path.read_text()
+        assert len(text.splitlines()) <= 300, path.name
+        tree = ast.parse(text)
+        imports[path.stem] = {n.module for n in ast.walk(tree)
+                              if isinstance(n, ast.ImportFrom) and n.col_offset == 0}
+    assert {"schema", "loading", "components"} <= set(imports)
+    assert "syntrack.scenario.schema" not in imports["components"]
+    assert "syntrack.scenario.loading" not in imports["schema"] | imports["components"]
+    assert sc.Setup.__module__ == "syntrack.scenario.components"
