@@ -40,7 +40,7 @@ from syntrack.trajectories import (
 if TYPE_CHECKING:
     from syntrack.scenario.schema import Scenario
 
-REFERENCES = {"square": Square, "figure-eight": FigureEight, "circle": Circle, "line": Line}
+REFERENCES = {cls.kind: cls for cls in (Square, FigureEight, Circle, Line)}  # [trajectory] kinds
 
 
 def _by_name(component, table) -> dict:

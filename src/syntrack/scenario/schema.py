@@ -20,7 +20,7 @@ from syntrack.disturbances import Slips, TorqueNoise
 from syntrack.errors import UserError
 from syntrack.mujoco_plant import MuJoCoPlant
 from syntrack.robot import RobotParams
-from syntrack.scenario.components import _actuator, _believed_robot
+from syntrack.scenario.components import REFERENCES, _actuator, _believed_robot
 from syntrack.sensors import Sensors
 from syntrack.simulate import (
     DT_S,
@@ -31,7 +31,7 @@ from syntrack.simulate import (
     SEED,
     STEADY_FROM_S,
 )
-from syntrack.trajectories import CONSTANT, Circle, FigureEight, Line, Square
+from syntrack.trajectories import CONSTANT
 
 SHAPING_BOUNDS = ("max_speed_m_s", "max_turn_rate_rad_s", "max_accel_m_s2",
                   "max_angular_accel_rad_s2")  # omitted: resolved from the robot's limits
@@ -117,12 +117,10 @@ PISpec = CONTROLLER_SPECS["cascade-pi"]
 ComputedTorqueSpec = CONTROLLER_SPECS["cascade-computed-torque"]
 SMCSpec = CONTROLLER_SPECS["cascade-smc"]
 
-SquareSpec = _table("SquareSpec", "The paper's square, eq. (26).", _fields(Square),
-                    kind=_kind("square"))
-FigureEightSpec = _table("FigureEightSpec", "The paper's figure-eight, eq. (27).",
-                         _fields(FigureEight), kind=_kind("figure-eight"))
-CircleSpec = _table("CircleSpec", "A circle.", _fields(Circle), kind=_kind("circle"))
-LineSpec = _table("LineSpec", "A straight line.", _fields(Line), kind=_kind("line"))
+def _reference_spec(cls) -> type[BaseModel]:
+    """The [trajectory] table of a reference class: its ruled fields, tagged by its `kind`."""
+    return _table(f"{cls.__name__}Spec", (cls.__doc__ or "").strip().splitlines()[0],
+                  _fields(cls), kind=_kind(cls.kind))
 
 
 class ExpressionSpec(_Table):
@@ -132,17 +130,14 @@ class ExpressionSpec(_Table):
     constants: dict[str, _annotation(CONSTANT)] = {}
 
 
-TrajectorySpec = Annotated[
-    SquareSpec | FigureEightSpec | CircleSpec | LineSpec | ExpressionSpec,
-    Field(discriminator="kind"),
-]
-TRAJECTORY_KINDS = {
-    "square": SquareSpec,
-    "figure-eight": FigureEightSpec,
-    "circle": CircleSpec,
-    "line": LineSpec,
-    "expression": ExpressionSpec,
-}
+TRAJECTORY_KINDS = {**{kind: _reference_spec(cls) for kind, cls in REFERENCES.items()},
+                    "expression": ExpressionSpec}
+TrajectorySpec = Annotated[typing.Union[tuple(TRAJECTORY_KINDS.values())],  # noqa: UP007
+                           Field(discriminator="kind")]
+SquareSpec = TRAJECTORY_KINDS["square"]
+FigureEightSpec = TRAJECTORY_KINDS["figure-eight"]
+CircleSpec = TRAJECTORY_KINDS["circle"]
+LineSpec = TRAJECTORY_KINDS["line"]
 
 InitialSpec = _table("InitialSpec", "[initial]: the start state (a start that would count as "
                      "diverged is refused).",
