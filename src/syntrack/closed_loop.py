@@ -12,7 +12,9 @@ controllers, sensing, actuation and metrics are the same code whatever the plant
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
+import numpy as np
 from numba import njit
 
 from syntrack.actuators import A_MAX_WHEEL_SPEED, A_MOTOR, actuate, clip_torque
@@ -52,6 +54,33 @@ from syntrack.results import (
 from syntrack.robot import P_MAX_WHEEL_TORQUE
 from syntrack.sensors import SEN_DELAY, SEN_ESTIMATE, delayed, sense
 
+
+class LoopParams(NamedTuple):
+    """The packed parameter rows of N robots, each (N, width): the plant's robot (pp), the
+    controller (cp), the torque noise (dp), the sensors (sp) and the actuators (ap). A record
+    the compiled kernels take as one argument (numba caches functions of named tuples)."""
+
+    pp: np.ndarray
+    cp: np.ndarray
+    dp: np.ndarray
+    sp: np.ndarray
+    ap: np.ndarray
+
+
+class LoopSettings(NamedTuple):
+    """What every robot of a batch shares: the slips (steps and jump), the time grid, the
+    integrator code, where the steady window starts, the recovery threshold, and whether the
+    time series are recorded."""
+
+    slip_steps: np.ndarray
+    slip_dx_m: float
+    slip_dy_m: float
+    dt_s: float
+    n_steps: np.int64
+    integrator: np.int64
+    steady_step: np.int64
+    recovery_threshold_m: float
+    record: bool
 
 @njit(cache=True, error_model="numpy", inline="always")
 def control_period(k, n_steps, dt_s, ref, ctrl_kind, cp, cs, dp, sp, es, delay_buffer, ap, pp,

@@ -106,16 +106,16 @@ def run_episode(episode: PlantEpisode, ref, ctrl_kind, pp, cp, dp, sp, ap, rng, 
     return n_steps + 1, CAUSE_NONE, 0.0
 
 
-def run_episodes(plants, ref, ctrl_kind, pp, cp, dp, sp, ap, rng, s_init, slip_steps, slip_dx_m,
-                 slip_dy_m, dt_s, n_steps, steady_step, recovery_threshold_m, record, log, acc,
-                 recovery_s, n_valid, cause, diverged_at_s) -> None:
+def run_episodes(plants, ref, ctrl_kind, params, rng, s_init, settings, outcome) -> None:
     """simulate.simulate_packed's contract for N robots on plants stepped from Python, one
-    robot after the other (plants: N SteppedPlant; per-robot arrays with a leading axis N; log
-    (N, n_steps + 1, N_LOG) when record, else any (1, 1, N_LOG)); results in n_valid, cause and
-    diverged_at_s."""
+    robot after the other: plants, N SteppedPlant; params: closed_loop.LoopParams; rng
+    (N, N_STREAMS, 4); s_init (N, 5); settings: closed_loop.LoopSettings; outcome:
+    results.RunOutcome, written."""
+    p, st, out = params, settings, outcome
     for i, plant in enumerate(plants):
-        with plant.start_episode(dt_s, s_init[i]) as episode:
-            n_valid[i], cause[i], diverged_at_s[i] = run_episode(
-                episode, ref, ctrl_kind, pp[i], cp[i], dp[i], sp[i], ap[i], rng[i], slip_steps,
-                slip_dx_m, slip_dy_m, dt_s, n_steps, steady_step, recovery_threshold_m, record,
-                log[i] if record else log[0], acc[i], recovery_s[i])
+        with plant.start_episode(st.dt_s, s_init[i]) as episode:
+            out.n_valid[i], out.cause[i], out.diverged_at_s[i] = run_episode(
+                episode, ref, ctrl_kind, p.pp[i], p.cp[i], p.dp[i], p.sp[i], p.ap[i], rng[i],
+                st.slip_steps, st.slip_dx_m, st.slip_dy_m, st.dt_s, st.n_steps, st.steady_step,
+                st.recovery_threshold_m, st.record, out.log[i] if st.record else out.log[0],
+                out.acc[i], out.recovery_s[i])

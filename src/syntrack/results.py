@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from enum import IntEnum
+from typing import NamedTuple
 
 import numpy as np
 
@@ -125,6 +126,19 @@ _CAUSE_MESSAGES = {
 DIVERGENCE_CAUSES = {int(c): c.message for c in DivergenceCause}
 """code -> message, for every DivergenceCause (kept for callers that index by integer)."""
 
+
+class RunOutcome(NamedTuple):
+    """What the drivers write for N robots (the arrays a BatchResult is made of): log (N,
+    n_samples, N_LOG) when recorded, else (1, 1, N_LOG) unused; acc (N, 2, N_ACC); recovery_s
+    (N, n_slips); n_valid, cause (DivergenceCause codes, simulate.RUNNING while running) (N,)
+    int64; diverged_at_s (N,)."""
+
+    log: np.ndarray
+    acc: np.ndarray
+    recovery_s: np.ndarray
+    n_valid: np.ndarray
+    cause: np.ndarray
+    diverged_at_s: np.ndarray
 
 @dataclass(frozen=True)
 class RunMetrics:

@@ -26,12 +26,13 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Sequence
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit, prange
 
 from syntrack.actuators import Actuator
-from syntrack.closed_loop import control_period_at
+from syntrack.closed_loop import LoopParams, LoopSettings, control_period_at
 from syntrack.constraints import NON_NEGATIVE, POSITIVE, Number, OneOf
 from syntrack.controllers.layout import N_CTRL_STATE
 from syntrack.disturbances import Slips, TorqueNoise
@@ -40,7 +41,7 @@ from syntrack.errors import UserError
 from syntrack.metrics import N_ACC, track_recovery
 from syntrack.models import COMPILED_PLANTS, INTEGRATORS, PLANT_KINEMATIC, step_compiled_plant
 from syntrack.pcg64 import N_STREAMS, pcg64_streams
-from syntrack.results import N_LOG, SIGNALS, BatchResult, DivergenceCause, RunResult
+from syntrack.results import N_LOG, SIGNALS, BatchResult, DivergenceCause, RunOutcome, RunResult
 from syntrack.robot import P_HALF_TRACK, P_WHEEL_RADIUS
 from syntrack.sensors import N_ESTIMATOR_STATE, SEN_DELAY, SEN_ESTIMATE, Sensors
 from syntrack.trajectories import (
@@ -168,20 +169,39 @@ def simulate_one(ref, k_first, plant_kind, pp, ctrl_kind, cp, dp, sp, ap, rng, s
     return n_valid, cause, diverged_at_s
 
 
-@njit(cache=True, parallel=True, error_model="numpy")
-def simulate_packed(ref, k_first, plant_kind, pp, ctrl_kind, cp, dp, sp, ap, rng, state, cs,
-                    es, delay_buffer, counters, slip_steps, slip_dx_m, slip_dy_m, dt_s, n_steps,
-                    integrator, steady_step, recovery_threshold_m, record, log, acc, recovery_s,
-                    n_valid, cause, diverged_at_s):
-    """Advance N robots in parallel over one window of steps (see simulate_one); robots whose
-    cause is no longer RUNNING are left alone. Per-robot arrays have a leading axis of length N:
+class RunMemory(NamedTuple):
+    """What N robots carry from one window to the next, updated in place: rng (N, N_STREAMS, 4)
+    uint64, state (N, N_RUN_STATE), cs (N, N_CTRL_STATE), es (N, N_ESTIMATOR_STATE),
+    delay_buffer (N, D, 4), counters (N, 2) int64 (see simulate_one)."""
 
-    pp (N, 7), cp (N, P), dp (N, 4), sp (N, 10), ap (N, 8), rng (N, N_STREAMS, 4) uint64,
-    state (N, N_RUN_STATE), cs (N, N_CTRL_STATE), es (N, N_ESTIMATOR_STATE),
-    delay_buffer (N, D, 4), counters (N, 2) int64, log (N, n, N_LOG) when record (else any
-    (1, 1, N_LOG)), acc (N, 2, N_ACC), recovery_s (N, n_slips); outputs n_valid, cause (N,)
-    int64 (RUNNING until the robot's run ends) and diverged_at_s (N,).
+    rng: np.ndarray
+    state: np.ndarray
+    cs: np.ndarray
+    es: np.ndarray
+    delay_buffer: np.ndarray
+    counters: np.ndarray
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def simulate_packed(ref, k_first, plant_kind, ctrl_kind, params, memory, settings, outcome):
+    """Advance N robots in parallel over one window of steps (see simulate_one); robots whose
+    cause is no longer RUNNING are left alone. params: closed_loop.LoopParams, memory:
+    RunMemory, settings: closed_loop.LoopSettings, outcome: results.RunOutcome (its cause
+    RUNNING until the robot's run ends); per-robot arrays have a leading axis of length N.
     """
+    # The records are unpacked before the parallel loop: numba 0.68's parfor lowering does not
+    # carry writes through a record's array (outcome.cause[i] = c) out of a prange body, and
+    # fails to lower a tuple of records (checked: the golden results, then NUMBA_DEBUG_CACHE
+    # shows simulate_packed loaded from the disk cache in a second process).
+    pp, cp, dp, sp, ap = params.pp, params.cp, params.dp, params.sp, params.ap
+    rng, state, cs, es = memory.rng, memory.state, memory.cs, memory.es
+    delay_buffer, counters = memory.delay_buffer, memory.counters
+    log, acc, recovery_s = outcome.log, outcome.acc, outcome.recovery_s
+    n_valid, cause, diverged_at_s = outcome.n_valid, outcome.cause, outcome.diverged_at_s
+    slip_steps, slip_dx_m, slip_dy_m = settings.slip_steps, settings.slip_dx_m, settings.slip_dy_m
+    dt_s, n_steps, integrator = settings.dt_s, settings.n_steps, settings.integrator
+    steady_step, recovery_threshold_m = settings.steady_step, settings.recovery_threshold_m
+    record = settings.record
     n = state.shape[0]
     for i in prange(n):
         if cause[i] != RUNNING:
@@ -432,25 +452,27 @@ def simulate_batch(
             batches["sensors"] * (n if len(batches["sensors"]) == 1 else 1), controllers,
             batches["plant"] * (n if len(batches["plant"]) == 1 else 1), strict=True)
     ])
-    params = (
-        np.int64(plant0.kind), _rows(batches["plant"], n, lambda p: p.pack()),
-        np.int64(ctrl0.kind), _rows(batches["controller"], n, lambda c: c.pack()),
-        _rows(batches["torque_noise"], n, lambda d: d.pack()), sensor_rows,
-        _rows(batches["actuator"], n, lambda a: a.pack()), rng,
+    params = LoopParams(
+        pp=_rows(batches["plant"], n, lambda p: p.pack()),
+        cp=_rows(batches["controller"], n, lambda c: c.pack()),
+        dp=_rows(batches["torque_noise"], n, lambda d: d.pack()), sp=sensor_rows,
+        ap=_rows(batches["actuator"], n, lambda a: a.pack()),
     )
-    tail = (
-        slip_steps, float(slips.dx_m), float(slips.dy_m), float(dt_s), np.int64(n_steps),
-        np.int64(INTEGRATORS[integrator]), np.int64(steady_step), float(recovery_threshold_m),
-        bool(record), log, acc, recovery, n_valid, cause, diverged_at,
+    settings = LoopSettings(
+        slip_steps=slip_steps, slip_dx_m=float(slips.dx_m), slip_dy_m=float(slips.dy_m),
+        dt_s=float(dt_s), n_steps=np.int64(n_steps),
+        integrator=np.int64(INTEGRATORS[integrator]), steady_step=np.int64(steady_step),
+        recovery_threshold_m=float(recovery_threshold_m), record=bool(record),
     )
+    outcome = RunOutcome(log=log, acc=acc, recovery_s=recovery, n_valid=n_valid, cause=cause,
+                         diverged_at_s=diverged_at)
     if stepped:  # one robot after the other, in the episode driver
         ref_table = reference_table(reference, dt_s, n_steps)
-        _, pp, ctrl_kind, cp, dp, sp, ap, rng = params
         run_episodes(batches["plant"] * (n if len(batches["plant"]) == 1 else 1), ref_table,
-                     ctrl_kind, pp, cp, dp, sp, ap, rng, s_init, *tail[:5], *tail[6:])
+                     np.int64(ctrl0.kind), params, rng, s_init, settings, outcome)
     else:
-        ref_table = _simulate_windows(reference, dt_s, n_steps, params, s_init, tail, cause,
-                                      record)
+        ref_table = _simulate_windows(reference, np.int64(plant0.kind), np.int64(ctrl0.kind),
+                                      params, rng, s_init, settings, outcome)
     t_s = np.arange(n_steps + 1) * dt_s if record else np.zeros(0)
     return BatchResult(
         t_s=t_s,
@@ -468,30 +490,32 @@ def simulate_batch(
     )
 
 
-def _simulate_windows(reference, dt_s, n_steps, params, s_init, tail, cause,
-                      record) -> np.ndarray:
+def _simulate_windows(reference, plant_kind, ctrl_kind, params, rng, s_init, settings,
+                      outcome) -> np.ndarray:
     """Run simulate_packed window by window (trajectories.windows), each window's reference
     evaluated only for it, so that memory does not grow with the duration when nothing is
-    recorded; `cause` is tail's. Returns the whole reference table when recorded, else an
-    empty one."""
+    recorded. Returns the whole reference table when recorded, else an empty one."""
     n = s_init.shape[0]
-    sp = params[5]
+    dt_s, n_steps, record = settings.dt_s, int(settings.n_steps), settings.record
     state = np.zeros((n, N_RUN_STATE))
     state[:, :5] = s_init
-    cs = np.zeros((n, N_CTRL_STATE))
-    es = np.zeros((n, N_ESTIMATOR_STATE))
-    delay_buffer = np.zeros((n, max(1, int(sp[:, SEN_DELAY].max())), 4))
     counters = np.zeros((n, 2), dtype=np.int64)
     counters[:, 1] = -1
+    memory = RunMemory(
+        rng=rng, state=state, cs=np.zeros((n, N_CTRL_STATE)),
+        es=np.zeros((n, N_ESTIMATOR_STATE)),
+        delay_buffer=np.zeros((n, max(1, int(params.sp[:, SEN_DELAY].max())), 4)),
+        counters=counters,
+    )
     parts, theta_r = [], 0.0
     for first, last in windows(n_steps):
         ref = reference_window(reference, dt_s, first, last, theta_r)
         theta_r = float(ref[-1, REF_THETA])
-        simulate_packed(ref, np.int64(first), *params, state, cs, es, delay_buffer, counters,
-                        *tail)
+        simulate_packed(ref, np.int64(first), plant_kind, ctrl_kind, params, memory, settings,
+                        outcome)
         if record:  # the whole table is kept, for the time series
             parts.append(ref)
-        elif not (cause == RUNNING).any():
+        elif not (outcome.cause == RUNNING).any():
             break
     if not record:
         return np.zeros((0, N_REF))
