@@ -9,7 +9,13 @@ Per control step k (t_k = k dt, k = 0 .. n_steps):
      sample is logged and the metrics accumulated;
   3. the plant advances one step (RK4 or explicit Euler) with torques and noise held, and the
      wheels turn by the distance travelled and the heading change.
-A robot whose state turns non-finite or absurd is stopped and flagged with the time and cause.
+A robot whose state turns non-finite or absurd is stopped and flagged with the time and cause
+(results.DivergenceCause).
+
+The plant seam: compiled plants (models.COMPILED_PLANTS, stepped by models.step_compiled_plant)
+run in this compiled batch loop; plants stepped from Python (a `start_episode` method: MuJoCo,
+later a hardware bridge) run in the one episode driver of episode.py, on the same records
+(closed_loop.LoopParams, LoopSettings, results.RunOutcome) and the same controller side.
 
 Robots of a batch run in parallel (numba prange) and independently: run i of a batch is the
 same run alone, bit for bit. The loop runs window by window (trajectories.windows), each
