@@ -5,6 +5,7 @@ check), and `Scenario`, the whole file. Controller tables come from the controll
 
 from __future__ import annotations
 
+import inspect
 import typing
 from typing import Annotated, Any, Literal
 
@@ -30,6 +31,7 @@ from syntrack.simulate import (
     RECOVERY_THRESHOLD_M,
     SEED,
     STEADY_FROM_S,
+    simulate_batch,
 )
 from syntrack.trajectories import CONSTANT
 
@@ -70,8 +72,9 @@ class _Table(BaseModel):
     model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
 
 
-def _table(name: str, doc: str, *parts: dict, base: type[BaseModel] = _Table, **fields):
-    return create_model(name, __base__=base, __doc__=doc, **fields,
+def _table(model_name: str, doc: str, /, *parts: dict, base: type[BaseModel] = _Table,
+           **fields):
+    return create_model(model_name, __base__=base, __doc__=doc, **fields,
                         **{k: v for part in parts for k, v in part.items()})
 
 
@@ -163,20 +166,25 @@ ShapingSpec = _table(
 MuJoCoSpec = _table(
     "MuJoCoSpec", "[mujoco]: the physics-engine plant's contact and stepping settings.",
     _fields(MuJoCoPlant))
-MetricsSpec = _table("MetricsSpec", "[metrics]", _rule_fields(
-    {"steady_from_s": STEADY_FROM_S, "recovery_threshold_m": RECOVERY_THRESHOLD_M},
-    {"steady_from_s": 20.0, "recovery_threshold_m": 0.05}))
+# simulate_batch's options that a scenario sets: each with simulate's rule and the default of
+# simulate_batch's signature (one source for the API and the file), except where a scenario's
+# default differs on purpose (SCENARIO_DEFAULTS).
+RUN_OPTIONS = {"duration_s": DURATION_S, "dt_s": DT_S, "integrator": INTEGRATOR, "seed": SEED}
+METRICS_OPTIONS = {"steady_from_s": STEADY_FROM_S, "recovery_threshold_m": RECOVERY_THRESHOLD_M}
+SCENARIO_DEFAULTS = {"steady_from_s": 20.0}  # the paper's steady window; the API's is the run
+OPTION_DEFAULTS = {**{name: p.default for name, p in inspect.signature(simulate_batch)
+                      .parameters.items() if name in RUN_OPTIONS | METRICS_OPTIONS},
+                   **SCENARIO_DEFAULTS}
+
+MetricsSpec = _table("MetricsSpec", "[metrics]", _rule_fields(METRICS_OPTIONS, OPTION_DEFAULTS))
+_RunSpec = _table("_RunSpec", "A scenario's name and its run options.",
+                  _rule_fields(RUN_OPTIONS, OPTION_DEFAULTS),
+                  name=(str, "scenario"), description=(str, ""))
 
 
-class Scenario(_Table):
+class Scenario(_RunSpec):
     """A whole scenario; see the README for the file format."""
 
-    name: str = "scenario"
-    description: str = ""
-    duration_s: _annotation(DURATION_S) = 100.0
-    dt_s: _annotation(DT_S) = 0.005
-    integrator: _annotation(INTEGRATOR) = "rk4"
-    seed: _annotation(SEED) = 0
     plant: Literal["dynamic", "kinematic", "mujoco"] = "dynamic"
     robot: RobotSpec = RobotSpec()
     actuator: ActuatorSpec = ActuatorSpec()
