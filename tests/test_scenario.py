@@ -193,3 +193,45 @@ def test_scenario_package_one_concern_per_module_none_over_300_lines():
     assert "syntrack.scenario.schema" not in imports["components"]
     assert "syntrack.scenario.loading" not in imports["schema"] | imports["components"]
     assert sc.Setup.__module__ == "syntrack.scenario.components"
+
+
+def test_run_options_and_metrics_come_from_simulate_declarations():
+    """The top-level keys and [metrics]: simulate's rules and simulate_batch's defaults (issue 10
+    §2), but for the scenario's own steady window."""
+    import inspect
+
+    from syntrack import simulate as sim
+    from syntrack.scenario import schema
+
+    api = inspect.signature(sim.simulate_batch).parameters
+    assert schema.RUN_OPTIONS == {"duration_s": sim.DURATION_S, "dt_s": sim.DT_S,
+                              "integrator": sim.INTEGRATOR, "seed": sim.SEED}
+    assert schema.METRICS_OPTIONS == {"steady_from_s": sim.STEADY_FROM_S,
+                                  "recovery_threshold_m": sim.RECOVERY_THRESHOLD_M}
+    tables = {**{k: sc.Scenario for k in schema.RUN_OPTIONS},
+              **{k: sc.MetricsSpec for k in schema.METRICS_OPTIONS}}
+    for name, table in tables.items():
+        default = table.model_fields[name].default
+        assert default == schema.SCENARIO_DEFAULTS.get(name, api[name].default), name
+    assert sc.MetricsSpec().steady_from_s == 20.0  # the paper's window, not the API's 0 s
+    assert list(sc.Scenario.model_fields)[:6] == ["name", "description", "duration_s", "dt_s",
+                                                  "integrator", "seed"]
+
+
+def test_expression_table_is_generated_from_the_reference_class():
+    import dataclasses
+
+    from syntrack.constraints import EACH
+    from syntrack.trajectories import CONSTANT, ExpressionReference
+
+    assert sc.REFERENCES["expression"] is ExpressionReference
+    spec = sc.TRAJECTORY_KINDS["expression"]
+    assert spec is sc.ExpressionSpec and spec.__name__ == "ExpressionSpec"
+    fields = [f.name for f in dataclasses.fields(ExpressionReference) if f.init]
+    assert list(spec.model_fields) == ["kind", *fields]
+    assert dataclasses.fields(ExpressionReference)[2].metadata[EACH] is CONSTANT
+    assert spec.model_fields["x"].is_required() and spec.model_fields["y"].is_required()
+    s = sc.validate({"trajectory": {"kind": "expression", "x": "a * t", "y": "t",
+                                    "constants": {"a": 2}}}, "x")
+    ref = sc.Setup.of(s).reference
+    assert ref == ExpressionReference("a * t", "t", {"a": 2.0})

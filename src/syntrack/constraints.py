@@ -1,6 +1,7 @@
 """Constraints on values, declared once, next to the field they constrain.
 
-A component declares each field's rule in its dataclass metadata (`ruled(default, rule)`);
+A component declares each field's rule in its dataclass metadata (`ruled(default, rule)`, or
+`ruled_each(rule)` for a mapping of named values);
 its `__post_init__` calls `check_fields`, and the scenario schema builds its pydantic fields
 from the same rules (`syntrack.scenario`), so a Python caller and a scenario file get the same
 message for the same bad value: `KEY: should be greater than 0, got -1.0`.
@@ -23,6 +24,7 @@ import numpy as np
 from syntrack.errors import UserError
 
 RULE = "syntrack.rule"  # the dataclass-metadata key of a field's rule
+EACH = "syntrack.rule_each"  # ... and of the rule on each value of a mapping field
 
 
 def _fmt(bound: float) -> str:
@@ -137,6 +139,12 @@ FLAG = Flag()
 def ruled(default: Any, rule: Rule) -> Any:
     """A dataclass field with a default and its rule (read by `check_fields` and the schema)."""
     return dataclasses.field(default=default, metadata={RULE: rule})
+
+
+def ruled_each(rule: Rule) -> Any:
+    """A dataclass field holding a mapping of names to values, each with `rule` (empty by
+    default); the component checks the values itself, the schema reads the rule."""
+    return dataclasses.field(default_factory=dict, metadata={EACH: rule})
 
 
 def ruled_fields(component) -> list[dataclasses.Field]:

@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from syntrack.constraints import FINITE, POSITIVE, check_fields, ruled
+from syntrack.constraints import FINITE, POSITIVE, check_fields, ruled, ruled_each
 from syntrack.errors import UserError
 from syntrack.expressions import compile_formula
 from syntrack.jet import Jet, absolute, as_jet, cos, sin
@@ -244,7 +244,7 @@ class ExpressionReference(Reference):
 
     x: str
     y: str
-    constants: Mapping[str, float] = field(default_factory=dict)
+    constants: Mapping[str, float] = ruled_each(CONSTANT)
     kind: str = field(default="expression", init=False, repr=False)
 
     def __post_init__(self):

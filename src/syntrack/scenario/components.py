@@ -40,7 +40,8 @@ from syntrack.trajectories import (
 if TYPE_CHECKING:
     from syntrack.scenario.schema import Scenario
 
-REFERENCES = {cls.kind: cls for cls in (Square, FigureEight, Circle, Line)}  # [trajectory] kinds
+REFERENCES = {cls.kind: cls for cls in  # [trajectory] kinds
+              (Square, FigureEight, Circle, Line, ExpressionReference)}
 
 
 def _by_name(component, table) -> dict:
@@ -49,10 +50,10 @@ def _by_name(component, table) -> dict:
 
 
 def _reference(spec) -> Reference:
-    if spec.kind == "expression":
-        return ExpressionReference(spec.x, spec.y, dict(spec.constants))
-    cls = REFERENCES[spec.kind]
-    return cls(**_by_name(cls, spec))
+    """The reference of a [trajectory] table, built by field name from the table's fields (which
+    are generated from the class: see schema._reference_spec)."""
+    return REFERENCES[spec.kind](
+        **{name: getattr(spec, name) for name in type(spec).model_fields if name != "kind"})
 
 
 def _controller(spec, robot: RobotParams, shaping: Shaping):

@@ -5,6 +5,7 @@ check), and `Scenario`, the whole file. Controller tables come from the controll
 
 from __future__ import annotations
 
+import dataclasses
 import inspect
 import typing
 from typing import Annotated, Any, Literal
@@ -13,7 +14,7 @@ import tomli_w
 from pydantic import BaseModel, ConfigDict, Field, PlainValidator, create_model, model_validator
 
 from syntrack.actuators import Actuator, DCMotor
-from syntrack.constraints import FLAG, Flag, OneOf, Rule, ruled_fields
+from syntrack.constraints import EACH, FLAG, Flag, OneOf, Rule, ruled_fields
 from syntrack.constraints import RULE as RULE
 from syntrack.controllers import registry
 from syntrack.controllers.shaping import Shaping
@@ -33,7 +34,7 @@ from syntrack.simulate import (
     STEADY_FROM_S,
     simulate_batch,
 )
-from syntrack.trajectories import CONSTANT
+from syntrack.trajectories import ExpressionReference
 
 SHAPING_BOUNDS = ("max_speed_m_s", "max_turn_rate_rad_s", "max_accel_m_s2",
                   "max_angular_accel_rad_s2")  # omitted: resolved from the robot's limits
@@ -120,23 +121,35 @@ PISpec = CONTROLLER_SPECS["cascade-pi"]
 ComputedTorqueSpec = CONTROLLER_SPECS["cascade-computed-torque"]
 SMCSpec = CONTROLLER_SPECS["cascade-smc"]
 
+def _reference_fields(cls) -> dict:
+    """Schema fields for a reference class's fields, in declaration order: a ruled field, a
+    mapping of values each with its rule (`ruled_each`, empty by default), or a required str."""
+    hints, out = typing.get_type_hints(cls), {}
+    for f in dataclasses.fields(cls):
+        if not f.init:
+            continue
+        if RULE in f.metadata:
+            out[f.name] = (_annotation(f.metadata[RULE]), f.default)
+        elif EACH in f.metadata:
+            out[f.name] = (dict[str, _annotation(f.metadata[EACH])], {})
+        elif hints[f.name] is str and f.default is dataclasses.MISSING:
+            out[f.name] = (str, ...)
+        else:
+            raise TypeError(f"{cls.__name__}.{f.name}: no scenario key for this field")
+    return out
+
+
 def _reference_spec(cls) -> type[BaseModel]:
-    """The [trajectory] table of a reference class: its ruled fields, tagged by its `kind`."""
-    return _table(f"{cls.__name__}Spec", (cls.__doc__ or "").strip().splitlines()[0],
-                  _fields(cls), kind=_kind(cls.kind))
+    """The [trajectory] table of a reference class: its fields, tagged by its `kind`."""
+    name = "ExpressionSpec" if cls is ExpressionReference else f"{cls.__name__}Spec"
+    return _table(name, (cls.__doc__ or "").strip().splitlines()[0],
+                  _reference_fields(cls), kind=_kind(cls.kind))
 
 
-class ExpressionSpec(_Table):
-    kind: Literal["expression"] = "expression"
-    x: str
-    y: str
-    constants: dict[str, _annotation(CONSTANT)] = {}
-
-
-TRAJECTORY_KINDS = {**{kind: _reference_spec(cls) for kind, cls in REFERENCES.items()},
-                    "expression": ExpressionSpec}
+TRAJECTORY_KINDS = {kind: _reference_spec(cls) for kind, cls in REFERENCES.items()}
 TrajectorySpec = Annotated[typing.Union[tuple(TRAJECTORY_KINDS.values())],  # noqa: UP007
                            Field(discriminator="kind")]
+ExpressionSpec = TRAJECTORY_KINDS["expression"]
 SquareSpec = TRAJECTORY_KINDS["square"]
 FigureEightSpec = TRAJECTORY_KINDS["figure-eight"]
 CircleSpec = TRAJECTORY_KINDS["circle"]
