@@ -22,6 +22,12 @@ from syntrack.results import BatchResult, RunResult
 from syntrack.robot import RobotParams
 from syntrack.sensors import Sensors
 from syntrack.simulate import (
+    DT_S,
+    DURATION_S,
+    INTEGRATOR,
+    RECOVERY_THRESHOLD_M,
+    SEED,
+    STEADY_FROM_S,
     check_memory,
     check_metrics,
     refuse_no_ops,
@@ -42,6 +48,10 @@ if TYPE_CHECKING:
 
 REFERENCES = {cls.kind: cls for cls in  # [trajectory] kinds
               (Square, FigureEight, Circle, Line, ExpressionReference)}
+# simulate_batch's options that a scenario sets, by name, with simulate's rules: the top-level
+# keys, and the [metrics] table (the schema generates both from these)
+RUN_OPTIONS = {"duration_s": DURATION_S, "dt_s": DT_S, "integrator": INTEGRATOR, "seed": SEED}
+METRICS_OPTIONS = {"steady_from_s": STEADY_FROM_S, "recovery_threshold_m": RECOVERY_THRESHOLD_M}
 
 
 def _by_name(component, table) -> dict:
@@ -165,12 +175,8 @@ class Setup:
             initial_state=self.initial_state,
             torque_noise=self.torque_noise,
             slips=self.slips,
-            seed=s.seed,
-            duration_s=s.duration_s,
-            dt_s=s.dt_s,
-            integrator=s.integrator,
-            steady_from_s=s.metrics.steady_from_s,
-            recovery_threshold_m=s.metrics.recovery_threshold_m,
+            **{name: getattr(s, name) for name in RUN_OPTIONS},
+            **{name: getattr(s.metrics, name) for name in METRICS_OPTIONS},
             actuator=self.actuator,
             sensors=self.sensors,
         )

@@ -22,19 +22,15 @@ from syntrack.disturbances import Slips, TorqueNoise
 from syntrack.errors import UserError
 from syntrack.mujoco_plant import MuJoCoPlant
 from syntrack.robot import RobotParams
-from syntrack.scenario.components import REFERENCES, _actuator, _believed_robot
-from syntrack.sensors import Sensors
-from syntrack.simulate import (
-    DT_S,
-    DURATION_S,
-    INITIAL_STATE,
-    INTEGRATOR,
-    RECOVERY_THRESHOLD_M,
-    SEED,
-    STEADY_FROM_S,
-    simulate_batch,
+from syntrack.scenario.components import (
+    METRICS_OPTIONS,
+    REFERENCES,
+    RUN_OPTIONS,
+    _actuator,
+    _believed_robot,
 )
-from syntrack.trajectories import ExpressionReference
+from syntrack.sensors import Sensors
+from syntrack.simulate import INITIAL_STATE, simulate_batch
 
 SHAPING_BOUNDS = ("max_speed_m_s", "max_turn_rate_rad_s", "max_accel_m_s2",
                   "max_angular_accel_rad_s2")  # omitted: resolved from the robot's limits
@@ -141,7 +137,7 @@ def _reference_fields(cls) -> dict:
 
 def _reference_spec(cls) -> type[BaseModel]:
     """The [trajectory] table of a reference class: its fields, tagged by its `kind`."""
-    name = "ExpressionSpec" if cls is ExpressionReference else f"{cls.__name__}Spec"
+    name = "".join(part.title() for part in cls.kind.split("-")) + "Spec"  # ExpressionSpec ..
     return _table(name, (cls.__doc__ or "").strip().splitlines()[0],
                   _reference_fields(cls), kind=_kind(cls.kind))
 
@@ -179,11 +175,10 @@ ShapingSpec = _table(
 MuJoCoSpec = _table(
     "MuJoCoSpec", "[mujoco]: the physics-engine plant's contact and stepping settings.",
     _fields(MuJoCoPlant))
-# simulate_batch's options that a scenario sets: each with simulate's rule and the default of
+# simulate_batch's options that a scenario sets (RUN_OPTIONS, METRICS_OPTIONS: components.py,
+# where Setup passes them on by name): each with simulate's rule and the default of
 # simulate_batch's signature (one source for the API and the file), except where a scenario's
 # default differs on purpose (SCENARIO_DEFAULTS).
-RUN_OPTIONS = {"duration_s": DURATION_S, "dt_s": DT_S, "integrator": INTEGRATOR, "seed": SEED}
-METRICS_OPTIONS = {"steady_from_s": STEADY_FROM_S, "recovery_threshold_m": RECOVERY_THRESHOLD_M}
 SCENARIO_DEFAULTS = {"steady_from_s": 20.0}  # the paper's steady window; the API's is the run
 OPTION_DEFAULTS = {**{name: p.default for name, p in inspect.signature(simulate_batch)
                       .parameters.items() if name in RUN_OPTIONS | METRICS_OPTIONS},
