@@ -31,8 +31,20 @@ def _fmt(bound: float) -> str:
     return f"{bound:g}"
 
 
+class _Checked:
+    """What every rule does with its `problem` and `normalise`."""
+
+    def check(self, key: str, value: Any):
+        """The value normalised; raises the one-line `UserError` naming `key` if it breaks
+        the rule."""
+        problem = self.problem(value)
+        if problem is not None:
+            raise UserError(f"{key}: {problem}")
+        return self.normalise(value)
+
+
 @dataclass(frozen=True)
-class Number:
+class Number(_Checked):
     """A real number (or an integer) within bounds; NaN is always refused, inf unless allowed."""
 
     gt: float | None = None
@@ -80,16 +92,9 @@ class Number:
     def normalise(self, value: Any):
         return int(value) if self.integer else float(value)
 
-    def check(self, key: str, value: Any):
-        """The value as a float (int if `integer`); raises `UserError` naming `key`."""
-        problem = self.problem(value)
-        if problem is not None:
-            raise UserError(f"{key}: {problem}")
-        return self.normalise(value)
-
 
 @dataclass(frozen=True)
-class OneOf:
+class OneOf(_Checked):
     """One of a few strings."""
 
     options: tuple[str, ...]
@@ -102,15 +107,9 @@ class OneOf:
     def normalise(self, value: Any) -> str:
         return str(value)
 
-    def check(self, key: str, value: Any) -> str:
-        problem = self.problem(value)
-        if problem is not None:
-            raise UserError(f"{key}: {problem}")
-        return self.normalise(value)
-
 
 @dataclass(frozen=True)
-class Flag:
+class Flag(_Checked):
     """A bool (true or false; not 0 or 1)."""
 
     def problem(self, value: Any) -> str | None:
@@ -118,12 +117,6 @@ class Flag:
 
     def normalise(self, value: Any) -> bool:
         return bool(value)
-
-    def check(self, key: str, value: Any) -> bool:
-        problem = self.problem(value)
-        if problem is not None:
-            raise UserError(f"{key}: {problem}")
-        return self.normalise(value)
 
 
 Rule = Number | OneOf | Flag
