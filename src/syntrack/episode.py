@@ -20,7 +20,7 @@ the plant advances one step (`step`), which returns 0 or a DivergenceCause code.
 from __future__ import annotations
 
 import math
-from typing import Protocol, runtime_checkable
+from typing import Protocol
 
 import numpy as np
 
@@ -54,7 +54,6 @@ class PlantEpisode(Protocol):
         non-finite state that the plant does not name otherwise is NON_FINITE_STATE)."""
 
 
-@runtime_checkable
 class SteppedPlant(Protocol):
     """A plant stepped from Python: it starts one episode per robot."""
 
@@ -65,7 +64,8 @@ class SteppedPlant(Protocol):
 
 def is_stepped(plant) -> bool:
     """Whether `plant` is stepped from Python (this driver) rather than compiled."""
-    return isinstance(plant, SteppedPlant)
+    # not isinstance(plant, SteppedPlant): a runtime-checkable Protocol costs ~50 us a call
+    return callable(getattr(plant, "start_episode", None))
 
 
 def run_episode(episode: PlantEpisode, ref, ctrl_kind, pp, cp, dp, sp, ap, rng, slip_steps,
