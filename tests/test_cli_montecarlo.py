@@ -8,10 +8,11 @@ import threading
 
 import pytest
 
-from syntrack import cli
 from syntrack import montecarlo as mc
 from syntrack import scenario as sc
 from syntrack.cli import main
+from syntrack.cli import run as cli_run
+from syntrack.cli.progress import PROGRESS_INTERVAL_S, StudyProgress
 
 # 2 s runs (400 steps), the steady window inside them, no slip before the end
 SHORT = ["--set", "duration_s=2", "--set", "metrics.steady_from_s=1"]
@@ -92,7 +93,7 @@ def test_interrupted_after_the_last_run_keeps_the_rows_without_worst(tmp_path, c
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(cli, "write_run", interrupted)  # the worst run's replay
+    monkeypatch.setattr(cli_run, "write_run", interrupted)  # the worst run's replay
     out = tmp_path / "mc"
     assert main(["montecarlo", "paper-eight", "--runs", "6", *VARY, *SHORT, "--quiet",
                  "--out", str(out)]) == 130
@@ -153,7 +154,7 @@ class _Stream(io.StringIO):
 def test_progress_lines_at_most_every_interval_with_rate_and_eta():
     clock = _Clock()
     stream = _Stream(clock)
-    progress = cli._StudyProgress(10_000, 400, quiet=False, stream=stream, clock=clock,
+    progress = StudyProgress(10_000, 400, quiet=False, stream=stream, clock=clock,
                                   tty=False)
     progress.start("s")
     clock.t = 1.0
@@ -167,7 +168,7 @@ def test_progress_lines_at_most_every_interval_with_rate_and_eta():
     periodic = lines[2:]
     assert len(periodic) >= 2
     gaps = [b - a for a, b in zip(stream.times[1:], stream.times[2:], strict=False)]
-    assert min(gaps) >= cli.PROGRESS_INTERVAL_S
+    assert min(gaps) >= PROGRESS_INTERVAL_S
     # 12 s after the estimate: 100 + 4 * 300 runs in 13 s
     assert periodic[0] == "  1,300 of 10,000 runs (13 %), 100 runs/s, ETA 87 s"
 
@@ -175,7 +176,7 @@ def test_progress_lines_at_most_every_interval_with_rate_and_eta():
 def test_an_estimate_over_an_hour_is_said_plainly():
     clock = _Clock()
     stream = _Stream(clock)
-    progress = cli._StudyProgress(1_000_000, 20_000, quiet=False, stream=stream, clock=clock,
+    progress = StudyProgress(1_000_000, 20_000, quiet=False, stream=stream, clock=clock,
                                   tty=False)
     progress.start("s")
     clock.t = 2.0
@@ -187,7 +188,7 @@ def test_an_estimate_over_an_hour_is_said_plainly():
 
 def test_quiet_prints_nothing():
     stream = _Stream(_Clock())
-    progress = cli._StudyProgress(100, 400, quiet=True, stream=stream, tty=False)
+    progress = StudyProgress(100, 400, quiet=True, stream=stream, tty=False)
     progress.start("s", warm_up=lambda: pytest.fail("no warm-up needed without an estimate"))
     progress.advance(32)
     progress.advance(68)
@@ -198,7 +199,7 @@ def test_the_robot_steps_line_comes_before_the_warm_up():
     """A cold start compiles and simulates a whole run in the warm-up: the size of the study
     is said first, so that it is not silent meanwhile."""
     stream = _Stream(_Clock())
-    progress = cli._StudyProgress(100, 400, quiet=False, stream=stream, tty=False)
+    progress = StudyProgress(100, 400, quiet=False, stream=stream, tty=False)
     seen = []
     progress.start("s", warm_up=lambda: seen.append(stream.getvalue()))
     assert seen == ["s: 100 runs x 400 steps = 40,000 robot-steps\n"]
@@ -218,7 +219,7 @@ def test_a_second_ctrl_c_while_the_bar_closes_keeps_the_chunks(tmp_path, capsys,
     """Interrupted after two chunks; a second Ctrl-C as the progress bar closes is ignored
     (it used to arrive before the signals were ignored, and lose every chunk)."""
     _small_chunks(monkeypatch)
-    real_close = cli._StudyProgress.close
+    real_close = StudyProgress.close
 
     def advance(self, n_runs):
         self.done += n_runs
@@ -229,8 +230,8 @@ def test_a_second_ctrl_c_while_the_bar_closes_keeps_the_chunks(tmp_path, capsys,
         signal.raise_signal(signal.SIGINT)  # the second Ctrl-C, now
         return real_close(self)
 
-    monkeypatch.setattr(cli._StudyProgress, "advance", advance)
-    monkeypatch.setattr(cli._StudyProgress, "close", close)
+    monkeypatch.setattr(StudyProgress, "advance", advance)
+    monkeypatch.setattr(StudyProgress, "close", close)
     out = tmp_path / "mc"
     code = main(["montecarlo", "paper-eight", "--runs", "20", *VARY, *SHORT, "--quiet",
                  "--no-plots", "--out", str(out)])

@@ -52,7 +52,7 @@ _RECORDED_RUN = textwrap.dedent("""
     import json, re, sys, tempfile
     from pathlib import Path
     from syntrack import scenario as sc
-    from syntrack.cli import write_run
+    from syntrack.cli.run import write_run
 
     def status(key):
         with open("/proc/self/status") as f:

@@ -1,0 +1,60 @@
+"""The `syntrack` command: one module per command (run, montecarlo, compare, catalogue), each
+adding its parsers; common.py holds what they share.
+
+Exit codes: 0 success, 2 bad input (one line on stderr, no traceback), 3 a run that diverged,
+130 interrupted (SIGINT, Ctrl-C), 143 terminated (SIGTERM). Outputs go through
+`syntrack.outputs`: written beside `--out` and renamed into place when complete, so an
+interrupted or failed command leaves no folder that looks complete. The one exception is
+`montecarlo`, which on an interruption, or a late run refused by a user error, keeps the runs
+completed so far (see `cli.montecarlo.cmd_montecarlo`). A signal that arrives while the
+complete folder is renamed into place is raised once it is there, and the message says --out
+is complete.
+"""
+
+from __future__ import annotations
+
+import sys
+
+from syntrack.cli import catalogue, compare, montecarlo, run
+from syntrack.cli.common import (
+    EXIT_USAGE,
+    INTERRUPTS,
+    Parser,
+    exit_code,
+    signal_name,
+    sigterm_raises,
+    version,
+)
+from syntrack.errors import UserError
+
+COMMANDS = (run, montecarlo, compare, catalogue)  # in the order of `syntrack --help`
+
+
+def build_parser() -> Parser:
+    parser = Parser(prog="syntrack", description="Trajectory tracking of differential-drive "
+                    "robots: the paper's cascade synergetic controller and studies around it.")
+    parser.add_argument("--version", action="version", version=f"syntrack {version()}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for command in COMMANDS:
+        command.add_parsers(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    with sigterm_raises():
+        try:
+            args = parser.parse_args(argv)
+            return args.handler(args)
+        except UserError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return EXIT_USAGE
+        except INTERRUPTS as exc:
+            published = getattr(exc, "published_out", None)  # see syntrack.outputs
+            if published is not None:
+                print(f"syntrack: interrupted by {signal_name(exc)} as its results were put "
+                      f"in place; {published} is complete", file=sys.stderr)
+            else:
+                print(f"syntrack: interrupted by {signal_name(exc)}; nothing was written",
+                      file=sys.stderr)
+            return exit_code(exc)

@@ -1,0 +1,158 @@
+"""What every `syntrack` command shares: exit codes, signals, the argument parser, option
+groups and types, loading the scenario named on the command line, and the --out folder."""
+
+from __future__ import annotations
+
+import argparse
+import signal
+from contextlib import contextmanager
+from pathlib import Path
+
+from syntrack.errors import UserError
+from syntrack.outputs import check_out, default_out
+
+EXIT_OK, EXIT_USAGE, EXIT_DIVERGED = 0, 2, 3
+EXIT_SIGINT, EXIT_SIGTERM = 128 + signal.SIGINT, 128 + signal.SIGTERM  # 130, 143
+
+
+class Terminated(BaseException):
+    """SIGTERM, raised in the main thread so that cleanup runs (a BaseException, like
+    KeyboardInterrupt, so that no `except Exception` swallows it)."""
+
+
+INTERRUPTS = (KeyboardInterrupt, Terminated)
+
+
+INTERRUPTS = (KeyboardInterrupt, Terminated)
+
+
+def signal_name(exc: BaseException) -> str:
+    return "SIGTERM" if isinstance(exc, Terminated) else "SIGINT"
+
+
+def exit_code(exc: BaseException) -> int:
+    return EXIT_SIGTERM if isinstance(exc, Terminated) else EXIT_SIGINT
+
+
+def _raise_terminated(signum, frame):
+    raise Terminated()
+
+
+@contextmanager
+def sigterm_raises():
+    """SIGTERM raises Terminated while the command runs (main thread only)."""
+    try:
+        previous = signal.signal(signal.SIGTERM, _raise_terminated)
+    except ValueError:  # not the main thread: leave signals alone
+        previous = None
+    try:
+        yield
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+@contextmanager
+def signals_ignored():
+    """Ignore SIGINT and SIGTERM for a moment (while completed work is being saved)."""
+    held = {s: signal.signal(s, signal.SIG_IGN) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for s, handler in held.items():
+            signal.signal(s, handler)
+
+
+def version() -> str:
+    """The installed distribution's version; from pyproject.toml in a source checkout that is
+    not installed; else "unknown"."""
+    from importlib.metadata import PackageNotFoundError
+    from importlib.metadata import version as installed_version
+
+    try:
+        return installed_version("syntrack")
+    except PackageNotFoundError:
+        pass
+    try:
+        import tomllib
+
+        pyproject = Path(__file__).resolve().parents[3] / "pyproject.toml"
+        return str(tomllib.loads(pyproject.read_text())["project"]["version"])
+    except (OSError, KeyError, ValueError):
+        return "unknown"
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse with one-line errors (exit 2) instead of usage + message."""
+
+    def error(self, message: str):  # noqa: D102
+        raise UserError(f"{self.prog}: {message} (see --help)")
+
+
+def add_scenario_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("scenario", help="a built-in scenario name (see `syntrack scenarios`) or a "
+                   "TOML file")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a scenario key, dotted, repeatable: --set controller.k_x=2.0")
+    p.add_argument("--seed", type=seed_arg, default=None, help="random seed (integer >= 0)")
+    p.add_argument("--no-disturbance", action="store_true",
+                   help="switch off the torque noise and the slips")
+
+
+def add_output_options(p: argparse.ArgumentParser, default_out: str) -> None:
+    p.add_argument("--out", type=Path, default=None, help=f"output folder (default {default_out})")
+    p.add_argument("--force", action="store_true",
+                   help="replace an existing --out folder as a whole (refused without it)")
+    p.add_argument("--no-plots", action="store_true", help="write no figures")
+    p.add_argument("--quiet", action="store_true", help="print nothing on success")
+
+
+def integer_at_least(minimum: int):
+    """An argparse type: an integer >= minimum."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            value = None
+        if value is None or value < minimum:
+            raise argparse.ArgumentTypeError(f"expected an integer >= {minimum}, got {text!r}")
+        return value
+
+    return parse
+
+
+seed_arg = integer_at_least(0)
+positive_int = integer_at_least(1)
+
+
+def positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}") from None
+    if not value > 0:  # also refuses nan
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}")
+    return value
+
+
+def load_scenario(args, extra: list[str] | tuple = ()):
+    """The scenario named on the command line with its --set, --seed, --no-disturbance and
+    then `extra` overrides (later ones win)."""
+    from syntrack import scenario as sc
+
+    overrides = list(args.overrides)
+    if args.seed is not None:
+        overrides.append(f"seed={args.seed}")
+    if args.no_disturbance:
+        overrides += ["disturbance.torque_noise.enabled=false", "disturbance.slip.enabled=false"]
+    return sc.load(args.scenario, [*overrides, *extra])
+
+
+def checked_out(args, default_name: str) -> Path:
+    """--out (or runs/NAME), refused before any work if it cannot take the results."""
+    return check_out(default_out(args.out, default_name), args.force)
+
+
+def cannot_write(out: Path, exc: OSError) -> UserError:
+    return UserError(f"--out {out}: cannot write: {exc.strerror or exc}")

@@ -1,0 +1,83 @@
+"""`syntrack compare`: controllers side by side on one scenario."""
+
+from __future__ import annotations
+
+import time
+
+from syntrack.cli.common import (
+    EXIT_OK,
+    add_output_options,
+    add_scenario_options,
+    cannot_write,
+    checked_out,
+    load_scenario,
+    positive_float,
+    positive_int,
+)
+from syntrack.outputs import StagedFolder
+
+
+class _CompareHelp:
+    """compare's --controllers help, read from the controller registry when help is printed
+    (importing the controllers at every start would cost a third of a second)."""
+
+    def __str__(self) -> str:
+        from syntrack import compare
+
+        return compare.controllers_help()
+
+    def strip(self) -> str:
+        return str(self).strip()
+
+    def __mod__(self, params) -> str:
+        return str(self) % params
+
+
+def add_parsers(sub) -> None:
+    cmp = sub.add_parser("compare", help="controllers side by side on one scenario",
+                         description="Run each controller on the same scenario, seeds and "
+                         "torque budget; write comparison.csv, comparison.md and overlaid "
+                         "figures, and print the table.")
+    add_scenario_options(cmp)
+    cmp.add_argument("--controllers", default=None, metavar="A,B,...",
+                     help=_CompareHelp())
+    cmp.add_argument("--runs", type=positive_int, default=1, help="seeds per controller")
+    cmp.add_argument("--max-wheel-torque", type=positive_float, default=None, metavar="NM",
+                     help="the same per-wheel torque limit [N m] for every controller")
+    add_output_options(cmp, "runs/NAME-compare")
+    cmp.set_defaults(handler=cmd_compare)
+
+
+def cmd_compare(args) -> int:
+    from syntrack import compare
+
+    names = compare.parse_controllers(args.controllers)
+    if args.max_wheel_torque is not None:
+        args.overrides = [*args.overrides, f"robot.max_wheel_torque_Nm={args.max_wheel_torque!r}"]
+    scenario, label = load_scenario(args)
+    names = names or compare.default_controllers(scenario)
+    out = checked_out(args, f"{scenario.name}-compare")
+    with StagedFolder(out, args.force) as stage:
+        started = time.perf_counter()
+        comparison = compare.run_comparison(scenario, label, names, args.runs)
+        elapsed = time.perf_counter() - started
+        limit = scenario.robot.max_wheel_torque_Nm
+        title = f"{scenario.name}, wheel-torque limit {limit:g} N m"
+        try:
+            import pandas as pd
+
+            (stage.path / "scenario.toml").write_text(scenario.to_toml())
+            pd.DataFrame(comparison.table()).to_csv(stage.path / "comparison.csv", index=False)
+            (stage.path / "comparison.md").write_text(compare.markdown(comparison, title))
+            if not args.no_plots:
+                from syntrack.plotting import save_comparison_figures
+
+                save_comparison_figures(comparison.examples, stage.path, title=title)
+        except OSError as exc:
+            raise cannot_write(out, exc) from None
+        stage.publish()
+    if not args.quiet:
+        print(f"{title}: {len(names)} controllers x {args.runs} run(s) in {elapsed:.1f} s "
+              f"-> {out}")
+        print("\n".join(compare.summary_lines(comparison)))
+    return EXIT_OK

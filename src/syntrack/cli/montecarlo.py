@@ -1,0 +1,203 @@
+"""`syntrack montecarlo`: N runs with sampled parameters, streamed; stopped, it keeps what is
+done."""
+
+from __future__ import annotations
+
+import json
+import shlex
+import shutil
+import sys
+from pathlib import Path
+
+from syntrack.cli import run as run_command
+from syntrack.cli.common import (
+    EXIT_OK,
+    EXIT_USAGE,
+    INTERRUPTS,
+    add_output_options,
+    add_scenario_options,
+    cannot_write,
+    checked_out,
+    exit_code,
+    load_scenario,
+    positive_int,
+    signal_name,
+    signals_ignored,
+)
+from syntrack.cli.progress import StudyProgress
+from syntrack.errors import UserError
+from syntrack.outputs import StagedFolder
+
+
+def add_parsers(sub) -> None:
+    mc = sub.add_parser("montecarlo", help="N runs with sampled parameters: robustness study",
+                        description="Simulate N runs of a scenario, run i with a seed derived "
+                        "from --seed and i and with the --vary parameters sampled, and write "
+                        "runs.csv, summary.json, distribution plots and the worst run. "
+                        "Interrupted (Ctrl-C, SIGTERM), or stopped by a run whose sampled values "
+                        "are refused, it keeps the completed runs: runs.csv and a summary.json "
+                        "that says \"complete\": false.")
+    add_scenario_options(mc)
+    mc.add_argument("--runs", type=positive_int, required=True, help="number of runs N")
+    mc.add_argument("--vary", action="append", default=[], metavar="KEY=SPEC",
+                    help="sample a parameter per run, repeatable: robot.mass_kg=uniform:-20%%,"
+                    "+20%%, robot.chassis_inertia_kgm2=normal:10%%, initial.x_m=uniform:-1,1")
+    add_output_options(mc, "runs/NAME-montecarlo")
+    mc.set_defaults(handler=cmd_montecarlo)
+
+
+def cmd_montecarlo(args) -> int:
+    """The study, streamed to runs.csv chunk by chunk.
+
+    Stopped after at least one chunk, it keeps what is done: the folder is put in place with
+    scenario.toml, runs.csv (the completed chunks) and a summary.json with "complete": false,
+    the counts and the worst completed run with its replay command, but without `worst/` and
+    the figures: the worst run is not replayed, so that stopping is immediate (replay it with
+    the printed command). Stopped means interrupted (SIGINT or SIGTERM: exit 130 or 143,
+    summary.json "interrupted") or a run that a user error refuses, such as a sampled value
+    out of range (exit 2 with the one-line error, recorded in summary.json "error"). A second
+    Ctrl-C while that is saved is ignored. A signal that arrives as the complete folder is
+    being renamed into place is raised once it is there: exit 130 or 143, saying that --out
+    is complete.
+    """
+    from syntrack import montecarlo as mc
+    from syntrack.scenario import Setup
+
+    scenario, label = load_scenario(args)
+    setup = Setup.of(scenario, label)
+    variations = [mc.parse_variation(v, scenario) for v in args.vary]
+    master_seed = scenario.seed
+    out = checked_out(args, f"{scenario.name}-montecarlo")
+    mc.check_first_run(setup, variations, master_seed)  # before anything is printed
+    with StagedFolder(out, args.force) as stage:
+        rows_path = stage.path / "runs.csv"
+        progress = StudyProgress(args.runs, setup.n_steps, quiet=args.quiet)
+        try:
+            (stage.path / "scenario.toml").write_text(scenario.to_toml())
+            # run 0 alone, untimed: loads the compiled loop and checks its sampled values
+            warm_up = stage.path / ".warm-up.csv"
+            progress.start(scenario.name, warm_up=lambda: mc.run_study(
+                setup, 1, master_seed, variations, warm_up))
+            warm_up.unlink(missing_ok=True)
+            try:
+                mc.run_study(setup, args.runs, master_seed, variations, rows_path,
+                             progress=progress.advance)
+            except UserError as exc:  # a late run refused: keep the chunks before it
+                with signals_ignored():
+                    progress.close()
+                    return _keep_completed_runs(args, setup, variations, stage, master_seed,
+                                                exc)
+            elapsed = progress.close()
+            summary, replay = _study_summary(args, setup, variations, rows_path, master_seed)
+            (stage.path / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+            worst_setup = Setup.of(load_scenario(args, replay)[0], label)
+            run_command.write_run(worst_setup.simulate(), worst_setup.scenario,
+                                  stage.path / "worst", plots=not args.no_plots)
+            if not args.no_plots:
+                from syntrack.plotting import DISTRIBUTION_METRICS, save_distribution_figures
+
+                # unrecovered_slips: which recovery times are censored (not recovered)
+                shown = [*(column for column, _ in DISTRIBUTION_METRICS), "unrecovered_slips",
+                         "diverged"]
+                save_distribution_figures(mc.read_rows(rows_path, shown), stage.path,
+                                          title=f"{scenario.name}: {args.runs} runs")
+            stage.publish()
+        except OSError as exc:
+            raise cannot_write(out, exc) from None
+        except INTERRUPTS as exc:
+            with signals_ignored():  # first: a second Ctrl-C must not lose the chunks
+                progress.close()
+                if stage.published:  # the signal came as the complete folder was renamed
+                    raise
+                return _keep_completed_runs(args, setup, variations, stage, master_seed, exc)
+    if not args.quiet:
+        _print_summary(summary, elapsed, out)
+    return EXIT_OK
+
+
+def _study_summary(args, setup, variations, rows_path: Path,
+                   master_seed: int) -> tuple[dict, list[str]]:
+    """summary.json from the written rows, with the command that replays the worst run; and
+    the --set overrides of that replay."""
+    from syntrack import montecarlo as mc
+
+    summary = mc.summarize(rows_path, variations, args.runs)
+    summary["seed"] = master_seed
+    worst = summary["worst_run"]
+    if worst is None:  # no run written
+        return summary, []
+    overrides = mc.replay_overrides(setup, variations,
+                                    [worst["values"][v.key] for v in variations], worst["seed"])
+    worst["replay"] = ["syntrack", "run", args.scenario,
+                       *(["--no-disturbance"] if args.no_disturbance else []),
+                       *[a for o in [*args.overrides, *overrides] for a in ("--set", o)]]
+    return summary, overrides
+
+
+def _keep_completed_runs(args, setup, variations, stage: StagedFolder, master_seed: int,
+                         exc: BaseException) -> int:
+    """Put the completed runs in place after an interruption or a user error (see
+    cmd_montecarlo); the exit code. With no run completed, nothing is kept: an interruption
+    says so, a user error is raised again."""
+    error = isinstance(exc, UserError)
+    name, code = ("error", EXIT_USAGE) if error else (signal_name(exc), exit_code(exc))
+    rows_path = stage.path / "runs.csv"
+    summary = None
+    if rows_path.exists():
+        summary, _ = _study_summary(args, setup, variations, rows_path, master_seed)
+    if summary is None or summary["runs"] == 0:
+        stage.discard()
+        if error:
+            raise exc
+        print(f"syntrack montecarlo: interrupted by {name} before any run completed; nothing "
+              f"was written to {stage.out}", file=sys.stderr)
+        return code
+    # what may be half-written
+    for partial in ("worst", "distributions.png", "summary.json", ".warm-up.csv"):
+        path = stage.path / partial
+        if path.is_dir():
+            shutil.rmtree(path)
+        elif path.exists():
+            path.unlink()
+    summary["error" if error else "interrupted"] = str(exc) if error else name
+    summary["not_written"] = ["worst/", "distributions.png"]
+    try:
+        (stage.path / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+        stage.publish()
+    except OSError as err:
+        raise cannot_write(stage.out, err) from None
+    kept = (f"kept {summary['runs']:,} of {summary['runs_planned']:,} runs in {stage.out} "
+            f"(runs.csv, summary.json with \"complete\": {json.dumps(summary['complete'])}; no "
+            "worst/ or figures)")
+    if error:
+        print(f"error: {exc}; {kept}", file=sys.stderr)
+    else:
+        print(f"syntrack montecarlo: interrupted by {name}: {kept}", file=sys.stderr)
+    return code
+
+
+def _cell(value) -> str:
+    return f"{value:>10.4g}" if isinstance(value, (int, float)) else f"{value!s:>10}"
+
+
+def _print_summary(summary: dict, elapsed: float, out: Path) -> None:
+    m = summary["metrics"]
+    print(f"{summary['runs']} runs in {elapsed:.1f} s -> {out}")
+    print(f"  {'metric':<38} {'mean':>10} {'std':>10} {'p5':>10} {'p50':>10} {'p95':>10} "
+          f"{'max':>10}")
+    for name in ("steady.rmse_position_m", "steady.max_position_error_m",
+                 "steady.rmse_heading_rad", "whole.max_abs_wheel_torque_Nm",
+                 "whole.control_effort_N2m2s", "max_recovery_time_s"):
+        st = m.get(name)
+        if st is None:
+            continue
+        print(f"  {name:<38} " + " ".join(_cell(st.get(k, "-")) for k in
+                                          ("mean", "std", "p5", "p50", "p95", "max")))
+    n_runs = summary["runs"]
+    d = summary["diverged"]
+    print(f"  diverged: {d['count']} of {n_runs}" + (f" (seeds {d['seeds'][:5]}"
+                                                    f"{' ...' if d['count'] > 5 else ''})"
+                                                    if d["count"] else ""))
+    if summary.get("unrecovered_slip_runs"):
+        print(f"  runs with a slip not recovered from: {summary['unrecovered_slip_runs']}")
+    print("  worst run: " + shlex.join(summary["worst_run"]["replay"]))

@@ -1,0 +1,81 @@
+"""`syntrack run`: one scenario, its metrics, time series and figures."""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from pathlib import Path
+
+from syntrack.cli.common import (
+    EXIT_DIVERGED,
+    EXIT_OK,
+    add_output_options,
+    add_scenario_options,
+    cannot_write,
+    checked_out,
+    load_scenario,
+)
+from syntrack.outputs import StagedFolder
+
+
+def add_parsers(sub) -> None:
+    run = sub.add_parser("run", help="simulate one scenario; write metrics, time series, figures",
+                         description="Simulate one scenario and write scenario.toml (resolved), "
+                         "metrics.json, timeseries.csv and figures into --out.")
+    add_scenario_options(run)
+    add_output_options(run, "runs/NAME")
+    run.set_defaults(handler=cmd_run)
+
+
+def write_run(result, scenario, out: Path, plots: bool) -> list[Path]:
+    """Write scenario.toml, metrics.json, timeseries.csv and (optionally) figures into out."""
+    out.mkdir(parents=True, exist_ok=True)
+    written = [out / "scenario.toml", out / "metrics.json", out / "timeseries.csv"]
+    written[0].write_text(scenario.to_toml())
+    metrics = {"scenario": scenario.name, "steady_from_s": scenario.metrics.steady_from_s,
+               **result.metrics.to_dict()}
+    written[1].write_text(json.dumps(metrics, indent=2) + "\n")
+    result.to_pandas().to_csv(written[2], index=False)
+    if plots:
+        from syntrack.plotting import save_figures
+
+        written += save_figures(result, out, title=scenario.name)
+    return written
+
+
+def cmd_run(args) -> int:
+    from syntrack.scenario import Setup
+
+    scenario, label = load_scenario(args)
+    setup = Setup.of(scenario, label)
+    out = checked_out(args, scenario.name)
+    with StagedFolder(out, args.force) as stage:
+        started = time.perf_counter()
+        result = setup.simulate()
+        elapsed = time.perf_counter() - started
+        try:
+            write_run(result, scenario, stage.path, plots=not args.no_plots)
+        except OSError as exc:
+            raise cannot_write(out, exc) from None
+        stage.publish()
+    m = result.metrics
+    if m.diverged:
+        print(f"syntrack run: {scenario.name} diverged at t = {m.diverged_at_s:g} s: "
+              f"{m.divergence_cause}; outputs up to then in {out}", file=sys.stderr)
+        return EXIT_DIVERGED
+    if not args.quiet:
+        w, s = m.whole, m.steady
+        rec = m.max_recovery_time_s
+        rec_text = "-" if rec is None else f"{rec:.3f} s"
+        if m.recovery_times_s and rec is None:
+            rec_text = f"{sum(r is None for r in m.recovery_times_s)} slip(s) not recovered"
+        print(f"{scenario.name}: {scenario.duration_s:g} s simulated in {elapsed * 1e3:.0f} ms "
+              f"-> {out}")
+        print(f"  position RMSE   whole {w['rmse_position_m']:.4g} m   steady (t >= "
+              f"{scenario.metrics.steady_from_s:g} s) {s['rmse_position_m']:.4g} m")
+        print(f"  max position error (steady) {s['max_position_error_m']:.4g} m   heading RMSE "
+              f"(steady) {s['rmse_heading_rad']:.4g} rad")
+        print(f"  max |wheel torque| {w['max_abs_wheel_torque_Nm']:.4g} N m   effort "
+              f"{w['control_effort_N2m2s']:.4g} N^2 m^2 s   slowest slip recovery {rec_text}")
+    return EXIT_OK
