@@ -36,7 +36,7 @@ def write_run(result, scenario, out: Path, plots: bool) -> list[Path]:
     metrics = {"scenario": scenario.name, "steady_from_s": scenario.metrics.steady_from_s,
                **result.metrics.to_dict()}
     written[1].write_text(json.dumps(metrics, indent=2) + "\n")
-    result.to_pandas().to_csv(written[2], index=False)
+    written[2].write_text(result.csv_text())
     if plots:
         from syntrack.plotting import save_figures
 
