@@ -1,0 +1,120 @@
+# syntrack C library: `make -C c` builds the static libraries (double and float) and the test
+# runners; `make -C c test` replays the golden vectors (both builds, gcc and clang when present)
+# and prints "N passed, N failed". Embedded checks: `cortex-m4f` (size, stack), `qemu-arm`
+# (the float tests on 32-bit ARM Linux); `bench` times syn_step.
+
+CC       ?= cc
+CLANG    ?= clang
+WARN     := -std=c99 -Wall -Wextra -Wpedantic -Wconversion -Werror
+# -ffp-contract=off: no fused multiply-add, the simulator's rounding (numba contracts nothing)
+CFLAGS   ?= -O2
+ALLFLAGS := $(WARN) $(CFLAGS) -ffp-contract=off -Iinclude
+SRCS     := src/syn_controller.c src/syn_config.c src/syn_reference.c
+HDRS     := include/syntrack.h src/syn_math.h
+VECTORS  := $(sort $(wildcard tests/vectors/*.txt))
+B        := build
+
+.PHONY: all test shared cortex-m4f qemu-arm bench vectors clean
+
+all: $(B)/double/libsyntrack.a $(B)/float/libsyntrack.a $(B)/double/runner $(B)/float/runner
+
+# $(1): build folder, $(2): compiler, $(3): extra flags
+define build_rules
+$(B)/$(1)/%.o: src/%.c $(HDRS)
+	@mkdir -p $(B)/$(1)
+	$(2) $(ALLFLAGS) $(3) -c $$< -o $$@
+$(B)/$(1)/libsyntrack.a: $(patsubst src/%.c,$(B)/$(1)/%.o,$(SRCS))
+	$(AR) rcs $$@ $$^
+$(B)/$(1)/runner: tests/runner.c $(B)/$(1)/libsyntrack.a
+	$(2) $(ALLFLAGS) $(3) tests/runner.c $(B)/$(1)/libsyntrack.a -lm -o $$@
+endef
+$(eval $(call build_rules,double,$(CC),))
+$(eval $(call build_rules,float,$(CC),-DSYN_REAL=float))
+$(eval $(call build_rules,clang-double,$(CLANG),))
+$(eval $(call build_rules,clang-float,$(CLANG),-DSYN_REAL=float))
+
+# The runner prints its own "N passed, N failed"; this target adds them up over the builds.
+test: $(B)/double/runner $(B)/float/runner
+	@set -e; builds="double float"; \
+	if command -v $(CLANG) >/dev/null 2>&1; then \
+	  $(MAKE) --no-print-directory $(B)/clang-double/runner $(B)/clang-float/runner >/dev/null; \
+	  builds="$$builds clang-double clang-float"; \
+	else echo "($(CLANG) not found: the clang builds are left out)"; fi; \
+	p=0; f=0; for b in $$builds; do \
+	  echo "== $$b"; \
+	  $(B)/$$b/runner $(VECTORS) > $(B)/$$b/test.log 2>&1 || true; \
+	  grep -v '^PASS' $(B)/$$b/test.log || true; \
+	  p=$$((p + $$(tail -1 $(B)/$$b/test.log | cut -d' ' -f1))); \
+	  f=$$((f + $$(tail -1 $(B)/$$b/test.log | cut -d' ' -f3))); \
+	done; echo "$$p passed, $$f failed"; test $$f -eq 0
+
+# Shared libraries for the software-in-the-loop binding (syntrack.deploy.binding).
+shared: $(B)/double/libsyntrack.so $(B)/float/libsyntrack.so
+$(B)/double/libsyntrack.so: $(SRCS) $(HDRS)
+	@mkdir -p $(B)/double
+	$(CC) $(ALLFLAGS) -fPIC -shared $(SRCS) -lm -o $@
+$(B)/float/libsyntrack.so: $(SRCS) $(HDRS)
+	@mkdir -p $(B)/float
+	$(CC) $(ALLFLAGS) -DSYN_REAL=float -fPIC -shared $(SRCS) -lm -o $@
+
+# Cortex-M4F, float build: code size of the controller (syn_init, syn_step and what they call:
+# syn_controller.o + syn_config.o) and the stack of every function (-fstack-usage).
+ARM_EABI  ?= arm-none-eabi-
+M4_FLAGS  := -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -O2 -fstack-usage \
+             -ffunction-sections -fdata-sections
+cortex-m4f:
+	@mkdir -p $(B)/m4
+	@for s in $(SRCS); do \
+	  $(ARM_EABI)gcc $(WARN) -ffp-contract=off -Iinclude -DSYN_REAL=float $(M4_FLAGS) \
+	    -c $$s -o $(B)/m4/$$(basename $$s .c).o || exit 1; done
+	@echo "== code size, arm-none-eabi-size (bytes; text is what goes to flash)"
+	@$(ARM_EABI)size $(B)/m4/syn_controller.o $(B)/m4/syn_config.o $(B)/m4/syn_reference.o
+	@$(ARM_EABI)size -t $(B)/m4/syn_controller.o $(B)/m4/syn_config.o | tail -1 | \
+	  awk '{print "controller (syn_controller.o + syn_config.o): " $$1 + $$2 " bytes of flash"}'
+	@echo "== stack per function, -fstack-usage (bytes)"
+	@cat $(B)/m4/*.su | sed 's/^[^:]*:[0-9]*:[0-9]*://' | sort -t'	' -k2 -n -r
+	@echo "== worst call chain of syn_step (frames summed along the deepest path)"
+	@awk -F'\t' '{sub(/^[^:]*:[0-9]*:[0-9]*:/, "", $$1); s[$$1] = $$2} END { \
+	  print "syn_step " s["syn_step"] " + control_step " s["control_step"] " + " \
+	  "kinematic_law_rates/shaped_command/pi_torques (max) " \
+	  ((s["shaped_command"] > s["pi_torques"]) ? s["shaped_command"] : s["pi_torques"]) \
+	  " = " s["syn_step"] + s["control_step"] + \
+	  ((s["shaped_command"] > s["pi_torques"]) ? s["shaped_command"] : s["pi_torques"]) \
+	  " bytes (frames not listed were inlined)" }' $(B)/m4/*.su
+
+# 32-bit ARM Linux (armhf), float build and its golden-vector test under qemu-arm.
+ARM_LINUX ?= arm-linux-gnueabihf-
+qemu-arm:
+	@mkdir -p $(B)/armhf
+	$(ARM_LINUX)gcc $(ALLFLAGS) -DSYN_REAL=float -static $(SRCS) tests/runner.c -lm \
+	  -o $(B)/armhf/runner
+	qemu-arm $(B)/armhf/runner $(VECTORS)
+
+bench: $(B)/double/libsyntrack.a $(B)/float/libsyntrack.a
+	$(CC) $(ALLFLAGS) bench/bench_step.c $(B)/double/libsyntrack.a -lm -o $(B)/double/bench
+	$(CC) $(ALLFLAGS) -DSYN_REAL=float bench/bench_step.c $(B)/float/libsyntrack.a -lm \
+	  -o $(B)/float/bench
+	$(B)/double/bench
+	$(B)/float/bench
+
+clean:
+	rm -rf $(B)
+
+# The golden vectors in tests/vectors/, from the numba simulator (`syntrack export-vectors`):
+# `make -C c vectors` regenerates them all (tests/test_c_library.py checks two are the same).
+SYNTRACK ?= ../.venv/bin/syntrack
+EXPORT   := $(SYNTRACK) export-vectors --force --head 40 --pairs 20
+vectors:
+	$(EXPORT) paper-square --out tests/vectors/paper-square.txt
+	$(EXPORT) paper-eight --out tests/vectors/paper-eight.txt
+	$(EXPORT) mujoco-square --set plant=dynamic --set shaping.max_accel_m_s2=4 \
+	  --set shaping.max_angular_accel_rad_s2=40 --out tests/vectors/shaped-saturated-square.txt
+	$(EXPORT) paper-eight --set controller.kind=cascade-pi --set robot.max_wheel_torque_Nm=10 \
+	  --out tests/vectors/pi-eight-saturated.txt
+	$(EXPORT) paper-square --set controller.kind=cascade-computed-torque \
+	  --out tests/vectors/computed-torque-square.txt
+	$(EXPORT) paper-eight --set controller.kind=cascade-smc --out tests/vectors/smc-eight.txt
+	$(EXPORT) paper-square --set controller.kind=cascade-synergetic-fd \
+	  --out tests/vectors/finite-difference-square.txt
+	$(EXPORT) paper-eight --set controller.kind=kinematic --set plant=kinematic \
+	  --set disturbance.torque_noise.enabled=false --out tests/vectors/kinematic-eight.txt

@@ -1,0 +1,319 @@
+/* syn_init (every field validated, the first bad one named), the defaults, the model terms. */
+#include "syntrack.h"
+#include "syn_math.h"
+
+static int positive(syn_real_t x)  /* constraints.POSITIVE: finite and > 0 */
+{
+    return isfinite(x) && x > SYN_K(0.0);
+}
+
+static int positive_or_inf(syn_real_t x)  /* constraints.POSITIVE_OR_INF */
+{
+    return !isnan(x) && x > SYN_K(0.0);
+}
+
+static int flag(int x)
+{
+    return x == 0 || x == 1;
+}
+
+static syn_status_t check_model(const syn_model_t *p)
+{
+    if (!positive(p->chassis_mass_kg)) {
+        return SYN_BAD_MODEL_CHASSIS_MASS;
+    }
+    if (!positive(p->com_offset_m)) {
+        return SYN_BAD_MODEL_COM_OFFSET;
+    }
+    if (!positive(p->wheel_radius_m)) {
+        return SYN_BAD_MODEL_WHEEL_RADIUS;
+    }
+    if (!positive(p->half_track_m)) {
+        return SYN_BAD_MODEL_HALF_TRACK;
+    }
+    if (!positive(p->linear_inertia_kg)) {
+        return SYN_BAD_MODEL_LINEAR_INERTIA;
+    }
+    if (!positive(p->angular_inertia_kgm2)) {
+        return SYN_BAD_MODEL_ANGULAR_INERTIA;
+    }
+    if (!positive_or_inf(p->max_wheel_torque_Nm)) {
+        return SYN_BAD_MODEL_MAX_WHEEL_TORQUE;
+    }
+    return SYN_OK;
+}
+
+static syn_status_t check_shaping(const syn_shaping_t *sh, syn_real_t dt_s)
+{
+    if (!flag(sh->enabled)) {
+        return SYN_BAD_SHAPING_ENABLED;
+    }
+    if (!positive_or_inf(sh->max_speed_m_s)) {
+        return SYN_BAD_SHAPING_MAX_SPEED;
+    }
+    if (!positive_or_inf(sh->max_turn_rate_rad_s)) {
+        return SYN_BAD_SHAPING_MAX_TURN_RATE;
+    }
+    if (!positive_or_inf(sh->max_accel_m_s2)) {
+        return SYN_BAD_SHAPING_MAX_ACCEL;
+    }
+    if (!positive_or_inf(sh->max_angular_accel_rad_s2)) {
+        return SYN_BAD_SHAPING_MAX_ANGULAR_ACCEL;
+    }
+    /* shaping.check_step: the follower is unstable from bandwidth * dt = 2 */
+    if (!positive(sh->bandwidth_rad_s) || (sh->enabled && !(sh->bandwidth_rad_s * dt_s < 2))) {
+        return SYN_BAD_SHAPING_BANDWIDTH;
+    }
+    if (!positive_or_inf(sh->max_lateral_accel_m_s2)) {
+        return SYN_BAD_SHAPING_MAX_LATERAL_ACCEL;
+    }
+    return SYN_OK;
+}
+
+static syn_status_t check_inner_loop(const syn_config_t *c)
+{
+    switch (c->kind) {
+    case SYN_KIND_KINEMATIC:
+        return SYN_OK;
+    case SYN_KIND_SYNERGETIC:
+        if (!positive(c->synergetic.T_v_s)) {
+            return SYN_BAD_T_V_S;
+        }
+        if (!positive(c->synergetic.T_omega_s)) {
+            return SYN_BAD_T_OMEGA_S;
+        }
+        return SYN_OK;
+    case SYN_KIND_PI:
+        if (!positive(c->pi.kp_v)) {
+            return SYN_BAD_PI_KP_V;
+        }
+        if (!positive(c->pi.kp_omega)) {
+            return SYN_BAD_PI_KP_OMEGA;
+        }
+        if (!positive(c->pi.ki_v)) {
+            return SYN_BAD_PI_KI_V;
+        }
+        if (!positive(c->pi.ki_omega)) {
+            return SYN_BAD_PI_KI_OMEGA;
+        }
+        if (!flag(c->pi.feedforward)) {
+            return SYN_BAD_PI_FEEDFORWARD;
+        }
+        if (c->derivative == SYN_DERIVATIVE_FINITE_DIFFERENCE && !c->pi.feedforward) {
+            return SYN_BAD_PI_FINITE_DIFFERENCE_WITHOUT_FEEDFORWARD;
+        }
+        return SYN_OK;
+    case SYN_KIND_COMPUTED_TORQUE:
+        if (!positive(c->computed_torque.K_v_rad_s)) {
+            return SYN_BAD_CT_K_V;
+        }
+        if (!positive(c->computed_torque.K_omega_rad_s)) {
+            return SYN_BAD_CT_K_OMEGA;
+        }
+        return SYN_OK;
+    case SYN_KIND_SMC:
+        if (!positive(c->smc.lambda_rad_s)) {
+            return SYN_BAD_SMC_LAMBDA;
+        }
+        if (!positive(c->smc.eta_v_m_s2)) {
+            return SYN_BAD_SMC_ETA_V;
+        }
+        if (!positive(c->smc.eta_omega_rad_s2)) {
+            return SYN_BAD_SMC_ETA_OMEGA;
+        }
+        if (!positive(c->smc.boundary_v_m_s)) {
+            return SYN_BAD_SMC_BOUNDARY_V;
+        }
+        if (!positive(c->smc.boundary_omega_rad_s)) {
+            return SYN_BAD_SMC_BOUNDARY_OMEGA;
+        }
+        return SYN_OK;
+    default:
+        return SYN_BAD_KIND;
+    }
+}
+
+static syn_status_t check_config(const syn_config_t *c)
+{
+    syn_status_t status;
+    if (!(c->kind == SYN_KIND_KINEMATIC || c->kind == SYN_KIND_SYNERGETIC
+          || c->kind == SYN_KIND_PI || c->kind == SYN_KIND_COMPUTED_TORQUE
+          || c->kind == SYN_KIND_SMC)) {
+        return SYN_BAD_KIND;
+    }
+    if (!positive(c->dt_s)) {
+        return SYN_BAD_DT_S;
+    }
+    if (!positive(c->k_x)) {
+        return SYN_BAD_K_X;
+    }
+    if (!positive(c->k_y)) {
+        return SYN_BAD_K_Y;
+    }
+    if (!positive(c->k_theta)) {
+        return SYN_BAD_K_THETA;
+    }
+    if (!(c->derivative == SYN_DERIVATIVE_ANALYTIC
+          || c->derivative == SYN_DERIVATIVE_FINITE_DIFFERENCE)) {
+        return SYN_BAD_DERIVATIVE;
+    }
+    status = check_inner_loop(c);
+    if (status != SYN_OK) {
+        return status;
+    }
+    if (c->kind != SYN_KIND_KINEMATIC) {
+        status = check_model(&c->model);
+        if (status != SYN_OK) {
+            return status;
+        }
+    }
+    status = check_shaping(&c->shaping, c->dt_s);
+    if (status != SYN_OK) {
+        return status;
+    }
+    if (c->shaping.enabled && c->kind != SYN_KIND_KINEMATIC
+        && c->derivative == SYN_DERIVATIVE_FINITE_DIFFERENCE) {
+        return SYN_BAD_SHAPING_WITH_FINITE_DIFFERENCE;
+    }
+    if (!positive_or_inf(c->max_wheel_torque_Nm)) {
+        return SYN_BAD_MAX_WHEEL_TORQUE;
+    }
+    return SYN_OK;
+}
+
+syn_status_t syn_init(syn_controller_t *controller, const syn_config_t *config)
+{
+    syn_status_t status;
+    if (controller == 0 || config == 0) {
+        return SYN_BAD_POINTER;
+    }
+    status = check_config(config);
+    if (status != SYN_OK) {
+        return status;
+    }
+    controller->config = *config;
+    syn_reset(controller);
+    return SYN_OK;
+}
+
+const char *syn_status_name(syn_status_t status)
+{
+    static const char *const names[SYN_N_STATUS] = {
+        "ok",
+        "a null pointer",
+        "kind",
+        "dt_s",
+        "k_x",
+        "k_y",
+        "k_theta",
+        "derivative",
+        "synergetic.T_v_s",
+        "synergetic.T_omega_s",
+        "pi.kp_v",
+        "pi.kp_omega",
+        "pi.ki_v",
+        "pi.ki_omega",
+        "pi.feedforward",
+        "computed_torque.K_v_rad_s",
+        "computed_torque.K_omega_rad_s",
+        "smc.lambda_rad_s",
+        "smc.eta_v_m_s2",
+        "smc.eta_omega_rad_s2",
+        "smc.boundary_v_m_s",
+        "smc.boundary_omega_rad_s",
+        "model.chassis_mass_kg",
+        "model.com_offset_m",
+        "model.wheel_radius_m",
+        "model.half_track_m",
+        "model.linear_inertia_kg",
+        "model.angular_inertia_kgm2",
+        "model.max_wheel_torque_Nm",
+        "shaping.enabled",
+        "shaping.max_speed_m_s",
+        "shaping.max_turn_rate_rad_s",
+        "shaping.max_accel_m_s2",
+        "shaping.max_angular_accel_rad_s2",
+        "shaping.bandwidth_rad_s",
+        "shaping.max_lateral_accel_m_s2",
+        "derivative: finite differences with shaping enabled",
+        "derivative: finite differences with pi.feedforward = 0",
+        "max_wheel_torque_Nm",
+        "a non-finite input",
+        "a non-finite output",
+    };
+    if ((int)status < 0 || status >= SYN_N_STATUS) {
+        return "an unknown status";
+    }
+    return names[status];
+}
+
+syn_status_t syn_model_from_robot(syn_model_t *model, syn_real_t mass_kg,
+                                  syn_real_t wheel_mass_kg, syn_real_t chassis_inertia_kgm2,
+                                  syn_real_t wheel_inertia_kgm2,
+                                  syn_real_t wheel_diameter_inertia_kgm2,
+                                  syn_real_t com_offset_m, syn_real_t wheel_radius_m,
+                                  syn_real_t half_track_m, syn_real_t max_wheel_torque_Nm)
+{
+    syn_real_t m_c = mass_kg - SYN_K(2.0) * wheel_mass_kg;
+    syn_real_t r2 = wheel_radius_m * wheel_radius_m;
+    syn_real_t l2 = half_track_m * half_track_m;
+    syn_real_t inertia = chassis_inertia_kgm2 + m_c * com_offset_m * com_offset_m
+                         + SYN_K(2.0) * wheel_mass_kg * l2
+                         + SYN_K(2.0) * wheel_diameter_inertia_kgm2;
+    if (model == 0) {
+        return SYN_BAD_POINTER;
+    }
+    model->chassis_mass_kg = m_c;
+    model->com_offset_m = com_offset_m;
+    model->wheel_radius_m = wheel_radius_m;
+    model->half_track_m = half_track_m;
+    model->linear_inertia_kg = mass_kg + SYN_K(2.0) * wheel_inertia_kgm2 / r2;
+    model->angular_inertia_kgm2 = inertia + SYN_K(2.0) * l2 * wheel_inertia_kgm2 / r2;
+    model->max_wheel_torque_Nm = max_wheel_torque_Nm;
+    if (!positive(mass_kg) || !positive(wheel_mass_kg) || !positive(chassis_inertia_kgm2)
+        || !positive(wheel_inertia_kgm2) || !positive(wheel_diameter_inertia_kgm2)) {
+        return SYN_BAD_MODEL_CHASSIS_MASS;
+    }
+    return check_model(model);
+}
+
+void syn_config_default(syn_config_t *config)
+{
+    syn_config_t c = {0};
+    if (config == 0) {
+        return;
+    }
+    c.kind = SYN_KIND_SYNERGETIC;
+    c.dt_s = SYN_K(0.005);
+    c.k_x = SYN_K(2.8);
+    c.k_y = SYN_K(0.1);
+    c.k_theta = SYN_K(0.1);
+    c.derivative = SYN_DERIVATIVE_ANALYTIC;
+    c.synergetic.T_v_s = SYN_K(0.1);
+    c.synergetic.T_omega_s = SYN_K(0.1);
+    /* the other inner loops at the registry's defaults (docs/baselines.md's tuning rule) */
+    c.pi.kp_v = SYN_K(26.837820512820514);  /* R M_v bw at bw = 10 rad/s */
+    c.pi.kp_omega = SYN_K(4.996533051907442);   /* (R / l) M_w bw */
+    c.pi.ki_v = SYN_K(67.09455128205128);   /* kp bw / 4 */
+    c.pi.ki_omega = SYN_K(12.491332629768605);
+    c.pi.feedforward = 1;
+    c.computed_torque.K_v_rad_s = SYN_K(10.0);
+    c.computed_torque.K_omega_rad_s = SYN_K(10.0);
+    c.smc.lambda_rad_s = SYN_K(10.0);
+    c.smc.eta_v_m_s2 = SYN_K(0.16);
+    c.smc.eta_omega_rad_s2 = SYN_K(5.4);
+    c.smc.boundary_v_m_s = SYN_K(0.02);
+    c.smc.boundary_omega_rad_s = SYN_K(0.5);
+    (void)syn_model_from_robot(&c.model, SYN_K(27.0), SYN_K(0.5), SYN_K(0.732), SYN_K(0.0025),
+                               SYN_K(0.0012), SYN_K(0.05), SYN_K(0.0975), SYN_K(0.164),
+                               SYN_K(INFINITY));
+    c.shaping.enabled = 0;
+    c.shaping.max_speed_m_s = SYN_K(INFINITY);
+    c.shaping.max_turn_rate_rad_s = SYN_K(INFINITY);
+    c.shaping.max_accel_m_s2 = SYN_K(INFINITY);
+    c.shaping.max_angular_accel_rad_s2 = SYN_K(INFINITY);
+    c.shaping.bandwidth_rad_s = SYN_K(100.0);
+    c.shaping.max_lateral_accel_m_s2 = SYN_K(INFINITY);
+    c.max_wheel_torque_Nm = SYN_K(INFINITY);
+    *config = c;
+}

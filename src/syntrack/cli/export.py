@@ -1,0 +1,93 @@
+"""`syntrack export-c` (syntrack_config.h for the C library) and `syntrack export-vectors`
+(golden vectors from the numba kernels, for the C library's tests)."""
+
+from __future__ import annotations
+
+import os
+import shlex
+from pathlib import Path
+
+from syntrack.cli.common import EXIT_OK, add_scenario_options, cannot_write, load_scenario
+from syntrack.errors import UserError
+
+CONFIG_HEADER = "syntrack_config.h"
+
+
+def add_parsers(sub) -> None:
+    c = sub.add_parser("export-c", help="write syntrack_config.h for the C library",
+                       description="Write syntrack_config.h: a syn_config_t initialiser with "
+                       "the scenario's controller, gains, model and torque limit (docs/deploy.md).")
+    add_scenario_options(c)
+    c.add_argument("--out", type=Path, required=True, help="folder to write syntrack_config.h in")
+    c.add_argument("--force", action="store_true", help="replace an existing syntrack_config.h")
+    c.set_defaults(handler=cmd_export_c)
+
+    v = sub.add_parser("export-vectors", help="write golden vectors for the C library's tests",
+                       description="Simulate the scenario and write, for the control steps "
+                       "kept, the controller's inputs, memory and outputs from the numba "
+                       "kernels (c/tests/runner.c replays them).")
+    add_scenario_options(v)
+    v.add_argument("--out", type=Path, required=True, help="the file to write")
+    v.add_argument("--force", action="store_true", help="replace an existing file")
+    v.add_argument("--head", type=_count, default=40,
+                   help="the first steps kept, all of them (default 40)")
+    v.add_argument("--pairs", type=_count, default=30,
+                   help="pairs of consecutive steps kept over the rest of the run (default 30)")
+    v.set_defaults(handler=cmd_export_vectors)
+
+
+def _count(text: str) -> int:
+    from syntrack.cli.common import integer_at_least
+
+    return integer_at_least(0)(text)
+
+
+def _write(path: Path, text: str, force: bool) -> None:
+    """Write text to path whole (a temporary file renamed into place), refusing to replace an
+    existing file without force."""
+    if path.exists() and not force:
+        raise UserError(f"--out {path}: exists; --force replaces it")
+    if path.is_dir():
+        raise UserError(f"--out {path}: is a folder")
+    if not path.parent.is_dir():
+        raise UserError(f"--out {path}: the folder {path.parent} does not exist")
+    partial = path.with_name(f".{path.name}.partial-{os.getpid()}")
+    try:
+        partial.write_text(text)
+        os.replace(partial, path)
+    except OSError as exc:
+        partial.unlink(missing_ok=True)
+        raise cannot_write(path, exc) from None
+
+
+def _setup(args):
+    from syntrack.scenario import Setup
+
+    scenario, label = load_scenario(args)
+    return Setup.of(scenario, label)
+
+
+def cmd_export_c(args) -> int:
+    from syntrack.cli.common import version
+    from syntrack.deploy.header import config_header
+
+    if args.out.exists() and not args.out.is_dir():
+        raise UserError(f"--out {args.out}: is not a folder")
+    args.out.mkdir(parents=True, exist_ok=True)
+    setup = _setup(args)
+    _write(args.out / CONFIG_HEADER, config_header(setup, args.scenario, version()), args.force)
+    return EXIT_OK
+
+
+def cmd_export_vectors(args) -> int:
+    from syntrack.deploy.vectors import vectors_text
+
+    setup = _setup(args)
+    command = "syntrack export-vectors " + " ".join(
+        shlex.quote(a) for a in [args.scenario, *sum((["--set", o] for o in args.overrides), [])]
+        + (["--seed", str(args.seed)] if args.seed is not None else [])
+        + (["--no-disturbance"] if args.no_disturbance else [])
+        + ["--head", str(args.head), "--pairs", str(args.pairs)])
+    text = vectors_text(setup, Path(args.scenario).stem, command, args.head, args.pairs)
+    _write(args.out, text, args.force)
+    return EXIT_OK

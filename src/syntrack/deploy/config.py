@@ -1,0 +1,89 @@
+"""The C library's `syn_config_t` from a simulator controller: its fields by name, the values
+the numba kernels read (the packed controller row, layout.py), so the C controller gets the
+very numbers the simulated one uses.
+
+The names are the C struct's members ("k_x", "model.wheel_radius_m", "shaping.enabled"...);
+syntrack_config.h (header.py) and the golden vectors (vectors.py) both write them.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from syntrack.controllers.layout import (
+    C_DERIVATIVE,
+    C_G0,
+    C_K_THETA,
+    C_K_X,
+    C_K_Y,
+    C_MODEL,
+    C_SHAPE,
+    CTRL_CASCADE_COMPUTED_TORQUE,
+    CTRL_CASCADE_PI,
+    CTRL_CASCADE_SMC,
+    CTRL_CASCADE_SYNERGETIC,
+    CTRL_KINEMATIC,
+)
+from syntrack.errors import UserError
+
+KIND_NAMES = {  # syn_kind_t
+    CTRL_KINEMATIC: "SYN_KIND_KINEMATIC",
+    CTRL_CASCADE_SYNERGETIC: "SYN_KIND_SYNERGETIC",
+    CTRL_CASCADE_PI: "SYN_KIND_PI",
+    CTRL_CASCADE_COMPUTED_TORQUE: "SYN_KIND_COMPUTED_TORQUE",
+    CTRL_CASCADE_SMC: "SYN_KIND_SMC",
+}
+DERIVATIVE_NAMES = ("SYN_DERIVATIVE_ANALYTIC", "SYN_DERIVATIVE_FINITE_DIFFERENCE")
+# The inner-loop gains C_G0.. of each kind (each controller's pack), as syn_config_t members
+INNER_GAINS = {
+    CTRL_KINEMATIC: (),
+    CTRL_CASCADE_SYNERGETIC: ("synergetic.T_v_s", "synergetic.T_omega_s"),
+    CTRL_CASCADE_PI: ("pi.kp_v", "pi.kp_omega", "pi.ki_v", "pi.ki_omega", "pi.feedforward"),
+    CTRL_CASCADE_COMPUTED_TORQUE: ("computed_torque.K_v_rad_s",
+                                   "computed_torque.K_omega_rad_s"),
+    CTRL_CASCADE_SMC: ("smc.lambda_rad_s", "smc.eta_v_m_s2", "smc.eta_omega_rad_s2",
+                       "smc.boundary_v_m_s", "smc.boundary_omega_rad_s"),
+}
+MODEL_FIELDS = ("chassis_mass_kg", "com_offset_m", "wheel_radius_m", "half_track_m",
+                "linear_inertia_kg", "angular_inertia_kgm2", "max_wheel_torque_Nm")  # P_*
+SHAPING_FIELDS = ("enabled", "max_speed_m_s", "max_turn_rate_rad_s", "max_accel_m_s2",
+                  "max_angular_accel_rad_s2", "bandwidth_rad_s", "max_lateral_accel_m_s2")
+INTEGER_FIELDS = {"kind", "derivative", "pi.feedforward", "shaping.enabled"}
+
+
+def config_fields(controller, dt_s: float, max_wheel_torque_Nm: float) -> dict[str, float]:
+    """syn_config_t's members for a simulator controller, dt_s [s] and the output's per-wheel
+    torque limit [N m] (the plant robot's, as the simulator applies it); integer members
+    (INTEGER_FIELDS) as floats holding integers."""
+    kind = int(controller.kind)
+    if kind not in INNER_GAINS:
+        raise UserError(f"controller.kind: code {kind} has no C implementation (the C library "
+                        f"has {', '.join(KIND_NAMES.values())})")
+    cp = np.asarray(controller.pack(), dtype=float)
+    fields = {"kind": float(kind), "dt_s": float(dt_s), "k_x": cp[C_K_X], "k_y": cp[C_K_Y],
+              "k_theta": cp[C_K_THETA], "derivative": cp[C_DERIVATIVE]}
+    for j, name in enumerate(INNER_GAINS[kind]):
+        fields[name] = cp[C_G0 + j]
+    if kind != CTRL_KINEMATIC:
+        for j, name in enumerate(MODEL_FIELDS):
+            fields[f"model.{name}"] = cp[C_MODEL + j]
+    for j, name in enumerate(SHAPING_FIELDS):
+        fields[f"shaping.{name}"] = cp[C_SHAPE + j]
+    fields["max_wheel_torque_Nm"] = float(max_wheel_torque_Nm)
+    return {name: float(value) for name, value in fields.items()}
+
+
+def of_setup(setup) -> dict[str, float]:
+    """config_fields of a scenario's Setup (its controller, dt_s and the plant's torque limit)."""
+    return config_fields(setup.controller, setup.scenario.dt_s,
+                         setup.plant.robot.max_wheel_torque_Nm)
+
+
+def c_number(value: float) -> str:
+    """A C99 literal of a double, exact (shortest repr), INFINITY for inf."""
+    if math.isinf(value):
+        return "INFINITY" if value > 0 else "-INFINITY"
+    text = repr(float(value))
+    return text if any(ch in text for ch in ".eE") else text + ".0"
