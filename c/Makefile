@@ -57,11 +57,13 @@ $(B)/float/libsyntrack.so: $(SRCS) $(HDRS)
 	@mkdir -p $(B)/float
 	$(CC) $(ALLFLAGS) -DSYN_REAL=float -fPIC -shared $(SRCS) -lm -o $@
 
-# Cortex-M4F, float build: code size of the controller (syn_init, syn_step and what they call:
-# syn_controller.o + syn_config.o) and the stack of every function (-fstack-usage).
+# Cortex-M4F, float build: code size of the controller (syn_controller.o + syn_config.o, and
+# what a firmware image grows by with it, libm included) and the stack: every function's
+# (-fstack-usage) and syn_step's worst case over its call graph (tools/m4_report.py).
 ARM_EABI  ?= arm-none-eabi-
-M4_FLAGS  := -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -O2 -fstack-usage \
+M4_ARCH   := -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -O2 \
              -ffunction-sections -fdata-sections
+M4_FLAGS  := $(M4_ARCH) -fstack-usage
 cortex-m4f:
 	@mkdir -p $(B)/m4
 	@for s in $(SRCS); do \
@@ -73,14 +75,14 @@ cortex-m4f:
 	  awk '{print "controller (syn_controller.o + syn_config.o): " $$1 + $$2 " bytes of flash"}'
 	@echo "== stack per function, -fstack-usage (bytes)"
 	@cat $(B)/m4/*.su | sed 's/^[^:]*:[0-9]*:[0-9]*://' | sort -t'	' -k2 -n -r
-	@echo "== worst call chain of syn_step (frames summed along the deepest path)"
-	@awk -F'\t' '{sub(/^[^:]*:[0-9]*:[0-9]*:/, "", $$1); s[$$1] = $$2} END { \
-	  print "syn_step " s["syn_step"] " + control_step " s["control_step"] " + " \
-	  "kinematic_law_rates/shaped_command/pi_torques (max) " \
-	  ((s["shaped_command"] > s["pi_torques"]) ? s["shaped_command"] : s["pi_torques"]) \
-	  " = " s["syn_step"] + s["control_step"] + \
-	  ((s["shaped_command"] > s["pi_torques"]) ? s["shaped_command"] : s["pi_torques"]) \
-	  " bytes (frames not listed were inlined)" }' $(B)/m4/*.su
+	@echo "== firmware images (bench/m4_image.c, newlib nano, --gc-sections), with and without"
+	@for with in "" "-DWITH_SYN"; do \
+	  $(ARM_EABI)gcc -std=c99 -ffp-contract=off -Iinclude -DSYN_REAL=float $(M4_ARCH) $$with \
+	    --specs=nano.specs --specs=nosys.specs -Wl,--gc-sections bench/m4_image.c \
+	    $(SRCS) -lm -o $(B)/m4/image$$with.elf || exit 1; done
+	@echo "== report (build/m4/report.json; tools/m4_report.py: sizes, syn_step's worst stack"
+	@echo "   over its call graph, newlib's libm included)"
+	@python3 tools/m4_report.py $(B)/m4 $(ARM_EABI)
 
 # 32-bit ARM Linux (armhf), float build and its golden-vector test under qemu-arm.
 ARM_LINUX ?= arm-linux-gnueabihf-
@@ -94,8 +96,8 @@ bench: $(B)/double/libsyntrack.a $(B)/float/libsyntrack.a
 	$(CC) $(ALLFLAGS) bench/bench_step.c $(B)/double/libsyntrack.a -lm -o $(B)/double/bench
 	$(CC) $(ALLFLAGS) -DSYN_REAL=float bench/bench_step.c $(B)/float/libsyntrack.a -lm \
 	  -o $(B)/float/bench
-	$(B)/double/bench
-	$(B)/float/bench
+	$(B)/double/bench $(B)/double/bench.json
+	$(B)/float/bench $(B)/float/bench.json
 
 clean:
 	rm -rf $(B)

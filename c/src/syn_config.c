@@ -241,10 +241,11 @@ const char *syn_status_name(syn_status_t status)
         "a non-finite input",
         "a non-finite output",
     };
-    if ((int)status < 0 || status >= SYN_N_STATUS) {
+    unsigned int index = (unsigned int)status; /* enums may be short and unsigned (ARM EABI) */
+    if (index >= (unsigned int)SYN_N_STATUS) {
         return "an unknown status";
     }
-    return names[status];
+    return names[index];
 }
 
 syn_status_t syn_model_from_robot(syn_model_t *model, syn_real_t mass_kg,

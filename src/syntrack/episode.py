@@ -70,13 +70,14 @@ def is_stepped(plant) -> bool:
 
 def run_episode(episode: PlantEpisode, ref, ctrl_kind, pp, cp, dp, sp, ap, rng, slip_steps,
                 slip_dx_m, slip_dy_m, dt_s, n_steps, steady_step, recovery_threshold_m, record,
-                log, acc, recovery_s) -> tuple[int, int, float]:
+                log, acc, recovery_s, period=control_period) -> tuple[int, int, float]:
     """Run one robot's episode to its end; returns (n_valid, cause, diverged_at_s).
 
     ref: the whole reference table (n_steps + 1, N_REF); pp, cp, dp, sp, ap: that robot's packed
     plant-robot, controller, noise, sensor and actuator parameters; rng: its PCG64 streams
     (N_STREAMS, 4), advanced in place; log (n_steps + 1, N_LOG), written when record; acc
-    (2, N_ACC) and recovery_s (n_slips,), updated in place.
+    (2, N_ACC) and recovery_s (n_slips,), updated in place. period: the controller side,
+    closed_loop.control_period or one with its signature (deploy/sil.py: the C library's).
     """
     cs = np.zeros(N_CTRL_STATE)
     es = np.zeros(N_ESTIMATOR_STATE)
@@ -88,7 +89,7 @@ def run_episode(episode: PlantEpisode, ref, ctrl_kind, pp, cp, dp, sp, ap, rng, 
             episode.jump(slip_dx_m, slip_dy_m)
             pending, next_slip = next_slip, next_slip + 1
         x, y, theta, v, omega, wr, wl, wsr, wsl = episode.state
-        ok, tau_r, tau_l, d1, d2, _, _, e_pos = control_period(
+        ok, tau_r, tau_l, d1, d2, _, _, e_pos = period(
             k, n_steps, dt_s, ref, ctrl_kind, cp, cs, dp, sp, es, delay_buffer, ap, pp, rng,
             x, y, theta, v, omega, wr, wl, wsr, wsl, steady_step, acc, record, log)
         if not ok:

@@ -73,6 +73,9 @@ DURATION_S = POSITIVE
 DT_S = POSITIVE
 SEED = Number(ge=0, integer=True)
 INTEGRATOR = OneOf(tuple(INTEGRATORS))
+# which implementation of the controller runs: the compiled kernels, or the C library in the
+# loop (software in the loop, deploy/sil.py), double or float build
+CONTROLLER_IMPL = OneOf(("numba", "c-double", "c-float"))
 STEADY_FROM_S = NON_NEGATIVE
 RECOVERY_THRESHOLD_M = POSITIVE
 _DIVERGES = "where a run counts as diverged"
@@ -394,6 +397,7 @@ def simulate_batch(
     recovery_threshold_m: float = 0.05,
     actuator: Actuator | Sequence[Actuator] | None = None,
     sensors: Sensors | Sequence[Sensors] | None = None,
+    controller_impl: str = "numba",
 ) -> BatchResult:
     """Simulate a batch of N closed-loop runs on one reference.
 
@@ -403,9 +407,11 @@ def simulate_batch(
     plants one kind. With record=False only metrics are kept, memory does not grow with the
     duration, and the result's t_s and reference_table are empty. Combinations that would
     silently do nothing are refused (refuse_no_ops). A plant stepped from Python (MuJoCo) runs
-    its robots one after the other, in the episode driver (episode.py).
+    its robots one after the other, in the episode driver (episode.py); so does every plant
+    with controller_impl "c-double" or "c-float", the C library in the loop (deploy/sil.py).
     """
     INTEGRATOR.check("integrator", integrator)
+    CONTROLLER_IMPL.check("controller_impl", controller_impl)
     n_steps = step_count(duration_s, dt_s)
     check_metrics(duration_s, steady_from_s, recovery_threshold_m)
     noise = TorqueNoise(enabled=False) if torque_noise is None else torque_noise
@@ -472,7 +478,14 @@ def simulate_batch(
     )
     outcome = RunOutcome(log=log, acc=acc, recovery_s=recovery, n_valid=n_valid, cause=cause,
                          diverged_at_s=diverged_at)
-    if stepped:  # one robot after the other, in the episode driver
+    if controller_impl != "numba":  # the C library in the loop, in the episode driver
+        from syntrack.deploy.sil import run_c_episodes
+
+        ref_table = reference_table(reference, dt_s, n_steps)
+        run_c_episodes(controller_impl, batches["plant"] * (n if len(batches["plant"]) == 1
+                                                            else 1), ref_table,
+                       np.int64(ctrl0.kind), params, rng, s_init, settings, outcome)
+    elif stepped:  # one robot after the other, in the episode driver
         ref_table = reference_table(reference, dt_s, n_steps)
         run_episodes(batches["plant"] * (n if len(batches["plant"]) == 1 else 1), ref_table,
                      np.int64(ctrl0.kind), params, rng, s_init, settings, outcome)

@@ -57,11 +57,15 @@ def config_fields(controller, dt_s: float, max_wheel_torque_Nm: float) -> dict[s
     """syn_config_t's members for a simulator controller, dt_s [s] and the output's per-wheel
     torque limit [N m] (the plant robot's, as the simulator applies it); integer members
     (INTEGER_FIELDS) as floats holding integers."""
-    kind = int(controller.kind)
+    return packed_fields(int(controller.kind), controller.pack(), dt_s, max_wheel_torque_Nm)
+
+
+def packed_fields(kind: int, cp, dt_s: float, max_wheel_torque_Nm: float) -> dict[str, float]:
+    """config_fields from a kind code and a packed controller row, shape (N_CTRL_PARAMS,)."""
     if kind not in INNER_GAINS:
         raise UserError(f"controller.kind: code {kind} has no C implementation (the C library "
                         f"has {', '.join(KIND_NAMES.values())})")
-    cp = np.asarray(controller.pack(), dtype=float)
+    cp = np.asarray(cp, dtype=float)
     fields = {"kind": float(kind), "dt_s": float(dt_s), "k_x": cp[C_K_X], "k_y": cp[C_K_Y],
               "k_theta": cp[C_K_THETA], "derivative": cp[C_DERIVATIVE]}
     for j, name in enumerate(INNER_GAINS[kind]):

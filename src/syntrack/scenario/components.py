@@ -22,6 +22,7 @@ from syntrack.results import BatchResult, RunResult
 from syntrack.robot import RobotParams
 from syntrack.sensors import Sensors
 from syntrack.simulate import (
+    CONTROLLER_IMPL,
     DT_S,
     DURATION_S,
     INTEGRATOR,
@@ -50,7 +51,8 @@ REFERENCES = {cls.kind: cls for cls in  # [trajectory] kinds
               (Square, FigureEight, Circle, Line, ExpressionReference)}
 # simulate_batch's options that a scenario sets, by name, with simulate's rules: the top-level
 # keys, and the [metrics] table (the schema generates both from these)
-RUN_OPTIONS = {"duration_s": DURATION_S, "dt_s": DT_S, "integrator": INTEGRATOR, "seed": SEED}
+RUN_OPTIONS = {"duration_s": DURATION_S, "dt_s": DT_S, "integrator": INTEGRATOR, "seed": SEED,
+               "controller_impl": CONTROLLER_IMPL}
 METRICS_OPTIONS = {"steady_from_s": STEADY_FROM_S, "recovery_threshold_m": RECOVERY_THRESHOLD_M}
 
 

@@ -1,0 +1,151 @@
+"""ctypes binding of the C library (c/ in the source checkout), double or float build.
+
+`library(precision)` builds the shared library with `make -C c shared` (make checks the
+sources' times, so this is quick once built) and loads it; `CController` wraps one
+`syn_controller_t`. The structures mirror c/include/syntrack.h member for member.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import functools
+import shutil
+import subprocess
+from pathlib import Path
+
+from syntrack.errors import UserError
+
+C_DIR = Path(__file__).resolve().parents[3] / "c"
+PRECISIONS = {"double": ctypes.c_double, "float": ctypes.c_float}
+SYN_OK = 0
+
+
+def _structs(real):
+    class Model(ctypes.Structure):
+        _fields_ = [(name, real) for name in (
+            "chassis_mass_kg", "com_offset_m", "wheel_radius_m", "half_track_m",
+            "linear_inertia_kg", "angular_inertia_kgm2", "max_wheel_torque_Nm")]
+
+    class Shaping(ctypes.Structure):
+        _fields_ = [("enabled", ctypes.c_int)] + [(name, real) for name in (
+            "max_speed_m_s", "max_turn_rate_rad_s", "max_accel_m_s2",
+            "max_angular_accel_rad_s2", "bandwidth_rad_s", "max_lateral_accel_m_s2")]
+
+    class Synergetic(ctypes.Structure):
+        _fields_ = [("T_v_s", real), ("T_omega_s", real)]
+
+    class PI(ctypes.Structure):
+        _fields_ = [("kp_v", real), ("kp_omega", real), ("ki_v", real), ("ki_omega", real),
+                    ("feedforward", ctypes.c_int)]
+
+    class ComputedTorque(ctypes.Structure):
+        _fields_ = [("K_v_rad_s", real), ("K_omega_rad_s", real)]
+
+    class SMC(ctypes.Structure):
+        _fields_ = [(name, real) for name in (
+            "lambda_rad_s", "eta_v_m_s2", "eta_omega_rad_s2", "boundary_v_m_s",
+            "boundary_omega_rad_s")]
+
+    class Config(ctypes.Structure):
+        _fields_ = [("kind", ctypes.c_int), ("dt_s", real), ("k_x", real), ("k_y", real),
+                    ("k_theta", real), ("derivative", ctypes.c_int),
+                    ("synergetic", Synergetic), ("pi", PI), ("computed_torque", ComputedTorque),
+                    ("smc", SMC), ("model", Model), ("shaping", Shaping),
+                    ("max_wheel_torque_Nm", real)]
+
+    class Reference(ctypes.Structure):
+        _fields_ = [(name, real) for name in (
+            "x_m", "y_m", "theta_rad", "v_m_s", "omega_rad_s", "dv_m_s2", "domega_rad_s2")]
+
+    class Measurement(ctypes.Structure):
+        _fields_ = [(name, real) for name in (
+            "x_m", "y_m", "theta_rad", "v_m_s", "omega_rad_s")]
+
+    class Output(ctypes.Structure):
+        _fields_ = [(name, real) for name in (
+            "tau_right_Nm", "tau_left_Nm", "tau_right_cmd_Nm", "tau_left_cmd_Nm", "v_c_m_s",
+            "omega_c_rad_s", "e_x_m", "e_y_m", "e_theta_rad", "lyapunov")] + [
+            ("saturated", ctypes.c_uint)]
+
+    class Memory(ctypes.Structure):
+        _fields_ = [("prev_v_c_m_s", real), ("prev_omega_c_rad_s", real),
+                    ("has_prev", ctypes.c_int), ("int_v_Nm", real), ("int_omega_Nm", real),
+                    ("shaped_v_m_s", real), ("shaped_omega_rad_s", real),
+                    ("shaped_init", ctypes.c_int)]
+
+    class Controller(ctypes.Structure):
+        _fields_ = [("config", Config), ("memory", Memory)]
+
+    return Config, Reference, Measurement, Output, Controller
+
+
+@functools.cache
+def library(precision: str):
+    """(the loaded library, its structure classes) for "double" or "float"."""
+    if precision not in PRECISIONS:
+        raise UserError(f"controller_impl: precision {precision!r} is not one of "
+                        f"{', '.join(PRECISIONS)}")
+    if not (C_DIR / "include" / "syntrack.h").is_file():
+        raise UserError(f"controller_impl: the C library's sources are not at {C_DIR} (software "
+                        "in the loop needs a source checkout of syntrack)")
+    if shutil.which("make") is None:
+        raise UserError("controller_impl: building the C library needs `make` and a C compiler")
+    path = C_DIR / "build" / precision / "libsyntrack.so"
+    done = subprocess.run(["make", "-s", "-C", str(C_DIR), f"build/{precision}/libsyntrack.so"],
+                          capture_output=True, text=True)
+    if done.returncode != 0 or not path.is_file():
+        first = (done.stderr or done.stdout).strip().splitlines()[:1]
+        raise UserError(f"controller_impl: building the C library failed: "
+                        f"{first[0] if first else 'no output'}")
+    lib = ctypes.CDLL(str(path))
+    structs = _structs(PRECISIONS[precision])
+    config, reference, measurement, output, controller = structs
+    lib.syn_init.argtypes = [ctypes.POINTER(controller), ctypes.POINTER(config)]
+    lib.syn_init.restype = ctypes.c_int
+    lib.syn_step.argtypes = [ctypes.POINTER(controller), ctypes.POINTER(reference),
+                             ctypes.POINTER(measurement), ctypes.POINTER(output)]
+    lib.syn_step.restype = ctypes.c_int
+    lib.syn_status_name.argtypes = [ctypes.c_int]
+    lib.syn_status_name.restype = ctypes.c_char_p
+    return lib, structs
+
+
+def _set(struct, member: str, value: float) -> None:
+    *path, last = member.split(".")
+    for part in path:
+        struct = getattr(struct, part)
+    kind = dict(struct._fields_)[last]
+    setattr(struct, last, int(value) if kind is ctypes.c_int else value)
+
+
+class CController:
+    """One C controller (syn_controller_t) of a precision, configured by member name
+    (deploy/config.py's fields); `step` runs syn_step on 7 reference and 5 state values."""
+
+    def __init__(self, fields: dict[str, float], precision: str = "double"):
+        self.lib, (Config, Reference, Measurement, Output, Controller) = library(precision)
+        self.config = Config()
+        for member, value in fields.items():
+            _set(self.config, member, value)
+        self.controller = Controller()
+        self.reference = Reference()
+        self.measurement = Measurement()
+        self.output = Output()
+        status = self.lib.syn_init(ctypes.byref(self.controller), ctypes.byref(self.config))
+        if status != SYN_OK:
+            raise UserError(f"controller: the C library refuses the config: "
+                            f"{self.status_name(status)}")
+        self._args = (ctypes.byref(self.controller), ctypes.byref(self.reference),
+                      ctypes.byref(self.measurement), ctypes.byref(self.output))
+
+    def status_name(self, status: int) -> str:
+        return self.lib.syn_status_name(status).decode()
+
+    def step(self, x_r, y_r, theta_r, v_r, omega_r, dv_r, domega_r, x, y, theta, v,
+             omega) -> int:
+        """syn_step; returns the status, the results in self.output."""
+        r, s = self.reference, self.measurement
+        r.x_m, r.y_m, r.theta_rad, r.v_m_s, r.omega_rad_s = x_r, y_r, theta_r, v_r, omega_r
+        r.dv_m_s2, r.domega_rad_s2 = dv_r, domega_r
+        s.x_m, s.y_m, s.theta_rad, s.v_m_s, s.omega_rad_s = x, y, theta, v, omega
+        return self.lib.syn_step(*self._args)
