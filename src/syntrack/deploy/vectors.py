@@ -7,8 +7,8 @@ recorded reference and state, through the very kernels the simulator runs
 memory before and after each step. The replay is checked against the simulator's own log
 (the errors, commands and torques must be the same bits), so the vectors are what the
 simulator computed. Rows kept: the first `head` steps, then `pairs` pairs of consecutive steps
-spread evenly over the rest of the run, and pairs where a torque was limited (the runner carries its own memory through consecutive
-rows and loads the file's at a gap).
+spread evenly over the rest of the run, and pairs where a torque was limited (the runner
+carries its own memory through consecutive rows and loads the file's at a gap).
 
 File format (text, one record a line): `syntrack-vectors 1`, `scenario NAME`,
 `trajectory KIND AMPLITUDE FREQUENCY` (or `trajectory other`), `config MEMBER VALUE` for each

@@ -1,0 +1,67 @@
+"""syntrack export-c: the header compiles warning-free in both precisions and gives syn_init
+the simulator's numbers; the binding refuses a config the library refuses, naming the field."""
+
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from syntrack.cli import main
+from syntrack.controllers import CascadeSynergetic
+from syntrack.deploy.binding import CController
+from syntrack.deploy.config import config_fields
+from syntrack.errors import UserError
+
+C_DIR = Path(__file__).resolve().parents[2] / "c"
+
+PROGRAM = r"""
+#include <stdio.h>
+#include "syntrack_config.h"
+int main(void)
+{
+    static const syn_config_t config = SYNTRACK_CONFIG;
+    syn_controller_t ctl;
+    syn_status_t status = syn_init(&ctl, &config);
+    printf("%s %d %.17g %.17g %.17g %.17g\n", syn_status_name(status), (int)config.kind,
+           (double)config.k_x, (double)config.pi.kp_v, (double)config.model.linear_inertia_kg,
+           (double)config.max_wheel_torque_Nm);
+    return status != SYN_OK;
+}
+"""
+FLAGS = ["-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Wconversion", "-Werror"]
+
+
+def test_header_compiles_and_initialises(tmp_path):
+    out = tmp_path / "fw"
+    assert main(["export-c", "paper-eight", "--set", "controller.kind=cascade-pi",
+                 "--set", "controller.k_x=1.7", "--set", "robot.max_wheel_torque_Nm=9.5",
+                 "--out", str(out)]) == 0
+    (out / "main.c").write_text(PROGRAM)
+    from syntrack.controllers.baselines import CascadePI
+    from syntrack.robot import RobotParams
+
+    pi = CascadePI(k_x=1.7, model=RobotParams(max_wheel_torque_Nm=9.5))
+    kp_v = pi.gains()[0]
+    for precision in ("double", "float"):
+        exe = tmp_path / f"fw-{precision}"
+        subprocess.run(["cc", *FLAGS, f"-DSYN_REAL={precision}", f"-I{C_DIR / 'include'}",
+                        f"-I{out}", str(out / "main.c"), *map(str, sorted(
+                            (C_DIR / "src").glob("*.c"))), "-lm", "-o", str(exe)], check=True)
+        status, kind, k_x, kp, m_v, limit = subprocess.run(
+            [str(exe)], capture_output=True, text=True, check=True).stdout.split()
+        assert (status, kind) == ("ok", "2")
+        if precision == "double":  # the simulator's numbers, to the bit
+            assert (float(k_x), float(kp), float(limit)) == (1.7, kp_v, 9.5)
+            assert float(m_v) == RobotParams().linear_inertia_kg
+        else:
+            assert float(kp) == pytest.approx(kp_v, rel=1e-7)
+    assert main(["export-c", "paper-eight", "--out", str(out)]) == 2  # exists, no --force
+
+
+def test_binding_names_the_field_the_library_refuses():
+    fields = config_fields(CascadeSynergetic(), 0.005, 10.0)
+    assert CController(fields).lib is not None
+    with pytest.raises(UserError, match="synergetic.T_omega_s"):
+        CController({**fields, "synergetic.T_omega_s": -0.1})
+    with pytest.raises(UserError, match="max_wheel_torque_Nm"):
+        CController({**fields, "max_wheel_torque_Nm": 0.0}, "float")
