@@ -6,7 +6,7 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test test-core bench lint docs-check docs-check-fast clean
+.PHONY: demo test test-core bench lint docs-check docs-check-fast embedded clean
 
 $(STAMP): pyproject.toml requirements.lock
 	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info >= (3, 11) else 1)' \
@@ -20,8 +20,10 @@ demo: $(STAMP)
 	$(VENV)/bin/syntrack run paper-eight --force --out runs/paper-eight
 	@echo "figures and metrics in runs/paper-square and runs/paper-eight"
 
-# Every extra is installed here, so a skipped test fails the run (tests/conftest.py).
+# Every extra is installed here, so a skipped test fails the run (tests/conftest.py). The C
+# library's own tests (c/, golden vectors) run first: they need make and a C compiler.
 test: $(STAMP)
+	$(MAKE) -C c test
 	SYNTRACK_FORBID_SKIPS=1 $(PY) -m pytest -q
 
 # The suite on `pip install -e '.[dev]'` alone, in its own environment: only the MuJoCo tests
@@ -47,5 +49,12 @@ docs-check: $(STAMP)
 docs-check-fast: $(STAMP)
 	$(PY) scripts/docs_check.py --fast README.md docs/*.md
 
+# The C library on its embedded targets (docs/deploy.md): the Cortex-M4F size and stack report
+# and the float golden-vector test on 32-bit ARM Linux under qemu-arm. Needs Debian's
+# gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-user gcc-arm-linux-gnueabihf
+# libc6-dev-armhf-cross (.ci/run installs them when missing).
+embedded:
+	$(MAKE) -C c cortex-m4f qemu-arm
+
 clean:
-	rm -rf runs .pytest_cache
+	rm -rf runs .pytest_cache c/build
