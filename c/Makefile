@@ -86,11 +86,12 @@ cortex-m4f:
 
 # 32-bit ARM Linux (armhf), float build and its golden-vector test under qemu-arm.
 ARM_LINUX ?= arm-linux-gnueabihf-
+RUNNER_ARGS ?=  # e.g. --csv FILE: the per-file results as CSV
 qemu-arm:
 	@mkdir -p $(B)/armhf
 	$(ARM_LINUX)gcc $(ALLFLAGS) -DSYN_REAL=float -static $(SRCS) tests/runner.c -lm \
 	  -o $(B)/armhf/runner
-	qemu-arm $(B)/armhf/runner $(VECTORS)
+	qemu-arm $(B)/armhf/runner $(RUNNER_ARGS) $(VECTORS)
 
 bench: $(B)/double/libsyntrack.a $(B)/float/libsyntrack.a
 	$(CC) $(ALLFLAGS) bench/bench_step.c $(B)/double/libsyntrack.a -lm -o $(B)/double/bench

@@ -11,7 +11,9 @@
  *
  * Rows that follow one another (k, k + 1) carry the C controller's own memory; at a gap the
  * memory is loaded from the file (the rows then start from the simulator's memory).
- * Prints "N passed, N failed"; exits 1 when any failed.
+ * Prints "N passed, N failed"; exits 1 when any failed. `runner --csv FILE vectors...` also
+ * writes one row per vector file (file, precision, rows, values, identical, max_error:
+ * relative (double) or error/column scale (float), max_ulp (double), passed).
  */
 #include <math.h>
 #include <stddef.h>
@@ -31,6 +33,7 @@
 #define N_COLS (1 + N_REF + N_MEAS + N_MEM + N_OUT + N_MEM)
 
 static int passed, failed;
+static FILE *csv; /* --csv FILE: one row per vector file */
 static const char *out_names[N_OUT] = {
     "e_x", "e_y", "e_theta", "v_c", "omega_c", "tau_right_cmd", "tau_left_cmd",
     "tau_right", "tau_left", "lyapunov", "saturated"};
@@ -240,7 +243,7 @@ static int read_vectors(const char *path, vectors_t *v, char *err, size_t n_err)
 }
 
 /* Replay one file; returns 1 if every checked value is within the bound. */
-static int replay(const vectors_t *v, char *detail, size_t n_detail)
+static int replay(const vectors_t *v, const char *name, char *detail, size_t n_detail)
 {
     syn_controller_t ctl;
     syn_status_t status = syn_init(&ctl, &v->config);
@@ -342,6 +345,10 @@ static int replay(const vectors_t *v, char *detail, size_t n_detail)
                      "%d rows, %d values, %d identical, largest relative error %.3g "
                      "(bound %.0e) at %s, step %d, largest %.0f ulp", v->n_rows, checked,
                      exact, worst, REL_TOL_DOUBLE, col, worst_row, worst_ulps);
+        }
+        if (csv) {
+            fprintf(csv, "%s,%s,%d,%d,%d,%.3g,%.0f,%d\n", name, SYN_SINGLE ? "float" : "double",
+                    v->n_rows, checked, exact, worst, worst_ulps, bad == 0);
         }
     }
     return bad == 0;
@@ -506,6 +513,16 @@ int main(int argc, char **argv)
     if (!v.rows) {
         return 2;
     }
+    if (argc > 2 && strcmp(argv[1], "--csv") == 0) {
+        csv = fopen(argv[2], "w");
+        if (!csv) {
+            fprintf(stderr, "cannot write %s\n", argv[2]);
+            return 2;
+        }
+        fprintf(csv, "file,precision,rows,values,identical,max_error,max_ulp,passed\n");
+        argv += 2;
+        argc -= 2;
+    }
     printf("syntrack C library %s, %s build\n", SYN_VERSION, SYN_SINGLE ? "float" : "double");
     test_validation();
     test_non_finite();
@@ -517,11 +534,14 @@ int main(int argc, char **argv)
             report(0, name, err);
             continue;
         }
-        report(v.n_rows > 0 && replay(&v, detail, sizeof detail), name,
+        report(v.n_rows > 0 && replay(&v, name, detail, sizeof detail), name,
                v.n_rows > 0 ? detail : "no rows");
         check_generator(&v, name);
     }
     free(v.rows);
+    if (csv) {
+        fclose(csv);
+    }
     printf("%d passed, %d failed\n", passed, failed);
     return failed ? 1 : 0;
 }

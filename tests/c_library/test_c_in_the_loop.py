@@ -5,6 +5,8 @@ relative, as promised; measured: the same bits, time series included), also with
 the C side mirrors (delay, odometry, DC motor, kinematic plant). Float build: the steady
 RMSE within FLOAT_RMSE_REL of the double run's."""
 
+import functools
+
 import numpy as np
 import pytest
 
@@ -14,6 +16,7 @@ from syntrack.scenario import Setup
 FLOAT_RMSE_REL = 1e-5  # measured: 4e-8 (paper-square), 2e-9 (paper-eight)
 
 
+@functools.cache  # a run is used by several tests (its arrays are only read)
 def _batch(name, impl, *overrides):
     s, label = sc.load(name, [f"controller_impl={impl}", *overrides])
     return Setup.of(s, label).simulate_batch(record=True)

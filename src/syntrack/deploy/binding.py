@@ -13,6 +13,8 @@ import shutil
 import subprocess
 from pathlib import Path
 
+import numpy as np
+
 from syntrack.errors import UserError
 
 C_DIR = Path(__file__).resolve().parents[3] / "c"
@@ -120,7 +122,9 @@ def _set(struct, member: str, value: float) -> None:
 
 class CController:
     """One C controller (syn_controller_t) of a precision, configured by member name
-    (deploy/config.py's fields); `step` runs syn_step on 7 reference and 5 state values."""
+    (deploy/config.py's fields); `step` runs syn_step on 7 reference and 5 state values.
+    `inputs` is a numpy view of the reference and measurement structures (12 reals, in their
+    member order: what `step` fills), for callers that fill it in one assignment."""
 
     def __init__(self, fields: dict[str, float], precision: str = "double"):
         self.lib, (Config, Reference, Measurement, Output, Controller) = library(precision)
@@ -128,13 +132,16 @@ class CController:
         for member, value in fields.items():
             _set(self.config, member, value)
         self.controller = Controller()
-        self.reference = Reference()
-        self.measurement = Measurement()
         self.output = Output()
         status = self.lib.syn_init(ctypes.byref(self.controller), ctypes.byref(self.config))
         if status != SYN_OK:
             raise UserError(f"controller: the C library refuses the config: "
                             f"{self.status_name(status)}")
+        real = np.float32 if precision == "float" else np.float64
+        self.inputs = np.empty(12, dtype=real)  # reference (7) then measurement (5)
+        self.reference = Reference.from_buffer(self.inputs)
+        self.measurement = Measurement.from_buffer(self.inputs, 7 * self.inputs.itemsize)
+        self._syn_step = self.lib.syn_step
         self._args = (ctypes.byref(self.controller), ctypes.byref(self.reference),
                       ctypes.byref(self.measurement), ctypes.byref(self.output))
 
@@ -144,8 +151,10 @@ class CController:
     def step(self, x_r, y_r, theta_r, v_r, omega_r, dv_r, domega_r, x, y, theta, v,
              omega) -> int:
         """syn_step; returns the status, the results in self.output."""
-        r, s = self.reference, self.measurement
-        r.x_m, r.y_m, r.theta_rad, r.v_m_s, r.omega_rad_s = x_r, y_r, theta_r, v_r, omega_r
-        r.dv_m_s2, r.domega_rad_s2 = dv_r, domega_r
-        s.x_m, s.y_m, s.theta_rad, s.v_m_s, s.omega_rad_s = x, y, theta, v, omega
-        return self.lib.syn_step(*self._args)
+        self.inputs[:] = (x_r, y_r, theta_r, v_r, omega_r, dv_r, domega_r, x, y, theta, v,
+                          omega)
+        return self._syn_step(*self._args)
+
+    def step_inputs(self) -> int:
+        """syn_step on what `inputs` holds."""
+        return self._syn_step(*self._args)

@@ -75,6 +75,8 @@ class _Command:
 def c_period(controller: CController, command: _Command):
     """closed_loop.control_period's contract with the C controller as the controller."""
     out = controller.output
+    inputs = controller.inputs
+    rows = {}  # the reference table as Python floats, converted once
 
     def period(k, n_steps, dt_s, ref, ctrl_kind, cp, cs, dp, sp, es, delay_buffer, ap, pp,
                rng, x, y, theta, v, omega, wheel_right_rad, wheel_left_rad,
@@ -91,10 +93,14 @@ def c_period(controller: CController, command: _Command):
                                         omega, wheel_right_rad, wheel_left_rad)
         else:
             xm, ym, thm, vm, wm = x, y, theta, v, omega
-        x_r, y_r, theta_r = float(ref[k, 0]), float(ref[k, 1]), float(ref[k, 2])
-        status = controller.step(x_r, y_r, theta_r, float(ref[k, 3]), float(ref[k, 4]),
-                                 float(ref[k, 5]), float(ref[k, 6]), float(xm), float(ym),
-                                 float(thm), float(vm), float(wm))
+        table = rows.get(id(ref))
+        if table is None:
+            table = rows[id(ref)] = ref.tolist()
+        r = table[k]
+        x_r, y_r, theta_r = r[0], r[1], r[2]
+        inputs[:7] = r
+        inputs[7:] = xm, ym, thm, vm, wm
+        status = controller.step_inputs()
         if status != SYN_OK:
             return False, 0.0, 0.0, d1, d2, 0.0, 0.0, 0.0
         e_x, e_y, e_theta = out.e_x_m, out.e_y_m, out.e_theta_rad
