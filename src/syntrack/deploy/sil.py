@@ -25,6 +25,7 @@ from syntrack.deploy.config import packed_fields
 from syntrack.disturbances import draw_torque_noise
 from syntrack.episode import is_stepped, run_episode
 from syntrack.metrics import accumulate
+from syntrack.models import step_compiled_plant
 from syntrack.pcg64 import STREAM_SENSORS, STREAM_TORQUE_NOISE
 from syntrack.results import (
     LOG_D1,
@@ -55,6 +56,7 @@ from syntrack.results import (
 )
 from syntrack.robot import P_HALF_TRACK, P_MAX_WHEEL_TORQUE, P_WHEEL_RADIUS
 from syntrack.sensors import SEN_DELAY, SEN_ESTIMATE, delayed, sense
+from syntrack.simulate import _divergence_cause  # the compiled loop's own checks
 
 IMPLS = {"c-double": "double", "c-float": "float"}  # controller_impl -> the C build
 
@@ -179,9 +181,6 @@ class CompiledPlantEpisode:
         self._input = (tau_right_Nm, tau_left_Nm, d1_N, d2_Nm)
 
     def step(self) -> int:
-        from syntrack.models import step_compiled_plant
-        from syntrack.simulate import _divergence_cause  # the compiled loop's own checks
-
         x, y, theta, v, omega, wr, wl = self._s
         x, y, theta_new, v, omega, travel = step_compiled_plant(
             self._kind, self._pp, x, y, theta, v, omega, *self._input, self._command.v_m_s,
