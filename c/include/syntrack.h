@@ -11,7 +11,9 @@
  * No dynamic memory, no global state, no I/O; depends on <math.h> only; reentrant (every
  * function works on the structures it is given). SI units throughout, in the names.
  *
- * Precision: SYN_REAL selects the type, double (default) or float: -DSYN_REAL=float.
+ * Precision: SYN_REAL selects the type, double (default) or float: -DSYN_REAL=float. The
+ * double build computes the simulator's values bit for bit; the float build also wraps the
+ * measured heading before sinf/cosf (keeping libm off its large-angle path and its stack).
  *
  * Use:
  *     syn_controller_t ctl;

@@ -138,7 +138,14 @@ static void control_step(const syn_config_t *c, syn_memory_t *m, const syn_refer
                          syn_real_t *tau_omega)
 {
     syn_real_t v = s->v_m_s, omega = s->omega_rad_s;
-    syn_real_t cth = SYN_COS(s->theta_rad), sth = SYN_SIN(s->theta_rad);
+#if SYN_SINGLE /* every sinf/cosf argument in [-pi, pi]: off newlib's large-angle reduction,
+                 whose stack alone is over 400 B (docs/deploy.md); a heading already in range
+                 is unchanged */
+    syn_real_t heading = wrap_angle(s->theta_rad);
+#else /* the simulator's operations, bit for bit */
+    syn_real_t heading = s->theta_rad;
+#endif
+    syn_real_t cth = SYN_COS(heading), sth = SYN_SIN(heading);
     syn_real_t dx = r->x_m - s->x_m, dy = r->y_m - s->y_m;
     syn_real_t e_x = cth * dx + sth * dy;
     syn_real_t e_y = -sth * dx + cth * dy;

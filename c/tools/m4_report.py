@@ -4,7 +4,8 @@ Reads the image with the controller (bench/m4_image.c) and the one without, the 
 -fstack-usage files, and the image's disassembly: each function's frame is what its prologue
 reserves (push/stmdb: 4 bytes a register, vpush: 8 a double register, sub sp: the amount;
 for the library's own functions, -fstack-usage's figure), and the worst stack of syn_step is
-the heaviest path of its call graph (`bl` targets), newlib's libm included. Writes
+the heaviest path of its call graph (`bl` targets), newlib's libm included; the reachable
+worst case leaves out the large-angle reduction the float build never calls. Writes
 build/m4/report.json and prints it. Standard library only (python3).
 """
 
@@ -79,10 +80,11 @@ def main() -> None:
         return frames.get(name, 0) + best[0], [name, *best[1]]
 
     stack, path = worst("syn_step")
-    # newlib's sinf/cosf reach __kernel_rem_pio2f only for |angle| >= 2^7 pi/2 (~201 rad)
+    # newlib's sinf/cosf reach __kernel_rem_pio2f only for |angle| >= 2^7 pi/2 (~201 rad); the
+    # float build gives them angles in [-pi, pi] only (the heading wrapped, the errors too)
     calls["__ieee754_rem_pio2f"] = [c for c in calls["__ieee754_rem_pio2f"]
                                     if c != "__kernel_rem_pio2f"]
-    small_stack, small_path = worst("syn_step")
+    reachable_stack, reachable_path = worst("syn_step")
     lib = {name: text_size(M4 / f"{name}.o") for name in ("syn_controller", "syn_config")}
     with_syn, without = text_size(M4 / "image-DWITH_SYN.elf"), text_size(M4 / "image.elf")
     report = {
@@ -91,8 +93,8 @@ def main() -> None:
         "image_added_text_bytes": with_syn - without,
         "stack_worst_bytes": stack,
         "stack_worst_path": path,
-        "stack_small_angles_bytes": small_stack,
-        "stack_small_angles_path": small_path,
+        "stack_reachable_bytes": reachable_stack,
+        "stack_reachable_path": reachable_path,
     }
     (M4 / "report.json").write_text(json.dumps(report, indent=1) + "\n")
     print(json.dumps(report, indent=1))
