@@ -65,3 +65,45 @@ def test_binding_names_the_field_the_library_refuses():
         CController({**fields, "synergetic.T_omega_s": -0.1})
     with pytest.raises(UserError, match="max_wheel_torque_Nm"):
         CController({**fields, "max_wheel_torque_Nm": 0.0}, "float")
+
+
+DEFAULTS = r"""
+#include <stdio.h>
+#include "syntrack.h"
+int main(void)
+{
+    syn_config_t c;
+    syn_model_t m;
+    syn_status_t status = syn_model_from_robot(&m, 27.0, 0.5, 0.732, 0.0025, 0.0012, 0.05,
+                                               0.0975, 0.164, 10.0);
+    syn_config_default(&c);
+    printf("%s %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g\n",
+           syn_status_name(status), m.chassis_mass_kg, m.linear_inertia_kg,
+           m.angular_inertia_kgm2, c.model.linear_inertia_kg, c.model.angular_inertia_kgm2,
+           c.pi.kp_v, c.pi.kp_omega, c.pi.ki_v, c.pi.ki_omega);
+    status = syn_model_from_robot(&m, 1.0, 0.5, 0.732, 0.0025, 0.0012, 0.05, 0.0975, 0.164,
+                                  10.0);  /* two wheels weigh the whole robot */
+    printf("%s\n", syn_status_name(status));
+    return 0;
+}
+"""
+
+
+def test_model_helper_and_defaults_match_the_simulator(tmp_path):
+    from syntrack.controllers.baselines import CascadePI
+    from syntrack.robot import P_ANGULAR_INERTIA, P_CHASSIS_MASS, P_LINEAR_INERTIA, RobotParams
+
+    (tmp_path / "d.c").write_text(DEFAULTS)
+    exe = tmp_path / "d"
+    subprocess.run(["cc", *FLAGS, f"-I{C_DIR / 'include'}", str(tmp_path / "d.c"),
+                    *map(str, sorted((C_DIR / "src").glob("*.c"))), "-lm", "-o", str(exe)],
+                   check=True)
+    first, second = subprocess.run([str(exe)], capture_output=True, text=True,
+                                   check=True).stdout.splitlines()
+    status, *numbers = first.split()
+    assert status == "ok" and second == "model.chassis_mass_kg"
+    p = RobotParams().pack()
+    expected = [p[P_CHASSIS_MASS], p[P_LINEAR_INERTIA], p[P_ANGULAR_INERTIA],
+                p[P_LINEAR_INERTIA], p[P_ANGULAR_INERTIA], *CascadePI().gains()]
+    # the same formulas, in C's order: within a few ulp of Python's (R**2 against R * R)
+    assert [float(x) for x in numbers] == pytest.approx(expected, rel=1e-15)
