@@ -1,0 +1,142 @@
+"""`syntrack tune`: robust gain tuning by CMA-ES over batches of simulations."""
+
+from __future__ import annotations
+
+import shlex
+import sys
+
+from syntrack.cli.common import (
+    EXIT_OK,
+    INTERRUPTS,
+    add_output_options,
+    add_scenario_options,
+    cannot_write,
+    checked_out,
+    exit_code,
+    integer_at_least,
+    load_scenario,
+    positive_int,
+    signal_name,
+)
+from syntrack.outputs import StagedFolder
+
+STATS = ("mean", "p50", "p95", "max")  # tuning.objective.STATS (not imported at start-up)
+
+
+def add_tuning_options(p) -> None:
+    """The options `tune` and `compare --tune` share."""
+    p.add_argument("--objective", default="steady.rmse_position_m", metavar="METRIC",
+                   help="metric to minimise, a metrics.json name (default "
+                   "steady.rmse_position_m)")
+    p.add_argument("--stat", default="p95", choices=STATS,
+                   help="statistic of the metric over a candidate's runs (default p95)")
+    p.add_argument("--constraint", dest="constraints", action="append", default=[],
+                   metavar="METRIC<=BOUND", help="required in every run, repeatable, e.g. "
+                   "steady.max_abs_wheel_torque_Nm<=10")
+    p.add_argument("--vary", dest="varies", action="append", default=[], metavar="KEY=SPEC",
+                   help="sampled per run as in montecarlo, e.g. robot.mass_kg=uniform:-20%%,"
+                   "+20%%")
+    p.add_argument("--runs-per-candidate", type=positive_int, default=32, metavar="N",
+                   help="runs (seeds and samples) per candidate, common to a generation "
+                   "(default 32)")
+    p.add_argument("--generations", type=positive_int, default=60, metavar="N",
+                   help="at most this many CMA-ES generations (default 60)")
+    p.add_argument("--candidates", type=integer_at_least(2), default=None, metavar="N",
+                   help="candidates per generation (default pycma's 4 + 3 ln(gains))")
+    p.add_argument("--holdout", type=positive_int, default=1000, metavar="N",
+                   help="fresh held-out runs comparing the initial and tuned gains "
+                   "(default 1000)")
+
+
+def add_parsers(sub) -> None:
+    p = sub.add_parser("tune", help="tune a controller's gains by CMA-ES over batches of runs",
+                       description="Tune the scenario's controller gains with CMA-ES on a "
+                       "statistic of a metric over runs with common random numbers; check "
+                       "initial against tuned on held-out runs; write tuned.toml, "
+                       "history.csv, candidates.csv, convergence.png, report.md, report.json.")
+    add_scenario_options(p)
+    p.add_argument("--gains", default=None, metavar="A,B,...",
+                   help="gains to tune (default: all of the controller's gains)")
+    p.add_argument("--range", dest="ranges", action="append", default=[],
+                   metavar="GAIN=LOW,HIGH", help="search range of a gain, inside the "
+                   "registry's (repeatable; default: the registry's, an unbounded side start "
+                   "x/÷ 30)")
+    add_tuning_options(p)
+    add_output_options(p, "runs/NAME-tune")
+    p.set_defaults(handler=cmd_tune)
+
+
+def tune_request(args, gains: str | None = None, ranges: tuple = ()):
+    from syntrack.tuning.pipeline import TuneRequest
+
+    return TuneRequest(gains=gains, ranges=tuple(ranges), metric=args.objective,
+                       stat=args.stat, constraints=tuple(args.constraints),
+                       varies=tuple(args.varies), runs_per_candidate=args.runs_per_candidate,
+                       generations=args.generations, candidates=args.candidates,
+                       holdout=args.holdout)
+
+
+def command_line(args, name: str = "tune") -> str:
+    """The command as given, rebuilt from the parsed options (for the report)."""
+    words = ["syntrack", name, args.scenario]
+    for value in args.overrides:
+        words += ["--set", value]
+    if args.seed is not None:
+        words += ["--seed", str(args.seed)]
+    if args.no_disturbance:
+        words.append("--no-disturbance")
+    for flag, value in (("--gains", getattr(args, "gains", None)),
+                        ("--objective", args.objective), ("--stat", args.stat)):
+        if value is not None:
+            words += [flag, value]
+    for flag, values in (("--range", getattr(args, "ranges", [])),
+                         ("--constraint", args.constraints), ("--vary", args.varies)):
+        for value in values:
+            words += [flag, value]
+    words += ["--runs-per-candidate", str(args.runs_per_candidate),
+              "--generations", str(args.generations), "--holdout", str(args.holdout)]
+    if args.candidates is not None:
+        words += ["--candidates", str(args.candidates)]
+    return shlex.join(words)
+
+
+def progress_printer(quiet: bool, prefix: str = ""):
+    if quiet:
+        return None
+
+    def show(row: dict) -> None:
+        print(f"{prefix}generation {row['generation'] + 1}: best {row['best']:.4g}, median "
+              f"{row['median']:.4g}, sigma {row['sigma']:.3g} ({row['feasible']} feasible)",
+              file=sys.stderr, flush=True)
+
+    return show
+
+
+def cmd_tune(args) -> int:
+    from syntrack.tuning import pipeline, report
+
+    scenario, label = load_scenario(args)
+    prepared = pipeline.prepare(scenario, label, tune_request(args, args.gains, args.ranges))
+    out = checked_out(args, f"{scenario.name}-tune")
+    command = command_line(args)
+    with StagedFolder(out, args.force) as stage:
+        tuned = pipeline.tune(prepared, progress_printer(args.quiet), INTERRUPTS)
+        try:
+            report.write_all(tuned, stage.path, command, plots=not args.no_plots)
+        except OSError as exc:
+            raise cannot_write(out, exc) from None
+        stage.publish()
+    s, h = tuned.search, tuned.held_out
+    if s.interrupted is not None:
+        print(f"syntrack tune: interrupted by {signal_name(s.interrupted)} after "
+              f"{len(s.history)} generation(s); the best so far is in {out}", file=sys.stderr)
+        return exit_code(s.interrupted)
+    if not args.quiet:
+        stat = prepared.objective.stat
+        print(f"{scenario.name}: {len(s.history)} generations ({s.stop_reason}) in "
+              f"{s.search_s:.1f} s -> {out}")
+        print("  tuned: " + ", ".join(f"{k} = {v:.4g}" for k, v in s.tuned.gains.items()))
+        print(f"  held out ({h.runs} runs): {stat} {prepared.objective.metric} "
+              f"{h.summaries['initial'][stat]:.4g} -> {h.summaries['tuned'][stat]:.4g}")
+        print(f"  {h.certificates['tuned'].sentence()}")
+    return EXIT_OK

@@ -1,0 +1,105 @@
+"""A whole tune: the request checked up front, the search, the held-out check and the tuned
+scenario with its own nominal run (what `syntrack run tuned.toml` reproduces)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from syntrack.controllers import registry
+from syntrack.errors import UserError
+from syntrack.montecarlo import Variation, check_first_run, parse_variation
+from syntrack.results import RunMetrics
+from syntrack.scenario import Scenario, Setup, validate
+from syntrack.tuning.objective import Objective, check_metric, check_stat, parse_constraint
+from syntrack.tuning.search import SearchResult, search
+from syntrack.tuning.space import SearchSpace, parse_gain_names, parse_ranges, search_space
+from syntrack.tuning.validation import HeldOut, held_out
+
+
+@dataclass(frozen=True)
+class TuneRequest:
+    """What the command line asks for (texts as given; `prepare` checks them)."""
+
+    gains: str | None = None
+    ranges: tuple[str, ...] = ()
+    metric: str = "steady.rmse_position_m"
+    stat: str = "p95"
+    constraints: tuple[str, ...] = ()
+    varies: tuple[str, ...] = ()
+    runs_per_candidate: int = 32
+    generations: int = 60
+    candidates: int | None = None  # pycma's population size (None: its default)
+    holdout: int = 1000
+
+
+@dataclass(frozen=True)
+class Prepared:
+    scenario: Scenario
+    label: str
+    setup: Setup
+    space: SearchSpace
+    objective: Objective
+    variations: list[Variation]
+    request: TuneRequest
+
+
+@dataclass(frozen=True)
+class Tuned:
+    prepared: Prepared
+    search: SearchResult
+    held_out: HeldOut
+    scenario: Scenario  # the input scenario with the tuned gains
+    nominal: RunMetrics  # its own run (seed, nominal robot), as `syntrack run` makes it
+
+
+def _at_least(name: str, value, minimum: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+        raise UserError(f"{name}: expected an integer >= {minimum}, got {value!r}")
+    return value
+
+
+def prepare(scenario: Scenario, label: str, request: TuneRequest) -> Prepared:
+    """Check everything before anything is simulated (one-line UserError otherwise)."""
+    r = request
+    _at_least("--runs-per-candidate", r.runs_per_candidate, 1)
+    _at_least("--generations", r.generations, 1)
+    _at_least("--holdout", r.holdout, 1)
+    if r.candidates is not None:
+        _at_least("--candidates", r.candidates, 2)
+    kind = registry.get(scenario.controller.kind)
+    names = parse_gain_names(r.gains, kind)
+    start = {n: float(getattr(scenario.controller, n)) for n in names}
+    space = search_space(kind, names, parse_ranges(list(r.ranges), names), start)
+    objective = Objective(check_metric(r.metric, "--objective"), check_stat(r.stat),
+                          tuple(parse_constraint(c) for c in r.constraints))
+    setup = Setup.of(scenario, label)
+    variations = [parse_variation(v, scenario) for v in r.varies]
+    keys = [v.key for v in variations]
+    for key in keys:
+        if keys.count(key) > 1:
+            raise UserError(f"--vary {key}: given more than once")
+        if key.startswith("controller.") and key.split(".", 1)[1] in names:
+            raise UserError(f"--vary {key}: a tuned gain cannot also be varied")
+    check_first_run(setup, variations, scenario.seed)
+    return Prepared(scenario, label, setup, space, objective, variations, request)
+
+
+def tuned_scenario(scenario: Scenario, gains: dict[str, float], label: str) -> Scenario:
+    """The scenario with `gains` in its [controller] table."""
+    raw = scenario.model_dump()
+    raw["controller"].update(gains)
+    return validate(raw, label)
+
+
+def tune(p: Prepared, progress: Callable[[dict], None] | None = None,
+         interrupts: tuple = (KeyboardInterrupt,)) -> Tuned:
+    """Search, choose, check on the held-out runs, and run the tuned scenario once."""
+    r = p.request
+    result = search(p.setup, p.space, p.objective, p.variations, p.scenario.seed,
+                    r.generations, r.runs_per_candidate, r.candidates, progress, interrupts)
+    gains = {"initial": p.space.start_values(), "tuned": result.tuned.gains}
+    check = held_out(p.setup, p.variations, p.objective, p.scenario.seed, r.holdout, gains)
+    scenario = tuned_scenario(p.scenario, result.tuned.gains, p.label)
+    nominal = Setup.of(scenario, p.label).simulate_batch(record=False).run_metrics(0)
+    return Tuned(p, result, check, scenario, nominal)

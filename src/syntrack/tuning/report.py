@@ -1,0 +1,159 @@
+"""A tune's outputs: tuned.toml, history.csv, candidates.csv, convergence.png, report.md and
+report.json (and scenario.toml, the input scenario, as in every syntrack output folder)."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from pathlib import Path
+
+from syntrack.tuning.generation import SELECTION
+from syntrack.tuning.objective import STATS
+from syntrack.tuning.pipeline import Tuned
+from syntrack.tuning.validation import improvement_text
+
+HISTORY_COLUMNS = ("generation", "candidates_evaluated", "feasible", "best", "median", "sigma")
+
+
+def _number(value):
+    return None if isinstance(value, float) and not math.isfinite(value) else value
+
+
+def _clean(obj):
+    if isinstance(obj, dict):
+        return {k: _clean(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_clean(v) for v in obj]
+    return _number(obj)
+
+
+def report_dict(t: Tuned, command: str) -> dict:
+    """report.json's content."""
+    p, s, h = t.prepared, t.search, t.held_out
+    return _clean({
+        "command": command,
+        "scenario": p.scenario.name,
+        "controller": p.scenario.controller.kind,
+        "seed": p.scenario.seed,
+        "objective": {"metric": p.objective.metric, "stat": p.objective.stat},
+        "constraints": [c.text for c in p.objective.constraints],
+        "varied": [v.text for v in p.variations],
+        "runs_per_candidate": p.request.runs_per_candidate,
+        "population": len([e for e in s.evaluated if e.generation == 0]) or None,
+        "generations_run": len(s.history),
+        "stop_reason": s.stop_reason,
+        "gains": [{"name": g.name, "unit": g.unit, "scale": g.scale, "range": [g.low, g.high],
+                   "initial": g.start, "tuned": s.tuned.gains[g.name]} for g in p.space.gains],
+        "final_choice": {"runs": p.request.runs_per_candidate,
+                         "finalists": [{"gains": e.gains, "score": e.score.value,
+                                        "feasible": e.score.feasible, "rank": e.rank}
+                                       for e in s.finalists]},
+        "held_out": {"runs": h.runs, "initial": h.summaries["initial"],
+                     "tuned": h.summaries["tuned"],
+                     "improvement": {stat: h.improvement(stat) for stat in STATS}},
+        "certificate": {name: c.to_dict() for name, c in h.certificates.items()},
+        "tuned_scenario_run": t.nominal.to_dict(),
+        "timing": {"search_s": s.search_s, "simulate_s": s.simulate_s},
+    })
+
+
+def _cell(value: float) -> str:
+    return "–" if not math.isfinite(value) else f"{value:.4g}"
+
+
+def report_markdown(t: Tuned, command: str) -> str:
+    p, s, h = t.prepared, t.search, t.held_out
+    metric, stat = p.objective.metric, p.objective.stat
+    lines = [f"# Tune of {p.scenario.name} ({p.scenario.controller.kind})", "",
+             "```sh", command, "```", "",
+             f"Objective: {stat} of {metric} over {p.request.runs_per_candidate} runs per "
+             f"candidate (common random numbers per generation)"
+             + (f"; constraints: {', '.join(c.text for c in p.objective.constraints)}"
+                if p.objective.constraints else "") + ".",
+             f"Varied: {', '.join(v.text for v in p.variations) or 'nothing'}.",
+             f"{len(s.history)} generation(s), {len(s.evaluated)} candidates; stopped: "
+             f"{s.stop_reason}.", "",
+             "| gain | unit | scale | range | initial | tuned |", "|---|---|---|---|---:|---:|"]
+    for g in p.space.gains:
+        lines.append(f"| {g.name} | {g.unit} | {g.scale} | {g.low:.4g} .. {g.high:.4g} | "
+                     f"{g.start:.4g} | {s.tuned.gains[g.name]:.4g} |")
+    lines += ["", f"## Held out: {h.runs} fresh runs, {metric}", "",
+              "| gains | diverged | " + " | ".join(f"{st} [95 % CI]" for st in STATS) + " |",
+              "|---|---:|" + "---:|" * len(STATS)]
+    for name in ("initial", "tuned"):
+        row = h.summaries[name]
+        cells = [f"{_cell(row[st])} [{_cell(row[st + '_ci95'][0])}, "
+                 f"{_cell(row[st + '_ci95'][1])}]" for st in STATS]
+        lines.append(f"| {name} | {row['diverged']} | " + " | ".join(cells) + " |")
+    lines += ["", f"Improvement of the {stat}: {improvement_text(h, stat)} "
+              "(1 - tuned / initial).", "",
+              "## Certificate", "",
+              f"- tuned: {h.certificates['tuned'].sentence()}.",
+              f"- initial: {h.certificates['initial'].sentence()}.", "",
+              "Intervals: percentile bootstrap (1000 resamples) over the held-out runs that did "
+              "not diverge.", ""]
+    return "\n".join(lines)
+
+
+def write_history(t: Tuned, path: Path) -> None:
+    names = t.prepared.space.names
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f, lineterminator="\n")
+        w.writerow([*HISTORY_COLUMNS, *(f"best.{n}" for n in names)])
+        for row in t.search.history:
+            w.writerow([_csv(row[c]) for c in HISTORY_COLUMNS]
+                       + [_csv(row[f"best.{n}"]) for n in names])
+
+
+def _csv(value):
+    return "" if isinstance(value, float) and math.isnan(value) else value
+
+
+def write_candidates(t: Tuned, path: Path) -> None:
+    names = t.prepared.space.names
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f, lineterminator="\n")
+        w.writerow(["generation", "candidate", *names, "score", "diverged_runs",
+                    "violating_runs", "feasible", "rank"])
+        for e in [*t.search.evaluated, *t.search.finalists]:
+            generation = "final" if e.generation == SELECTION else e.generation
+            w.writerow([generation, e.index, *(e.gains[n] for n in names), _csv(e.score.value),
+                        e.score.diverged_runs, e.score.violating_runs, e.score.feasible,
+                        e.rank])
+
+
+def save_convergence(t: Tuned, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    hist = t.search.history
+    fig, (ax, ax2) = plt.subplots(2, 1, figsize=(7, 5.5), sharex=True)
+    g = [r["generation"] for r in hist]
+    ax.plot(g, [r["best"] for r in hist], "o-", label="best of the generation")
+    ax.plot(g, [r["median"] for r in hist], ".-", label="median (feasible)")
+    ax.set_ylabel(t.prepared.objective.label)
+    ax.legend()
+    ax.grid(alpha=0.3)
+    ax2.semilogy(g, [r["sigma"] for r in hist], ".-")
+    ax2.set_ylabel("CMA-ES step size σ")
+    ax2.set_xlabel("generation")
+    ax2.grid(alpha=0.3)
+    fig.suptitle(f"{t.prepared.scenario.name}: tune of {t.prepared.scenario.controller.kind}")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def write_all(t: Tuned, folder: Path, command: str, plots: bool = True) -> None:
+    """Every output of a tune into `folder` (a staging folder)."""
+    (folder / "scenario.toml").write_text(t.prepared.scenario.to_toml())
+    (folder / "tuned.toml").write_text(t.scenario.to_toml())
+    write_history(t, folder / "history.csv")
+    write_candidates(t, folder / "candidates.csv")
+    (folder / "report.json").write_text(json.dumps(report_dict(t, command), indent=2) + "\n")
+    (folder / "report.md").write_text(report_markdown(t, command))
+    if plots and t.search.history:
+        save_convergence(t, folder / "convergence.png")
