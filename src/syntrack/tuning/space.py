@@ -47,9 +47,10 @@ class TunedGain:
         """The gain's value at coordinate u (clipped to [0, 1], so always in the range)."""
         u = min(1.0, max(0.0, float(u)))
         if self.scale == "log":
-            return float(math.exp(math.log(self.low) + u * (math.log(self.high)
-                                                             - math.log(self.low))))
-        return float(self.low + u * (self.high - self.low))
+            value = math.exp(math.log(self.low) + u * (math.log(self.high) - math.log(self.low)))
+        else:
+            value = self.low + u * (self.high - self.low)
+        return float(min(self.high, max(self.low, value)))  # rounding stays inside
 
 
 @dataclass(frozen=True)
