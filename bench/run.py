@@ -40,6 +40,7 @@ from syntrack.models import DynamicPlant  # noqa: E402
 from syntrack.robot import RobotParams  # noqa: E402
 from syntrack.simulate import simulate_batch  # noqa: E402
 from syntrack.trajectories import FigureEight, reference_table  # noqa: E402
+from tune import tune_lines  # noqa: E402
 
 X0 = (0.0, 2.0, 0.0, 0.0, 0.0)
 DURATION_S, DT_S = 100.0, 0.005
@@ -237,6 +238,7 @@ def main() -> None:
                  f"each {DT_S * 1e3:g} ms step (as the paper's dt), hence the relative tolerance "
                  f"of {CONTINUOUS_RTOL:g} on the whole trajectory; the plain-Python loop is the "
                  f"same discrete loop ({SAME_LOOP_RTOL:g}).")
+    lines += tune_lines(2 if args.quick else 3)  # bench/tune.py: one tune generation
     text = "\n".join(lines)
     print(text)
     out = Path(__file__).resolve().parent / "results"

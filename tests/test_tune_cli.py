@@ -77,3 +77,25 @@ def test_ctrl_c_still_writes_the_best_so_far(tmp_path, capsys, monkeypatch):
     report = json.loads((out / "report.json").read_text())
     assert report["generations_run"] == 1 and report["stop_reason"] == "interrupted"
     assert (out / "tuned.toml").is_file()
+
+
+def test_compare_tune_same_budget_same_held_out_runs(tmp_path, capsys):
+    out = tmp_path / "cmp"
+    code = main(["compare", *EIGHT, "--tune", "--controllers",
+                 "kinematic-ideal,cascade-pi,cascade-synergetic", "--generations", "1",
+                 "--candidates", "3", "--runs-per-candidate", "2", "--holdout", "10",
+                 "--out", str(out), "--quiet", "--no-plots"])
+    assert code == 0
+    with open(out / "comparison.csv") as f:
+        rows = list(csv.DictReader(f))
+    # kinematic-ideal applies no torques: no common budget reaches it, so it is not tuned
+    assert [r["controller"] for r in rows] == ["cascade-pi", "cascade-synergetic"]
+    reports = {n: json.loads((out / n / "report.json").read_text())
+               for n in ("cascade-pi", "cascade-synergetic")}
+    assert reports["cascade-pi"]["held_out"]["first_seeds"] == (
+        reports["cascade-synergetic"]["held_out"]["first_seeds"])
+    assert {g["name"] for g in reports["cascade-pi"]["gains"]} == {
+        "k_x", "k_y", "k_theta", "bandwidth_rad_s", "integral_ratio"}
+    assert "each controller tuned" in (out / "comparison.md").read_text()
+    assert main(["compare", *EIGHT, "--generations", "3", "--quiet"]) == 2
+    assert "--generations needs --tune" in capsys.readouterr().err

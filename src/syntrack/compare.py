@@ -181,3 +181,88 @@ def summary_lines(comparison: Comparison) -> list[str]:
         flag = f"  ({row['diverged']} diverged)" if row["diverged"] else ""
         lines.append(f"  {row['controller']:<{width}}{cells}{flag}")
     return lines
+
+
+# --- compare --tune: each controller tuned with the same budget, then held out together ----
+
+
+def tunable(scenario: Scenario, names: list[str]) -> list[str]:
+    """The controllers `compare --tune` tunes: those that apply torques (kinematic-ideal runs
+    on another plant, without torque noise, limits or masses, so no common budget reaches it)."""
+    return [n for n in names if registry.get(n).produces_torque]
+
+
+@dataclass(frozen=True)
+class TunedComparison:
+    """Per controller, its whole tune (syntrack.tuning.pipeline.Tuned), in `names` order."""
+
+    names: list[str]
+    tunes: dict
+
+    def table(self) -> list[dict]:
+        """One row per controller: the held-out statistics of the objective, initial and
+        tuned, the certificate's bound and the tuned gains."""
+        rows = []
+        for name in self.names:
+            t = self.tunes[name]
+            h = t.held_out
+            row = {"controller": name, "metric": t.prepared.objective.metric,
+                   "held_out_runs": h.runs, "generations": len(t.search.history)}
+            for which in ("initial", "tuned"):
+                s = h.summaries[which]
+                row[f"{which}.diverged"] = s["diverged"]
+                for stat in ("mean", "p50", "p95", "max"):
+                    row[f"{which}.{stat}"] = s[stat]
+                row[f"{which}.certified_bound"] = h.certificates[which].bound
+            row["improvement.p95"] = h.improvement("p95")
+            for gain, value in t.search.tuned.gains.items():
+                row[f"gain.{gain}"] = value
+            rows.append(row)
+        return rows
+
+
+def run_tuned_comparison(scenario: Scenario, label: str, names: list[str], request,
+                         progress=None, interrupts: tuple = (KeyboardInterrupt,)
+                         ) -> TunedComparison:
+    """Tune each controller of `names` on its compare scenario (scenario_for) with the same
+    request (objective, constraints, --vary, budget) and seed, so the same generations' runs
+    and the same held-out runs; all its gains are tuned. Every request is checked before the
+    first tune starts. `progress(name, row)` after each generation."""
+    from syntrack.tuning import pipeline
+
+    prepared = {n: pipeline.prepare(scenario_for(scenario, n, label), label, request)
+                for n in names}
+    tunes = {}
+    for n in names:
+        show = None if progress is None else (lambda row, n=n: progress(n, row))
+        tunes[n] = pipeline.tune(prepared[n], show, interrupts)
+        if tunes[n].search.interrupted is not None:
+            raise tunes[n].search.interrupted
+    return TunedComparison(list(names), tunes)
+
+
+def tuned_markdown(comparison: TunedComparison, title: str) -> str:
+    """The tuned comparison as a markdown table."""
+    first = comparison.tunes[comparison.names[0]]
+    r, metric = first.prepared.request, first.prepared.objective.metric
+    lines = [f"# {title}, each controller tuned", "",
+             f"Each controller's gains tuned by `syntrack tune`: {r.stat} of {metric}, "
+             f"{r.generations} generation(s) at most x {r.runs_per_candidate} runs per "
+             f"candidate, the same seeds; then initial and tuned gains on the same "
+             f"{first.held_out.runs} held-out runs (the certified bound: in at least 95 % of "
+             "runs at 99 % confidence, Clopper-Pearson).", "",
+             "| controller | initial p95 | tuned mean | tuned p50 | tuned p95 | tuned max | "
+             "certified bound | diverged (tuned) | tuned gains |",
+             "|---|---:|---:|---:|---:|---:|---:|---:|---|"]
+
+    def cell(v):
+        return "–" if v is None or not math.isfinite(v) else f"{v:.4g}"
+
+    for row in comparison.table():
+        gains = ", ".join(f"{k[5:]} = {v:.3g}" for k, v in row.items() if k.startswith("gain."))
+        lines.append(f"| {row['controller']} | {cell(row['initial.p95'])} | "
+                     f"{cell(row['tuned.mean'])} | {cell(row['tuned.p50'])} | "
+                     f"{cell(row['tuned.p95'])} | {cell(row['tuned.max'])} | "
+                     f"{cell(row['tuned.certified_bound'])} | {row['tuned.diverged']} | "
+                     f"{gains} |")
+    return "\n".join(lines) + "\n"

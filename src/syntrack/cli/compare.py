@@ -14,6 +14,8 @@ from syntrack.cli.common import (
     positive_float,
     positive_int,
 )
+from syntrack.cli.tune import TUNING_DESTS, add_tuning_options, command_line, progress_printer
+from syntrack.errors import UserError
 from syntrack.outputs import StagedFolder
 
 
@@ -41,9 +43,14 @@ def add_parsers(sub) -> None:
     add_scenario_options(cmp)
     cmp.add_argument("--controllers", default=None, metavar="A,B,...",
                      help=_CompareHelp())
-    cmp.add_argument("--runs", type=positive_int, default=1, help="seeds per controller")
+    cmp.add_argument("--runs", type=positive_int, default=None,
+                     help="seeds per controller (default 1; not with --tune)")
     cmp.add_argument("--max-wheel-torque", type=positive_float, default=None, metavar="NM",
                      help="the same per-wheel torque limit [N m] for every controller")
+    cmp.add_argument("--tune", action="store_true",
+                     help="tune each torque controller first (the options below, as `syntrack "
+                     "tune`), then compare the tuned ones on the same held-out runs")
+    add_tuning_options(cmp.add_argument_group("with --tune"))
     add_output_options(cmp, "runs/NAME-compare")
     cmp.set_defaults(handler=cmd_compare)
 
@@ -54,6 +61,16 @@ def cmd_compare(args) -> int:
     names = compare.parse_controllers(args.controllers)
     if args.max_wheel_torque is not None:
         args.overrides = [*args.overrides, f"robot.max_wheel_torque_Nm={args.max_wheel_torque!r}"]
+    if args.tune:
+        if args.runs is not None:
+            raise UserError("compare --tune: --runs is not used (the tuned controllers are "
+                            "compared on --holdout runs)")
+        return cmd_compare_tuned(args, names)
+    given = [f"--{d.replace('_', '-')}" for d, default in TUNING_DESTS.items()
+             if getattr(args, d) != default]
+    if given:
+        raise UserError(f"compare: {given[0]} needs --tune")
+    args.runs = 1 if args.runs is None else args.runs
     scenario, label = load_scenario(args)
     names = names or compare.default_controllers(scenario)
     out = checked_out(args, f"{scenario.name}-compare")
@@ -81,3 +98,56 @@ def cmd_compare(args) -> int:
               f"-> {out}")
         print("\n".join(compare.summary_lines(comparison)))
     return EXIT_OK
+
+
+def cmd_compare_tuned(args, names: list[str] | None) -> int:
+    """compare --tune: every torque controller tuned alike, then held out together."""
+    import pandas as pd
+
+    from syntrack import compare
+    from syntrack.cli.tune import tune_request
+    from syntrack.tuning.report import write_all
+
+    scenario, label = load_scenario(args)
+    names = compare.tunable(scenario, names or compare.default_controllers(scenario))
+    if not names:
+        raise UserError("compare --tune: no controller that applies torques to tune")
+    out = checked_out(args, f"{scenario.name}-compare-tuned")
+    command = command_line(args, "compare") + " --tune"
+    progress = _named_progress(args.quiet)
+    with StagedFolder(out, args.force) as stage:
+        started = time.perf_counter()
+        comparison = compare.run_tuned_comparison(scenario, label, names, tune_request(args),
+                                                  progress)
+        elapsed = time.perf_counter() - started
+        limit = scenario.robot.max_wheel_torque_Nm
+        title = f"{scenario.name}, wheel-torque limit {limit:g} N m"
+        try:
+            (stage.path / "scenario.toml").write_text(scenario.to_toml())
+            pd.DataFrame(comparison.table()).to_csv(stage.path / "comparison.csv", index=False)
+            (stage.path / "comparison.md").write_text(compare.tuned_markdown(comparison, title))
+            for name in names:
+                folder = stage.path / name
+                folder.mkdir()
+                write_all(comparison.tunes[name], folder, command, plots=not args.no_plots)
+        except OSError as exc:
+            raise cannot_write(out, exc) from None
+        stage.publish()
+    if not args.quiet:
+        print(f"{title}: {len(names)} controllers tuned in {elapsed:.1f} s -> {out}")
+        for row in comparison.table():
+            print(f"  {row['controller']:<24} held-out p95 {row['initial.p95']:.4g} -> "
+                  f"{row['tuned.p95']:.4g} (certified {row['tuned.certified_bound']})")
+    return EXIT_OK
+
+
+def _named_progress(quiet: bool):
+    """progress(name, row): one line per generation, prefixed with the controller."""
+    if quiet:
+        return None
+    printers = {}
+
+    def progress(name: str, row: dict) -> None:
+        printers.setdefault(name, progress_printer(False, f"{name}: "))(row)
+
+    return progress

@@ -21,14 +21,17 @@ from syntrack.cli.common import (
 from syntrack.outputs import StagedFolder
 
 STATS = ("mean", "p50", "p95", "max")  # tuning.objective.STATS (not imported at start-up)
+TUNING_DESTS = {"objective": "steady.rmse_position_m", "stat": "p95", "constraints": [],
+                "varies": [], "runs_per_candidate": 32, "generations": 60, "candidates": None,
+                "holdout": 1000}  # the options add_tuning_options adds, with their defaults
 
 
 def add_tuning_options(p) -> None:
     """The options `tune` and `compare --tune` share."""
-    p.add_argument("--objective", default="steady.rmse_position_m", metavar="METRIC",
+    p.add_argument("--objective", default=TUNING_DESTS["objective"], metavar="METRIC",
                    help="metric to minimise, a metrics.json name (default "
                    "steady.rmse_position_m)")
-    p.add_argument("--stat", default="p95", choices=STATS,
+    p.add_argument("--stat", default=TUNING_DESTS["stat"], choices=STATS,
                    help="statistic of the metric over a candidate's runs (default p95)")
     p.add_argument("--constraint", dest="constraints", action="append", default=[],
                    metavar="METRIC<=BOUND", help="required in every run, repeatable, e.g. "
@@ -36,14 +39,16 @@ def add_tuning_options(p) -> None:
     p.add_argument("--vary", dest="varies", action="append", default=[], metavar="KEY=SPEC",
                    help="sampled per run as in montecarlo, e.g. robot.mass_kg=uniform:-20%%,"
                    "+20%%")
-    p.add_argument("--runs-per-candidate", type=positive_int, default=32, metavar="N",
+    p.add_argument("--runs-per-candidate", type=positive_int,
+                   default=TUNING_DESTS["runs_per_candidate"], metavar="N",
                    help="runs (seeds and samples) per candidate, common to a generation "
                    "(default 32)")
-    p.add_argument("--generations", type=positive_int, default=60, metavar="N",
+    p.add_argument("--generations", type=positive_int, default=TUNING_DESTS["generations"],
+                   metavar="N",
                    help="at most this many CMA-ES generations (default 60)")
     p.add_argument("--candidates", type=integer_at_least(2), default=None, metavar="N",
                    help="candidates per generation (default pycma's 4 + 3 ln(gains))")
-    p.add_argument("--holdout", type=positive_int, default=1000, metavar="N",
+    p.add_argument("--holdout", type=positive_int, default=TUNING_DESTS["holdout"], metavar="N",
                    help="fresh held-out runs comparing the initial and tuned gains "
                    "(default 1000)")
 

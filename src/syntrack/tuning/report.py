@@ -49,7 +49,8 @@ def report_dict(t: Tuned, command: str) -> dict:
                          "finalists": [{"gains": e.gains, "score": e.score.value,
                                         "feasible": e.score.feasible, "rank": e.rank}
                                        for e in s.finalists]},
-        "held_out": {"runs": h.runs, "initial": h.summaries["initial"],
+        "held_out": {"runs": h.runs, "first_seeds": h.seeds[:5],
+                     "initial": h.summaries["initial"],
                      "tuned": h.summaries["tuned"],
                      "improvement": {stat: h.improvement(stat) for stat in STATS}},
         "certificate": {name: c.to_dict() for name, c in h.certificates.items()},

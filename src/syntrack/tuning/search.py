@@ -6,13 +6,13 @@ constant enters. pycma's normal draws come from a private stream of the tune's s
 (CMA_SPAWN_KEY), not from numpy's global generator, so the same seed gives the same candidates
 bit for bit whatever else the process does.
 
-Stopping: after `generations`, on one of pycma's own stopping rules (its `stop()`; the rule
-is recorded), or on Ctrl-C / SIGTERM (the generation under way is dropped). Then the final
-choice: the best candidate of each of the last generations (up to MAX_FINALISTS), pycma's
-mean and the start gains are simulated together on fresh common runs (generation SELECTION)
-and the best by rank is the tuned candidate. A candidate chosen by its own lucky draw would
-otherwise be favoured (the winner's curse); the start gains among the finalists make the
-tuned gains the start ones when nothing beat them.
+Stopping: after `generations`, on one of pycma's own stopping rules on the search distribution
+(its `stop()`, the rule recorded; see NO_F_RULES), or on Ctrl-C / SIGTERM (the generation under
+way is dropped). Then the final choice: the best candidate of each of the last generations (up
+to MAX_FINALISTS), pycma's mean and the start gains are simulated together on fresh common runs
+(generation SELECTION) and the best by rank is the tuned candidate. A candidate chosen by its
+own lucky draw would otherwise be favoured (the winner's curse); the start gains among the
+finalists make the tuned gains the start ones when nothing beat them.
 """
 
 from __future__ import annotations
@@ -34,6 +34,12 @@ from syntrack.tuning.space import SearchSpace
 CMA_SPAWN_KEY = 4  # pycma's normal draws: a stream of the tune's seed (see pcg64.SPAWN_KEYS)
 SIGMA0 = 0.2  # pycma's initial step size, in units of each gain's search range
 MAX_FINALISTS = 8
+TOLX = 1e-4  # stop when every coordinate's step is below 1e-4 of its range (pycma's tolx)
+# pycma's rules on function values (their history, flatness, stagnation of the median) read
+# ranks here, whose best is always 0: they would stop any search early, so they are off; its
+# rules on the distribution (tolx, tolupsigma, condition, no-effect axes) stay.
+NO_F_RULES = {"tolfun": 0.0, "tolfunhist": 0.0, "tolfunrel": 0.0, "tolflatfitness": 10**9,
+              "tolstagnation": 10**9}
 
 
 @dataclass(frozen=True)
@@ -96,7 +102,7 @@ def _cma(space: SearchSpace, master_seed: int, popsize: int | None, generations:
         master_seed, spawn_key=(CMA_SPAWN_KEY,))))
     opts = {"bounds": [0.0, 1.0], "randn": lambda *shape: rng.standard_normal(shape),
             "seed": math.nan, "maxiter": generations, "verbose": -9, "verb_log": 0,
-            "verb_disp": 0, "tolflatfitness": 10**9}
+            "verb_disp": 0, "tolx": TOLX, **NO_F_RULES}
     if popsize is not None:
         opts["popsize"] = popsize
     return cma.CMAEvolutionStrategy(list(space.start_unit()), SIGMA0, opts)
