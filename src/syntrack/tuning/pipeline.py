@@ -11,6 +11,7 @@ from syntrack.errors import UserError
 from syntrack.montecarlo import Variation, check_first_run, parse_variation
 from syntrack.results import RunMetrics
 from syntrack.scenario import Scenario, Setup, validate
+from syntrack.tuning.generation import MAX_GENERATIONS
 from syntrack.tuning.objective import Objective, check_metric, check_stat, parse_constraint
 from syntrack.tuning.search import SearchResult, search
 from syntrack.tuning.space import SearchSpace, parse_gain_names, parse_ranges, search_space
@@ -64,6 +65,8 @@ def prepare(scenario: Scenario, label: str, request: TuneRequest) -> Prepared:
     r = request
     _at_least("--runs-per-candidate", r.runs_per_candidate, 1)
     _at_least("--generations", r.generations, 1)
+    if r.generations >= MAX_GENERATIONS:
+        raise UserError(f"--generations: at most {MAX_GENERATIONS - 1}")
     _at_least("--holdout", r.holdout, 1)
     if r.candidates is not None:
         _at_least("--candidates", r.candidates, 2)
