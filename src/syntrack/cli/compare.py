@@ -55,6 +55,19 @@ def add_parsers(sub) -> None:
     cmp.set_defaults(handler=cmd_compare)
 
 
+def _title(scenario) -> str:
+    return f"{scenario.name}, wheel-torque limit {scenario.robot.max_wheel_torque_Nm:g} N m"
+
+
+def _write_table(folder, scenario, rows: list[dict], markdown: str) -> None:
+    """scenario.toml, comparison.csv (one row per controller) and comparison.md."""
+    import pandas as pd
+
+    (folder / "scenario.toml").write_text(scenario.to_toml())
+    pd.DataFrame(rows).to_csv(folder / "comparison.csv", index=False)
+    (folder / "comparison.md").write_text(markdown)
+
+
 def cmd_compare(args) -> int:
     from syntrack import compare
 
@@ -78,14 +91,10 @@ def cmd_compare(args) -> int:
         started = time.perf_counter()
         comparison = compare.run_comparison(scenario, label, names, args.runs)
         elapsed = time.perf_counter() - started
-        limit = scenario.robot.max_wheel_torque_Nm
-        title = f"{scenario.name}, wheel-torque limit {limit:g} N m"
+        title = _title(scenario)
         try:
-            import pandas as pd
-
-            (stage.path / "scenario.toml").write_text(scenario.to_toml())
-            pd.DataFrame(comparison.table()).to_csv(stage.path / "comparison.csv", index=False)
-            (stage.path / "comparison.md").write_text(compare.markdown(comparison, title))
+            _write_table(stage.path, scenario, comparison.table(),
+                         compare.markdown(comparison, title))
             if not args.no_plots:
                 from syntrack.plotting import save_comparison_figures
 
@@ -102,8 +111,6 @@ def cmd_compare(args) -> int:
 
 def cmd_compare_tuned(args, names: list[str] | None) -> int:
     """compare --tune: every torque controller tuned alike, then held out together."""
-    import pandas as pd
-
     from syntrack import compare
     from syntrack.cli.tune import tune_request
     from syntrack.tuning.report import write_all
@@ -120,12 +127,10 @@ def cmd_compare_tuned(args, names: list[str] | None) -> int:
         comparison = compare.run_tuned_comparison(scenario, label, names, tune_request(args),
                                                   progress)
         elapsed = time.perf_counter() - started
-        limit = scenario.robot.max_wheel_torque_Nm
-        title = f"{scenario.name}, wheel-torque limit {limit:g} N m"
+        title = _title(scenario)
         try:
-            (stage.path / "scenario.toml").write_text(scenario.to_toml())
-            pd.DataFrame(comparison.table()).to_csv(stage.path / "comparison.csv", index=False)
-            (stage.path / "comparison.md").write_text(compare.tuned_markdown(comparison, title))
+            _write_table(stage.path, scenario, comparison.table(),
+                         compare.tuned_markdown(comparison, title))
             for name in names:
                 folder = stage.path / name
                 folder.mkdir()

@@ -90,7 +90,8 @@ def command_line(args, name: str = "tune") -> str:
         words += ["--seed", str(args.seed)]
     if args.no_disturbance:
         words.append("--no-disturbance")
-    for flag, value in (("--gains", getattr(args, "gains", None)),
+    for flag, value in (("--controllers", getattr(args, "controllers", None)),
+                        ("--gains", getattr(args, "gains", None)),
                         ("--objective", args.objective), ("--stat", args.stat)):
         if value is not None:
             words += [flag, value]
