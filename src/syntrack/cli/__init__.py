@@ -1,5 +1,5 @@
-"""The `syntrack` command: one module per command (run, montecarlo, compare, catalogue), each
-adding its parsers; common.py holds what they share.
+"""The `syntrack` command: one module per command (run, montecarlo, compare, tune, catalogue,
+export), each adding its parsers; common.py holds what they share.
 
 Exit codes: 0 success, 2 bad input (one line on stderr, no traceback), 3 a run that diverged,
 130 interrupted (SIGINT, Ctrl-C), 143 terminated (SIGTERM). Outputs go through
@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import sys
 
-from syntrack.cli import catalogue, compare, export, montecarlo, run
+from syntrack.cli import catalogue, compare, export, montecarlo, run, tune
 from syntrack.cli.common import (
     EXIT_USAGE,
     INTERRUPTS,
@@ -27,7 +27,7 @@ from syntrack.cli.common import (
 )
 from syntrack.errors import UserError
 
-COMMANDS = (run, montecarlo, compare, catalogue, export)  # in the order of `syntrack --help`
+COMMANDS = (run, montecarlo, compare, tune, catalogue, export)  # in `syntrack --help` order
 
 
 def build_parser() -> Parser:
