@@ -1,4 +1,5 @@
-"""Tracking controllers: the kinematic law (19), the paper's synergetic cascade, baselines.
+"""Tracking controllers: the kinematic law (19), the paper's synergetic cascade, baselines,
+and the synergetic extensions (integral macro-variables, bounded attractor).
 
 Each kind is registered in its module (`syntrack.controllers.registry`).
 """
@@ -7,12 +8,16 @@ from syntrack.controllers.baselines import CascadeComputedTorque, CascadePI, Cas
 from syntrack.controllers.cascade import CascadeSynergetic, KinematicController
 from syntrack.controllers.dispatch import control_step
 from syntrack.controllers.registry import ControllerKind, register
+from syntrack.controllers.synergetic_bounded import CascadeSynergeticBounded
+from syntrack.controllers.synergetic_integral import CascadeSynergeticIntegral
 
 __all__ = [
     "CascadeComputedTorque",
     "CascadePI",
     "CascadeSMC",
     "CascadeSynergetic",
+    "CascadeSynergeticBounded",
+    "CascadeSynergeticIntegral",
     "ControllerKind",
     "KinematicController",
     "control_step",

@@ -52,6 +52,11 @@ from syntrack.controllers.layout import (
 )
 from syntrack.controllers.shaping import SH_ENABLED, shaped_command
 from syntrack.controllers.synergetic import synergetic_accelerations
+from syntrack.controllers.synergetic_bounded import CTRL_CASCADE_SYNERGETIC_BOUNDED, bounded_torques
+from syntrack.controllers.synergetic_integral import (
+    CTRL_CASCADE_SYNERGETIC_INTEGRAL,
+    integral_torques,
+)
 from syntrack.models import inverse_dynamics
 from syntrack.robot import P_ANGULAR_INERTIA, P_HALF_TRACK, P_LINEAR_INERTIA, P_WHEEL_RADIUS
 
@@ -110,6 +115,16 @@ def control_step(kind, cp, cs, dt_s, x_r, y_r, theta_r, v_r, omega_r, dv_r, dome
             domega_c)
         tau_v, tau_omega = pi_torques(model, cs, dt_s, v, omega, v_c, omega_c, cp[C_G0],
                                       cp[C_G1], cp[C_G2], cp[C_G3], ff_v, ff_omega)
+        return e_x, e_y, e_theta, v_c, omega_c, tau_v, tau_omega, lyap
+    if kind == CTRL_CASCADE_SYNERGETIC_INTEGRAL:  # integral macro-variables
+        tau_v, tau_omega = integral_torques(model, cs, dt_s, v, omega, v_c, omega_c, dv_c,
+                                            domega_c, cp[C_G0], cp[C_G1], cp[C_G2], cp[C_G3],
+                                            cp[C_G4] != 0.0)
+        return e_x, e_y, e_theta, v_c, omega_c, tau_v, tau_omega, lyap
+    if kind == CTRL_CASCADE_SYNERGETIC_BOUNDED:  # the same, with the bounded attractor
+        tau_v, tau_omega = bounded_torques(model, cs, dt_s, v, omega, v_c, omega_c, dv_c,
+                                           domega_c, cp[C_G0], cp[C_G1], cp[C_G2], cp[C_G3],
+                                           cp[C_G4] != 0.0)
         return e_x, e_y, e_theta, v_c, omega_c, tau_v, tau_omega, lyap
     if kind == CTRL_CASCADE_SYNERGETIC:
         dv, domega = synergetic_accelerations(v, omega, v_c, omega_c, dv_c, domega_c, cp[C_G0],

@@ -1,0 +1,118 @@
+"""The synergetic inner loop with integral macro-variables (docs/synergetic-extensions.md §1).
+
+With e_v = v - v_c, e_w = w - w_c and the integrators z_v' = e_v, z_w' = e_w (controller
+memory), the macro-variables psi = e + lam z are driven along T psi' + psi = 0 through the model
+(9) with d = 0:
+    v' = v_c' - lam_v e_v - psi_v / T_v,   w' = w_c' - lam_w e_w - psi_w / T_w
+A constant disturbance then settles with psi constant and e = 0: z holds the disturbance.
+
+Anti-windup by conditional integration: when the wheel torques this law commands exceed the
+model's per-wheel limit, the integrators stop for the step (z' = 0) and the law drops the
+lam e term, so T psi' + psi = 0 still holds for the commanded accelerations.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit
+
+from syntrack.constraints import FLAG, ruled
+from syntrack.controllers.cascade import DERIVATIVE, check_controller, pack_controller
+from syntrack.controllers.layout import S_INT_OMEGA, S_INT_V
+from syntrack.controllers.registry import ControllerKind, gain, register
+from syntrack.controllers.shaping import Shaping
+from syntrack.models import inverse_dynamics
+from syntrack.robot import P_MAX_WHEEL_TORQUE, RobotParams
+
+CTRL_CASCADE_SYNERGETIC_INTEGRAL = 5
+# z_v [m], z_w [rad]: PI's integrator slots (a controller is one kind, so they are free here)
+S_Z_V, S_Z_OMEGA = S_INT_V, S_INT_OMEGA
+INTEGRAL_RATIO = 2.0  # lam T: the integral mode twice as fast as the attractor (docs)
+
+
+@njit(cache=True, error_model="numpy")
+def integral_macro_variables(cs, v, omega, v_c, omega_c, lam_v, lam_omega):
+    """(e_v, e_w, psi_v, psi_w): velocity errors and psi = e + lam z, z from cs[S_Z_*]."""
+    e_v = v - v_c
+    e_omega = omega - omega_c
+    return e_v, e_omega, e_v + lam_v * cs[S_Z_V], e_omega + lam_omega * cs[S_Z_OMEGA]
+
+
+@njit(cache=True, error_model="numpy")
+def integral_accelerations(e_v, e_omega, psi_v, psi_omega, dv_c, domega_c, T_v_s, T_omega_s,
+                           lam_v, lam_omega, integrating):
+    """(v', w') that put psi on T psi' + psi = 0, with z' = e (integrating) or z' = 0."""
+    if integrating:
+        return (dv_c - lam_v * e_v - psi_v / T_v_s,
+                domega_c - lam_omega * e_omega - psi_omega / T_omega_s)
+    return dv_c - psi_v / T_v_s, domega_c - psi_omega / T_omega_s
+
+
+@njit(cache=True, error_model="numpy")
+def fits(tau_v, tau_omega, limit):
+    """Whether both wheel torques of (tau_v, tau_w) are within +-limit [N m]."""
+    return abs(tau_v) + abs(tau_omega) <= 2.0 * limit  # max(|tau_R|, |tau_L|) <= limit
+
+
+@njit(cache=True, error_model="numpy")
+def integral_torques(model, cs, dt_s, v, omega, v_c, omega_c, dv_c, domega_c, T_v_s, T_omega_s,
+                     lam_v, lam_omega, anti_windup):
+    """(tau_v, tau_w) [N m] of the integral law; the integrators cs[S_Z_*] advance one step
+    (explicit Euler over dt_s) unless anti-windup stops them."""
+    e_v, e_omega, psi_v, psi_omega = integral_macro_variables(cs, v, omega, v_c, omega_c,
+                                                              lam_v, lam_omega)
+    dv, domega = integral_accelerations(e_v, e_omega, psi_v, psi_omega, dv_c, domega_c, T_v_s,
+                                        T_omega_s, lam_v, lam_omega, True)
+    tau_v, tau_omega = inverse_dynamics(model, v, omega, dv, domega)
+    if anti_windup and not fits(tau_v, tau_omega, model[P_MAX_WHEEL_TORQUE]):
+        dv, domega = integral_accelerations(e_v, e_omega, psi_v, psi_omega, dv_c, domega_c,
+                                            T_v_s, T_omega_s, lam_v, lam_omega, False)
+        return inverse_dynamics(model, v, omega, dv, domega)
+    cs[S_Z_V] += dt_s * e_v
+    cs[S_Z_OMEGA] += dt_s * e_omega
+    return tau_v, tau_omega
+
+
+def pack_integral(ctrl) -> np.ndarray:
+    """The packed parameters of an integral-macro-variable kind: gains (T_v, T_w, lam_v, lam_w,
+    anti-windup flag), lam = integral_ratio / T."""
+    return pack_controller(ctrl.k_x, ctrl.k_y, ctrl.k_theta,
+                           (ctrl.T_v_s, ctrl.T_omega_s, ctrl.integral_ratio / ctrl.T_v_s,
+                            ctrl.integral_ratio / ctrl.T_omega_s, float(ctrl.anti_windup)),
+                           ctrl.derivative, ctrl.model, ctrl.shaping)
+
+
+@dataclass(frozen=True)
+class CascadeSynergeticIntegral:
+    """Law (19) -> synergetic inner loop on psi = e + lam integral(e), T psi' + psi = 0.
+
+    T_v_s, T_omega_s [s]: the attractor's time constants (the paper's); integral_ratio [1]:
+    lam T, so lam_v = integral_ratio / T_v_s [1/s]; anti_windup: conditional integration
+    against the model's wheel-torque limit.
+    """
+
+    k_x: float = gain(2.8, "1/s")
+    k_y: float = gain(0.1, "m^2/s")
+    k_theta: float = gain(0.1, "m^2")
+    T_v_s: float = gain(0.1, "s")
+    T_omega_s: float = gain(0.1, "s")
+    integral_ratio: float = gain(INTEGRAL_RATIO, "1")
+    model: RobotParams = field(default_factory=RobotParams)
+    anti_windup: bool = ruled(True, FLAG)
+    derivative: str = ruled("analytic", DERIVATIVE)
+    shaping: Shaping = field(default_factory=Shaping)
+    kind: int = field(default=CTRL_CASCADE_SYNERGETIC_INTEGRAL, init=False, repr=False)
+    produces_torque = True
+
+    def __post_init__(self):
+        check_controller(self)
+
+    def pack(self) -> np.ndarray:
+        return pack_integral(self)
+
+
+INTEGRAL = register(ControllerKind(
+    "cascade-synergetic-integral", CTRL_CASCADE_SYNERGETIC_INTEGRAL, CascadeSynergeticIntegral,
+    "Synergetic inner loop with integral macro-variables (docs/synergetic-extensions.md)."))
