@@ -76,8 +76,9 @@ def _step(code, cp, state=(0.3, -0.2, 0.4, 0.5, 0.1)):
 
 def test_every_registered_code_reaches_its_own_branch():
     """Same inputs, each code: finite and pairwise different outputs (no code falls through to
-    another's law); a code with no branch gives NaN commands and torques."""
-    model = RobotParams()
+    another's law); a code with no branch gives NaN commands and torques. The model has a
+    torque limit: without one, cascade-synergetic-bounded is cascade-synergetic-integral."""
+    model = RobotParams(max_wheel_torque_Nm=20.0)
     outs = {}
     for kind in KINDS:
         ctrl = kind.build(**({"model": model} if kind.produces_torque else {}))
