@@ -24,6 +24,7 @@ from syntrack.controllers.synergetic_bounded import (
     CTRL_CASCADE_SYNERGETIC_BOUNDED,
     MIN_FEEDBACK_SHARE,
     bounded_torques,
+    unpack_options,
 )
 from syntrack.controllers.synergetic_integral import (
     CTRL_CASCADE_SYNERGETIC_INTEGRAL,
@@ -78,6 +79,14 @@ def macro(before, ctrl, v, w, v_c, w_c):
     lam_v, lam_w = ctrl.integral_ratio / ctrl.T_v_s, ctrl.integral_ratio / ctrl.T_omega_s
     e_v, e_w = v - v_c, w - w_c
     return e_v, e_w, e_v + lam_v * before[S_Z_V], e_w + lam_w * before[S_Z_OMEGA], lam_v, lam_w
+
+
+def phi_of(attractor, ff_wheel, chi, limit):
+    """The bounded attractor's phi for one wheel, from the docs' formula (not the code's)."""
+    room = max(limit + ff_wheel if chi > 0 else limit - ff_wheel, MIN_FEEDBACK_SHARE * limit)
+    if attractor == "rational":
+        return room * chi / (room + abs(chi))
+    return room * math.tanh(chi / room)
 
 
 def feedforward(m: RobotParams, v, w, a_v, a_w):
@@ -140,7 +149,8 @@ def test_integral_anti_windup_freezes_z_and_keeps_the_attractor():
     assert frozen > N_RANDOM // 2
 
 
-def test_bounded_wheel_macro_variables_obey_their_bounded_attractor():
+@pytest.mark.parametrize("attractor", ["tanh", "rational"])
+def test_bounded_wheel_macro_variables_obey_their_bounded_attractor(attractor):
     """With a limit and T_v = T_w = T: chi_W = wheel share of g psi obeys
     T chi' + room tanh(chi / room) = 0 on each wheel, and the wheel torques stay in the limit
     wherever the feedforward leaves each wheel at least MIN_FEEDBACK_SHARE of it."""
@@ -151,7 +161,7 @@ def test_bounded_wheel_macro_variables_obey_their_bounded_attractor():
         model = random_robot(rng, limit=limit)
         T = rng.uniform(0.02, 0.5)
         ctrl = CascadeSynergeticBounded(T_v_s=T, T_omega_s=T, integral_ratio=rng.uniform(0.1, 4),
-                                        model=model)
+                                        model=model, attractor=attractor)
         out, before, after, (v, w, v_c, w_c, dv_c, dw_c) = random_step(rng, ctrl)
         e_v, e_w, psi_v, psi_w, lam_v, lam_w = macro(before, ctrl, v, w, v_c, w_c)
         g_v = model.wheel_radius_m * model.linear_inertia_kg / T
@@ -168,7 +178,7 @@ def test_bounded_wheel_macro_variables_obey_their_bounded_attractor():
         dchi = wheel_torques(g_v * (dv - dv_c + k[0]), g_w * (dw - dw_c + k[1]))
         for ffw, c, dc in zip(wheel_torques(*ff), chi, dchi, strict=True):
             room = max(limit + ffw if c > 0 else limit - ffw, MIN_FEEDBACK_SHARE * limit)
-            phi = room * math.tanh(c / room)
+            phi = phi_of(attractor, ffw, c, limit)
             worst = max(worst, abs(T * dc + phi) / (abs(T * dc) + abs(phi) + 1e-300))
             deep += abs(c) > room
         if max(map(abs, wheel_torques(*ff))) <= (1 - MIN_FEEDBACK_SHARE) * limit:
@@ -178,7 +188,8 @@ def test_bounded_wheel_macro_variables_obey_their_bounded_attractor():
     assert inside > N_RANDOM // 5 and deep > N_RANDOM // 5  # both regimes were visited
 
 
-def test_bounded_attraction_w_dot_for_unequal_time_constants():
+@pytest.mark.parametrize("attractor", ["tanh", "rational"])
+def test_bounded_attraction_w_dot_for_unequal_time_constants(attractor):
     """Any T_v, T_w: W = (g_v^2 T_v psi_v^2 + g_w^2 T_w psi_w^2) / 2 has
     W' = -2 sum_W chi_W phi_W(chi_W) < 0 under the bounded law, on the model (d = 0)."""
     rng = np.random.default_rng(143)
@@ -186,7 +197,8 @@ def test_bounded_attraction_w_dot_for_unequal_time_constants():
         limit = rng.uniform(1.0, 30.0)
         model = random_robot(rng, limit=limit)
         ctrl = CascadeSynergeticBounded(T_v_s=rng.uniform(0.02, 0.5),
-                                        T_omega_s=rng.uniform(0.02, 0.5), model=model)
+                                        T_omega_s=rng.uniform(0.02, 0.5), model=model,
+                                        attractor=attractor)
         out, before, after, (v, w, v_c, w_c, dv_c, dw_c) = random_step(rng, ctrl)
         e_v, e_w, psi_v, psi_w, lam_v, lam_w = macro(before, ctrl, v, w, v_c, w_c)
         Tv, Tw = ctrl.T_v_s, ctrl.T_omega_s
@@ -202,8 +214,7 @@ def test_bounded_attraction_w_dot_for_unequal_time_constants():
         expected = 0.0
         for ffw, c in zip(wheel_torques(*ff), wheel_torques(g_v * psi_v, g_w * psi_w),
                           strict=True):
-            room = max(limit + ffw if c > 0 else limit - ffw, MIN_FEEDBACK_SHARE * limit)
-            expected -= 2.0 * c * room * math.tanh(c / room)
+            expected -= 2.0 * c * phi_of(attractor, ffw, c, limit)
         assert expected < 0.0
         assert dW == pytest.approx(expected, rel=1e-9, abs=1e-12)
 
@@ -314,12 +325,12 @@ def test_bounded_law_matches_sympy_derivation():
                   Ts, *lam, *state, *rates, *z)
         cs = np.zeros(N_CTRL_STATE)
         cs[S_Z_V], cs[S_Z_OMEGA] = z
-        got = bounded_torques(robot.pack(), cs, 0.005, *state, *rates, Ts, Ts, *lam, False)
+        rational = rng.random() < 0.5
+        got = bounded_torques(robot.pack(), cs, 0.005, *state, *rates, Ts, Ts, *lam, False,
+                              rational)
         ffw = wheel_torques(*law(*values, 0.0, 0.0))  # integrating (anti-windup off here)
-        phis = []
-        for f, c in zip(ffw, chis(*values), strict=True):
-            room = max(limit + f if c > 0 else limit - f, MIN_FEEDBACK_SHARE * limit)
-            phis.append(room * math.tanh(c / room))
+        phis = [phi_of("rational" if rational else "tanh", f, c, limit)
+                for f, c in zip(ffw, chis(*values), strict=True)]
         want = law(*values, *phis)
         np.testing.assert_allclose(got, want, rtol=1e-10, atol=1e-10 * (1 + max(map(abs, want))))
 
@@ -368,18 +379,30 @@ def step_response(kernel, anti_windup, limit_Nm=1.0, v_c=2.0, duration_s=10.0, d
             (reached[0] + 1) * dt_s if reached.size else math.inf, abs(v[-1] - v_c))
 
 
-@pytest.mark.parametrize("kernel", [integral_torques, bounded_torques],
-                         ids=["integral", "bounded"])
+def bounded_tanh(*args):
+    return bounded_torques(*args, False)
+
+
+def bounded_rational(*args):
+    return bounded_torques(*args, True)
+
+
+@pytest.mark.parametrize("kernel", [integral_torques, bounded_tanh, bounded_rational],
+                         ids=["integral", "bounded-tanh", "bounded-rational"])
 def test_anti_windup_under_seconds_of_saturation(kernel):
     """1 N m per wheel: 2 m/s takes ~2.7 s at full torque. Without anti-windup z winds up to
-    ~2.7 m and v overshoots by ~1.8-1.9 m/s (still ~1 m/s off at 10 s); with conditional
-    integration z stays below 1 mm, the overshoot below 5 mm/s, and v settles."""
+    ~2.7 m and v overshoots (by ~1.8-1.9 m/s, still ~1 m/s off at 10 s, for the integral and
+    tanh laws; by ~0.8 m/s for the softer rational one); with conditional integration z stays
+    below 1 mm, the overshoot below 5 mm/s, and v settles."""
     over, z_max, _, reach_s, final = step_response(kernel, anti_windup=False)
-    assert z_max > 2.0 and over > 1.5 and final > 0.5
+    assert z_max > 2.0 and over > 0.5
+    if kernel is not bounded_rational:
+        assert over > 1.5 and final > 0.5
     over_aw, z_aw, limited_s, reach_aw_s, final_aw = step_response(kernel, anti_windup=True)
     assert z_aw < 1e-3 and over_aw < 5e-3 and final_aw < 1e-6
-    assert 2.5 < reach_aw_s < 3.0  # the torque-limited time: saturated for seconds
-    if kernel is bounded_torques:
+    assert over > 100 * over_aw
+    assert 2.5 < reach_aw_s < 3.2  # the torque-limited time: saturated for seconds
+    if kernel is not integral_torques:
         assert limited_s == 0.0  # its commands stay inside the limit
     else:
         assert limited_s > 2.0
@@ -396,5 +419,10 @@ def test_kinds_are_registered_with_their_gains():
         assert gains["integral_ratio"] == (INTEGRAL_RATIO, "1")
         assert gains["T_v_s"] == (0.1, "s") and gains["T_omega_s"] == (0.1, "s")
         assert "anti_windup" in kind.options
+    assert "attractor" in registry.get(BOUNDED).options
     ctrl = CascadeSynergeticBounded(T_v_s=0.2, integral_ratio=1.0)
-    assert ctrl.pack()[5:8].tolist() == [1.0 / 0.2, 1.0 / 0.1, 1.0]  # lam_v, lam_w, anti-windup
+    assert ctrl.pack()[5:8].tolist() == [1.0 / 0.2, 1.0 / 0.1, 1.0]  # lam_v, lam_w, options
+    for aw in (False, True):
+        for attractor in ("tanh", "rational"):
+            code = CascadeSynergeticBounded(anti_windup=aw, attractor=attractor).pack()[7]
+            assert unpack_options(code) == (aw, attractor == "rational")

@@ -52,7 +52,11 @@ from syntrack.controllers.layout import (
 )
 from syntrack.controllers.shaping import SH_ENABLED, shaped_command
 from syntrack.controllers.synergetic import synergetic_accelerations
-from syntrack.controllers.synergetic_bounded import CTRL_CASCADE_SYNERGETIC_BOUNDED, bounded_torques
+from syntrack.controllers.synergetic_bounded import (
+    CTRL_CASCADE_SYNERGETIC_BOUNDED,
+    bounded_torques,
+    unpack_options,
+)
 from syntrack.controllers.synergetic_integral import (
     CTRL_CASCADE_SYNERGETIC_INTEGRAL,
     integral_torques,
@@ -122,9 +126,10 @@ def control_step(kind, cp, cs, dt_s, x_r, y_r, theta_r, v_r, omega_r, dv_r, dome
                                             cp[C_G4] != 0.0)
         return e_x, e_y, e_theta, v_c, omega_c, tau_v, tau_omega, lyap
     if kind == CTRL_CASCADE_SYNERGETIC_BOUNDED:  # the same, with the bounded attractor
+        anti_windup, rational = unpack_options(cp[C_G4])
         tau_v, tau_omega = bounded_torques(model, cs, dt_s, v, omega, v_c, omega_c, dv_c,
                                            domega_c, cp[C_G0], cp[C_G1], cp[C_G2], cp[C_G3],
-                                           cp[C_G4] != 0.0)
+                                           anti_windup, rational)
         return e_x, e_y, e_theta, v_c, omega_c, tau_v, tau_omega, lyap
     if kind == CTRL_CASCADE_SYNERGETIC:
         dv, domega = synergetic_accelerations(v, omega, v_c, omega_c, dv_c, domega_c, cp[C_G0],

@@ -8,9 +8,10 @@ add -g psi, g_v = R M_v / T_v, g_w = (R / l) M_w / T_w; on the wheels that is -c
 wheel macro-variables [N m]
     chi_R = (g_v psi_v + g_w psi_w) / 2,   chi_L = (g_v psi_v - g_w psi_w) / 2.
 The bounded law applies -phi(chi) instead, per wheel,
-    phi(chi) = room tanh(chi / room),
-room the distance from the wheel's feedforward to its limit on the side the feedback pushes
-(at least MIN_FEEDBACK_SHARE of the limit): the commanded wheel torque stays inside the limit
+    phi(chi) = room tanh(chi / room)   or, softer,   phi(chi) = room chi / (room + |chi|)
+(`attractor` = "tanh", the default, or "rational"), room the distance from the wheel's
+feedforward to its limit on the side the feedback pushes (at least MIN_FEEDBACK_SHARE of the
+limit): the commanded wheel torque stays inside the limit
 whenever the feedforward does. With T_v = T_w = T each wheel obeys T chi' + phi(chi) = 0;
 for any T, W = (g_v^2 T_v psi_v^2 + g_w^2 T_w psi_w^2) / 2 has W' = -2 sum chi phi(chi) < 0.
 
@@ -27,8 +28,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
-from syntrack.constraints import FLAG, ruled
+from syntrack.constraints import FLAG, OneOf, ruled
 from syntrack.controllers.cascade import DERIVATIVE, check_controller
+from syntrack.controllers.layout import C_G4
 from syntrack.controllers.registry import ControllerKind, gain, register
 from syntrack.controllers.shaping import Shaping
 from syntrack.controllers.synergetic_integral import (
@@ -52,6 +54,7 @@ from syntrack.robot import (
 )
 
 CTRL_CASCADE_SYNERGETIC_BOUNDED = 6
+ATTRACTORS = {"tanh": 0, "rational": 1}  # phi's shape; packed with anti-windup in one gain
 MIN_FEEDBACK_SHARE = 0.1  # of the limit: a wheel's least room for feedback
 
 
@@ -63,19 +66,32 @@ def feedback_gains(model, T_v_s, T_omega_s):
             r / model[P_HALF_TRACK] * model[P_ANGULAR_INERTIA] / T_omega_s)
 
 
+def pack_options(anti_windup: bool, attractor: str) -> float:
+    """The bounded kind's last packed gain: anti-windup (1) plus 2 x the attractor's code."""
+    return float(anti_windup) + 2.0 * ATTRACTORS[attractor]
+
+
 @njit(cache=True, error_model="numpy")
-def bounded_feedback(ff_wheel_Nm, chi_Nm, limit_Nm):
-    """phi(chi) = room tanh(chi / room) [N m] for one wheel: its torque is ff - phi, and room
-    is how far ff is from the limit on the side -chi pushes (at least MIN_FEEDBACK_SHARE of
-    the limit, where the feedforward alone leaves less)."""
+def unpack_options(code):
+    """(anti_windup, rational) from pack_options's code."""
+    return code == 1.0 or code == 3.0, code >= 2.0
+
+
+@njit(cache=True, error_model="numpy")
+def bounded_feedback(ff_wheel_Nm, chi_Nm, limit_Nm, rational):
+    """phi(chi) [N m] for one wheel, room tanh(chi / room) or room chi / (room + |chi|): the
+    wheel's torque is ff - phi, and room is how far ff is from the limit on the side -chi
+    pushes (at least MIN_FEEDBACK_SHARE of the limit, where the feedforward leaves less)."""
     room = limit_Nm + ff_wheel_Nm if chi_Nm > 0.0 else limit_Nm - ff_wheel_Nm
     room = max(room, MIN_FEEDBACK_SHARE * limit_Nm)
+    if rational:
+        return room * chi_Nm / (room + abs(chi_Nm))
     return room * math.tanh(chi_Nm / room)
 
 
 @njit(cache=True, error_model="numpy")
 def bounded_torques(model, cs, dt_s, v, omega, v_c, omega_c, dv_c, domega_c, T_v_s, T_omega_s,
-                    lam_v, lam_omega, anti_windup):
+                    lam_v, lam_omega, anti_windup, rational):
     """(tau_v, tau_w) [N m] of the bounded law; the integrators cs[S_Z_*] advance one step
     unless anti-windup stops them. With no wheel-torque limit in the model: the integral law."""
     limit = model[P_MAX_WHEEL_TORQUE]
@@ -97,8 +113,8 @@ def bounded_torques(model, cs, dt_s, v, omega, v_c, omega_c, dv_c, domega_c, T_v
         cs[S_Z_V] += dt_s * e_v
         cs[S_Z_OMEGA] += dt_s * e_omega
     ff_right, ff_left = wheel_torques(ff_v, ff_omega)
-    return body_torques(ff_right - bounded_feedback(ff_right, chi_right, limit),
-                        ff_left - bounded_feedback(ff_left, chi_left, limit))
+    return body_torques(ff_right - bounded_feedback(ff_right, chi_right, limit, rational),
+                        ff_left - bounded_feedback(ff_left, chi_left, limit, rational))
 
 
 @dataclass(frozen=True)
@@ -107,7 +123,8 @@ class CascadeSynergeticBounded:
     each wheel's feedback phi bounded by the room its limit leaves after the feedforward.
 
     Gains as CascadeSynergeticIntegral's; the bound comes from model.max_wheel_torque_Nm
-    (with none, the law is the integral kind's); anti_windup: conditional integration.
+    (with none, the law is the integral kind's); anti_windup: conditional integration;
+    attractor: phi's shape, "tanh" or "rational".
     """
 
     k_x: float = gain(2.8, "1/s")
@@ -118,6 +135,7 @@ class CascadeSynergeticBounded:
     integral_ratio: float = gain(INTEGRAL_RATIO, "1")
     model: RobotParams = field(default_factory=RobotParams)
     anti_windup: bool = ruled(True, FLAG)
+    attractor: str = ruled("tanh", OneOf(tuple(ATTRACTORS)))
     derivative: str = ruled("analytic", DERIVATIVE)
     shaping: Shaping = field(default_factory=Shaping)
     kind: int = field(default=CTRL_CASCADE_SYNERGETIC_BOUNDED, init=False, repr=False)
@@ -127,7 +145,9 @@ class CascadeSynergeticBounded:
         check_controller(self)
 
     def pack(self) -> np.ndarray:
-        return pack_integral(self)
+        p = pack_integral(self)
+        p[C_G4] = pack_options(self.anti_windup, self.attractor)
+        return p
 
 
 BOUNDED = register(ControllerKind(
