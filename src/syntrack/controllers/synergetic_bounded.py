@@ -60,7 +60,8 @@ MIN_FEEDBACK_SHARE = 0.1  # of the limit: a wheel's least room for feedback
 
 @njit(cache=True, error_model="numpy")
 def feedback_gains(model, T_v_s, T_omega_s):
-    """(g_v, g_w): the torque per unit of phi, R M_v / T_v [N s] and (R / l) M_w / T_w [N m s]."""
+    """(g_v, g_w): the linear feedback torque per unit of psi, R M_v / T_v [N s] and
+    (R / l) M_w / T_w [N m s]."""
     r = model[P_WHEEL_RADIUS]
     return (r * model[P_LINEAR_INERTIA] / T_v_s,
             r / model[P_HALF_TRACK] * model[P_ANGULAR_INERTIA] / T_omega_s)
