@@ -153,4 +153,5 @@ class CascadeSynergeticBounded:
 
 BOUNDED = register(ControllerKind(
     "cascade-synergetic-bounded", CTRL_CASCADE_SYNERGETIC_BOUNDED, CascadeSynergeticBounded,
-    "Bounded synergetic attractor with integral action (docs/synergetic-extensions.md)."))
+    "Bounded synergetic attractor with integral action (docs/synergetic-extensions.md).",
+    compare_name="cascade-synergetic-bounded", compare_rank=70))

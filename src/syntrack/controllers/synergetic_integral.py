@@ -115,4 +115,5 @@ class CascadeSynergeticIntegral:
 
 INTEGRAL = register(ControllerKind(
     "cascade-synergetic-integral", CTRL_CASCADE_SYNERGETIC_INTEGRAL, CascadeSynergeticIntegral,
-    "Synergetic inner loop with integral macro-variables (docs/synergetic-extensions.md)."))
+    "Synergetic inner loop with integral macro-variables (docs/synergetic-extensions.md).",
+    compare_name="cascade-synergetic-integral", compare_rank=60))
