@@ -13,7 +13,8 @@ EXAMPLES = ROOT / "examples"
 # expected failure (an xfail is a known bug or a test that cannot pass). A developer running
 # `pytest` directly without the mujoco extra gets ordinary skips with their reasons.
 FORBID_SKIPS = "SYNTRACK_FORBID_SKIPS"
-# `make test-core` (the suite on the dev extra alone) allows the skips under this folder only
+# `make test-core` (the suite on the dev extra alone) allows the skips under these folders only
+# (comma- or colon-separated)
 SKIPS_ONLY_UNDER = "SYNTRACK_SKIPS_ONLY_UNDER"
 _skipped: list[tuple[str, str]] = []
 
@@ -29,8 +30,13 @@ def _guarded() -> bool:
     return bool(os.environ.get(FORBID_SKIPS) or os.environ.get(SKIPS_ONLY_UNDER))
 
 
+def _allowed_folders() -> tuple[str, ...]:
+    text = os.environ.get(SKIPS_ONLY_UNDER) or ""
+    return tuple(p.strip() for p in text.replace(":", ",").split(",") if p.strip())
+
+
 def _record_skip(report) -> None:
-    allowed = os.environ.get(SKIPS_ONLY_UNDER)
+    allowed = _allowed_folders()
     if allowed and report.skipped and report.nodeid.startswith(allowed):
         return
     if report.skipped and hasattr(report, "wasxfail"):

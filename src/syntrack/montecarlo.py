@@ -372,6 +372,56 @@ def run_study(setup: Setup, n_runs: int, master_seed: int, variations: list[Vari
             start = stop
 
 
+# --- sampled trajectories (--record-sample K) -----------------------------------------------
+
+SAMPLE_PERIOD_S = 0.05  # samples.csv keeps a row per run every this many seconds (20 Hz)
+RECORD_CHUNK_RUNS = 16  # recorded runs simulated together (each holds its whole time series)
+SAMPLE_COLUMNS = ("run", "seed", "t_s", "x_m", "y_m", "theta_rad", "x_ref_m", "y_ref_m",
+                  "position_error_m")
+
+
+def sampled_runs(n_runs: int, k: int) -> list[int]:
+    """The runs that --record-sample K keeps: K evenly spaced run indices, floor(j N / K) for
+    j = 0 .. K-1 (run 0 first), so that they do not depend on the results."""
+    if isinstance(k, bool) or not isinstance(k, int) or not 1 <= k <= n_runs:
+        raise UserError(f"--record-sample: expected an integer from 1 to --runs ({n_runs}), "
+                        f"got {k!r}")
+    return [j * n_runs // k for j in range(k)]
+
+
+def record_samples(setup: Setup, variations: list[Variation], master_seed: int,
+                   runs: list[int], path: Path) -> None:
+    """Simulate the given runs again, recorded (the same runs as their rows of runs.csv: a
+    run does not depend on its batch), and write their trajectories to `path` (samples.csv):
+    SAMPLE_COLUMNS, one row per run every round(SAMPLE_PERIOD_S / dt) steps, up to where a
+    diverged run stopped. Memory: RECORD_CHUNK_RUNS time series at a time."""
+    import pandas as pd
+
+    stride = max(1, round(SAMPLE_PERIOD_S / setup.scenario.dt_s))
+    header = True
+    with open(path, "w", newline="") as file:
+        for start in range(0, len(runs), RECORD_CHUNK_RUNS):
+            chunk = runs[start:start + RECORD_CHUNK_RUNS]
+            seeds = [run_seed(master_seed, i) for i in chunk]
+            values = [sample_values(seed, variations) for seed in seeds]
+            parts = [_named_components(setup, variations, i, seed, vals)
+                     for i, seed, vals in zip(chunk, seeds, values, strict=True)]
+            controllers, plants, noises, initials = (list(c) for c in zip(*parts, strict=True))
+            batch = setup.simulate_batch(
+                record=True, seed=seeds, initial_state=np.array(initials),
+                controller=controllers, plant=plants, torque_noise=noises)
+            frames = []
+            for j, (i, seed) in enumerate(zip(chunk, seeds, strict=True)):
+                run = batch.run(j)
+                rows = slice(None, None, stride)
+                columns = {name: run[name][rows] for name in SAMPLE_COLUMNS[2:]}
+                n = len(columns["t_s"])
+                frames.append(pd.DataFrame({"run": np.full(n, i), "seed": np.full(n, seed),
+                                            **columns}))
+            pd.concat(frames).to_csv(file, index=False, header=header)
+            header = False
+
+
 # --- reading and summarizing the rows ------------------------------------------------------
 
 READ_CHUNK_ROWS = 100_000

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import sys
 
-from syntrack.cli import catalogue, compare, montecarlo, run
+from syntrack.cli import animate, catalogue, compare, montecarlo, run
 from syntrack.cli.common import (
     EXIT_USAGE,
     INTERRUPTS,
@@ -27,7 +27,7 @@ from syntrack.cli.common import (
 )
 from syntrack.errors import UserError
 
-COMMANDS = (run, montecarlo, compare, catalogue)  # in the order of `syntrack --help`
+COMMANDS = (run, montecarlo, compare, animate, catalogue)  # in the order of `syntrack --help`
 
 
 def build_parser() -> Parser:

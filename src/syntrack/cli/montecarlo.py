@@ -42,6 +42,9 @@ def add_parsers(sub) -> None:
     mc.add_argument("--vary", action="append", default=[], metavar="KEY=SPEC",
                     help="sample a parameter per run, repeatable: robot.mass_kg=uniform:-20%%,"
                     "+20%%, robot.chassis_inertia_kgm2=normal:10%%, initial.x_m=uniform:-1,1")
+    mc.add_argument("--record-sample", type=positive_int, default=None, metavar="K",
+                    help="keep K runs' trajectories (evenly spaced run indices, every 0.05 s) "
+                    "in samples.csv, drawn as a fan in fan.png and by `syntrack animate`")
     add_output_options(mc, "runs/NAME-montecarlo")
     mc.set_defaults(handler=cmd_montecarlo)
 
@@ -67,6 +70,8 @@ def cmd_montecarlo(args) -> int:
     setup = Setup.of(scenario, label)
     variations = [mc.parse_variation(v, scenario) for v in args.vary]
     master_seed = scenario.seed
+    sampled = (mc.sampled_runs(args.runs, args.record_sample)
+               if args.record_sample is not None else None)
     out = checked_out(args, f"{scenario.name}-montecarlo")
     mc.check_first_run(setup, variations, master_seed)  # before anything is printed
     with StagedFolder(out, args.force) as stage:
@@ -91,8 +96,12 @@ def cmd_montecarlo(args) -> int:
             summary, replay = _study_summary(args, setup, variations, rows_path, master_seed)
             (stage.path / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
             worst_setup = Setup.of(load_scenario(args, replay)[0], label)
-            run_command.write_run(worst_setup.simulate(), worst_setup.scenario,
-                                  stage.path / "worst", plots=not args.no_plots)
+            worst_result = worst_setup.simulate()
+            run_command.write_run(worst_result, worst_setup.scenario, stage.path / "worst",
+                                  plots=not args.no_plots)
+            if sampled is not None:
+                _write_samples(args, setup, variations, master_seed, sampled, worst_result,
+                               stage.path, title=f"{scenario.name}: {args.runs} runs")
             if not args.no_plots:
                 from syntrack.plotting import DISTRIBUTION_METRICS, save_distribution_figures
 
@@ -113,6 +122,21 @@ def cmd_montecarlo(args) -> int:
     if not args.quiet:
         _print_summary(summary, elapsed, out)
     return EXIT_OK
+
+
+def _write_samples(args, setup, variations, master_seed: int, sampled: list[int],
+                   worst_result, folder: Path, title: str) -> None:
+    """samples.csv of the --record-sample runs and, with figures, fan.png."""
+    from syntrack import montecarlo as mc
+
+    mc.record_samples(setup, variations, master_seed, sampled, folder / "samples.csv")
+    if not args.no_plots:
+        from syntrack.animation.fan import save_fan_figure
+        from syntrack.animation.sources import Track, read_fan
+
+        worst = Track.of("worst run", worst_result.signals, worst_result.slip_times_s)
+        save_fan_figure(read_fan(folder / "samples.csv"), worst, folder / "fan.png",
+                        title=f"{title}, {len(sampled)} sampled")
 
 
 def _study_summary(args, setup, variations, rows_path: Path,
@@ -153,7 +177,8 @@ def _keep_completed_runs(args, setup, variations, stage: StagedFolder, master_se
               f"was written to {stage.out}", file=sys.stderr)
         return code
     # what may be half-written
-    for partial in ("worst", "distributions.png", "summary.json", ".warm-up.csv"):
+    for partial in ("worst", "distributions.png", "summary.json", ".warm-up.csv", "samples.csv",
+                    "fan.png"):
         path = stage.path / partial
         if path.is_dir():
             shutil.rmtree(path)
@@ -161,6 +186,8 @@ def _keep_completed_runs(args, setup, variations, stage: StagedFolder, master_se
             path.unlink()
     summary["error" if error else "interrupted"] = str(exc) if error else name
     summary["not_written"] = ["worst/", "distributions.png"]
+    if args.record_sample is not None:
+        summary["not_written"] += ["samples.csv", "fan.png"]
     try:
         (stage.path / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
         stage.publish()

@@ -25,6 +25,9 @@ def add_parsers(sub) -> None:
                          "metrics.json, timeseries.csv and figures into --out.")
     add_scenario_options(run)
     add_output_options(run, "runs/NAME")
+    run.add_argument("--animate", nargs="?", const="auto", choices=("auto", "mp4", "gif"),
+                     default=None, help="also write animation.mp4 (or .gif: without ffmpeg, or "
+                     "--animate gif) into --out, as `syntrack animate` does with its defaults")
     run.set_defaults(handler=cmd_run)
 
 
@@ -50,12 +53,27 @@ def cmd_run(args) -> int:
     scenario, label = load_scenario(args)
     setup = Setup.of(scenario, label)
     out = checked_out(args, scenario.name)
+    movie_format = None
+    if args.animate is not None:  # refused before the run if it cannot be written
+        from syntrack.animation.writer import resolve_format
+
+        movie_format, note = resolve_format(None if args.animate == "auto" else args.animate,
+                                            None)
+        if note and not args.quiet:
+            print(f"syntrack run --animate: {note}", file=sys.stderr)
     with StagedFolder(out, args.force) as stage:
         started = time.perf_counter()
         result = setup.simulate()
         elapsed = time.perf_counter() - started
         try:
             write_run(result, scenario, stage.path, plots=not args.no_plots)
+            if movie_format is not None:
+                from syntrack.animation.movie import MovieOptions, make_movie
+                from syntrack.animation.sources import from_result
+
+                source = from_result(scenario, result, "run", stage.path / "animation")
+                make_movie(source, stage.path / f"animation.{movie_format}", movie_format,
+                           MovieOptions())
         except OSError as exc:
             raise cannot_write(out, exc) from None
         stage.publish()

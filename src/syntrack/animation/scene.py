@@ -1,0 +1,403 @@
+"""One frame of an animation, drawn from a fixed set of artists.
+
+The figure is built once: the static parts (reference path, axes, the strip chart's curves, a
+Monte Carlo fan's paths) are drawn into a background, and each frame restores that background
+and redraws only the moving artists, updated in place (blitting on matplotlib's Agg canvas):
+
+- per robot, drawn to scale from the scenario's half track b and wheel radius r: a body
+  (2.6 b long, 1.6 b wide, centred on the axle midpoint (x, y)), two wheels (2r long) at +-b
+  on the axle, a caster ahead, a heading tick, a fading trail (the last `trail_s` seconds),
+  the reference point it is chasing with the error segment to it, and each slip that has
+  happened as a dotted jump from where it was to where it landed, with a cross;
+- text: the time, and per robot its position error and wheel torques;
+- torque bars, one per wheel and robot, red where that wheel's actuator is at a limit
+  (torque, voltage or wheel speed: the run's saturation flags), with the torque limit marked;
+- a strip chart of the position error over the animated span, with a cursor at the time.
+
+A compare source puts every controller on one plane in its own colour, or with `grid` each in
+its own panel; a montecarlo source draws its sampled runs as a fan of faint paths with a dot
+per sampled robot, the worst run as the robot. Frame size is exactly `size_px`; the layout
+scales with the height (the dpi is height / 7.2), so a small GIF looks like a large MP4.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Iterator
+
+import numpy as np
+
+from syntrack.animation.sources import Source, Track, sample_index
+
+INCHES_HIGH = 7.2
+TRACK_COLORS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2",
+                "#17becf", "#bcbd22", "#7f7f7f")
+REFERENCE_COLOR = "#595959"
+WHEEL_COLOR = "#262626"
+CASTER_COLOR = "#808080"
+ERROR_COLOR = "#ff7f0e"
+SLIP_COLOR = "#d62728"
+LIMIT_COLOR = "#ff0000"
+FAN_COLOR = "#a0a0a0"
+TRAIL_POINTS = 160  # a trail is drawn through at most this many samples
+TRAIL_CHUNKS = 8  # in this many lines, each fainter than the next
+
+
+def robot_outline(half_track_m: float, wheel_radius_m: float) -> dict[str, np.ndarray]:
+    """The robot's parts in its own frame (x forward, y left) [m]: body, wheels (4 corners
+    each), caster (centre and radius), heading tick (2 points)."""
+    b, r = half_track_m, wheel_radius_m
+    half_l, half_w = 1.3 * b, 0.8 * b
+    w = 0.35 * r  # wheel width
+    box = np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]])
+    return {
+        "body": box * [half_l, half_w],
+        "right_wheel": box * [r, w / 2] + [0.0, -b],
+        "left_wheel": box * [r, w / 2] + [0.0, b],
+        "caster": np.array([[half_l - 0.4 * r, 0.0], [0.25 * r, 0.0]]),
+        "heading": np.array([[half_l, 0.0], [half_l + b, 0.0]]),
+    }
+
+
+def _posed(points: np.ndarray, x: float, y: float, theta: float) -> np.ndarray:
+    c, s = math.cos(theta), math.sin(theta)
+    return points @ np.array([[c, s], [-s, c]]) + [x, y]
+
+
+class _Robot:
+    """The moving artists of one track on one plane axis."""
+
+    def __init__(self, ax, track: Track, color: str, outline: dict, trail_s: float):
+        from matplotlib.lines import Line2D
+        from matplotlib.patches import Circle, Polygon
+
+        self.track, self.outline, self.trail_s = track, outline, trail_s
+        dt = float(np.median(np.diff(track.t_s))) if len(track.t_s) > 1 else 1.0
+        self.stride = max(1, round(trail_s / dt / TRAIL_POINTS))
+        self.slip_index = sample_index(track.t_s, track.slip_times_s - dt / 2) + 1
+        self.trail = [Line2D([], [], color=color, lw=1.6, alpha=(k + 1) / TRAIL_CHUNKS,
+                             animated=True, zorder=3, solid_capstyle="butt")
+                      for k in range(TRAIL_CHUNKS)]
+        self.error = Line2D([], [], color=ERROR_COLOR, lw=1.2, animated=True, zorder=4)
+        self.ref_point = Line2D([], [], marker="o", ms=6, mfc="none", mec="black", mew=1.3,
+                                ls="none", animated=True, zorder=6)
+        self.body = Polygon(outline["body"], closed=True, fc=color, ec="none", animated=True,
+                            zorder=5)
+        self.wheels = [Polygon(outline[k], closed=True, fc=WHEEL_COLOR, ec="none",
+                               animated=True, zorder=5) for k in ("right_wheel", "left_wheel")]
+        caster_xy, caster_r = outline["caster"]
+        self.caster = Circle(caster_xy, caster_r[0], fc=CASTER_COLOR, ec="none", animated=True,
+                             zorder=5)
+        self.heading = Line2D([], [], color="black", lw=1.2, animated=True, zorder=5)
+        self.slips = []
+        n = len(track.t_s)
+        for k in self.slip_index:
+            if not 1 <= k < n:
+                continue
+            jump = Line2D([track.x_m[k - 1], track.x_m[k]], [track.y_m[k - 1], track.y_m[k]],
+                          color=SLIP_COLOR, lw=1.0, ls=":", animated=True, zorder=4)
+            cross = Line2D([track.x_m[k]], [track.y_m[k]], color=SLIP_COLOR, marker="x", ms=7,
+                           mew=1.6, ls="none", animated=True, zorder=4)
+            self.slips.append((float(track.t_s[k]), jump, cross))
+        for artist in (*self.trail, self.error, self.ref_point,
+                       *[a for _, j, c in self.slips for a in (j, c)], self.heading):
+            ax.add_line(artist)
+        for patch in (self.body, *self.wheels, self.caster):
+            ax.add_patch(patch)
+
+    @property
+    def artists(self) -> list:
+        slips = [a for _, jump, cross in self.slips for a in (jump, cross)]
+        return [*slips, *self.trail, self.error, self.ref_point, self.body, *self.wheels,
+                self.caster, self.heading]
+
+    def update(self, i: int) -> None:
+        tr = self.track
+        x, y, th = float(tr.x_m[i]), float(tr.y_m[i]), float(tr.theta_rad[i])
+        xr, yr = float(tr.x_ref_m[i]), float(tr.y_ref_m[i])
+        self.body.set_xy(_posed(self.outline["body"], x, y, th))
+        for wheel, key in zip(self.wheels, ("right_wheel", "left_wheel"), strict=True):
+            wheel.set_xy(_posed(self.outline[key], x, y, th))
+        self.caster.set_center(_posed(self.outline["caster"][:1], x, y, th)[0])
+        self.heading.set_data(*_posed(self.outline["heading"], x, y, th).T)
+        self.ref_point.set_data([xr], [yr])
+        self.error.set_data([x, xr], [y, yr])
+        t = tr.t_s[i]
+        for t_slip, jump, cross in self.slips:
+            jump.set_visible(t >= t_slip)
+            cross.set_visible(t >= t_slip)
+        self._update_trail(i)
+
+    def _update_trail(self, i: int) -> None:
+        """The last trail_s seconds as TRAIL_CHUNKS lines, older ones fainter; broken at each
+        slip (a line across it would draw the jump as motion)."""
+        tr = self.track
+        first = int(sample_index(tr.t_s, tr.t_s[i] - self.trail_s))
+        idx = np.arange(i, first - 1, -self.stride)[::-1]
+        bounds = np.linspace(0, idx.size - 1, TRAIL_CHUNKS + 1).round().astype(int)
+        for k, line in enumerate(self.trail):
+            part = idx[bounds[k]:bounds[k + 1] + 1]
+            x, y = tr.x_m[part], tr.y_m[part]
+            crossed = (np.searchsorted(self.slip_index, part[1:], side="right")
+                       - np.searchsorted(self.slip_index, part[:-1], side="right")) > 0
+            if crossed.any():  # NaN between the samples either side of a slip
+                at = np.flatnonzero(crossed) + 1
+                x, y = np.insert(x, at, np.nan), np.insert(y, at, np.nan)
+            line.set_data(x, y)
+
+
+class _Fields:
+    """A line of monospace text whose words are drawn once (into the background) and whose
+    numbers, the `{...}` fields of `template`, are animated Text artists of their own: glyphs
+    are what costs most to draw."""
+
+    def __init__(self, fig, x: float, y: float, size: float, color: str, template: str):
+        import string
+
+        words, specs, columns, column = [], [], [], 0
+        for literal, _, spec, _ in string.Formatter().parse(template):
+            words.append(literal)
+            column += len(literal)
+            if spec is None:
+                continue
+            width = len(format(0.0, spec))
+            specs.append(spec)
+            columns.append(column)
+            words.append(" " * width)
+            column += width
+        line = "".join(words)
+        static = fig.text(x, y, line.replace(" ", "\N{NO-BREAK SPACE}"), fontsize=size,
+                          family="monospace", va="top", color=color)
+        # the advance of one character as drawn (hinting rounds it), as a figure fraction
+        extent = static.get_window_extent(fig.canvas.get_renderer())
+        char = extent.width / len(line) / (fig.get_figwidth() * fig.dpi)
+        self.formats = ["{:" + spec + "}" for spec in specs]
+        self.artists = [fig.text(x + c * char, y, "", fontsize=size, family="monospace",
+                                 va="top", color=color, animated=True) for c in columns]
+
+    def set(self, *values: float) -> None:
+        for artist, fmt, value in zip(self.artists, self.formats, values, strict=True):
+            artist.set_text(fmt.format(float(value)))
+
+
+def _rgb(color) -> tuple[float, float, float]:
+    from matplotlib.colors import to_rgb
+
+    return to_rgb(color)
+
+
+class Scene:
+    """The figure of one animation; `render(t)` is frame t as (height, width, 4) uint8 RGBA."""
+
+    def __init__(self, source: Source, size_px: tuple[int, int] = (1280, 720), grid: bool = False,
+                 trail_s: float = 4.0, span_s: tuple[float, float] | None = None,
+                 speed: float | None = None):
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+
+        width, height = size_px
+        dpi = height / INCHES_HIGH
+        self.size_px = (width, height)
+        self.source, self.speed = source, speed
+        self.fig = Figure(figsize=((width + 0.01) / dpi, (height + 0.01) / dpi), dpi=dpi)
+        self.canvas = FigureCanvasAgg(self.fig)
+        start, stop = span_s if span_s is not None else (0.0, source.end_s)
+        tracks = source.tracks
+        self.colors = [TRACK_COLORS[k % len(TRACK_COLORS)] for k in range(len(tracks))]
+        outline = robot_outline(source.half_track_m, source.wheel_radius_m)
+        self.planes = self._planes(grid and len(tracks) > 1, len(tracks))
+        self.robots: list[_Robot] = []
+        for k, track in enumerate(tracks):
+            ax = self.planes[k if len(self.planes) > 1 else 0]
+            self.robots.append(_Robot(ax, track, self.colors[k], outline, trail_s))
+        for k, ax in enumerate(self.planes):
+            shown = [tracks[k]] if len(self.planes) > 1 else tracks
+            self._plane_background(ax, shown, outline)
+            if len(self.planes) > 1:
+                ax.set_title(tracks[k].label, fontsize=8, color=self.colors[k], pad=2)
+        self.fan_dots = self._fan(self.planes[0]) if source.fan is not None else None
+        self.fig.text(0.015, 0.975, source.title, fontsize=11, va="top", ha="left")
+        self.texts = self._texts()
+        self.bars = self._torque_bars(start, stop)
+        self.cursor = self._strip_chart(start, stop)
+        self.animated = [a for robot in self.robots for a in robot.artists]
+        if self.fan_dots is not None:
+            self.animated.insert(0, self.fan_dots)
+        self.animated += [*[a for f in self.texts for a in f.artists], *[b for pair in self.bars for b in pair], self.cursor]
+        self.canvas.draw()
+        if self.canvas.get_width_height() != (width, height):
+            raise ValueError(f"the canvas is {self.canvas.get_width_height()}, not {size_px}")
+        self.background = self.canvas.copy_from_bbox(self.fig.bbox)
+
+    @property
+    def palette_colors(self) -> list:
+        """The colours of the moving artists (RGB 0..1), for a GIF's palette."""
+        names = [*self.colors, REFERENCE_COLOR, WHEEL_COLOR, CASTER_COLOR, ERROR_COLOR,
+                 SLIP_COLOR, LIMIT_COLOR, FAN_COLOR, "#000000"]
+        return [_rgb(c) for c in names]
+
+    # --- layout -----------------------------------------------------------------------------
+
+    def _planes(self, grid: bool, n: int) -> list:
+        left, right, bottom, top = 0.04, 0.63, 0.06, 0.92
+        if not grid:
+            return [self._plane_axis([left, bottom, right - left, top - bottom])]
+        cols = math.ceil(math.sqrt(n))
+        rows = math.ceil(n / cols)
+        w, h = (right - left) / cols, (top - bottom) / rows
+        return [self._plane_axis([left + (k % cols) * w + 0.005, top - (k // cols + 1) * h
+                                  + 0.005, w - 0.01, h - 0.035]) for k in range(n)]
+
+    def _plane_axis(self, rect):
+        ax = self.fig.add_axes(rect)
+        ax.set_aspect("equal", adjustable="box")
+        ax.tick_params(labelsize=7, length=2, pad=1)
+        return ax
+
+    def _plane_background(self, ax, tracks: list[Track], outline: dict) -> None:
+        ref = tracks[0]
+        ax.plot(ref.x_ref_m, ref.y_ref_m, color=REFERENCE_COLOR, ls="--", lw=1.0, zorder=1)
+        xs = [ref.x_ref_m, *[t.x_m for t in tracks]]
+        ys = [ref.y_ref_m, *[t.y_m for t in tracks]]
+        if self.source.fan is not None:
+            xs.append(self.source.fan.x_m.ravel())
+            ys.append(self.source.fan.y_m.ravel())
+        x, y = np.concatenate(xs), np.concatenate(ys)
+        reach = float(np.abs(outline["heading"]).max()) * 1.5
+        lo_x, hi_x = np.nanmin(x) - reach, np.nanmax(x) + reach
+        lo_y, hi_y = np.nanmin(y) - reach, np.nanmax(y) + reach
+        pad = 0.03 * max(hi_x - lo_x, hi_y - lo_y)
+        ax.set_xlim(lo_x - pad, hi_x + pad)
+        ax.set_ylim(lo_y - pad, hi_y + pad)
+
+    def _fan(self, ax):
+        from matplotlib.collections import LineCollection
+        from matplotlib.lines import Line2D
+
+        fan = self.source.fan
+        paths = [np.column_stack([x[np.isfinite(x)], y[np.isfinite(x)]])
+                 for x, y in zip(fan.x_m, fan.y_m, strict=True)]
+        ax.add_collection(LineCollection(paths, colors=FAN_COLOR, linewidths=0.6, alpha=0.6,
+                                         zorder=2), autolim=False)
+        dots = Line2D([], [], marker="o", ms=3, color=FAN_COLOR, mec="#606060", mew=0.5,
+                      ls="none", animated=True, zorder=3)
+        ax.add_line(dots)
+        return dots
+
+    def _texts(self) -> list:
+        """The time, then per robot its label, position error and torques: the words drawn
+        once into the background, only the numbers redrawn each frame."""
+        few = len(self.robots) <= 3
+        size, step = (9, 0.075) if few else (7, 0.052)
+        fields = [_Fields(self.fig, 0.67, 0.93, 10, "black", "t = {:7.2f} s" + (
+            f"   ({self.speed:g}x)" if self.speed is not None else ""))]
+        for k, robot in enumerate(self.robots):
+            y = 0.88 - k * step
+            self.fig.text(0.67, y, robot.track.label, fontsize=size, family="monospace",
+                          va="top", color=self.colors[k])
+            fields.append(_Fields(self.fig, 0.67, y - step * 0.42, size, self.colors[k],
+                                  "  error {:6.3f} m  R {:7.2f}  L {:7.2f} N m"))
+        return fields
+
+    def _torque_bars(self, start: float, stop: float) -> list:
+        n = len(self.robots)
+        step = 0.075 if n <= 3 else 0.052  # as in _texts
+        top = 0.88 - n * step - 0.03
+        ax = self.fig.add_axes([0.70, 0.40, 0.27, max(0.1, top - 0.40)])
+        limit = self.source.max_wheel_torque_Nm
+        if math.isfinite(limit):
+            scale = 1.15 * limit
+            for side in (-limit, limit):
+                ax.axvline(side, color=LIMIT_COLOR, ls="--", lw=1.0)
+        else:
+            # no limit: the 99th percentile of |torque| over the span (the paper's start asks
+            # for 160 N m for a moment, which would leave every later bar invisible)
+            peak = 0.0
+            for r in self.robots:
+                i0, i1 = r.track.index_at([start, stop])
+                span = slice(int(i0), int(i1) + 1)
+                both = np.abs(np.concatenate([r.track.tau_right_Nm[span],
+                                              r.track.tau_left_Nm[span]]))
+                peak = max(peak, float(np.percentile(both, 99)))
+            scale = 1.1 * peak if peak > 0 else 1.0
+        ax.set_xlim(-scale, scale)
+        ax.set_ylim(-0.6, 2 * n - 0.4)
+        ax.axvline(0.0, color="black", lw=0.6)
+        positions = np.arange(2 * n)[::-1]
+        bars = ax.barh(positions, np.zeros(2 * n), height=0.7, animated=True)
+        ax.set_yticks(positions, ["R", "L"] * n, fontsize=7)
+        ax.tick_params(axis="x", labelsize=7, length=2, pad=1)
+        ax.set_xlabel("wheel torque [N m]" + ("" if math.isfinite(limit) else ", no limit"),
+                      fontsize=7, labelpad=1)
+        rects = list(bars)
+        return [(rects[2 * k], rects[2 * k + 1]) for k in range(n)]
+
+    def _strip_chart(self, start: float, stop: float):
+        ax = self.fig.add_axes([0.70, 0.08, 0.27, 0.22])
+        top = 0.0
+        fan = self.source.fan
+        if fan is not None:
+            j0, j1 = sample_index(fan.t_s, [start, stop])
+            span = slice(int(j0), int(j1) + 1)
+            with np.errstate(all="ignore"):
+                lo = np.nanmin(fan.position_error_m[:, span], axis=0)
+                hi = np.nanmax(fan.position_error_m[:, span], axis=0)
+            ax.fill_between(fan.t_s[span], lo, hi, color=FAN_COLOR, alpha=0.5, lw=0,
+                            label="sampled runs")
+            top = max(top, float(np.nanmax(hi)))
+        for robot, color in zip(self.robots, self.colors, strict=True):
+            tr = robot.track
+            i0, i1 = tr.index_at([start, stop])
+            span = slice(int(i0), int(i1) + 1)
+            ax.plot(tr.t_s[span], tr.position_error_m[span], color=color, lw=0.9)
+            top = max(top, float(tr.position_error_m[span].max()))
+        ax.set_xlim(start, stop)
+        ax.set_ylim(0.0, 1.05 * top if top > 0 else 1.0)
+        ax.tick_params(labelsize=7, length=2, pad=1)
+        ax.set_xlabel("t [s]", fontsize=7, labelpad=1)
+        ax.set_ylabel("position error [m]", fontsize=7, labelpad=1)
+        cursor = ax.axvline(start, color="black", lw=1.0, animated=True)
+        return cursor
+
+    # --- frames -----------------------------------------------------------------------------
+
+    def update(self, t_s: float) -> None:
+        """Move every moving artist to time t_s."""
+        self.texts[0].set(t_s)
+        limit = self.source.max_wheel_torque_Nm
+        for k, robot in enumerate(self.robots):
+            i = int(robot.track.index_at(t_s))
+            robot.update(i)
+            tr = robot.track
+            self.texts[k + 1].set(tr.position_error_m[i], tr.tau_right_Nm[i], tr.tau_left_Nm[i])
+            for bar, tau, saturated in zip(
+                    self.bars[k], (tr.tau_right_Nm[i], tr.tau_left_Nm[i]),
+                    (tr.saturated_right[i], tr.saturated_left[i]), strict=True):
+                bar.set_width(float(tau))
+                at_limit = bool(saturated) or abs(tau) >= limit * (1 - 1e-9)
+                bar.set_facecolor(LIMIT_COLOR if at_limit else self.colors[k])
+        if self.fan_dots is not None:
+            fan = self.source.fan
+            j = int(sample_index(fan.t_s, t_s))
+            self.fan_dots.set_data(fan.x_m[:, j], fan.y_m[:, j])
+        self.cursor.set_xdata([t_s, t_s])
+
+    def render(self, t_s: float) -> np.ndarray:
+        """Frame t_s: (height, width, 4) uint8 RGBA (opaque), a new array."""
+        self.canvas.restore_region(self.background)
+        self.update(t_s)
+        renderer = self.canvas.get_renderer()
+        for artist in self.animated:
+            if artist.get_visible():
+                artist.draw(renderer)
+        return np.array(self.canvas.buffer_rgba())  # one memcpy; dropping alpha costs 5x that
+
+    def frames(self, times_s: Iterable[float]) -> Iterator[np.ndarray]:
+        """A generator of frames, one drawn each time the next is asked for."""
+        for t in times_s:
+            yield self.render(float(t))
+
+    def to_pixel(self, x_m: float, y_m: float, plane: int = 0) -> tuple[float, float]:
+        """(column, row) of a point of the plane in a frame, row 0 at the top."""
+        col, row_up = self.planes[plane].transData.transform((x_m, y_m))
+        return float(col), float(self.size_px[1] - row_up)
