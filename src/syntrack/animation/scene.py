@@ -223,7 +223,8 @@ class Scene:
         self.animated = [a for robot in self.robots for a in robot.artists]
         if self.fan_dots is not None:
             self.animated.insert(0, self.fan_dots)
-        self.animated += [*[a for f in self.texts for a in f.artists], *[b for pair in self.bars for b in pair], self.cursor]
+        self.animated += [a for f in self.texts for a in f.artists]
+        self.animated += [*[b for pair in self.bars for b in pair], self.cursor]
         self.canvas.draw()
         if self.canvas.get_width_height() != (width, height):
             raise ValueError(f"the canvas is {self.canvas.get_width_height()}, not {size_px}")

@@ -28,8 +28,9 @@ _COLUMNS = ("t_s", "x_m", "y_m", "theta_rad", "x_ref_m", "y_ref_m", "position_er
 
 @dataclass(frozen=True)
 class Track:
-    """One robot's run: signals of shape (n,) on the control grid t_s [s]; `saturated` is
-    True where either wheel's actuator is at a limit (torque, voltage or wheel speed)."""
+    """One robot's run: signals of shape (n,) on the control grid t_s [s]; `saturated_right`
+    and `saturated_left` are True where that wheel's actuator is at a limit (torque, voltage
+    or wheel speed)."""
 
     label: str
     t_s: np.ndarray
@@ -52,7 +53,8 @@ class Track:
         right, left = arrays.pop("saturation_right") != 0, arrays.pop("saturation_left") != 0
         end = arrays["t_s"][-1] if arrays["t_s"].size else 0.0
         slips = np.asarray(slip_times_s, dtype=float)
-        return cls(label=label, saturated_right=right, saturated_left=left, slip_times_s=slips[slips <= end], **arrays)
+        return cls(label=label, saturated_right=right, saturated_left=left,
+                   slip_times_s=slips[slips <= end], **arrays)
 
     @property
     def end_s(self) -> float:

@@ -78,9 +78,9 @@ def check_target(out: Path, force: bool) -> Path:
 
 def write_video(out: Path, frames: Iterable[np.ndarray], fmt: str, fps: int,
                 size_px: tuple[int, int], extra_colors: Sequence = ()) -> int:
-    """Write `frames` (each (height, width, 4) uint8 RGBA, alpha ignored) to `out` as fmt ("mp4" | "gif") at
-    `fps`; the number of frames written. `extra_colors` (RGB 0..1) join a GIF's palette.
-    Nothing is left at `out` unless every frame was written."""
+    """Write `frames` (each (height, width, 4) uint8 RGBA, alpha ignored) to `out` as fmt
+    ("mp4" | "gif") at `fps`; the number of frames written. `extra_colors` (RGB 0..1) join
+    a GIF's palette. Nothing is left at `out` unless every frame was written."""
     if fmt not in FORMATS:
         raise UserError(f"--format {fmt!r}: expected one of {', '.join(FORMATS)}")
     out = Path(out)
