@@ -18,6 +18,7 @@ $(STAMP): pyproject.toml requirements.lock
 demo: $(STAMP)
 	$(VENV)/bin/syntrack run paper-square --force --out runs/paper-square
 	$(VENV)/bin/syntrack run paper-eight --force --out runs/paper-eight
+	$(VENV)/bin/syntrack animate runs/paper-eight --to 20 --speed 2 --force
 	@echo "figures and metrics in runs/paper-square and runs/paper-eight"
 
 # Every extra is installed here, so a skipped test fails the run (tests/conftest.py).

@@ -13,7 +13,8 @@ loop, 2e-3 for continuous control against control held over 5 ms steps); the ben
 otherwise. Then, as separate processes (wall time and peak resident memory of the whole
 `syntrack montecarlo` process): a 10 000-run Monte Carlo of paper-eight with its
 disturbances, and a 10^6-run one of 1 s each (200 steps, disturbances on) whose peak must stay
-within 1 GiB. Prints a markdown table with the machine's description and writes it to
+within 1 GiB; and `syntrack animate` of a 100 s run at 4x, 25 fps, 720p (bench/animation.py:
+target <= 30 s for the MP4). Prints a markdown table with the machine's description and writes it to
 bench/results/latest.md. Timings are wall-clock, best of several repeats.
 """
 
@@ -32,6 +33,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+from animation import animation_lines  # noqa: E402
 from continuous import python_control_run, solve_ivp_run  # noqa: E402
 from floor import floor_rate  # noqa: E402
 from plain_python import simulate_plain  # noqa: E402
@@ -233,6 +235,8 @@ def main() -> None:
                      f"{wall:.1f} s wall, peak memory of the process {peak:.0f} MiB "
                      f"({'within' if memory_ok else 'OVER'} the {MC_MEMORY_LIMIT_MIB:.0f} MiB "
                      "bound).")
+    movie_lines, movie_ok = animation_lines(quick=args.quick)
+    lines += movie_lines
     lines.append(f"Continuous-time peers control continuously; syntrack holds the control over "
                  f"each {DT_S * 1e3:g} ms step (as the paper's dt), hence the relative tolerance "
                  f"of {CONTINUOUS_RTOL:g} on the whole trajectory; the plain-Python loop is the "
@@ -242,7 +246,7 @@ def main() -> None:
     out = Path(__file__).resolve().parent / "results"
     out.mkdir(exist_ok=True)
     (out / "latest.md").write_text(text + "\n")
-    if not (agree and memory_ok):
+    if not (agree and memory_ok and movie_ok):
         sys.exit(1)
 
 
