@@ -119,3 +119,23 @@ def test_skips_allowed_under_a_list_of_folders(pytester, monkeypatch):
     result = pytester.runpytest("-q")
     assert result.ret == pytest.ExitCode.TESTS_FAILED
     result.stdout.fnmatch_lines(["*needs_b/test_needs_b.py::test_e: Skipped*"])
+
+
+def test_without_ffmpeg_a_gif_is_written_and_said(tmp_path, monkeypatch, capsys):
+    """Without the video extra: a GIF (Pillow only), a note on stderr, and MP4 refused."""
+    import sys
+
+    from PIL import Image, ImageSequence
+
+    monkeypatch.setitem(sys.modules, "imageio_ffmpeg", None)  # import fails
+    run = tmp_path / "run"
+    assert main(["run", "paper-eight", "--set", "duration_s=4", "--set",
+                 "metrics.steady_from_s=1", "--no-plots", "--quiet", "--out", str(run)]) == 0
+    capsys.readouterr()
+    assert main(["animate", str(run), "--fps", "10", "--size", "240x160"]) == 0
+    assert "writing a GIF" in capsys.readouterr().err
+    with Image.open(run / "animation.gif") as gif:
+        assert gif.size == (240, 160)
+        assert sum(1 for _ in ImageSequence.Iterator(gif)) == 10  # 4 s at 4x and 10 fps
+    assert main(["animate", str(run), "--format", "mp4"]) == 2
+    assert "needs ffmpeg" in capsys.readouterr().err

@@ -1,5 +1,5 @@
-"""The `syntrack` command: one module per command (run, montecarlo, compare, catalogue), each
-adding its parsers; common.py holds what they share.
+"""The `syntrack` command: one module per command (run, montecarlo, compare, animate,
+catalogue), each adding its parsers; common.py holds what they share.
 
 Exit codes: 0 success, 2 bad input (one line on stderr, no traceback), 3 a run that diverged,
 130 interrupted (SIGINT, Ctrl-C), 143 terminated (SIGTERM). Outputs go through
