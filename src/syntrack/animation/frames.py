@@ -35,11 +35,10 @@ def frame_times(end_s: float, speed: float = 4.0, fps: int = 25, from_s: float |
     if not math.isfinite(start) or start < 0:
         raise UserError(f"--from {from_s!r}: expected a time >= 0 s")
     if not math.isfinite(stop) or stop > end_s * (1 + 1e-12):
-        raise UserError(f"--to {to_s!r}: after the run's end ({end_s:g} s)")
+        raise UserError(f"--to {stop:g} s: after the run's end ({end_s:g} s)")
     if not start < stop:
-        what = "--from" if from_s is not None else "the start"
         raise UserError(f"--from {start:g} s is not before --to {stop:g} s" if to_s is not None
-                        else f"{what} {start:g} s is not before the run's end ({end_s:g} s)")
+                        else f"--from {start:g} s is not before the run's end ({end_s:g} s)")
     n = round((stop - start) * fps / speed)
     if n < 1:
         raise UserError(f"--from {start:g} --to {stop:g}: {stop - start:g} s at --speed "

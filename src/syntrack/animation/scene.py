@@ -326,10 +326,13 @@ class Scene:
         ax.axvline(0.0, color="black", lw=0.6)
         positions = np.arange(2 * n)[::-1]
         bars = ax.barh(positions, np.zeros(2 * n), height=0.7, animated=True)
-        ax.set_yticks(positions, ["R", "L"] * n, fontsize=7)
+        if n <= 3:
+            ax.set_yticks(positions, ["R", "L"] * n, fontsize=7)
+        else:  # labels would overlap: the robots' colours tell them apart
+            ax.set_yticks([])
         ax.tick_params(axis="x", labelsize=7, length=2, pad=1)
-        ax.set_xlabel("wheel torque [N m]" + ("" if math.isfinite(limit) else ", no limit"),
-                      fontsize=7, labelpad=1)
+        ax.set_xlabel("wheel torque [N m]" + ("" if math.isfinite(limit) else ", no limit")
+                      + ("" if n <= 3 else "; per robot R above L"), fontsize=7, labelpad=1)
         rects = list(bars)
         return [(rects[2 * k], rects[2 * k + 1]) for k in range(n)]
 

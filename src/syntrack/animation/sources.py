@@ -12,6 +12,7 @@
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -234,7 +235,8 @@ def _montecarlo_source(folder: Path) -> Source:
                         "with --no-plots before worst/ was written?)")
     fan = read_fan(folder / SAMPLES) if (folder / SAMPLES).is_file() else None
     scenario, _ = _scenario_of(folder)
-    n = sum(1 for _ in open(folder / "runs.csv")) - 1
+    summary = folder / "summary.json"
+    n = json.loads(summary.read_text())["runs"] if summary.is_file() else "the"
     title = f"{scenario.name}: worst of {n} runs" + (
         f", {len(fan.runs)} sampled" if fan is not None else "")
     source = _run_source(worst, "montecarlo", folder / "animation", title=title)
