@@ -6,3 +6,5 @@ set of artists (blitting over a background drawn once), `writer` streams frames 
 or to a GIF, `fan` computes and draws a Monte Carlo fan. matplotlib is needed (a core
 dependency); imageio-ffmpeg only for MP4 (the `video` extra).
 """
+
+FORMATS = ("mp4", "gif")  # here, so that the command line names them without importing numpy

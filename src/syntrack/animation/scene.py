@@ -74,7 +74,8 @@ class _Robot:
         self.track, self.outline, self.trail_s = track, outline, trail_s
         dt = float(np.median(np.diff(track.t_s))) if len(track.t_s) > 1 else 1.0
         self.stride = max(1, round(trail_s / dt / TRAIL_POINTS))
-        self.slip_index = sample_index(track.t_s, track.slip_times_s - dt / 2) + 1
+        # the first sample after each slip (the jump lies between it and the one before)
+        self.slip_index = np.searchsorted(track.t_s, track.slip_times_s - dt / 2)
         self.trail = [Line2D([], [], color=color, lw=1.6, alpha=(k + 1) / TRAIL_CHUNKS,
                              animated=True, zorder=3, solid_capstyle="butt")
                       for k in range(TRAIL_CHUNKS)]

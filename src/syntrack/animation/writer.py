@@ -19,9 +19,9 @@ from pathlib import Path
 
 import numpy as np
 
+from syntrack.animation import FORMATS
 from syntrack.errors import UserError
 
-FORMATS = ("mp4", "gif")
 TRANSPARENT = 255  # the GIF palette index kept for "unchanged since the last frame"
 
 

@@ -28,7 +28,7 @@ def non_negative_float(text: str) -> float:
 
 def add_movie_options(p: argparse.ArgumentParser) -> None:
     """--format, --speed, --fps, --from, --to, --size, --grid, --trail (also `run --animate`)."""
-    from syntrack.animation.writer import FORMATS
+    from syntrack.animation import FORMATS
 
     p.add_argument("--format", choices=FORMATS, default=None,
                    help="mp4 (needs the video extra) or gif; default: --out's suffix, else mp4 "
