@@ -306,21 +306,29 @@ def check_first_run(setup: Setup, variations: list[Variation], master_seed: int)
 def _chunk_text(setup: Setup, variations: list[Variation], master_seed: int, start: int,
                 stop: int) -> str:
     """The runs.csv lines of runs start..stop-1 (simulated together), without header."""
-    seeds = [run_seed(master_seed, i) for i in range(start, stop)]
-    values = [sample_values(s, variations) for s in seeds]
-    parts = [_named_components(setup, variations, i, seed, vals)
-             for i, seed, vals in zip(range(start, stop), seeds, values, strict=True)]
-    controllers, plants, noises, initials = (list(c) for c in zip(*parts, strict=True))
-    batch = setup.simulate_batch(
-        record=False, seed=seeds, initial_state=np.array(initials),
-        controller=controllers, plant=plants, torque_noise=noises,
-    )
+    seeds, values, batch = _simulate_runs(setup, variations, master_seed, range(start, stop),
+                                          record=False)
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
     for i, seed, vals, row in zip(range(start, stop), seeds, values, batch.metric_rows(),
                                   strict=True):
         writer.writerow([i, seed, *vals, *(_cell(row[c]) for c in RESULT_COLUMNS)])
     return buffer.getvalue()
+
+
+def _simulate_runs(setup: Setup, variations: list[Variation], master_seed: int, runs,
+                   record: bool):
+    """(seeds, sampled values, BatchResult) of the given run indices, simulated together."""
+    seeds = [run_seed(master_seed, i) for i in runs]
+    values = [sample_values(s, variations) for s in seeds]
+    parts = [_named_components(setup, variations, i, seed, vals)
+             for i, seed, vals in zip(runs, seeds, values, strict=True)]
+    controllers, plants, noises, initials = (list(c) for c in zip(*parts, strict=True))
+    batch = setup.simulate_batch(
+        record=record, seed=seeds, initial_state=np.array(initials),
+        controller=controllers, plant=plants, torque_noise=noises,
+    )
+    return seeds, values, batch
 
 
 def _append_whole(file: io.RawIOBase, data: bytes) -> None:
@@ -402,14 +410,7 @@ def record_samples(setup: Setup, variations: list[Variation], master_seed: int,
     with open(path, "w", newline="") as file:
         for start in range(0, len(runs), RECORD_CHUNK_RUNS):
             chunk = runs[start:start + RECORD_CHUNK_RUNS]
-            seeds = [run_seed(master_seed, i) for i in chunk]
-            values = [sample_values(seed, variations) for seed in seeds]
-            parts = [_named_components(setup, variations, i, seed, vals)
-                     for i, seed, vals in zip(chunk, seeds, values, strict=True)]
-            controllers, plants, noises, initials = (list(c) for c in zip(*parts, strict=True))
-            batch = setup.simulate_batch(
-                record=True, seed=seeds, initial_state=np.array(initials),
-                controller=controllers, plant=plants, torque_noise=noises)
+            seeds, _, batch = _simulate_runs(setup, variations, master_seed, chunk, record=True)
             frames = []
             for j, (i, seed) in enumerate(zip(chunk, seeds, strict=True)):
                 run = batch.run(j)
