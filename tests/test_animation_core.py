@@ -139,3 +139,33 @@ def test_without_ffmpeg_a_gif_is_written_and_said(tmp_path, monkeypatch, capsys)
         assert sum(1 for _ in ImageSequence.Iterator(gif)) == 10  # 4 s at 4x and 10 fps
     assert main(["animate", str(run), "--format", "mp4"]) == 2
     assert "needs ffmpeg" in capsys.readouterr().err
+
+
+def test_torque_bars_turn_red_at_the_limit_and_slips_show_once_they_happened():
+    from matplotlib.colors import to_hex
+
+    from syntrack.animation.scene import LIMIT_COLOR, TRACK_COLORS, Scene
+    from syntrack.animation.sources import load_source
+
+    source = load_source("paper-eight", ["robot.max_wheel_torque_Nm=10", "duration_s=10",
+                                         "metrics.steady_from_s=2"])
+    track = source.tracks[0]
+    scene = Scene(source, (320, 180))
+    robot, (right, left) = scene.robots[0], scene.bars[0]
+    at_limit = np.flatnonzero(track.saturated_right)
+    free = np.flatnonzero(~track.saturated_right & ~track.saturated_left
+                          & (np.abs(track.tau_right_Nm) < 9.9))
+    assert at_limit.size and free.size
+    for i, red in ((at_limit[0], True), (free[-1], False)):
+        scene.render(float(track.t_s[i]))
+        assert right.get_width() == track.tau_right_Nm[i]
+        assert to_hex(right.get_facecolor()) == (LIMIT_COLOR if red else TRACK_COLORS[0])
+    assert [round(t, 6) for t, _, _ in robot.slips] == [4.0]  # the 10 s run's one slip
+    _, jump, cross = robot.slips[0]
+    scene.render(3.9)
+    assert not jump.get_visible() and not cross.get_visible()
+    scene.render(4.0)
+    assert jump.get_visible() and cross.get_visible()
+    i = int(track.index_at(4.0))
+    assert np.hypot(track.x_m[i] - track.x_m[i - 1], track.y_m[i] - track.y_m[i - 1]) > 0.5
+    assert cross.get_xdata()[0] == track.x_m[i]  # the cross where the robot landed
