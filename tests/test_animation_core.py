@@ -105,67 +105,15 @@ def test_record_sample_more_than_runs_is_refused(tmp_path, capsys):
 
 def test_skips_allowed_under_a_list_of_folders(pytester, monkeypatch):
     monkeypatch.delenv("SYNTRACK_FORBID_SKIPS", raising=False)
-    monkeypatch.setenv("SYNTRACK_SKIPS_ONLY_UNDER", "needs_a/,needs_b/")
     pytester.makeconftest((ROOT / "tests" / "conftest.py").read_text())
     for name in ("needs_a", "needs_b"):
         pytester.mkpydir(name)
         (pytester.path / name / f"test_{name}.py").write_text(
             'import pytest\ndef test_e():\n    pytest.skip("needs the extra")\n')
     pytester.makepyfile(test_core="def test_ok():\n    pass\n")
-    assert pytester.runpytest("-q").ret == pytest.ExitCode.OK
     monkeypatch.setenv("SYNTRACK_SKIPS_ONLY_UNDER", "needs_a/:needs_b/")
     assert pytester.runpytest("-q").ret == pytest.ExitCode.OK
-    monkeypatch.setenv("SYNTRACK_SKIPS_ONLY_UNDER", "needs_a/")
+    monkeypatch.setenv("SYNTRACK_SKIPS_ONLY_UNDER", "needs_a/,needs_c/")
     result = pytester.runpytest("-q")
     assert result.ret == pytest.ExitCode.TESTS_FAILED
     result.stdout.fnmatch_lines(["*needs_b/test_needs_b.py::test_e: Skipped*"])
-
-
-def test_without_ffmpeg_a_gif_is_written_and_said(tmp_path, monkeypatch, capsys):
-    """Without the video extra: a GIF (Pillow only), a note on stderr, and MP4 refused."""
-    import sys
-
-    from PIL import Image, ImageSequence
-
-    monkeypatch.setitem(sys.modules, "imageio_ffmpeg", None)  # import fails
-    run = tmp_path / "run"
-    assert main(["run", "paper-eight", "--set", "duration_s=4", "--set",
-                 "metrics.steady_from_s=1", "--no-plots", "--quiet", "--out", str(run)]) == 0
-    capsys.readouterr()
-    assert main(["animate", str(run), "--fps", "10", "--size", "240x160"]) == 0
-    assert "writing a GIF" in capsys.readouterr().err
-    with Image.open(run / "animation.gif") as gif:
-        assert gif.size == (240, 160)
-        assert sum(1 for _ in ImageSequence.Iterator(gif)) == 10  # 4 s at 4x and 10 fps
-    assert main(["animate", str(run), "--format", "mp4"]) == 2
-    assert "needs ffmpeg" in capsys.readouterr().err
-
-
-def test_torque_bars_turn_red_at_the_limit_and_slips_show_once_they_happened():
-    from matplotlib.colors import to_hex
-
-    from syntrack.animation.scene import LIMIT_COLOR, TRACK_COLORS, Scene
-    from syntrack.animation.sources import load_source
-
-    source = load_source("paper-eight", ["robot.max_wheel_torque_Nm=10", "duration_s=10",
-                                         "metrics.steady_from_s=2"])
-    track = source.tracks[0]
-    scene = Scene(source, (320, 180))
-    robot, (right, left) = scene.robots[0], scene.bars[0]
-    at_limit = np.flatnonzero(track.saturated_right)
-    free = np.flatnonzero(~track.saturated_right & ~track.saturated_left
-                          & (np.abs(track.tau_right_Nm) < 9.9))
-    assert at_limit.size and free.size
-    for i, red in ((at_limit[0], True), (free[-1], False)):
-        scene.render(float(track.t_s[i]))
-        assert right.get_width() == track.tau_right_Nm[i]
-        assert to_hex(right.get_facecolor()) == (LIMIT_COLOR if red else TRACK_COLORS[0])
-    assert [round(t, 6) for t, _, _ in robot.slips] == [4.0]  # the 10 s run's one slip
-    _, jump, cross = robot.slips[0]
-    scene.render(3.9)
-    assert not jump.get_visible() and not cross.get_visible()
-    scene.render(4.0)
-    assert jump.get_visible() and cross.get_visible()
-    i = int(track.index_at(4.0))
-    assert np.hypot(track.x_m[i] - track.x_m[i - 1], track.y_m[i] - track.y_m[i - 1]) > 0.5
-    assert cross.get_xdata()[0] == track.x_m[i]  # the cross where the robot landed

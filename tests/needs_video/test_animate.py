@@ -169,12 +169,13 @@ def test_compare_folder_overlay_and_grid(iio, tmp_path, capsys):
 def test_montecarlo_folder_and_run_animate(iio, tmp_path):
     mc = tmp_path / "mc"
     assert main(["montecarlo", "paper-eight", *SHORT, "--runs", "6", "--record-sample", "3",
-                 "--vary", "initial.y_m=uniform:1,3", "--quiet", "--out", str(mc)]) == 0
+                 "--vary", "initial.y_m=uniform:1,3", "--no-plots", "--quiet", "--out",
+                 str(mc)]) == 0
     source = load_folder(mc)
     assert source.fan is not None and list(source.fan.runs) == [0, 2, 4]
     assert animate(mc, "--fps", 5, "--size", "320x180") == 0
     assert iio.imread(mc / "animation.mp4", index=None).shape == (10, 180, 320, 3)
     run = tmp_path / "run"
-    assert main(["run", "paper-eight", *SHORT, "--no-plots", "--quiet", "--animate", "gif",
+    assert main(["run", "paper-eight", *SHORT, "--no-plots", "--quiet", "--animate",
                  "--out", str(run)]) == 0
-    assert iio.imread(run / "animation.gif", index=None).shape == (50, 720, 1280, 3)
+    assert iio.imread(run / "animation.mp4", index=None).shape == (50, 720, 1280, 3)
