@@ -117,3 +117,23 @@ def test_skips_allowed_under_a_list_of_folders(pytester, monkeypatch):
     result = pytester.runpytest("-q")
     assert result.ret == pytest.ExitCode.TESTS_FAILED
     result.stdout.fnmatch_lines(["*needs_b/test_needs_b.py::test_e: Skipped*"])
+
+
+def test_an_interrupted_video_leaves_no_file_and_no_folder(tmp_path):
+    from syntrack.animation.writer import write_video
+
+    def frames():
+        for _ in range(3):
+            yield np.full((90, 160, 4), 255, np.uint8)
+        raise KeyboardInterrupt
+
+    out = tmp_path / "new" / "folder" / "a.gif"
+    with pytest.raises(KeyboardInterrupt):
+        write_video(out, frames(), "gif", 10, (160, 90))
+    assert list(tmp_path.iterdir()) == []
+    (tmp_path / "keep").mkdir()
+    (tmp_path / "keep" / "a.gif").write_bytes(b"earlier")
+    with pytest.raises(KeyboardInterrupt):
+        write_video(tmp_path / "keep" / "a.gif", frames(), "gif", 10, (160, 90))
+    assert [p.name for p in (tmp_path / "keep").iterdir()] == ["a.gif"]
+    assert (tmp_path / "keep" / "a.gif").read_bytes() == b"earlier"

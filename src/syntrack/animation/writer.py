@@ -84,18 +84,27 @@ def write_video(out: Path, frames: Iterable[np.ndarray], fmt: str, fps: int,
     if fmt not in FORMATS:
         raise UserError(f"--format {fmt!r}: expected one of {', '.join(FORMATS)}")
     out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
+    created = [p for p in reversed(out.parents) if not p.exists()]  # outermost first
     partial = out.parent / f".{out.name}.partial-{os.getpid()}{out.suffix or '.' + fmt}"
+    done = False
     try:
+        out.parent.mkdir(parents=True, exist_ok=True)
         if fmt == "mp4":
             count = _write_mp4(partial, iter(frames), fps, size_px)
         else:
             count = _write_gif(partial, iter(frames), fps, size_px, extra_colors)
         os.replace(partial, out)
+        done = True
     except OSError as exc:
         raise UserError(f"--out {out}: cannot write: {exc.strerror or exc}") from None
     finally:
         partial.unlink(missing_ok=True)
+        if not done:  # failed or interrupted: no folder left behind either
+            for folder in reversed(created):
+                try:
+                    folder.rmdir()
+                except OSError:
+                    break
     return count
 
 
