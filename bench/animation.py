@@ -5,11 +5,13 @@
 Measured in one process: the whole MP4 (frames drawn one at a time and streamed to ffmpeg;
 target <= 30 s on the project's 2-core machine), the same as a GIF, and the drawing alone,
 per frame, of the blitted fixed artist set against redrawing the whole figure each frame (the
-same Scene with every artist drawn by canvas.draw()), side by side.
+same Scene with every artist drawn by canvas.draw()), side by side; and the resident memory
+from frame 100 to the last while an MP4 is written (the frames are streamed, so it stays flat).
 """
 
 from __future__ import annotations
 
+import os
 import sys
 import tempfile
 import time
@@ -21,30 +23,58 @@ from syntrack.animation.frames import frame_times
 from syntrack.animation.movie import MovieOptions, make_movie
 from syntrack.animation.scene import Scene
 from syntrack.animation.sources import load_source
+from syntrack.animation.writer import write_video
 
 TARGET_S = 30.0
 SIZE_PX = (1280, 720)
-PER_FRAME_SAMPLE = 60  # frames timed for the per-frame comparison
+PER_FRAME_SAMPLE = 30  # frames timed for the per-frame comparison, best of REPEATS
+REPEATS = 3
 
 
 def _full_redraw_s(source, times) -> float:
     scene = Scene(source, SIZE_PX, speed=4.0)
     for artist in scene.animated:
         artist.set_animated(False)
-    started = time.perf_counter()
-    for t in times:
-        scene.update(float(t))
-        scene.canvas.draw()
-        np.array(scene.canvas.buffer_rgba())
-    return (time.perf_counter() - started) / len(times)
+    best = float("inf")
+    for _ in range(REPEATS):
+        started = time.perf_counter()
+        for t in times:
+            scene.update(float(t))
+            scene.canvas.draw()
+            np.array(scene.canvas.buffer_rgba())
+        best = min(best, (time.perf_counter() - started) / len(times))
+    return best
 
 
 def _blitted_s(source, times) -> float:
     scene = Scene(source, SIZE_PX, speed=4.0)
-    started = time.perf_counter()
-    for t in times:
-        scene.render(float(t))
-    return (time.perf_counter() - started) / len(times)
+    best = float("inf")
+    for _ in range(REPEATS):
+        started = time.perf_counter()
+        for t in times:
+            scene.render(float(t))
+        best = min(best, (time.perf_counter() - started) / len(times))
+    return best
+
+
+def _rss_mib() -> float:
+    with open("/proc/self/statm") as f:
+        return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
+
+
+def _rss_growth_mib(source, times, folder: Path) -> float:
+    """Resident memory [MiB] after the last frame less after frame 100, writing an MP4."""
+    scene = Scene(source, SIZE_PX, speed=4.0)
+    rss = {}
+
+    def frames():
+        for k, frame in enumerate(scene.frames(times)):
+            if k in (100, len(times) - 1):
+                rss[k] = _rss_mib()
+            yield frame
+
+    write_video(folder / "rss.mp4", frames(), "mp4", 25, SIZE_PX)
+    return rss[len(times) - 1] - rss[100]
 
 
 def animation_lines(quick: bool = False) -> tuple[list[str], bool]:
@@ -64,6 +94,9 @@ def animation_lines(quick: bool = False) -> tuple[list[str], bool]:
                          f"({out.stat().st_size / 2**20:.1f} MiB)"
                          + (f", {'within' if walls[fmt] <= TARGET_S else 'OVER'} the "
                             f"{TARGET_S:.0f} s target." if fmt == "mp4" else "."))
+        growth = _rss_growth_mib(source, times, Path(folder))
+        lines.append(f"Resident memory from frame 100 to frame {len(times)} of that MP4: "
+                     f"{growth:+.1f} MiB (frames streamed one at a time).")
     sample = times[::max(1, len(times) // PER_FRAME_SAMPLE)][:PER_FRAME_SAMPLE]
     blit, full = _blitted_s(source, sample), _full_redraw_s(source, sample)
     lines.append(f"Drawing one 720p frame: {blit * 1e3:.1f} ms blitted (fixed artist set "
