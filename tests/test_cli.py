@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from syntrack import cli
+from syntrack import cli, compare
 from syntrack.cli import main
 from syntrack.results import SIGNALS
 
@@ -287,7 +287,7 @@ def test_compare_on_a_shaped_scenario_leaves_out_the_finite_difference_variant(t
         capsys.readouterr())
     names = list(pd.read_csv(out / "comparison.csv")["controller"])
     assert "cascade-synergetic-fd" not in names and "cascade-synergetic" in names
-    assert len(names) == len(set(names)) == 5
+    assert len(names) == len(set(names)) == len(compare.CONTROLLERS) - 1
     capsys.readouterr()
     assert main(["compare", "mujoco-square", *shaped, "--controllers", "cascade-synergetic-fd",
                  "--out", str(tmp_path / "fd")]) == 2

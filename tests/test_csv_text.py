@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 from syntrack import scenario as sc
-from syntrack.csv_text import float_columns_csv
+from syntrack.csv_text import float_columns_csv, float_columns_csv_blocks
 
 FLOATS = st.floats(allow_nan=True, allow_infinity=True, allow_subnormal=True, width=64)
 
@@ -32,10 +32,21 @@ def test_edge_values_give_pandas_bytes():
     assert float_columns_csv(columns) == _pandas_csv(columns)
 
 
-def test_a_run_gives_pandas_bytes():
+def test_a_run_gives_pandas_bytes(tmp_path):
     scenario, label = sc.load("paper-eight", ["duration_s=2", "metrics.steady_from_s=1"])
     result = sc.Setup.of(scenario, label).simulate()
-    assert result.csv_text() == result.to_pandas().to_csv(index=False)
+    result.write_csv(tmp_path / "timeseries.csv")
+    assert (tmp_path / "timeseries.csv").read_bytes() == (
+        result.to_pandas().to_csv(index=False).encode())
+
+
+@pytest.mark.parametrize("rows_per_block", [1, 3, 7, 100])
+def test_blocks_join_to_the_same_text_whatever_their_size(rows_per_block):
+    values = np.linspace(-1.0, 1.0, 17)
+    values[[2, 9]] = np.nan
+    columns = {"a": values, "b": values * 1e-7}
+    text = "".join(float_columns_csv_blocks(columns, rows_per_block))
+    assert text == _pandas_csv(columns)
 
 
 def test_refuses_what_it_cannot_write_as_pandas_would():

@@ -105,9 +105,10 @@ def test_register_refuses_clashes():
         registry.gain(1.0, "s", scale="cubic")
 
 
-def test_cli_help_and_compare_read_the_registry(capsys):
+def test_cli_help_and_compare_read_the_registry(capsys, monkeypatch):
     from syntrack.cli import main
 
+    monkeypatch.setenv("COLUMNS", "1000")  # no wrapping inside a hyphenated name
     with pytest.raises(SystemExit):
         main(["compare", "--help"])
     text = " ".join(capsys.readouterr().out.split())
@@ -163,7 +164,7 @@ class _NoUnit:
 def pd_kind():
     kind = registry.register(registry.ControllerKind(
         "cascade-pd", CTRL_CASCADE_PD, CascadePD, "PD velocity loops (worked example).",
-        compare_name="cascade-pd", compare_rank=60))
+        compare_name="cascade-pd", compare_rank=1000))  # after every built-in kind
     yield kind
     registry.unregister("cascade-pd")
     assert "cascade-pd" not in registry.names()

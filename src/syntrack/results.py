@@ -211,11 +211,12 @@ class RunResult:
 
         return pd.DataFrame({name: self.signals[name] for name in SIGNALS})
 
-    def csv_text(self) -> str:
-        """timeseries.csv: the bytes `to_pandas().to_csv(index=False)` gives, without pandas."""
-        from syntrack.csv_text import float_columns_csv
+    def write_csv(self, path) -> None:
+        """Write timeseries.csv: the bytes `to_pandas().to_csv(index=False)` gives, without
+        pandas, in blocks of rows (memory does not grow with the run's length)."""
+        from syntrack.csv_text import write_float_columns_csv
 
-        return float_columns_csv({name: self.signals[name] for name in SIGNALS})
+        write_float_columns_csv(path, {name: self.signals[name] for name in SIGNALS})
 
 
 @dataclass(frozen=True)

@@ -39,7 +39,7 @@ def write_run(result, scenario, out: Path, plots: bool) -> list[Path]:
     metrics = {"scenario": scenario.name, "steady_from_s": scenario.metrics.steady_from_s,
                **result.metrics.to_dict()}
     written[1].write_text(json.dumps(metrics, indent=2) + "\n")
-    written[2].write_text(result.csv_text())
+    result.write_csv(written[2])
     if plots:
         from syntrack.plotting import save_figures
 
