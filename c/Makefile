@@ -107,6 +107,8 @@ clean:
 # `make -C c vectors` regenerates them all (tests/test_c_library.py checks two are the same).
 SYNTRACK ?= ../.venv/bin/syntrack
 EXPORT   := $(SYNTRACK) export-vectors --force --head 40 --pairs 20
+# the integral kinds' files: fewer rows (they add pairs where anti-windup held the integrators)
+EXPORT_SHORT := $(SYNTRACK) export-vectors --force --head 20 --pairs 10
 vectors:
 	$(EXPORT) paper-square --out tests/vectors/paper-square.txt
 	$(EXPORT) paper-eight --out tests/vectors/paper-eight.txt
@@ -121,3 +123,12 @@ vectors:
 	  --out tests/vectors/finite-difference-square.txt
 	$(EXPORT) paper-eight --set controller.kind=kinematic --set plant=kinematic \
 	  --set disturbance.torque_noise.enabled=false --out tests/vectors/kinematic-eight.txt
+	$(EXPORT_SHORT) paper-eight --set controller.kind=cascade-synergetic-integral \
+	  --out tests/vectors/integral-eight.txt
+	$(EXPORT_SHORT) paper-eight --set controller.kind=cascade-synergetic-integral \
+	  --set robot.max_wheel_torque_Nm=10 --out tests/vectors/integral-eight-saturated.txt
+	$(EXPORT_SHORT) paper-eight --set controller.kind=cascade-synergetic-bounded \
+	  --set robot.max_wheel_torque_Nm=10 --out tests/vectors/bounded-eight-saturated.txt
+	$(EXPORT_SHORT) paper-square --set controller.kind=cascade-synergetic-bounded \
+	  --set controller.attractor=rational --set robot.max_wheel_torque_Nm=10 \
+	  --out tests/vectors/bounded-rational-square.txt

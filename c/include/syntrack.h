@@ -5,7 +5,8 @@
  * kernels) computes it: pose error (eq. 12), the Lyapunov kinematic law (eq. 19) and V
  * (eq. 17), the analytic v_c', omega_c' (erratum 6) or a backward difference, the optional
  * command shaping with its exact rate, one of the cascade inner loops (synergetic eq. 25
- * corrected, PI with anti-windup, backstepping computed torque, sliding mode) through the
+ * corrected, PI with anti-windup, backstepping computed torque, sliding mode, the synergetic
+ * loop with integral macro-variables and its bounded-attractor variant) through the
  * inverse dynamics of eq. (9), the torque split and the per-wheel torque limit.
  *
  * No dynamic memory, no global state, no I/O; depends on <math.h> only; reentrant (every
@@ -52,8 +53,16 @@ typedef enum {
     SYN_KIND_SYNERGETIC = 1,       /* the paper's cascade, eq. (25) corrected */
     SYN_KIND_PI = 2,               /* PI velocity loops, feedforward, back-calculation */
     SYN_KIND_COMPUTED_TORQUE = 3,  /* backstepping computed torque (Fierro & Lewis) */
-    SYN_KIND_SMC = 4               /* sliding mode with a boundary layer */
+    SYN_KIND_SMC = 4,              /* sliding mode with a boundary layer */
+    SYN_KIND_SYNERGETIC_INTEGRAL = 5, /* integral macro-variables psi = e + lambda z */
+    SYN_KIND_SYNERGETIC_BOUNDED = 6   /* the same with a bounded attractor per wheel */
 } syn_kind_t;
+
+/* The bounded kind's attractor phi (controllers/synergetic_bounded.py ATTRACTORS). */
+typedef enum {
+    SYN_ATTRACTOR_TANH = 0,    /* phi(chi) = room tanh(chi / room) */
+    SYN_ATTRACTOR_RATIONAL = 1 /* phi(chi) = room chi / (room + |chi|) */
+} syn_attractor_t;
 
 typedef enum {
     SYN_DERIVATIVE_ANALYTIC = 0,          /* v_c', omega_c' through the error dynamics (16) */
@@ -84,6 +93,12 @@ typedef enum {
     SYN_BAD_SMC_ETA_OMEGA,
     SYN_BAD_SMC_BOUNDARY_V,
     SYN_BAD_SMC_BOUNDARY_OMEGA,
+    SYN_BAD_SI_T_V_S,
+    SYN_BAD_SI_T_OMEGA_S,
+    SYN_BAD_SI_LAMBDA_V,
+    SYN_BAD_SI_LAMBDA_OMEGA,
+    SYN_BAD_SI_ANTI_WINDUP,
+    SYN_BAD_SI_ATTRACTOR,
     SYN_BAD_MODEL_CHASSIS_MASS,
     SYN_BAD_MODEL_COM_OFFSET,
     SYN_BAD_MODEL_WHEEL_RADIUS,
@@ -146,6 +161,13 @@ typedef struct {
         syn_real_t lambda_rad_s, eta_v_m_s2, eta_omega_rad_s2;
         syn_real_t boundary_v_m_s, boundary_omega_rad_s;
     } smc;
+    struct {                         /* SYN_KIND_SYNERGETIC_INTEGRAL and _BOUNDED */
+        syn_real_t T_v_s, T_omega_s;               /* the attractor's time constants [s] */
+        syn_real_t lambda_v_rad_s, lambda_omega_rad_s; /* integral rate: integral_ratio / T */
+        int anti_windup;             /* 0 or 1: conditional integration vs model's limit */
+        int attractor;               /* syn_attractor_t: the bounded kind's phi (the integral
+                                        kind ignores it) */
+    } synergetic_integral;
     syn_model_t model;               /* what a torque law believes about the robot */
     syn_shaping_t shaping;
     syn_real_t max_wheel_torque_Nm;  /* per-wheel limit of the output torque; INFINITY none */
@@ -180,7 +202,8 @@ typedef struct {
 typedef struct {
     syn_real_t prev_v_c_m_s, prev_omega_c_rad_s;  /* finite-difference memory */
     int has_prev;
-    syn_real_t int_v_Nm, int_omega_Nm;            /* PI integrators */
+    syn_real_t int_v_Nm, int_omega_Nm;            /* PI integrators [N m]; the integral and
+                                                     bounded kinds' z_v [m], z_omega [rad] */
     syn_real_t shaped_v_m_s, shaped_omega_rad_s;  /* the shaped command (v_s, omega_s) */
     int shaped_init;                              /* 0 until the first shaped step */
 } syn_memory_t;

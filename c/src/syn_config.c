@@ -128,6 +128,29 @@ static syn_status_t check_inner_loop(const syn_config_t *c)
             return SYN_BAD_SMC_BOUNDARY_OMEGA;
         }
         return SYN_OK;
+    case SYN_KIND_SYNERGETIC_INTEGRAL:
+    case SYN_KIND_SYNERGETIC_BOUNDED:
+        if (!positive(c->synergetic_integral.T_v_s)) {
+            return SYN_BAD_SI_T_V_S;
+        }
+        if (!positive(c->synergetic_integral.T_omega_s)) {
+            return SYN_BAD_SI_T_OMEGA_S;
+        }
+        if (!positive(c->synergetic_integral.lambda_v_rad_s)) {
+            return SYN_BAD_SI_LAMBDA_V;
+        }
+        if (!positive(c->synergetic_integral.lambda_omega_rad_s)) {
+            return SYN_BAD_SI_LAMBDA_OMEGA;
+        }
+        if (!flag(c->synergetic_integral.anti_windup)) {
+            return SYN_BAD_SI_ANTI_WINDUP;
+        }
+        if (c->kind == SYN_KIND_SYNERGETIC_BOUNDED
+            && !(c->synergetic_integral.attractor == SYN_ATTRACTOR_TANH
+                 || c->synergetic_integral.attractor == SYN_ATTRACTOR_RATIONAL)) {
+            return SYN_BAD_SI_ATTRACTOR;
+        }
+        return SYN_OK;
     default:
         return SYN_BAD_KIND;
     }
@@ -138,7 +161,8 @@ static syn_status_t check_config(const syn_config_t *c)
     syn_status_t status;
     if (!(c->kind == SYN_KIND_KINEMATIC || c->kind == SYN_KIND_SYNERGETIC
           || c->kind == SYN_KIND_PI || c->kind == SYN_KIND_COMPUTED_TORQUE
-          || c->kind == SYN_KIND_SMC)) {
+          || c->kind == SYN_KIND_SMC || c->kind == SYN_KIND_SYNERGETIC_INTEGRAL
+          || c->kind == SYN_KIND_SYNERGETIC_BOUNDED)) {
         return SYN_BAD_KIND;
     }
     if (!positive(c->dt_s)) {
@@ -221,6 +245,12 @@ const char *syn_status_name(syn_status_t status)
         "smc.eta_omega_rad_s2",
         "smc.boundary_v_m_s",
         "smc.boundary_omega_rad_s",
+        "synergetic_integral.T_v_s",
+        "synergetic_integral.T_omega_s",
+        "synergetic_integral.lambda_v_rad_s",
+        "synergetic_integral.lambda_omega_rad_s",
+        "synergetic_integral.anti_windup",
+        "synergetic_integral.attractor",
         "model.chassis_mass_kg",
         "model.com_offset_m",
         "model.wheel_radius_m",
@@ -305,6 +335,12 @@ void syn_config_default(syn_config_t *config)
     c.smc.eta_omega_rad_s2 = SYN_K(5.4);
     c.smc.boundary_v_m_s = SYN_K(0.02);
     c.smc.boundary_omega_rad_s = SYN_K(0.5);
+    c.synergetic_integral.T_v_s = SYN_K(0.1);
+    c.synergetic_integral.T_omega_s = SYN_K(0.1);
+    c.synergetic_integral.lambda_v_rad_s = SYN_K(20.0); /* integral_ratio 2 / T */
+    c.synergetic_integral.lambda_omega_rad_s = SYN_K(20.0);
+    c.synergetic_integral.anti_windup = 1;
+    c.synergetic_integral.attractor = SYN_ATTRACTOR_TANH;
     (void)syn_model_from_robot(&c.model, SYN_K(27.0), SYN_K(0.5), SYN_K(0.732), SYN_K(0.0025),
                                SYN_K(0.0012), SYN_K(0.05), SYN_K(0.0975), SYN_K(0.164),
                                SYN_K(INFINITY));

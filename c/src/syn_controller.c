@@ -1,7 +1,8 @@
 /*
  * One control period of the cascade, in the floating-point order of the simulator's kernels:
  * controllers/kinematic.py, dispatch.py (control_step, command_rates), shaping.py,
- * synergetic.py, baselines.py, models.py (inverse_dynamics, wheel_torques, saturate) and the
+ * synergetic.py, baselines.py, synergetic_integral.py, synergetic_bounded.py, models.py
+ * (inverse_dynamics, wheel_torques, body_torques, saturate) and the
  * torque limit of closed_loop.py (actuators.clip_torque). Each function below names the one
  * it mirrors; a change there must be made here too (the golden vectors catch a difference).
  */
@@ -132,6 +133,121 @@ static void inverse_dynamics(const syn_model_t *p, syn_real_t v, syn_real_t omeg
     *tau_omega = r_over_l * p->angular_inertia_kgm2 * domega + r_over_l * mcd * v * omega;
 }
 
+/* synergetic_integral.integral_accelerations: (v', omega') that put psi on T psi' + psi = 0,
+ * with z' = e (integrating) or z' = 0 */
+static void integral_accelerations(const syn_config_t *c, syn_real_t e_v, syn_real_t e_omega,
+                                   syn_real_t psi_v, syn_real_t psi_omega, syn_real_t dv_c,
+                                   syn_real_t domega_c, int integrating, syn_real_t *dv,
+                                   syn_real_t *domega)
+{
+    if (integrating) {
+        *dv = dv_c - c->synergetic_integral.lambda_v_rad_s * e_v
+              - psi_v / c->synergetic_integral.T_v_s;
+        *domega = domega_c - c->synergetic_integral.lambda_omega_rad_s * e_omega
+                  - psi_omega / c->synergetic_integral.T_omega_s;
+        return;
+    }
+    *dv = dv_c - psi_v / c->synergetic_integral.T_v_s;
+    *domega = domega_c - psi_omega / c->synergetic_integral.T_omega_s;
+}
+
+/* synergetic_integral.fits: both wheel torques of (tau_v, tau_omega) within +-limit */
+static int fits(syn_real_t tau_v, syn_real_t tau_omega, syn_real_t limit)
+{
+    return SYN_FABS(tau_v) + SYN_FABS(tau_omega) <= SYN_K(2.0) * limit;
+}
+
+/* synergetic_integral.integral_torques: the integral law; m's integrators z advance one step
+ * (explicit Euler) unless anti-windup stops them */
+static void integral_torques(const syn_config_t *c, syn_memory_t *m, syn_real_t v,
+                             syn_real_t omega, syn_real_t v_c, syn_real_t omega_c,
+                             syn_real_t dv_c, syn_real_t domega_c, syn_real_t *tau_v,
+                             syn_real_t *tau_omega)
+{
+    /* integral_macro_variables: e and psi = e + lambda z */
+    syn_real_t e_v = v - v_c;
+    syn_real_t e_omega = omega - omega_c;
+    syn_real_t psi_v = e_v + c->synergetic_integral.lambda_v_rad_s * m->int_v_Nm;
+    syn_real_t psi_omega = e_omega + c->synergetic_integral.lambda_omega_rad_s * m->int_omega_Nm;
+    syn_real_t dv, domega;
+    integral_accelerations(c, e_v, e_omega, psi_v, psi_omega, dv_c, domega_c, 1, &dv, &domega);
+    inverse_dynamics(&c->model, v, omega, dv, domega, tau_v, tau_omega);
+    if (c->synergetic_integral.anti_windup
+        && !fits(*tau_v, *tau_omega, c->model.max_wheel_torque_Nm)) {
+        integral_accelerations(c, e_v, e_omega, psi_v, psi_omega, dv_c, domega_c, 0, &dv,
+                               &domega);
+        inverse_dynamics(&c->model, v, omega, dv, domega, tau_v, tau_omega);
+        return;
+    }
+    m->int_v_Nm += c->dt_s * e_v;
+    m->int_omega_Nm += c->dt_s * e_omega;
+}
+
+/* synergetic_bounded.bounded_feedback: phi(chi) [N m] for one wheel, room the distance from
+ * the feedforward to the limit on the side -chi pushes, at least MIN_FEEDBACK_SHARE of it */
+static syn_real_t bounded_feedback(syn_real_t ff_wheel, syn_real_t chi, syn_real_t limit,
+                                   int rational)
+{
+    syn_real_t room = chi > SYN_K(0.0) ? limit + ff_wheel : limit - ff_wheel;
+    syn_real_t least = SYN_K(0.1) * limit;
+    if (least > room) { /* Python's max(room, least) */
+        room = least;
+    }
+    if (rational) {
+        return room * chi / (room + SYN_FABS(chi));
+    }
+    return room * SYN_TANH(chi / room);
+}
+
+/* synergetic_bounded.bounded_torques: the bounded law; with no limit in the model (INFINITY)
+ * the integral law */
+static void bounded_torques(const syn_config_t *c, syn_memory_t *m, syn_real_t v,
+                            syn_real_t omega, syn_real_t v_c, syn_real_t omega_c,
+                            syn_real_t dv_c, syn_real_t domega_c, syn_real_t *tau_v,
+                            syn_real_t *tau_omega)
+{
+    const syn_model_t *p = &c->model;
+    syn_real_t limit = p->max_wheel_torque_Nm;
+    int rational = c->synergetic_integral.attractor == SYN_ATTRACTOR_RATIONAL;
+    syn_real_t e_v, e_omega, psi_v, psi_omega, g_v, g_omega, fb_v, fb_omega;
+    syn_real_t chi_right, chi_left, a_v, a_omega, ff_v, ff_omega, ff_right, ff_left;
+    syn_real_t right, left;
+    int integrating;
+    if (limit == SYN_K(INFINITY)) {
+        integral_torques(c, m, v, omega, v_c, omega_c, dv_c, domega_c, tau_v, tau_omega);
+        return;
+    }
+    e_v = v - v_c;
+    e_omega = omega - omega_c;
+    psi_v = e_v + c->synergetic_integral.lambda_v_rad_s * m->int_v_Nm;
+    psi_omega = e_omega + c->synergetic_integral.lambda_omega_rad_s * m->int_omega_Nm;
+    /* feedback_gains: R M_v / T_v, (R / l) M_w / T_w */
+    g_v = p->wheel_radius_m * p->linear_inertia_kg / c->synergetic_integral.T_v_s;
+    g_omega = p->wheel_radius_m / p->half_track_m * p->angular_inertia_kgm2
+              / c->synergetic_integral.T_omega_s;
+    fb_v = g_v * psi_v;
+    fb_omega = g_omega * psi_omega;
+    chi_right = SYN_K(0.5) * (fb_v + fb_omega); /* models.wheel_torques */
+    chi_left = SYN_K(0.5) * (fb_v - fb_omega);
+    integral_accelerations(c, e_v, e_omega, SYN_K(0.0), SYN_K(0.0), dv_c, domega_c, 1, &a_v,
+                           &a_omega);
+    inverse_dynamics(p, v, omega, a_v, a_omega, &ff_v, &ff_omega);
+    integrating = !c->synergetic_integral.anti_windup
+                  || fits(ff_v - g_v * psi_v, ff_omega - g_omega * psi_omega, limit);
+    if (!integrating) {
+        inverse_dynamics(p, v, omega, dv_c, domega_c, &ff_v, &ff_omega);
+    } else {
+        m->int_v_Nm += c->dt_s * e_v;
+        m->int_omega_Nm += c->dt_s * e_omega;
+    }
+    ff_right = SYN_K(0.5) * (ff_v + ff_omega);
+    ff_left = SYN_K(0.5) * (ff_v - ff_omega);
+    right = ff_right - bounded_feedback(ff_right, chi_right, limit, rational);
+    left = ff_left - bounded_feedback(ff_left, chi_left, limit, rational);
+    *tau_v = right + left; /* models.body_torques */
+    *tau_omega = right - left;
+}
+
 /* dispatch.control_step: (v_c, omega_c, tau_v, tau_omega) and the errors, V into out */
 static void control_step(const syn_config_t *c, syn_memory_t *m, const syn_reference_t *r,
                          const syn_measurement_t *s, syn_output_t *out, syn_real_t *tau_v,
@@ -189,6 +305,12 @@ static void control_step(const syn_config_t *c, syn_memory_t *m, const syn_refer
         pi_torques(c, m, v, omega, v_c, omega_c, ff_v, ff_omega, tau_v, tau_omega);
         return;
     }
+    case SYN_KIND_SYNERGETIC_INTEGRAL:
+        integral_torques(c, m, v, omega, v_c, omega_c, dv_c, domega_c, tau_v, tau_omega);
+        return;
+    case SYN_KIND_SYNERGETIC_BOUNDED:
+        bounded_torques(c, m, v, omega, v_c, omega_c, dv_c, domega_c, tau_v, tau_omega);
+        return;
     case SYN_KIND_SYNERGETIC: /* synergetic.synergetic_accelerations */
         dv = dv_c - (v - v_c) / c->synergetic.T_v_s;
         domega = domega_c - (omega - omega_c) / c->synergetic.T_omega_s;

@@ -48,11 +48,17 @@ def _structs(real):
             "lambda_rad_s", "eta_v_m_s2", "eta_omega_rad_s2", "boundary_v_m_s",
             "boundary_omega_rad_s")]
 
+    class SynergeticIntegral(ctypes.Structure):
+        _fields_ = [("T_v_s", real), ("T_omega_s", real), ("lambda_v_rad_s", real),
+                    ("lambda_omega_rad_s", real), ("anti_windup", ctypes.c_int),
+                    ("attractor", ctypes.c_int)]
+
     class Config(ctypes.Structure):
         _fields_ = [("kind", ctypes.c_int), ("dt_s", real), ("k_x", real), ("k_y", real),
                     ("k_theta", real), ("derivative", ctypes.c_int),
                     ("synergetic", Synergetic), ("pi", PI), ("computed_torque", ComputedTorque),
-                    ("smc", SMC), ("model", Model), ("shaping", Shaping),
+                    ("smc", SMC), ("synergetic_integral", SynergeticIntegral),
+                    ("model", Model), ("shaping", Shaping),
                     ("max_wheel_torque_Nm", real)]
 
     class Reference(ctypes.Structure):

@@ -15,6 +15,7 @@ import numpy as np
 from syntrack.controllers.layout import (
     C_DERIVATIVE,
     C_G0,
+    C_G4,
     C_K_THETA,
     C_K_X,
     C_K_Y,
@@ -26,6 +27,11 @@ from syntrack.controllers.layout import (
     CTRL_CASCADE_SYNERGETIC,
     CTRL_KINEMATIC,
 )
+from syntrack.controllers.synergetic_bounded import (
+    CTRL_CASCADE_SYNERGETIC_BOUNDED,
+    unpack_options,
+)
+from syntrack.controllers.synergetic_integral import CTRL_CASCADE_SYNERGETIC_INTEGRAL
 from syntrack.errors import UserError
 
 KIND_NAMES = {  # syn_kind_t
@@ -34,8 +40,13 @@ KIND_NAMES = {  # syn_kind_t
     CTRL_CASCADE_PI: "SYN_KIND_PI",
     CTRL_CASCADE_COMPUTED_TORQUE: "SYN_KIND_COMPUTED_TORQUE",
     CTRL_CASCADE_SMC: "SYN_KIND_SMC",
+    CTRL_CASCADE_SYNERGETIC_INTEGRAL: "SYN_KIND_SYNERGETIC_INTEGRAL",
+    CTRL_CASCADE_SYNERGETIC_BOUNDED: "SYN_KIND_SYNERGETIC_BOUNDED",
 }
+ATTRACTOR_NAMES = ("SYN_ATTRACTOR_TANH", "SYN_ATTRACTOR_RATIONAL")  # ATTRACTORS' codes
 DERIVATIVE_NAMES = ("SYN_DERIVATIVE_ANALYTIC", "SYN_DERIVATIVE_FINITE_DIFFERENCE")
+_INTEGRAL_GAINS = ("synergetic_integral.T_v_s", "synergetic_integral.T_omega_s",
+                   "synergetic_integral.lambda_v_rad_s", "synergetic_integral.lambda_omega_rad_s")
 # The inner-loop gains C_G0.. of each kind (each controller's pack), as syn_config_t members
 INNER_GAINS = {
     CTRL_KINEMATIC: (),
@@ -45,12 +56,17 @@ INNER_GAINS = {
                                    "computed_torque.K_omega_rad_s"),
     CTRL_CASCADE_SMC: ("smc.lambda_rad_s", "smc.eta_v_m_s2", "smc.eta_omega_rad_s2",
                        "smc.boundary_v_m_s", "smc.boundary_omega_rad_s"),
+    # pack_integral: T_v, T_omega, lam_v, lam_omega, then the anti-windup flag (integral) or
+    # pack_options's code (bounded: anti-windup + 2 x attractor, unpacked into two members)
+    CTRL_CASCADE_SYNERGETIC_INTEGRAL: _INTEGRAL_GAINS + ("synergetic_integral.anti_windup",),
+    CTRL_CASCADE_SYNERGETIC_BOUNDED: _INTEGRAL_GAINS,
 }
 MODEL_FIELDS = ("chassis_mass_kg", "com_offset_m", "wheel_radius_m", "half_track_m",
                 "linear_inertia_kg", "angular_inertia_kgm2", "max_wheel_torque_Nm")  # P_*
 SHAPING_FIELDS = ("enabled", "max_speed_m_s", "max_turn_rate_rad_s", "max_accel_m_s2",
                   "max_angular_accel_rad_s2", "bandwidth_rad_s", "max_lateral_accel_m_s2")
-INTEGER_FIELDS = {"kind", "derivative", "pi.feedforward", "shaping.enabled"}
+INTEGER_FIELDS = {"kind", "derivative", "pi.feedforward", "shaping.enabled",
+                  "synergetic_integral.anti_windup", "synergetic_integral.attractor"}
 
 
 def config_fields(controller, dt_s: float, max_wheel_torque_Nm: float) -> dict[str, float]:
@@ -70,6 +86,10 @@ def packed_fields(kind: int, cp, dt_s: float, max_wheel_torque_Nm: float) -> dic
               "k_theta": cp[C_K_THETA], "derivative": cp[C_DERIVATIVE]}
     for j, name in enumerate(INNER_GAINS[kind]):
         fields[name] = cp[C_G0 + j]
+    if kind == CTRL_CASCADE_SYNERGETIC_BOUNDED:
+        anti_windup, rational = unpack_options(float(cp[C_G4]))
+        fields["synergetic_integral.anti_windup"] = float(anti_windup)
+        fields["synergetic_integral.attractor"] = float(rational)
     if kind != CTRL_KINEMATIC:
         for j, name in enumerate(MODEL_FIELDS):
             fields[f"model.{name}"] = cp[C_MODEL + j]

@@ -11,6 +11,7 @@ Every value is the double the simulator uses, written exactly; a float build rou
 from __future__ import annotations
 
 from syntrack.deploy.config import (
+    ATTRACTOR_NAMES,
     DERIVATIVE_NAMES,
     INTEGER_FIELDS,
     KIND_NAMES,
@@ -24,6 +25,8 @@ def _value(member: str, value: float) -> str:
         return KIND_NAMES[int(value)]
     if member == "derivative":
         return DERIVATIVE_NAMES[int(value)]
+    if member == "synergetic_integral.attractor":
+        return ATTRACTOR_NAMES[int(value)]
     if member in INTEGER_FIELDS:
         return str(int(value))
     return f"SYN_LITERAL({c_number(value)})"

@@ -7,7 +7,8 @@ recorded reference and state, through the very kernels the simulator runs
 memory before and after each step. The replay is checked against the simulator's own log
 (the errors, commands and torques must be the same bits), so the vectors are what the
 simulator computed. Rows kept: the first `head` steps, then `pairs` pairs of consecutive steps
-spread evenly over the rest of the run, and pairs where a torque was limited (the runner
+spread evenly over the rest of the run, pairs where a torque was limited and, for the integral
+kinds, pairs where anti-windup held the integrators (the runner
 carries its own memory through consecutive rows and loads the file's at a gap).
 
 File format (text, one record a line): `syntrack-vectors 1`, `scenario NAME`,
@@ -23,6 +24,8 @@ import numpy as np
 from syntrack.actuators import clip_torque
 from syntrack.controllers.dispatch import control_step
 from syntrack.controllers.layout import N_CTRL_STATE
+from syntrack.controllers.synergetic_bounded import CTRL_CASCADE_SYNERGETIC_BOUNDED
+from syntrack.controllers.synergetic_integral import CTRL_CASCADE_SYNERGETIC_INTEGRAL
 from syntrack.deploy.config import of_setup
 from syntrack.errors import UserError
 from syntrack.models import wheel_torques
@@ -95,21 +98,41 @@ def replay(setup):
 
 
 SATURATED_PAIRS = 10  # pairs kept where a wheel's torque is limited, when any is
+HELD_PAIRS = 10  # pairs kept where anti-windup held the integral kinds' integrators
+INTEGRAL_KINDS = (CTRL_CASCADE_SYNERGETIC_INTEGRAL, CTRL_CASCADE_SYNERGETIC_BOUNDED)
 
 
-def select(n: int, head: int, pairs: int, saturated: np.ndarray) -> np.ndarray:
-    """The steps kept: 0 .. head - 1, then `pairs` pairs (k, k + 1) spread over the rest, and
-    up to SATURATED_PAIRS pairs spread over the steps where a torque was limited
-    (`saturated`, shape (n,), the flags)."""
+def _spread(flags: np.ndarray, head: int, n: int, count: int) -> set[int]:
+    """Up to `count` pairs (k, k + 1) spread over the steps k >= head where flags is set."""
+    marked = np.flatnonzero(flags[head:n - 1]) + head
+    kept = set()
+    if marked.size:
+        for k in marked[np.linspace(0, marked.size - 1, count).round().astype(int)]:
+            kept.update((int(k), int(k) + 1))
+    return kept
+
+
+def select(n: int, head: int, pairs: int, saturated: np.ndarray,
+           held: np.ndarray | None = None) -> np.ndarray:
+    """The steps kept: 0 .. head - 1, then `pairs` pairs (k, k + 1) spread over the rest, up
+    to SATURATED_PAIRS pairs spread over the steps where a torque was limited (`saturated`,
+    shape (n,), the flags) and, given `held` (shape (n,), bool), up to HELD_PAIRS pairs over
+    the steps where anti-windup held the integrators."""
     kept = set(range(min(head, n)))
     if n - head >= 2 and pairs > 0:
         for k in np.linspace(head, n - 2, pairs).round().astype(int):
             kept.update((int(k), int(k) + 1))
-    limited = np.flatnonzero(saturated[head:n - 1] != 0) + head
-    if limited.size:
-        for k in limited[np.linspace(0, limited.size - 1, SATURATED_PAIRS).round().astype(int)]:
-            kept.update((int(k), int(k) + 1))
+    kept |= _spread(saturated != 0, head, n, SATURATED_PAIRS)
+    if held is not None:
+        kept |= _spread(held, head, n, HELD_PAIRS)
     return np.array(sorted(kept))
+
+
+def held_integrators(rows: np.ndarray) -> np.ndarray:
+    """Shape (n,), bool: the steps whose integrators (the int_v, int_omega slots) did not move."""
+    return ((rows[:, COLUMNS.index("int_v_after")] == rows[:, COLUMNS.index("int_v_before")])
+            & (rows[:, COLUMNS.index("int_omega_after")]
+               == rows[:, COLUMNS.index("int_omega_before")]))
 
 
 def _trajectory_line(reference) -> str:
@@ -127,7 +150,8 @@ def _number(value: float) -> str:
 def vectors_text(setup, name: str, command: str, head: int = 40, pairs: int = 30) -> str:
     """The golden-vector file of a scenario's run (see the module's format)."""
     rows, fields = replay(setup)
-    kept = select(rows.shape[0], head, pairs, rows[:, COLUMNS.index("saturated")])
+    held = held_integrators(rows) if int(setup.controller.kind) in INTEGRAL_KINDS else None
+    kept = select(rows.shape[0], head, pairs, rows[:, COLUMNS.index("saturated")], held)
     lines = [
         "syntrack-vectors 1",
         f"# written by: {command}",
