@@ -441,6 +441,27 @@ static void test_validation(void)
     c.derivative = SYN_DERIVATIVE_FINITE_DIFFERENCE;
     ok &= syn_init(&ctl, &c) == SYN_BAD_PI_FINITE_DIFFERENCE_WITHOUT_FEEDFORWARD;
     ok &= syn_init(0, &c) == SYN_BAD_POINTER;
+    syn_config_default(&c); /* the integral kinds: their gains, flag and attractor */
+    c.kind = SYN_KIND_SYNERGETIC_INTEGRAL;
+    c.synergetic_integral.attractor = 5; /* the integral kind has no attractor */
+    ok &= syn_init(&ctl, &c) == SYN_OK;
+    c.kind = SYN_KIND_SYNERGETIC_BOUNDED;
+    ok &= syn_init(&ctl, &c) == SYN_BAD_SI_ATTRACTOR
+          && strcmp(syn_status_name(SYN_BAD_SI_ATTRACTOR), "synergetic_integral.attractor") == 0;
+    c.synergetic_integral.attractor = SYN_ATTRACTOR_RATIONAL;
+    ok &= syn_init(&ctl, &c) == SYN_OK;
+    c.synergetic_integral.anti_windup = 2;
+    ok &= syn_init(&ctl, &c) == SYN_BAD_SI_ANTI_WINDUP;
+    c.synergetic_integral.lambda_omega_rad_s = SYN_LITERAL(INFINITY);
+    ok &= syn_init(&ctl, &c) == SYN_BAD_SI_LAMBDA_OMEGA;
+    c.synergetic_integral.lambda_v_rad_s = SYN_LITERAL(0.0);
+    ok &= syn_init(&ctl, &c) == SYN_BAD_SI_LAMBDA_V;
+    c.synergetic_integral.T_omega_s = SYN_LITERAL(NAN);
+    ok &= syn_init(&ctl, &c) == SYN_BAD_SI_T_OMEGA_S;
+    c.synergetic_integral.T_v_s = SYN_LITERAL(-0.1);
+    c.kind = SYN_KIND_SYNERGETIC_INTEGRAL;
+    ok &= syn_init(&ctl, &c) == SYN_BAD_SI_T_V_S
+          && strcmp(syn_status_name(SYN_BAD_SI_T_V_S), "synergetic_integral.T_v_s") == 0;
     report(ok, "syn_init validates every field and names the first bad one", "");
 }
 

@@ -107,3 +107,63 @@ def test_model_helper_and_defaults_match_the_simulator(tmp_path):
                 p[P_LINEAR_INERTIA], p[P_ANGULAR_INERTIA], *CascadePI().gains()]
     # the same formulas, in C's order: within a few ulp of Python's (R**2 against R * R)
     assert [float(x) for x in numbers] == pytest.approx(expected, rel=1e-15)
+
+
+BOUNDED = r"""
+#include <stdio.h>
+#include "syntrack_config.h"
+int main(void)
+{
+    static const syn_config_t config = SYNTRACK_CONFIG;
+    syn_controller_t ctl;
+    syn_status_t status = syn_init(&ctl, &config);
+    printf("%s %d %.17g %.17g %.17g %d %d %.17g\n", syn_status_name(status), (int)config.kind,
+           (double)config.synergetic_integral.T_v_s,
+           (double)config.synergetic_integral.lambda_v_rad_s,
+           (double)config.synergetic_integral.lambda_omega_rad_s,
+           config.synergetic_integral.anti_windup, config.synergetic_integral.attractor,
+           (double)config.model.max_wheel_torque_Nm);
+    return status != SYN_OK;
+}
+"""
+
+
+@pytest.mark.parametrize("kind, options, expected", [
+    ("cascade-synergetic-bounded", ["controller.attractor=rational",
+                                    "controller.anti_windup=false"], ("6", "0", "1")),
+    ("cascade-synergetic-bounded", [], ("6", "1", "0")),
+    ("cascade-synergetic-integral", [], ("5", "1", "0")),
+])
+def test_header_of_the_integral_kinds(tmp_path, kind, options, expected):
+    """export-c writes their gains (lambda = integral_ratio / T), the anti-windup flag and the
+    bounded kind's attractor unpacked from the packed options, as the simulator packs them."""
+    out = tmp_path / "fw"
+    sets = [f"controller.kind={kind}", "controller.T_v_s=0.08", "controller.integral_ratio=3",
+            "robot.max_wheel_torque_Nm=10", *options]
+    assert main(["export-c", "paper-eight", *[a for s in sets for a in ("--set", s)],
+                 "--out", str(out)]) == 0
+    header = (out / "syntrack_config.h").read_text()
+    assert ("SYN_ATTRACTOR_RATIONAL" in header) == (expected[2] == "1")
+    (out / "main.c").write_text(BOUNDED)
+    exe = tmp_path / "fw-exe"
+    subprocess.run(["cc", *FLAGS, f"-I{C_DIR / 'include'}", f"-I{out}", str(out / "main.c"),
+                    *map(str, sorted((C_DIR / "src").glob("*.c"))), "-lm", "-o", str(exe)],
+                   check=True)
+    status, code, T_v, lam_v, lam_omega, anti_windup, attractor, limit = subprocess.run(
+        [str(exe)], capture_output=True, text=True, check=True).stdout.split()
+    assert (status, code, anti_windup, attractor) == ("ok", expected[0], *expected[1:])
+    assert (float(T_v), float(lam_v), float(lam_omega), float(limit)) == (
+        0.08, 3 / 0.08, 3 / 0.1, 10.0)
+
+
+def test_binding_names_the_integral_kinds_fields():
+    from syntrack.controllers.synergetic_bounded import CascadeSynergeticBounded
+
+    fields = config_fields(CascadeSynergeticBounded(attractor="rational"), 0.005, 10.0)
+    assert (fields["synergetic_integral.attractor"], fields["synergetic_integral.anti_windup"]) \
+        == (1.0, 1.0)
+    assert CController(fields).lib is not None
+    with pytest.raises(UserError, match="synergetic_integral.lambda_omega_rad_s"):
+        CController({**fields, "synergetic_integral.lambda_omega_rad_s": 0.0})
+    with pytest.raises(UserError, match="synergetic_integral.attractor"):
+        CController({**fields, "synergetic_integral.attractor": 2.0}, "float")

@@ -11,9 +11,13 @@ import numpy as np
 import pytest
 
 from syntrack import scenario as sc
+from syntrack.results import LOG_SAT_R
 from syntrack.scenario import Setup
 
 FLOAT_RMSE_REL = 1e-5  # measured: 4e-8 (paper-square), 2e-9 (paper-eight)
+# at the torque limit the anti-windup switch amplifies single precision's rounding:
+FLOAT_RMSE_REL_LIMITED = 1e-4  # measured at 10 N m: 5e-6 (integral), 2e-7 (bounded)
+INTEGRAL_KINDS = ("cascade-synergetic-integral", "cascade-synergetic-bounded")
 
 
 @functools.cache  # a run is used by several tests (its arrays are only read)
@@ -72,3 +76,32 @@ def test_a_diverging_run_stops_the_same_way():
     assert numba.cause[0] != 0 and numba.n_valid[0] < 100
     assert (c.n_valid[0], c.cause[0], c.diverged_at_s[0]) == (
         numba.n_valid[0], numba.cause[0], numba.diverged_at_s[0])
+
+
+@pytest.mark.parametrize("kind", INTEGRAL_KINDS)
+def test_the_integral_kinds_in_the_loop_are_the_numba_run(kind):
+    """paper-eight as it is (noise, no limit: the bounded kind is then the integral law) and at
+    10 N m: C double gives the numba run bit for bit, C float its steady RMSE within
+    FLOAT_RMSE_REL (FLOAT_RMSE_REL_LIMITED at the limit)."""
+    for extra in ([], ["robot.max_wheel_torque_Nm=10"]):
+        overrides = (f"controller.kind={kind}", *extra)
+        numba = _batch("paper-eight", "numba", *overrides)
+        double = _batch("paper-eight", "c-double", *overrides)
+        np.testing.assert_array_equal(double.log, numba.log)
+        np.testing.assert_array_equal(double.acc, numba.acc)
+        np.testing.assert_array_equal(double.recovery_s, numba.recovery_s)
+        a = _metrics(double)["steady.rmse_position_m"]
+        b = _metrics(_batch("paper-eight", "c-float", *overrides))["steady.rmse_position_m"]
+        bound = FLOAT_RMSE_REL_LIMITED if extra else FLOAT_RMSE_REL
+        assert b != a and abs(b / a - 1) < bound, overrides
+
+
+@pytest.mark.parametrize("options", [["controller.anti_windup=false"],
+                                     ["controller.attractor=rational"]])
+def test_the_bounded_kinds_options_in_the_loop(options):
+    short = ["duration_s=20", "metrics.steady_from_s=10", "robot.max_wheel_torque_Nm=10",
+             "controller.kind=cascade-synergetic-bounded", *options]
+    numba, c = _batch("paper-eight", "numba", *short), _batch("paper-eight", "c-double", *short)
+    assert np.any(numba.log[:, LOG_SAT_R] != 0)  # the limit is reached
+    np.testing.assert_array_equal(c.log, numba.log)
+    np.testing.assert_array_equal(c.acc, numba.acc)

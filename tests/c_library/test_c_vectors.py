@@ -4,6 +4,8 @@ writes, the runner passes them, and it fails on a value off by a little."""
 import subprocess
 from pathlib import Path
 
+import numpy as np
+
 from syntrack.cli import main
 
 C_DIR = Path(__file__).resolve().parents[2] / "c"
@@ -21,24 +23,57 @@ def test_committed_vectors_are_what_export_vectors_writes(tmp_path):
     # the commands of c/Makefile's `vectors` target, two of them (the others take the same path)
     cases = {"paper-eight.txt": ["paper-eight"],
              "pi-eight-saturated.txt": ["paper-eight", "--set", "controller.kind=cascade-pi",
-                                        "--set", "robot.max_wheel_torque_Nm=10"]}
+                                        "--set", "robot.max_wheel_torque_Nm=10"],
+             "bounded-eight-saturated.txt": ["paper-eight", "--set",
+                                             "controller.kind=cascade-synergetic-bounded",
+                                             "--set", "robot.max_wheel_torque_Nm=10"]}
+    short = {"bounded-eight-saturated.txt"}  # the integral kinds' files: EXPORT_SHORT
     makefile = (C_DIR / "Makefile").read_text()
+    assert "EXPORT_SHORT := $(SYNTRACK) export-vectors --force --head 20 --pairs 10" in makefile
     for name, args in cases.items():
         assert f"tests/vectors/{name}" in makefile
         out = tmp_path / name
-        assert main(["export-vectors", *args, "--head", "40", "--pairs", "20",
-                     "--out", str(out)]) == 0
+        rows = ["--head", "20", "--pairs", "10"] if name in short else ["--head", "40",
+                                                                         "--pairs", "20"]
+        assert main(["export-vectors", *args, *rows, "--out", str(out)]) == 0
         assert out.read_text() == (VECTORS / name).read_text(), name
 
 
 def test_every_inner_loop_has_vectors():
     kinds = {line.split()[2] for f in VECTORS.glob("*.txt")
              for line in f.read_text().splitlines() if line.startswith("config kind ")}
-    assert kinds == {"0", "1", "2", "3", "4"}
+    assert kinds == {"0", "1", "2", "3", "4", "5", "6"}
     texts = [f.read_text() for f in VECTORS.glob("*.txt")]
     assert any("config shaping.enabled 1" in t and "config derivative 0" in t for t in texts)
     assert any("config derivative 1" in t for t in texts)
-    assert sum(f.stat().st_size for f in VECTORS.glob("*.txt")) < 400_000
+    for attractor in ("0", "1"):  # both of the bounded kind's attractors, at a torque limit
+        assert any("config kind 6" in t and f"synergetic_integral.attractor {attractor}\n" in t
+                   and "config model.max_wheel_torque_Nm 10\n" in t for t in texts)
+    assert sum(f.stat().st_size for f in VECTORS.glob("*.txt")) < 520_000
+
+
+def test_the_integral_kinds_vectors_hold_anti_windup_steps():
+    """Each integral-kind file at a limit has rows where anti-windup held the integrators
+    (z unchanged) and rows where they ran: both branches of the law are replayed."""
+    from syntrack.deploy.vectors import COLUMNS
+
+    held_somewhere = {"5": 0, "6": 0}
+    for f in VECTORS.glob("*.txt"):
+        text = f.read_text()
+        kind = next(line.split()[2] for line in text.splitlines()
+                    if line.startswith("config kind "))
+        if kind not in held_somewhere:
+            continue
+        rows = np.array([[float(x) for x in line.split()[1:]] for line in text.splitlines()
+                         if line.startswith("row ")])
+        moved = ((rows[:, COLUMNS.index("int_v_after")] != rows[:, COLUMNS.index("int_v_before")])
+                 | (rows[:, COLUMNS.index("int_omega_after")]
+                    != rows[:, COLUMNS.index("int_omega_before")]))
+        assert moved.sum() > 10, f.name
+        if "config model.max_wheel_torque_Nm 10\n" in text:
+            assert (~moved).sum() >= 10, f.name
+            held_somewhere[kind] += 1
+    assert held_somewhere == {"5": 1, "6": 2}
 
 
 def test_runner_passes_and_catches_a_small_difference(tmp_path):
