@@ -35,6 +35,9 @@ static double time_kind(syn_kind_t kind, int shaped)
     c.shaping.max_accel_m_s2 = SYN_LITERAL(2.2);
     c.shaping.max_lateral_accel_m_s2 = SYN_LITERAL(4.0);
     c.max_wheel_torque_Nm = SYN_LITERAL(10.0);
+    if (kind == SYN_KIND_SYNERGETIC_INTEGRAL || kind == SYN_KIND_SYNERGETIC_BOUNDED) {
+        c.model.max_wheel_torque_Nm = SYN_LITERAL(10.0); /* anti-windup and the bound live */
+    }
     if (syn_init(&ctl, &c) != SYN_OK) {
         return -1.0;
     }
@@ -55,7 +58,8 @@ static double time_kind(syn_kind_t kind, int shaped)
 
 int main(int argc, char **argv)
 {
-    static const char *names[] = {"kinematic", "synergetic", "pi", "computed_torque", "smc"};
+    static const char *names[] = {"kinematic", "synergetic", "pi", "computed_torque", "smc",
+                                  "synergetic_integral", "synergetic_bounded"};
     syn_real_t hold = SYN_LITERAL(0.0);
     FILE *json = argc > 1 ? fopen(argv[1], "w") : 0;
     int k, kind;
@@ -73,11 +77,11 @@ int main(int argc, char **argv)
     if (json) {
         fprintf(json, "{\"precision\": \"%s\"", SYN_SINGLE ? "float" : "double");
     }
-    for (kind = 0; kind <= 4; kind++) {
+    for (kind = 0; kind <= 6; kind++) {
         int shaped;
         for (shaped = 0; shaped <= 1; shaped++) {
             double ns = time_kind((syn_kind_t)kind, shaped);
-            printf("  %-16s %-9s %7.1f ns\n", names[kind], shaped ? "shaped" : "", ns);
+            printf("  %-19s %-9s %7.1f ns\n", names[kind], shaped ? "shaped" : "", ns);
             if (json) {
                 fprintf(json, ", \"%s%s_ns\": %.1f", names[kind], shaped ? "_shaped" : "", ns);
             }
