@@ -104,7 +104,7 @@ clean:
 	rm -rf $(B)
 
 # The golden vectors in tests/vectors/, from the numba simulator (`syntrack export-vectors`):
-# `make -C c vectors` regenerates them all (tests/test_c_library.py checks two are the same).
+# `make -C c vectors` regenerates them all (tests/c_library/test_c_vectors.py checks three).
 SYNTRACK ?= ../.venv/bin/syntrack
 EXPORT   := $(SYNTRACK) export-vectors --force --head 40 --pairs 20
 # the integral kinds' files: fewer rows (they add pairs where anti-windup held the integrators)
