@@ -495,6 +495,16 @@ static void test_non_finite(void)
     ok &= syn_step(&ctl, &r, &s, &o) == SYN_BAD_OUTPUT;
     ok &= o.tau_right_Nm == 0 && o.tau_left_Nm == 0 && !isnan(o.lyapunov);
     ok &= syn_step(0, &r, &s, &o) == SYN_BAD_POINTER && o.tau_right_Nm == 0;
+    s.omega_rad_s = SYN_LITERAL(0.0); /* the bounded kind's integrators: kept on a refusal */
+    c.kind = SYN_KIND_SYNERGETIC_BOUNDED;
+    c.model.max_wheel_torque_Nm = SYN_LITERAL(10.0);
+    c.synergetic_integral.anti_windup = 0; /* 2 m off: anti-windup would hold z at 0 */
+    ok &= syn_init(&ctl, &c) == SYN_OK;
+    ok &= syn_step(&ctl, &r, &s, &o) == SYN_OK && ctl.memory.int_v_Nm != 0;
+    before = ctl.memory;
+    s.theta_rad = SYN_LITERAL(INFINITY);
+    ok &= syn_step(&ctl, &r, &s, &o) == SYN_BAD_INPUT && o.tau_right_Nm == 0;
+    ok &= memcmp(&before, &ctl.memory, sizeof before) == 0;
     report(ok, "a non-finite input or output: an error status and zero torques, memory kept",
            "");
 }
