@@ -82,6 +82,13 @@ static const field_t fields[] = {
     REAL_FIELD("smc.eta_omega_rad_s2", smc.eta_omega_rad_s2),
     REAL_FIELD("smc.boundary_v_m_s", smc.boundary_v_m_s),
     REAL_FIELD("smc.boundary_omega_rad_s", smc.boundary_omega_rad_s),
+    REAL_FIELD("synergetic_integral.T_v_s", synergetic_integral.T_v_s),
+    REAL_FIELD("synergetic_integral.T_omega_s", synergetic_integral.T_omega_s),
+    REAL_FIELD("synergetic_integral.lambda_v_rad_s", synergetic_integral.lambda_v_rad_s),
+    REAL_FIELD("synergetic_integral.lambda_omega_rad_s",
+               synergetic_integral.lambda_omega_rad_s),
+    INT_FIELD("synergetic_integral.anti_windup", synergetic_integral.anti_windup),
+    INT_FIELD("synergetic_integral.attractor", synergetic_integral.attractor),
     REAL_FIELD("model.chassis_mass_kg", model.chassis_mass_kg),
     REAL_FIELD("model.com_offset_m", model.com_offset_m),
     REAL_FIELD("model.wheel_radius_m", model.wheel_radius_m),
@@ -434,6 +441,27 @@ static void test_validation(void)
     c.derivative = SYN_DERIVATIVE_FINITE_DIFFERENCE;
     ok &= syn_init(&ctl, &c) == SYN_BAD_PI_FINITE_DIFFERENCE_WITHOUT_FEEDFORWARD;
     ok &= syn_init(0, &c) == SYN_BAD_POINTER;
+    syn_config_default(&c); /* the integral kinds: their gains, flag and attractor */
+    c.kind = SYN_KIND_SYNERGETIC_INTEGRAL;
+    c.synergetic_integral.attractor = 5; /* the integral kind has no attractor */
+    ok &= syn_init(&ctl, &c) == SYN_OK;
+    c.kind = SYN_KIND_SYNERGETIC_BOUNDED;
+    ok &= syn_init(&ctl, &c) == SYN_BAD_SI_ATTRACTOR
+          && strcmp(syn_status_name(SYN_BAD_SI_ATTRACTOR), "synergetic_integral.attractor") == 0;
+    c.synergetic_integral.attractor = SYN_ATTRACTOR_RATIONAL;
+    ok &= syn_init(&ctl, &c) == SYN_OK;
+    c.synergetic_integral.anti_windup = 2;
+    ok &= syn_init(&ctl, &c) == SYN_BAD_SI_ANTI_WINDUP;
+    c.synergetic_integral.lambda_omega_rad_s = SYN_LITERAL(INFINITY);
+    ok &= syn_init(&ctl, &c) == SYN_BAD_SI_LAMBDA_OMEGA;
+    c.synergetic_integral.lambda_v_rad_s = SYN_LITERAL(0.0);
+    ok &= syn_init(&ctl, &c) == SYN_BAD_SI_LAMBDA_V;
+    c.synergetic_integral.T_omega_s = SYN_LITERAL(NAN);
+    ok &= syn_init(&ctl, &c) == SYN_BAD_SI_T_OMEGA_S;
+    c.synergetic_integral.T_v_s = SYN_LITERAL(-0.1);
+    c.kind = SYN_KIND_SYNERGETIC_INTEGRAL;
+    ok &= syn_init(&ctl, &c) == SYN_BAD_SI_T_V_S
+          && strcmp(syn_status_name(SYN_BAD_SI_T_V_S), "synergetic_integral.T_v_s") == 0;
     report(ok, "syn_init validates every field and names the first bad one", "");
 }
 
@@ -467,6 +495,16 @@ static void test_non_finite(void)
     ok &= syn_step(&ctl, &r, &s, &o) == SYN_BAD_OUTPUT;
     ok &= o.tau_right_Nm == 0 && o.tau_left_Nm == 0 && !isnan(o.lyapunov);
     ok &= syn_step(0, &r, &s, &o) == SYN_BAD_POINTER && o.tau_right_Nm == 0;
+    s.omega_rad_s = SYN_LITERAL(0.0); /* the bounded kind's integrators: kept on a refusal */
+    c.kind = SYN_KIND_SYNERGETIC_BOUNDED;
+    c.model.max_wheel_torque_Nm = SYN_LITERAL(10.0);
+    c.synergetic_integral.anti_windup = 0; /* 2 m off: anti-windup would hold z at 0 */
+    ok &= syn_init(&ctl, &c) == SYN_OK;
+    ok &= syn_step(&ctl, &r, &s, &o) == SYN_OK && ctl.memory.int_v_Nm != 0;
+    before = ctl.memory;
+    s.theta_rad = SYN_LITERAL(INFINITY);
+    ok &= syn_step(&ctl, &r, &s, &o) == SYN_BAD_INPUT && o.tau_right_Nm == 0;
+    ok &= memcmp(&before, &ctl.memory, sizeof before) == 0;
     report(ok, "a non-finite input or output: an error status and zero torques, memory kept",
            "");
 }
