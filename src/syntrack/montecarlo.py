@@ -265,7 +265,8 @@ def columns(variations: list[Variation]) -> list[str]:
 SUMMARY_BYTES_PER_RUN = 48
 
 
-def _check_runs(n_runs, variations: list[Variation]) -> None:
+def check_runs(n_runs, variations: list[Variation]) -> None:
+    """Refuse a study whose --runs or --vary cannot be run (before any work)."""
     if isinstance(n_runs, bool) or not isinstance(n_runs, int) or n_runs < 1:
         raise UserError(f"--runs: expected an integer >= 1, got {n_runs!r}")
     need, have = SUMMARY_BYTES_PER_RUN * n_runs, available_memory_bytes()
@@ -303,17 +304,36 @@ def check_first_run(setup: Setup, variations: list[Variation], master_seed: int)
     _named_components(setup, variations, 0, seed, sample_values(seed, variations))
 
 
+def chunk_values(setup: Setup, variations: list[Variation], master_seed: int, start: int,
+                 stop: int) -> list[list]:
+    """The rows of runs start..stop-1 (simulated together), one list per run in the order of
+    `columns(variations)`: Python ints, floats (NaN or None where there is no value), bools
+    and None or a string for divergence_cause."""
+    seeds, values, batch = _simulate_runs(setup, variations, master_seed, range(start, stop),
+                                          record=False)
+    return [[i, seed, *vals, *(row[c] for c in RESULT_COLUMNS)]
+            for i, seed, vals, row in zip(range(start, stop), seeds, values, batch.metric_rows(),
+                                          strict=True)]
+
+
+def csv_lines(rows: list[list]) -> str:
+    """runs.csv lines of rows of `chunk_values` (NaN and None empty, floats by repr)."""
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    for row in rows:
+        writer.writerow([_cell(x) for x in row])
+    return buffer.getvalue()
+
+
+def csv_header(variations: list[Variation]) -> str:
+    """The header line of runs.csv."""
+    return ",".join(columns(variations)) + "\n"
+
+
 def _chunk_text(setup: Setup, variations: list[Variation], master_seed: int, start: int,
                 stop: int) -> str:
     """The runs.csv lines of runs start..stop-1 (simulated together), without header."""
-    seeds, values, batch = _simulate_runs(setup, variations, master_seed, range(start, stop),
-                                          record=False)
-    buffer = io.StringIO()
-    writer = csv.writer(buffer, lineterminator="\n")
-    for i, seed, vals, row in zip(range(start, stop), seeds, values, batch.metric_rows(),
-                                  strict=True):
-        writer.writerow([i, seed, *vals, *(_cell(row[c]) for c in RESULT_COLUMNS)])
-    return buffer.getvalue()
+    return csv_lines(chunk_values(setup, variations, master_seed, start, stop))
 
 
 def _simulate_runs(setup: Setup, variations: list[Variation], master_seed: int, runs,
@@ -363,8 +383,8 @@ def run_study(setup: Setup, n_runs: int, master_seed: int, variations: list[Vari
     Chunking never changes a row. `progress(n)` is called after each chunk is written. If
     anything raises, the file holds exactly the completed chunks and the exception goes on.
     """
-    _check_runs(n_runs, variations)
-    header = ",".join(columns(variations)) + "\n"
+    check_runs(n_runs, variations)
+    header = csv_header(variations)
     with open(rows_path, "wb", buffering=0) as file:
         _append_whole(file, header.encode())
         start, size = 0, max(1, first_chunk_runs)

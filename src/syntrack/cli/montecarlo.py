@@ -45,6 +45,21 @@ def add_parsers(sub) -> None:
     mc.add_argument("--record-sample", type=positive_int, default=None, metavar="K",
                     help="keep K runs' trajectories (evenly spaced run indices, every 0.05 s) "
                     "in samples.csv, drawn as a fan in fan.png and by `syntrack animate`")
+    where = mc.add_argument_group(
+        "where the runs go (default: this process, runs.csv streamed chunk by chunk)")
+    where.add_argument("--workers", type=positive_int, default=None, metavar="N",
+                       help="run the study on a local Dask cluster of N single-threaded worker "
+                       "processes (the cluster extra), one Parquet shard per chunk in "
+                       "OUT/shards/; runs.csv and summary.json are the same bit for bit")
+    where.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
+                       help="run the study on the workers of a running Dask scheduler (see "
+                       "docs/distributed.md)")
+    where.add_argument("--chunk-runs", type=positive_int, default=None, metavar="K",
+                       help="runs per task with --workers/--scheduler (default: about 2e7 "
+                       "robot-steps, at least 1024 runs)")
+    where.add_argument("--resume", action="store_true",
+                       help="continue the interrupted study in --out (same scenario and "
+                       "options): only its chunks without a complete shard are run")
     add_output_options(mc, "runs/NAME-montecarlo")
     mc.set_defaults(handler=cmd_montecarlo)
 
@@ -72,24 +87,50 @@ def cmd_montecarlo(args) -> int:
     master_seed = scenario.seed
     sampled = (mc.sampled_runs(args.runs, args.record_sample)
                if args.record_sample is not None else None)
-    out = checked_out(args, f"{scenario.name}-montecarlo")
+    sharded = args.workers is not None or args.scheduler is not None or args.resume
+    if sharded:
+        from syntrack.campaign import chunks, executor, study
+
+        mc.check_runs(args.runs, variations)
+        runner = executor.executor(args.workers, args.scheduler)
+        spec = chunks.StudySpec(scenario.model_dump(), label, tuple(variations), master_seed,
+                                args.runs)
+    if args.resume:
+        out = _resumable(args, scenario, f"{scenario.name}-montecarlo")
+        chunk_runs = study.resumed_chunk_runs(out, spec, args.chunk_runs)
+    else:
+        out = checked_out(args, f"{scenario.name}-montecarlo")
+        chunk_runs = args.chunk_runs
     mc.check_first_run(setup, variations, master_seed)  # before anything is printed
-    with StagedFolder(out, args.force) as stage:
+    with StagedFolder(out, args.force or args.resume) as stage:
         rows_path = stage.path / "runs.csv"
         progress = StudyProgress(args.runs, setup.n_steps, quiet=args.quiet)
         try:
             (stage.path / "scenario.toml").write_text(scenario.to_toml())
-            # run 0 alone, untimed: loads the compiled loop and checks its sampled values
-            warm_up = stage.path / ".warm-up.csv"
-            progress.start(scenario.name, warm_up=lambda: mc.run_study(
-                setup, 1, master_seed, variations, warm_up))
-            warm_up.unlink(missing_ok=True)
+            if sharded:
+                if args.resume:
+                    study.copy_shards(out, stage.path, chunks.plan(args.runs, chunk_runs),
+                                      variations)
+                progress.start(scenario.name)  # each worker loads the compiled loop itself
+            else:
+                # run 0 alone, untimed: loads the compiled loop and checks its sampled values
+                warm_up = stage.path / ".warm-up.csv"
+                progress.start(scenario.name, warm_up=lambda: mc.run_study(
+                    setup, 1, master_seed, variations, warm_up))
+                warm_up.unlink(missing_ok=True)
             try:
-                mc.run_study(setup, args.runs, master_seed, variations, rows_path,
-                             progress=progress.advance)
+                if sharded:
+                    study.run(spec, stage.path, runner, setup.n_steps, chunk_runs=chunk_runs,
+                              progress=progress.advance)
+                    study.write_rows(stage.path, spec, rows_path)
+                else:
+                    mc.run_study(setup, args.runs, master_seed, variations, rows_path,
+                                 progress=progress.advance)
             except UserError as exc:  # a late run refused: keep the chunks before it
                 with signals_ignored():
                     progress.close()
+                    if sharded:
+                        study.write_rows(stage.path, spec, rows_path)
                     return _keep_completed_runs(args, setup, variations, stage, master_seed,
                                                 exc)
             elapsed = progress.close()
@@ -118,10 +159,25 @@ def cmd_montecarlo(args) -> int:
                 progress.close()
                 if stage.published:  # the signal came as the complete folder was renamed
                     raise
+                if sharded:
+                    study.write_rows(stage.path, spec, rows_path)
                 return _keep_completed_runs(args, setup, variations, stage, master_seed, exc)
     if not args.quiet:
         _print_summary(summary, elapsed, out)
     return EXIT_OK
+
+
+def _resumable(args, scenario, default_name: str) -> Path:
+    """--out of --resume: an interrupted study's folder, of this scenario."""
+    from syntrack.outputs import default_out, is_output_folder
+
+    out = default_out(args.out, default_name)
+    if not is_output_folder(out):
+        raise UserError(f"--resume: {out} is not a study's output folder (give its --out)")
+    if (out / "scenario.toml").read_text() != scenario.to_toml():
+        raise UserError(f"--resume {out}: its scenario.toml is not this command's scenario; "
+                        "give the same scenario, --set and --seed")
+    return out
 
 
 def _write_samples(args, setup, variations, master_seed: int, sampled: list[int],

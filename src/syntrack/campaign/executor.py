@@ -1,0 +1,129 @@
+"""Where a study's chunks run: in this process, or on Dask distributed.
+
+An executor is a context manager with `workers` (how many tasks run at once) and
+`run(task, items)`, which yields `(item, result)` as each task completes; an exception raised
+by a task is raised from `run` (the remaining tasks are cancelled when it is left).
+
+- `InProcess`: one task after another here; the compiled loop uses every core.
+- `Dask(workers=N)`: a LocalCluster of N single-threaded worker processes, each with
+  NUMBA_NUM_THREADS set to its share of the cores in its environment before it starts (so
+  before numba is imported there: threads are fixed when numba loads).
+- `Dask(scheduler="tcp://HOST:PORT")`: a running scheduler and its workers (start those
+  with `--nthreads 1` and NUMBA_NUM_THREADS set, see docs/distributed.md). A worker that is
+  lost mid-task has its tasks run again elsewhere (Dask's retries); the result is the same.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from collections.abc import Callable, Iterable, Iterator
+
+from syntrack.errors import UserError
+
+CLUSTER_EXTRA = "pip install 'syntrack[cluster]'"
+CONNECT_TIMEOUT_S = 30
+
+
+class InProcess:
+    """Runs the tasks one after another in this process, in order."""
+
+    workers = 1
+
+    def __enter__(self) -> InProcess:
+        return self
+
+    def __exit__(self, *exc) -> bool:
+        return False
+
+    def run(self, task: Callable, items: Iterable, *args) -> Iterator:
+        for item in items:
+            yield item, task(*args, item)
+
+    def __str__(self) -> str:
+        return "in this process"
+
+
+def _distributed():
+    try:
+        import distributed
+        import pyarrow  # noqa: F401 - the shards need it
+    except ImportError as exc:
+        raise UserError(f"--workers/--scheduler need Dask and pyarrow ({exc.name} is missing): "
+                        f"{CLUSTER_EXTRA}") from None
+    return distributed
+
+
+def worker_threads(workers: int, cores: int | None = None) -> int:
+    """NUMBA_NUM_THREADS of each of `workers` local worker processes: their share of the
+    cores, at least 1."""
+    cores = cores if cores is not None else (os.cpu_count() or 1)
+    return max(1, cores // workers)
+
+
+class Dask:
+    """Runs the tasks on Dask distributed: a LocalCluster of `workers` processes, or the
+    cluster of a running `scheduler` (tcp://HOST:PORT)."""
+
+    def __init__(self, workers: int | None = None, scheduler: str | None = None):
+        if (workers is None) == (scheduler is None):
+            raise ValueError("give workers or scheduler")
+        if scheduler is not None and not re.fullmatch(r"(tcp|tls)://[^\s:/]+:\d+", scheduler):
+            raise UserError(f"--scheduler {scheduler}: expected tcp://HOST:PORT")
+        self.n_local, self.scheduler = workers, scheduler
+        self.cluster = self.client = None
+        self.workers = workers or 1
+
+    def __enter__(self) -> Dask:
+        distributed = _distributed()
+        try:
+            if self.scheduler is None:
+                threads = worker_threads(self.n_local)
+                self.cluster = distributed.LocalCluster(
+                    n_workers=self.n_local, threads_per_worker=1, processes=True,
+                    dashboard_address=None, silence_logs=40,
+                    env={"NUMBA_NUM_THREADS": str(threads)})
+                self.client = distributed.Client(self.cluster)
+            else:
+                self.client = distributed.Client(self.scheduler, timeout=CONNECT_TIMEOUT_S)
+                self.workers = max(1, sum(self.client.nthreads().values()))
+        except OSError as exc:
+            self.__exit__(None, None, None)
+            where = self.scheduler or "a LocalCluster"
+            raise UserError(f"--scheduler {where}: cannot connect: {exc}") from None
+        return self
+
+    def __exit__(self, *exc) -> bool:
+        if self.client is not None:
+            self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+        self.client = self.cluster = None
+        return False
+
+    def run(self, task: Callable, items: Iterable, *args) -> Iterator:
+        from distributed import as_completed
+
+        items = list(items)
+        spec = [self.client.scatter(a, broadcast=True) for a in args]
+        futures = {self.client.submit(task, *spec, item, pure=False): item for item in items}
+        try:
+            for future in as_completed(futures):
+                yield futures[future], future.result()
+        finally:
+            self.client.cancel(list(futures))
+
+    def __str__(self) -> str:
+        if self.scheduler is not None:
+            return f"on {self.scheduler} ({self.workers} worker threads)"
+        return f"on {self.n_local} local worker processes"
+
+
+def executor(workers: int | None, scheduler: str | None):
+    """The executor that --workers / --scheduler ask for (neither: InProcess)."""
+    if workers is not None and scheduler is not None:
+        raise UserError("--workers and --scheduler: give one of them (--workers starts a local "
+                        "cluster, --scheduler uses a running one)")
+    if workers is None and scheduler is None:
+        return InProcess()
+    return Dask(workers=workers, scheduler=scheduler)

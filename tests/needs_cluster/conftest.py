@@ -1,0 +1,114 @@
+"""Tests that need the `cluster` extra (dask, distributed, pyarrow): skipped, each with a
+reason, when one of them is not installed. Modules here import them only inside tests and
+fixtures, so that they are collected (and reported as skipped) without them."""
+
+import importlib.util
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+HERE = Path(__file__).resolve().parent
+NEEDED = ("dask", "distributed", "pyarrow")
+REASON = "needs the cluster extra: pip install 'syntrack[cluster]'"
+START_TIMEOUT_S = 60
+
+
+def _missing() -> list[str]:
+    return [name for name in NEEDED if importlib.util.find_spec(name) is None]
+
+
+def pytest_collection_modifyitems(config, items):
+    """Skip the items of this folder, and only those, when part of the extra is missing."""
+    missing = _missing()
+    if not missing:
+        return
+    skip = pytest.mark.skip(reason=f"{REASON} ({', '.join(missing)} missing)")
+    for item in items:
+        if item.path.resolve().is_relative_to(HERE):
+            item.add_marker(skip)
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def port_open(port: int) -> bool:
+    with socket.socket() as s:
+        s.settimeout(0.2)
+        return s.connect_ex(("127.0.0.1", port)) == 0
+
+
+class LoopbackCluster:
+    """`dask scheduler` and `dask worker` processes on 127.0.0.1 (no nannies: killing a
+    worker's process kills the worker)."""
+
+    def __init__(self, n_workers: int):
+        self.port = free_port()
+        self.address = f"tcp://127.0.0.1:{self.port}"
+        self.dask = str(Path(sys.executable).parent / "dask")
+        self.env = {**os.environ, "NUMBA_NUM_THREADS": "1"}
+        self.env.pop("PYTHONWARNINGS", None)
+        quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
+        self.scheduler = subprocess.Popen(
+            [self.dask, "scheduler", "--host", "127.0.0.1", "--port", str(self.port),
+             "--no-dashboard"], env=self.env, **quiet)
+        self._wait(lambda: port_open(self.port), "the scheduler to listen")
+        self.workers = [self.start_worker() for _ in range(n_workers)]
+        self._wait(lambda: self.n_workers() == n_workers, f"{n_workers} workers")
+
+    def start_worker(self) -> subprocess.Popen:
+        return subprocess.Popen(
+            [self.dask, "worker", self.address, "--host", "127.0.0.1", "--nthreads", "1",
+             "--no-nanny", "--no-dashboard"], env=self.env,
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+    def n_workers(self) -> int:
+        from distributed import Client
+
+        with Client(self.address, timeout=10) as client:
+            return len(client.scheduler_info()["workers"])
+
+    def _wait(self, ready, what: str) -> None:
+        deadline = time.monotonic() + START_TIMEOUT_S
+        while not ready():
+            if time.monotonic() > deadline:
+                self.stop()
+                raise AssertionError(f"timed out waiting for {what}")
+            time.sleep(0.2)
+
+    def processes(self) -> list[subprocess.Popen]:
+        return [*self.workers, self.scheduler]
+
+    def stop(self) -> None:
+        """Workers first (a worker whose scheduler is gone keeps trying to reach it)."""
+        for group in (self.workers, [self.scheduler]):
+            for p in group:
+                if p.poll() is None:
+                    p.send_signal(signal.SIGTERM)
+            for p in group:
+                try:
+                    p.wait(timeout=20)
+                except subprocess.TimeoutExpired:
+                    p.kill()
+                    p.wait()
+
+
+@pytest.fixture(scope="module")
+def loopback_cluster():
+    """A scheduler and two single-threaded workers on 127.0.0.1, shared by a module's tests;
+    at the end every process is stopped and the scheduler's port is closed."""
+    cluster = LoopbackCluster(2)
+    try:
+        yield cluster
+    finally:
+        cluster.stop()
+    assert all(p.poll() is not None for p in cluster.processes())
+    assert not port_open(cluster.port)
