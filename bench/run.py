@@ -35,6 +35,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from animation import animation_lines  # noqa: E402
 from continuous import python_control_run, solve_ivp_run  # noqa: E402
+# bench/distributed.py: it shadows Dask's `distributed` here, which this process never imports
+# (its studies run as new `syntrack montecarlo` processes)
+from distributed import distributed_lines  # noqa: E402
 from floor import floor_rate  # noqa: E402
 from plain_python import simulate_plain  # noqa: E402
 from syntrack.controllers import CascadeSynergetic  # noqa: E402
@@ -243,6 +246,7 @@ def main() -> None:
                  f"of {CONTINUOUS_RTOL:g} on the whole trajectory; the plain-Python loop is the "
                  f"same discrete loop ({SAME_LOOP_RTOL:g}).")
     lines += tune_lines(2 if args.quick else 3)  # bench/tune.py: one tune generation
+    lines += distributed_lines()  # bench/distributed.py: --workers 2 against in-process
     text = "\n".join(lines)
     print(text)
     out = Path(__file__).resolve().parent / "results"
