@@ -31,12 +31,12 @@ from pathlib import Path
 
 import numpy as np
 
+# bench/distributed.py shadows Dask's `distributed` in this process, which never imports Dask
+# (its studies run as new `syntrack montecarlo` processes)
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from animation import animation_lines  # noqa: E402
 from continuous import python_control_run, solve_ivp_run  # noqa: E402
-# bench/distributed.py: it shadows Dask's `distributed` here, which this process never imports
-# (its studies run as new `syntrack montecarlo` processes)
 from distributed import distributed_lines  # noqa: E402
 from floor import floor_rate  # noqa: E402
 from plain_python import simulate_plain  # noqa: E402
