@@ -64,7 +64,8 @@ def copy_shards(old: Path, new: Path, chunk_list: list[ch.Chunk], variations) ->
 def run(spec: ch.StudySpec, folder: Path, executor, n_steps: int, *,
         chunk_runs: int | None = None, progress: Callable[[int], None] | None = None) -> int:
     """Simulate the chunks of the study without a complete shard in folder/shards, on the
-    executor (entered here), writing each shard as it completes; `progress(n)` after each.
+    executor (entered here), writing each shard as it completes; `progress(n)` after each
+    chunk simulated (not for those already there).
     Returns the chunk size. A task's exception is raised, the shards written until then
     kept."""
     target = Path(folder) / shards.SHARDS
@@ -75,9 +76,7 @@ def run(spec: ch.StudySpec, folder: Path, executor, n_steps: int, *,
             chunk_runs = ch.default_chunk_runs(spec.n_runs, n_steps, executor.workers)
         shards.write_manifest(target, manifest(spec, chunk_runs))
         chunk_list = ch.plan(spec.n_runs, chunk_runs)
-        done = shards.complete(target, chunk_list, variations)
-        if done and progress is not None:
-            progress(sum(c.runs for c in done))
+        done = shards.complete(target, chunk_list, variations)  # resumed: not progress
         todo = [c for c in chunk_list if c not in done]
         for chunk, data in executor.run(ch.run_chunk, todo, spec):
             shards.write(target, chunk, data)

@@ -109,8 +109,12 @@ def cmd_montecarlo(args) -> int:
             (stage.path / "scenario.toml").write_text(scenario.to_toml())
             if sharded:
                 if args.resume:
-                    study.copy_shards(out, stage.path, chunks.plan(args.runs, chunk_runs),
-                                      variations)
+                    resumed = study.copy_shards(out, stage.path,
+                                                chunks.plan(args.runs, chunk_runs), variations)
+                    progress.total = args.runs - resumed  # what is left to do
+                    if not args.quiet:
+                        print(f"resuming {out}: {resumed:,} of {args.runs:,} runs done",
+                              file=sys.stderr)
                 progress.start(scenario.name)  # each worker loads the compiled loop itself
             else:
                 # run 0 alone, untimed: loads the compiled loop and checks its sampled values
