@@ -2,7 +2,7 @@
 reason, when one of them is not installed. Modules here import them only inside tests and
 fixtures, so that they are collected (and reported as skipped) without them."""
 
-import importlib.util
+import importlib
 import os
 import signal
 import socket
@@ -20,7 +20,13 @@ START_TIMEOUT_S = 60
 
 
 def _missing() -> list[str]:
-    return [name for name in NEEDED if importlib.util.find_spec(name) is None]
+    missing = []
+    for name in NEEDED:
+        try:
+            importlib.import_module(name)
+        except ImportError:
+            missing.append(name)
+    return missing
 
 
 def pytest_collection_modifyitems(config, items):

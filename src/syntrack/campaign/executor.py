@@ -44,13 +44,22 @@ class InProcess:
         return "in this process"
 
 
+def require_extra(dask: bool) -> None:
+    """Refuse, in one line, a sharded study (--workers, --scheduler, --resume) without the
+    cluster extra: pyarrow for the shards, and Dask with `dask`."""
+    names = ("pyarrow", "distributed") if dask else ("pyarrow",)
+    for name in names:
+        try:
+            __import__(name)
+        except ImportError as exc:
+            raise UserError(f"--workers, --scheduler and --resume need the cluster extra "
+                            f"({exc.name or name}: {exc}): {CLUSTER_EXTRA}") from None
+
+
 def _distributed():
-    try:
-        import distributed
-        import pyarrow  # noqa: F401 - the shards need it
-    except ImportError as exc:
-        raise UserError(f"--workers/--scheduler need Dask and pyarrow ({exc.name} is missing): "
-                        f"{CLUSTER_EXTRA}") from None
+    require_extra(dask=True)
+    import distributed
+
     return distributed
 
 
@@ -89,8 +98,9 @@ class Dask:
                 self.workers = max(1, sum(self.client.nthreads().values()))
         except OSError as exc:
             self.__exit__(None, None, None)
-            where = self.scheduler or "a LocalCluster"
-            raise UserError(f"--scheduler {where}: cannot connect: {exc}") from None
+            where = (f"--scheduler {self.scheduler}: cannot connect" if self.scheduler
+                     else f"--workers {self.n_local}: cannot start a local cluster")
+            raise UserError(f"{where}: {exc}") from None
         return self
 
     def __exit__(self, *exc) -> bool:

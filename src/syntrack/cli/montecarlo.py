@@ -93,6 +93,7 @@ def cmd_montecarlo(args) -> int:
 
         mc.check_runs(args.runs, variations)
         runner = executor.executor(args.workers, args.scheduler)
+        executor.require_extra(dask=not isinstance(runner, executor.InProcess))
         spec = chunks.StudySpec(scenario.model_dump(), label, tuple(variations), master_seed,
                                 args.runs)
     if args.resume:
