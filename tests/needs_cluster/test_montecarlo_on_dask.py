@@ -103,22 +103,30 @@ def test_a_failing_chunk_fails_the_study_with_its_error_and_runs(loopback_cluste
 
 def test_a_worker_killed_mid_study_loses_no_run(in_process, loopback_cluster, tmp_path,
                                                 syntrack_cmd, cli_env):
-    """Runs last here: it kills one of the two workers (a fresh one takes its place)."""
+    """The worker killed is one that holds tasks of the study at that moment, so they must
+    be run again elsewhere. Runs last here: a fresh worker takes its place."""
+    import os
+
+    from distributed import Client
+
     out = tmp_path / "mc"
-    study_process = subprocess.Popen(
-        [*syntrack_cmd, *study("--scheduler", loopback_cluster.address, "--chunk-runs", "256",
-                               "--out", str(out))],
-        env=cli_env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 90
-    while not list(tmp_path.glob(".mc.partial-*/shards/*.parquet")):  # the first shard
-        assert study_process.poll() is None and time.monotonic() < deadline
-        time.sleep(0.01)
-    victim = loopback_cluster.workers[0]
-    victim.send_signal(signal.SIGKILL)
-    victim.wait()
-    running_at_kill = study_process.poll() is None
+    with Client(loopback_cluster.address, timeout=10) as client:
+        pids = client.run(os.getpid)  # worker address -> its process id
+        study_process = subprocess.Popen(
+            [*syntrack_cmd, *study("--scheduler", loopback_cluster.address,
+                                   "--chunk-runs", "256", "--out", str(out))],
+            env=cli_env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        deadline = time.monotonic() + 90
+        while not (busy := [a for a, keys in client.processing().items() if keys]):
+            assert study_process.poll() is None and time.monotonic() < deadline
+            time.sleep(0.01)
+        k, victim = next((k, p) for k, p in enumerate(loopback_cluster.workers)
+                         if p.pid == pids[busy[0]])
+        victim.send_signal(signal.SIGKILL)
+        victim.wait()
+        running_at_kill = study_process.poll() is None
     _, err = study_process.communicate(timeout=120)
-    loopback_cluster.workers[0] = loopback_cluster.start_worker()  # stopped at the end
+    loopback_cluster.workers[k] = loopback_cluster.start_worker()  # stopped at the end
     assert study_process.returncode == 0, err
     assert running_at_kill  # the kill came mid-study
     assert_same_study(in_process, out)
