@@ -27,8 +27,9 @@ test: $(STAMP)
 	$(MAKE) -C c test
 	SYNTRACK_FORBID_SKIPS=1 $(PY) -m pytest -q
 
-# The suite on `pip install -e '.[dev]'` alone, in its own environment: only the MuJoCo and
-# video tests (tests/needs_mujoco/, tests/needs_video/) may skip, each with its reason.
+# The suite on `pip install -e '.[dev]'` alone, in its own environment: only the MuJoCo, video
+# and cluster tests (tests/needs_mujoco/, tests/needs_video/, tests/needs_cluster/) may skip,
+# each with its reason.
 CORE_VENV ?= .venv-core
 test-core:
 	@test -x $(CORE_VENV)/bin/python || $(PYTHON) -m venv $(CORE_VENV)
