@@ -51,3 +51,13 @@ def test_neither_option_is_the_in_process_executor():
 def test_executor_mistakes_are_one_line(workers, scheduler, message):
     with pytest.raises(UserError, match=message):
         executor.executor(workers, scheduler)
+
+
+def test_chunk_runs_without_a_sharded_study_is_refused(tmp_path, capsys):
+    from syntrack.cli import main
+
+    assert main(["montecarlo", "paper-eight", "--runs", "4", "--chunk-runs", "2",
+                 "--out", str(tmp_path / "mc")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--chunk-runs: only with --workers" in err
+    assert not (tmp_path / "mc").exists()

@@ -88,6 +88,9 @@ def cmd_montecarlo(args) -> int:
     sampled = (mc.sampled_runs(args.runs, args.record_sample)
                if args.record_sample is not None else None)
     sharded = args.workers is not None or args.scheduler is not None or args.resume
+    if args.chunk_runs is not None and not sharded:
+        raise UserError("--chunk-runs: only with --workers, --scheduler or --resume (in this "
+                        "process the chunks are sized by their time)")
     if sharded:
         from syntrack.campaign import chunks, executor, study
 
