@@ -31,13 +31,11 @@ from pathlib import Path
 
 import numpy as np
 
-# bench/distributed.py shadows Dask's `distributed` in this process, which never imports Dask
-# (its studies run as new `syntrack montecarlo` processes)
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from animation import animation_lines  # noqa: E402
+from campaign import distributed_lines  # noqa: E402
 from continuous import python_control_run, solve_ivp_run  # noqa: E402
-from distributed import distributed_lines  # noqa: E402
 from floor import floor_rate  # noqa: E402
 from plain_python import simulate_plain  # noqa: E402
 from syntrack.controllers import CascadeSynergetic  # noqa: E402
@@ -246,7 +244,7 @@ def main() -> None:
                  f"of {CONTINUOUS_RTOL:g} on the whole trajectory; the plain-Python loop is the "
                  f"same discrete loop ({SAME_LOOP_RTOL:g}).")
     lines += tune_lines(2 if args.quick else 3)  # bench/tune.py: one tune generation
-    lines += distributed_lines()  # bench/distributed.py: --workers 2 against in-process
+    lines += distributed_lines()  # bench/campaign.py: --workers 2 against in-process
     text = "\n".join(lines)
     print(text)
     out = Path(__file__).resolve().parent / "results"

@@ -1,7 +1,7 @@
 """Benchmark of `syntrack montecarlo` on Dask: --workers 2 (a LocalCluster) against the
 in-process executor, the same study side by side.
 
-    .venv/bin/python bench/distributed.py [--runs N] [--duration-s T]   # also in bench/run.py
+    .venv/bin/python bench/campaign.py [--runs N] [--duration-s T]   # also in bench/run.py
 
 paper-eight with its disturbances (torque noise, slips), robot.mass_kg varied +-20 %. Each
 study is a new `syntrack montecarlo` process; measured: wall time, peak resident memory of
@@ -96,7 +96,7 @@ def distributed_lines(n_runs: int = RUNS, duration_s: float = DURATION_S) -> lis
     here, dask = m["in_process"], m["workers_2"]
     lines = ["", f"`syntrack montecarlo paper-eight --runs {n_runs:,}` ({duration_s:g} s runs, "
              f"disturbances on, {VARY}; {m['robot_steps']:.2g} robot-steps), the same study "
-             "side by side (bench/distributed.py):", "",
+             "side by side (bench/campaign.py):", "",
              "| executor | wall | robot-steps/s | peak memory: study process | largest process "
              "(study or worker) |", "|---|---|---|---|---|"]
     for name, r in (("in this process (default)", here),
