@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import signal
 import subprocess
 import sys
 import tempfile
@@ -59,6 +60,8 @@ def main() -> int:
     parser.add_argument("commits", nargs="+", help="commits to compare, the first the baseline")
     parser.add_argument("--rounds", type=int, default=4)
     args = parser.parse_args()
+    # a SIGTERM (e.g. from `timeout`) must still remove the worktrees in the finally below
+    signal.signal(signal.SIGTERM, lambda signum, frame: sys.exit(128 + signum))
     with tempfile.TemporaryDirectory() as tmp:
         checkouts = []
         for i, commit in enumerate(args.commits):
