@@ -1,7 +1,8 @@
 """CSV text of float columns, byte for byte as pandas' `DataFrame.to_csv(index=False)` writes
 them (floats in their shortest round-trip form, NaN as an empty field, "\\n" line ends), without
-importing pandas: about 3x faster for a 100 s run's time series, and pandas' import is saved.
-Written in blocks of rows, so that memory stays that of one block's strings, not the file's.
+importing pandas: the fields are formatted by the compiled float_text.csv_rows (Ryu's
+shortest digits laid out as Python's repr), and pandas' import is saved. Written in blocks of
+rows, so that memory stays that of one block, not the file's.
 """
 
 from __future__ import annotations
@@ -11,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-ROWS_PER_BLOCK = 2048  # ~70 000 strings of a 33-column time series at a time: a few MB
+ROWS_PER_BLOCK = 2048  # a 33-column time series: ~1.7 MB of text at most a block
 _NEEDS_QUOTES = frozenset(',"\n\r')
 
 
@@ -28,24 +29,32 @@ def _checked(columns: dict[str, np.ndarray]) -> tuple[list[str], list[np.ndarray
     return names, arrays
 
 
-def float_columns_csv_blocks(columns: dict[str, np.ndarray],
-                             rows_per_block: int = ROWS_PER_BLOCK) -> Iterator[str]:
-    """The CSV text in pieces: the header line, then blocks of rows_per_block lines.
+def float_columns_csv_bytes(columns: dict[str, np.ndarray],
+                            rows_per_block: int = ROWS_PER_BLOCK) -> Iterator[bytes]:
+    """The CSV text (ASCII) in pieces: the header line, then blocks of rows_per_block lines.
     columns: name -> float64 array, shape (n,), every column of the same length n; names are
     written as they are (none may need quoting)."""
+    from syntrack.float_text import MAX_CHARS, csv_rows
+
     names, arrays = _checked(columns)
-    yield ",".join(names) + "\n"
-    empty = '""' if len(arrays) == 1 else ""  # a line of one empty field is quoted
+    yield (",".join(names) + "\n").encode()
     n = arrays[0].shape[0] if arrays else 0
+    if not arrays or n == 0:
+        return
+    empty_quoted = len(arrays) == 1  # a line of one empty field is quoted
+    out = np.empty(min(n, rows_per_block) * (len(arrays) * (MAX_CHARS + 1) + 2), dtype=np.uint8)
     for start in range(0, n, rows_per_block):
-        cells = []
-        for array in arrays:
-            block = array[start:start + rows_per_block]
-            text = list(map(repr, block.tolist()))  # Python's repr: shortest round-trip form
-            for k in np.flatnonzero(np.isnan(block)).tolist():
-                text[k] = empty
-            cells.append(text)
-        yield "\n".join(map(",".join, zip(*cells, strict=True))) + "\n"
+        stop = min(n, start + rows_per_block)
+        block = np.stack([a[start:stop] for a in arrays])
+        used = csv_rows(block, block.view(np.uint64), 0, stop - start, empty_quoted, out)
+        yield out[:used].tobytes()
+
+
+def float_columns_csv_blocks(columns: dict[str, np.ndarray],
+                             rows_per_block: int = ROWS_PER_BLOCK) -> Iterator[str]:
+    """float_columns_csv_bytes as str pieces."""
+    for piece in float_columns_csv_bytes(columns, rows_per_block):
+        yield piece.decode("ascii")
 
 
 def float_columns_csv(columns: dict[str, np.ndarray]) -> str:
@@ -55,6 +64,6 @@ def float_columns_csv(columns: dict[str, np.ndarray]) -> str:
 
 def write_float_columns_csv(path: Path, columns: dict[str, np.ndarray]) -> None:
     """Write the CSV text to path, block by block."""
-    with open(path, "w", encoding="utf-8", newline="") as f:
-        for block in float_columns_csv_blocks(columns):
+    with open(path, "wb") as f:
+        for block in float_columns_csv_bytes(columns):
             f.write(block)
