@@ -54,6 +54,9 @@ _REF_STYLE = {"color": "0.35", "linestyle": "--", "linewidth": 1.2}
 _ROBOT_COLOR = "tab:blue"
 _CMD_COLOR = "tab:orange"
 _SLIP_COLOR = "tab:red"
+# zlib level 1 instead of Pillow's default 6: paper-eight's four figures written 13-30 % faster
+# (side by side, loaded machine), files 13 % larger
+PNG = {"dpi": DPI, "pil_kwargs": {"compress_level": 1}}
 # Fixed margins (fractions of the figure) instead of tight/constrained layout: much faster.
 _MARGINS = {"left": 0.1, "right": 0.97, "bottom": 0.08, "top": 0.9, "hspace": 0.15}
 
@@ -100,7 +103,7 @@ def save_figures(result: RunResult, out_dir: pathlib.Path, title: str = "") -> l
         FigureCanvasAgg(fig)
         make(fig, signals, slip_idx, heading)
         path = out_dir / name
-        fig.savefig(path, dpi=DPI)
+        fig.savefig(path, **PNG)
         paths.append(path)
     return paths
 
@@ -351,7 +354,7 @@ def save_distribution_figures(runs, out_dir: pathlib.Path, title: str = "") -> l
     out_dir = pathlib.Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     path = out_dir / "distributions.png"
-    fig.savefig(path, dpi=DPI)
+    fig.savefig(path, **PNG)
     return [path]
 
 
@@ -384,7 +387,7 @@ def save_comparison_figures(results: dict, out_dir: pathlib.Path, title: str = "
     ax.legend(fontsize=8, loc="upper right")
     ax.set_title(f"{heading}Trajectories, one run per controller", loc="left")
     paths = [out_dir / "comparison_trajectory.png"]
-    fig.savefig(paths[0], dpi=DPI)
+    fig.savefig(paths[0], **PNG)
 
     fig = Figure(figsize=(9, 7), dpi=DPI)
     FigureCanvasAgg(fig)
@@ -402,5 +405,5 @@ def save_comparison_figures(results: dict, out_dir: pathlib.Path, title: str = "
     ax_pos.legend(fontsize=8, ncol=3, loc="upper right")
     ax_pos.set_title(f"{heading}Tracking errors, one run per controller", loc="left")
     paths.append(out_dir / "comparison_errors.png")
-    fig.savefig(paths[1], dpi=DPI)
+    fig.savefig(paths[1], **PNG)
     return paths
