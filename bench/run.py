@@ -6,7 +6,10 @@ Scenario: clean paper-eight (figure-eight, start (0, 2, 0), no noise or slips), 
 dt = 0.005 s: 20 000 RK4 steps per robot. Measured in one process, one after the other:
 syntrack cold (new processes, with and without a compile cache) and warm, batches of N
 robots; python-control's input_output_response and scipy's solve_ivp (RK45) of the same closed
-loop in continuous time; a plain-Python RK4 loop of the same discrete loop. Each peer's whole
+loop in continuous time; a plain-Python RK4 loop of the same discrete loop; the plain-C loop
+(bench/plain_c.py: the C library's syn_step and a C RK4 plant, compiled now with the system
+compiler, one process per core) against syntrack's batch on paper-eight with its torque noise
+and slips, the same N robots and seeds, interleaved rounds. Each peer's whole
 trajectory must agree with syntrack's: the largest position difference over the run, relative
 to the size of the trajectory (its largest |p|), within a tolerance (1e-9 for the same discrete
 loop, 2e-3 for continuous control against control held over 5 ms steps); the bench exits 1
@@ -15,7 +18,9 @@ otherwise. Then, as separate processes (wall time and peak resident memory of th
 disturbances, and a 10^6-run one of 1 s each (200 steps, disturbances on) whose peak must stay
 within 1 GiB; and `syntrack animate` of a 100 s run at 4x, 25 fps, 720p (bench/animation.py:
 target <= 30 s for the MP4). Prints a markdown table with the machine's description and writes it to
-bench/results/latest.md. Timings are wall-clock, best of several repeats.
+bench/results/latest.md. Timings are wall-clock, best of several repeats. A single run as a user
+runs it (bench/whole_process.py): `import syntrack`, `syntrack run paper-eight` with and
+without figures and the python-control script of the same loop, each a new process.
 """
 
 from __future__ import annotations
@@ -37,6 +42,7 @@ from animation import animation_lines  # noqa: E402
 from campaign import distributed_lines  # noqa: E402
 from continuous import python_control_run, solve_ivp_run  # noqa: E402
 from floor import floor_rate  # noqa: E402
+from plain_c import plain_c_lines  # noqa: E402
 from plain_python import simulate_plain  # noqa: E402
 from syntrack.controllers import CascadeSynergetic  # noqa: E402
 from syntrack.models import DynamicPlant  # noqa: E402
@@ -44,6 +50,7 @@ from syntrack.robot import RobotParams  # noqa: E402
 from syntrack.simulate import simulate_batch  # noqa: E402
 from syntrack.trajectories import FigureEight, reference_table  # noqa: E402
 from tune import tune_lines  # noqa: E402
+from whole_process import whole_process_lines  # noqa: E402
 
 X0 = (0.0, 2.0, 0.0, 0.0, 0.0)
 DURATION_S, DT_S = 100.0, 0.005
@@ -52,6 +59,7 @@ STEADY_FROM_S = 20.0
 REFERENCE = FigureEight(10.0, 0.2)
 SAME_LOOP_RTOL = 1e-9  # plain Python runs the identical discrete loop (measured 4e-16)
 CONTINUOUS_RTOL = 2e-3  # continuous control vs control held over 5 ms steps (measured 8.5e-4)
+PLAIN_C_ROBOTS = 1000  # bench/plain_c.py: the batch against plain C, paper-eight disturbed
 MC_MEMORY_RUNS = 1_000_000
 MC_MEMORY_DURATION_S = 1.0  # 200 steps a run: the rows, not the steps, are what grows
 MC_MEMORY_LIMIT_MIB = 1024.0
@@ -209,7 +217,9 @@ def main() -> None:
     floor = floor_rate(2000, N_STEPS)
     lines.append(f"| bound: the loop's 12 sin/cos + 1 hypot per step alone, N = 2,000 "
                  f"(bench/floor.py) | | {floor:,.0f} | | | |")
-    agree = True
+    c_rows, c_note, agree = plain_c_lines(PLAIN_C_ROBOTS // 5 if args.quick else PLAIN_C_ROBOTS,
+                                          2 if args.quick else 3)
+    lines += c_rows
     for name, t, rmse, diff, rtol in peer_rows:
         ok = diff <= rtol
         agree &= ok
@@ -220,7 +230,9 @@ def main() -> None:
               f"{cli_run_s(3):.2f} s wall.",
               f"Import of syntrack in a new process: {import_s * 1e3:.0f} ms. "
               f"The best batch runs at {best_rate / floor:.0%} of the transcendental-function "
-              "bound."]
+              "bound.", c_note, ""]
+    process_lines, process_ok = whole_process_lines(2 if args.quick else 5, CONTINUOUS_RTOL)
+    lines += [*process_lines, ""]
     memory_ok = True
     if not args.quick:
         wall, peak = monte_carlo(10000)
@@ -250,7 +262,7 @@ def main() -> None:
     out = Path(__file__).resolve().parent / "results"
     out.mkdir(exist_ok=True)
     (out / "latest.md").write_text(text + "\n")
-    if not (agree and memory_ok and movie_ok):
+    if not (agree and process_ok and memory_ok and movie_ok):
         sys.exit(1)
 
 
