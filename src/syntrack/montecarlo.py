@@ -47,11 +47,16 @@ import numpy as np
 
 from syntrack.censoring import censored_stats
 from syntrack.censoring import stats as _stats
+from syntrack.constraints import RULE, ruled_fields
+from syntrack.disturbances import D_FORCE_MEAN, D_HALF_WIDTH, D_TORQUE_MEAN, TorqueNoise
 from syntrack.errors import UserError
 from syntrack.metrics import METRIC_NAMES, WINDOWS
+from syntrack.models import COMPILED_PLANTS
 from syntrack.pcg64 import SAMPLING_SPAWN_KEY
+from syntrack.robot import P_CHASSIS_MASS, RobotParams, pack_columns
 from syntrack.scenario import SHAPING_BOUNDS, RobotSpec, Scenario, Setup
-from syntrack.simulate import available_memory_bytes, check_initial_state
+from syntrack.seed_sequence import first_doubles, generate_states, int_words, pcg64_states
+from syntrack.simulate import INITIAL_STATE, available_memory_bytes, check_initial_state
 
 _ROBOT_KEYS = tuple(k for k in RobotSpec.model_fields if k != "max_wheel_torque_Nm")
 _NOISE_KEYS = ("force_mean_N", "torque_mean_Nm", "half_width")
@@ -180,6 +185,88 @@ def sample_values(seed: int, variations: list[Variation]) -> list[float]:
     rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence(
         seed, spawn_key=(SAMPLING_SPAWN_KEY,))))
     return [v.sample(rng) for v in variations]
+
+
+def run_seeds(master_seed: int, runs) -> list[int]:
+    """run_seed(master_seed, i) of each run index i, computed together (seed_sequence)."""
+    master = int_words(master_seed)
+    state = generate_states([master + int_words(i) for i in runs], 2).astype(np.uint64)
+    return ((state[:, 0] << np.uint64(31)) | (state[:, 1] >> np.uint64(1))).tolist()
+
+
+def sampled_rows(seeds: list[int], variations: list[Variation]) -> list[list[float]]:
+    """sample_values(seed, variations) of each seed. Uniform specs alone are drawn for all
+    seeds at once (each takes one draw, low + (high - low) u, as numpy's Generator.uniform);
+    a normal spec (numpy's ziggurat) takes the per-run path."""
+    if not variations:
+        return [[] for _ in seeds]
+    if any(v.kind != "uniform" for v in variations):
+        return [sample_values(s, variations) for s in seeds]
+    u = first_doubles(pcg64_states(seeds, SAMPLING_SPAWN_KEY), len(variations))
+    low = np.array([v.low for v in variations])
+    high = np.array([v.high for v in variations])
+    return (low + (high - low) * u).tolist()
+
+
+_NOISE_COLUMNS = {"force_mean_N": D_FORCE_MEAN, "torque_mean_Nm": D_TORQUE_MEAN,
+                  "half_width": D_HALF_WIDTH}
+_INITIAL_ORDER = ("x_m", "y_m", "theta_rad", "v_m_s", "omega_rad_s")
+
+
+def _rules(component) -> dict:
+    return {f.name: f.metadata[RULE] for f in ruled_fields(component)}
+
+
+def pack_runs(setup: Setup, variations: list[Variation], values: list[list[float]]):
+    """simulate_batch's options for these runs' sampled values, packed straight into arrays
+    (no object per run): plant_rows for `robot.*`, noise_rows for
+    `disturbance.torque_noise.*`, initial_state for `initial.*`; None where a varied key
+    needs the per-run path (run_components): a `controller.*` key, a plant stepped from
+    Python or the C controller, or a robot key the odometry would see (a controller without
+    a model). Also (first_bad): the index of the first run whose values break a rule, or
+    None. Each row is bit for bit what run_components' objects pack to (tested per key)."""
+    by_kind: dict[str, dict[str, np.ndarray]] = {"robot": {}, "noise": {}, "initial": {}}
+    columns = np.array(values, dtype=float).reshape(len(values), len(variations))
+    for j, v in enumerate(variations):
+        name = v.key.rsplit(".", 1)[1]
+        if v.key.startswith("robot."):
+            by_kind["robot"][name] = columns[:, j]
+        elif v.key.startswith("disturbance.torque_noise."):
+            by_kind["noise"][name] = columns[:, j]
+        elif v.key.startswith("initial."):
+            by_kind["initial"][name] = columns[:, j]
+        else:
+            return None
+    if by_kind["robot"] and (setup.plant.kind not in COMPILED_PLANTS
+                             or getattr(setup.controller, "model", None) is None):
+        return None
+    if setup.scenario.controller_impl != "numba":
+        return None
+    n = columns.shape[0]
+    ok = np.ones(n, dtype=bool)
+    options = {}
+    if by_kind["robot"]:
+        rules = _rules(RobotParams)
+        for name, col in by_kind["robot"].items():
+            ok &= rules[name].holds(col)
+        pp = pack_columns(setup.plant.robot, by_kind["robot"])
+        ok &= pp[:, P_CHASSIS_MASS] > 0
+        options["plant_rows"] = pp
+    if by_kind["noise"]:
+        rules = _rules(TorqueNoise)
+        dp = np.tile(setup.torque_noise.pack(), (n, 1))
+        for name, col in by_kind["noise"].items():
+            ok &= rules[name].holds(col)
+            dp[:, _NOISE_COLUMNS[name]] = col
+        options["noise_rows"] = dp
+    if by_kind["initial"]:
+        initial = np.tile(np.array(setup.initial_state, dtype=float), (n, 1))
+        for name, col in by_kind["initial"].items():
+            initial[:, _INITIAL_ORDER.index(name)] = col
+        for j, rule in enumerate(INITIAL_STATE.values()):
+            ok &= rule.holds(initial[:, j])
+        options["initial_state"] = initial
+    return options, (None if ok.all() else int(np.argmin(ok)))
 
 
 def run_components(setup: Setup, variations: list[Variation], values: list[float]):
@@ -339,8 +426,13 @@ def _chunk_text(setup: Setup, variations: list[Variation], master_seed: int, sta
 def _simulate_runs(setup: Setup, variations: list[Variation], master_seed: int, runs,
                    record: bool):
     """(seeds, sampled values, BatchResult) of the given run indices, simulated together."""
-    seeds = [run_seed(master_seed, i) for i in runs]
-    values = [sample_values(s, variations) for s in seeds]
+    runs = list(runs)
+    seeds = run_seeds(master_seed, runs)
+    values = sampled_rows(seeds, variations)
+    packed = pack_runs(setup, variations, values)
+    # a sample that breaks a rule: the per-run path below raises, naming the first such run
+    if packed is not None and packed[1] is None:
+        return seeds, values, setup.simulate_batch(record=record, seed=seeds, **packed[0])
     parts = [_named_components(setup, variations, i, seed, vals)
              for i, seed, vals in zip(runs, seeds, values, strict=True)]
     controllers, plants, noises, initials = (list(c) for c in zip(*parts, strict=True))

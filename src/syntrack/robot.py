@@ -24,6 +24,9 @@ P_LINEAR_INERTIA = 4  # M_v = m + 2 I_w / R^2 [kg]
 P_ANGULAR_INERTIA = 5  # M_w = I + 2 l^2 I_w / R^2 [kg m^2]
 P_MAX_WHEEL_TORQUE = 6  # per-wheel torque limit [N m], inf for none
 N_ROBOT_PARAMS = 7
+# What RobotParams.pack stores at P_CHASSIS_MASS .. P_MAX_WHEEL_TORQUE: fields or properties
+PACKED_TERMS = ("chassis_mass_kg", "com_offset_m", "wheel_radius_m", "half_track_m",
+                "linear_inertia_kg", "angular_inertia_kgm2", "max_wheel_torque_Nm")
 
 
 @dataclass(frozen=True)
@@ -87,15 +90,7 @@ class RobotParams:
 
     def pack(self) -> np.ndarray:
         """The float64 vector, shape (N_ROBOT_PARAMS,), that the kernels read (P_* indices)."""
-        p = np.empty(N_ROBOT_PARAMS)
-        p[P_CHASSIS_MASS] = self.chassis_mass_kg
-        p[P_COM_OFFSET] = self.com_offset_m
-        p[P_WHEEL_RADIUS] = self.wheel_radius_m
-        p[P_HALF_TRACK] = self.half_track_m
-        p[P_LINEAR_INERTIA] = self.linear_inertia_kg
-        p[P_ANGULAR_INERTIA] = self.angular_inertia_kgm2
-        p[P_MAX_WHEEL_TORQUE] = self.max_wheel_torque_Nm
-        return p
+        return np.array([getattr(self, name) for name in PACKED_TERMS], dtype=float)
 
     def replace(self, **changes: float) -> RobotParams:
         """A copy with some fields changed (validated again)."""
@@ -106,3 +101,25 @@ class RobotParams:
 
     def to_dict(self) -> dict[str, float]:
         return dataclasses.asdict(self)
+
+
+# RobotParams' derived properties, evaluated over columns (each field a float or an array)
+_RobotColumns = type("_RobotColumns", (), {name: value for name, value in vars(RobotParams).items()
+                                           if isinstance(value, property)})
+
+
+def pack_columns(robot: RobotParams, changes: dict[str, np.ndarray]) -> np.ndarray:
+    """pack() of N robots, shape (N, N_ROBOT_PARAMS): `robot` with each field in `changes`
+    replaced by a column of N values (not checked: the caller checks them by the fields'
+    rules). Evaluated on object arrays, in Python's float arithmetic, so each row is bit for
+    bit what pack() gives for that robot."""
+    columns = _RobotColumns()
+    n = len(next(iter(changes.values())))
+    for f in fields(robot):
+        value = changes.get(f.name)
+        setattr(columns, f.name, getattr(robot, f.name) if value is None
+                else np.asarray(value, dtype=float).astype(object))
+    out = np.empty((n, N_ROBOT_PARAMS))
+    for i, name in enumerate(PACKED_TERMS):
+        out[:, i] = getattr(columns, name)
+    return out

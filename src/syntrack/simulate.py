@@ -46,9 +46,10 @@ from syntrack.episode import is_stepped, run_episodes
 from syntrack.errors import UserError
 from syntrack.metrics import N_ACC, track_recovery
 from syntrack.models import COMPILED_PLANTS, INTEGRATORS, PLANT_KINEMATIC, step_compiled_plant
-from syntrack.pcg64 import N_STREAMS, pcg64_streams
+from syntrack.pcg64 import N_STREAMS, SPAWN_KEYS
 from syntrack.results import N_LOG, SIGNALS, BatchResult, DivergenceCause, RunOutcome, RunResult
 from syntrack.robot import P_HALF_TRACK, P_WHEEL_RADIUS
+from syntrack.seed_sequence import pcg64_states
 from syntrack.sensors import N_ESTIMATOR_STATE, SEN_DELAY, SEN_ESTIMATE, Sensors
 from syntrack.trajectories import (
     N_REF,
@@ -341,9 +342,39 @@ def _odometry_geometry(controller, plant) -> tuple[float, float]:
     return robot.wheel_radius_m, robot.half_track_m
 
 
-def _rows(items: list, n: int, pack) -> np.ndarray:
-    rows = np.stack([pack(item) for item in items])
+def _distinct(items: list, key=id) -> tuple[list, list[int]]:
+    """(the distinct items, by identity (key), in first-seen order; each item's index among
+    them): a batch that shares one object packs and checks it once."""
+    index_of: dict = {}
+    distinct, index = [], []
+    for item in items:
+        j = index_of.setdefault(key(item), len(distinct))
+        if j == len(distinct):
+            distinct.append(item)
+        index.append(j)
+    return distinct, index
+
+
+def _rows(items: list, n: int, pack, key=id) -> np.ndarray:
+    distinct, index = _distinct(items, key)
+    rows = np.stack([pack(item) for item in distinct])[index]
     return np.broadcast_to(rows, (n, rows.shape[1])).copy()
+
+
+def _packed_rows(rows: np.ndarray | None, name: str, n: int, width: int) -> None:
+    """Refuse given rows (plant_rows, noise_rows) that are not (n, width) floats."""
+    if rows is not None and (rows.dtype.kind != "f" or rows.shape != (n, width)):
+        raise UserError(f"{name}: expected shape ({n}, {width}) floats, got {rows.shape} "
+                        f"{rows.dtype}")
+
+
+def _rng_rows(seeds: list[int]) -> np.ndarray:
+    """Every robot's PCG64 streams, (N, N_STREAMS, 4) uint64: row j of robot i is
+    pcg64.pcg64_state(seeds[i], j), computed for all seeds at once (seed_sequence)."""
+    distinct, index = np.unique(np.array(seeds, dtype=object), return_inverse=True)
+    rng = np.stack([pcg64_states([int(s) for s in distinct], key) for key in SPAWN_KEYS],
+                   axis=1)
+    return rng[index.reshape(-1)]
 
 
 def _check_initial_values(initial_state) -> None:
@@ -398,6 +429,8 @@ def simulate_batch(
     actuator: Actuator | Sequence[Actuator] | None = None,
     sensors: Sensors | Sequence[Sensors] | None = None,
     controller_impl: str = "numba",
+    plant_rows: np.ndarray | None = None,
+    noise_rows: np.ndarray | None = None,
 ) -> BatchResult:
     """Simulate a batch of N closed-loop runs on one reference.
 
@@ -409,6 +442,11 @@ def simulate_batch(
     silently do nothing are refused (refuse_no_ops). A plant stepped from Python (MuJoCo) runs
     its robots one after the other, in the episode driver (episode.py); so does every plant
     with controller_impl "c-double" or "c-float", the C library in the loop (deploy/sil.py).
+
+    plant_rows, noise_rows: N runs already packed, (N, width) float64, in place of each run's
+    plant.pack() / torque_noise.pack() (Monte Carlo packs its sampled columns so, without an
+    object per run: montecarlo.pack_runs); the objects given then only say the kinds and
+    options. Only for compiled plants and the numba controller.
     """
     INTEGRATOR.check("integrator", integrator)
     CONTROLLER_IMPL.check("controller_impl", controller_impl)
@@ -436,13 +474,16 @@ def simulate_batch(
     if not stepped and plant0.kind not in COMPILED_PLANTS:
         raise UserError(f"plant: kind {plant0.kind} is neither a compiled plant "
                         f"(models.COMPILED_PLANTS) nor stepped from Python (start_episode)")
-    for ctrl in batches["controller"]:
+    if (plant_rows is not None or noise_rows is not None) and (
+            stepped or controller_impl != "numba"):
+        raise UserError("plant_rows/noise_rows: only for compiled plants and controller_impl "
+                        "'numba'")
+    for ctrl in _distinct(batches["controller"])[0]:
         ctrl.shaping.check_step(dt_s)
-    for noise_i in batches["torque_noise"]:
+    for noise_i in _distinct(batches["torque_noise"])[0]:
         refuse_no_ops(ctrl0, plant0, noise_i)
     seeds = [SEED.check("seed", s) for s in batches["seed"]]
-    rng = np.stack([pcg64_streams(s) for s in seeds])
-    rng = np.broadcast_to(rng, (n, N_STREAMS, 4)).copy()
+    rng = np.broadcast_to(_rng_rows(seeds), (n, N_STREAMS, 4)).copy()
     s_init = _initial_rows(initial_state, n)
 
     if record:
@@ -458,16 +499,19 @@ def simulate_batch(
     cause = np.full(n, RUNNING, dtype=np.int64)
     diverged_at = np.zeros(n)
     controllers = batches["controller"] * (n if len(batches["controller"]) == 1 else 1)
-    sensor_rows = np.stack([
-        sensor.pack(dt_s, *_odometry_geometry(ctrl, plant))
-        for sensor, ctrl, plant in zip(
-            batches["sensors"] * (n if len(batches["sensors"]) == 1 else 1), controllers,
-            batches["plant"] * (n if len(batches["plant"]) == 1 else 1), strict=True)
-    ])
+    sensor_rows = _rows(
+        list(zip(batches["sensors"] * (n if len(batches["sensors"]) == 1 else 1), controllers,
+                 batches["plant"] * (n if len(batches["plant"]) == 1 else 1), strict=True)),
+        n, lambda scp: scp[0].pack(dt_s, *_odometry_geometry(scp[1], scp[2])),
+        key=lambda scp: tuple(map(id, scp)))
+    pp = _rows(batches["plant"], n, lambda p: p.pack())
+    dp = _rows(batches["torque_noise"], n, lambda d: d.pack())
+    _packed_rows(plant_rows, "plant_rows", n, pp.shape[1])
+    _packed_rows(noise_rows, "noise_rows", n, dp.shape[1])
     params = LoopParams(
-        pp=_rows(batches["plant"], n, lambda p: p.pack()),
+        pp=pp if plant_rows is None else np.ascontiguousarray(plant_rows),
         cp=_rows(batches["controller"], n, lambda c: c.pack()),
-        dp=_rows(batches["torque_noise"], n, lambda d: d.pack()), sp=sensor_rows,
+        dp=dp if noise_rows is None else np.ascontiguousarray(noise_rows), sp=sensor_rows,
         ap=_rows(batches["actuator"], n, lambda a: a.pack()),
     )
     settings = LoopSettings(
