@@ -6,7 +6,8 @@
 Each commit is checked out in a temporary git worktree (its own numba cache, filled by an
 untimed first study), then `python -m syntrack montecarlo paper-eight --runs N --no-plots
 --quiet` runs as a new process for each commit in turn, round after round (a burst of load
-hits them alike); prints the best wall time of each, with the ratio to the first commit.
+hits them alike); prints the best wall time and the best CPU time (user + system, all
+threads: what a busy machine distorts least) of each, with the ratios to the first commit.
 `--set duration_s=0.05 --set metrics.steady_from_s=0` leaves little but the Python per run.
 """
 
@@ -24,15 +25,19 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def study_s(checkout: Path, runs: int, sets: list[str], out: Path) -> float:
+def study_s(checkout: Path, runs: int, sets: list[str], out: Path) -> tuple[float, float]:
+    """(wall time [s], CPU time [s], all threads) of the study in a new process."""
     env = {**os.environ, "PYTHONPATH": str(checkout / "src"),
            "NUMBA_CACHE_DIR": str(checkout / ".numba-cache")}
     extra = [a for s in sets for a in ("--set", s)]
     t = time.perf_counter()
-    subprocess.run([sys.executable, "-m", "syntrack", "montecarlo", "paper-eight", "--runs",
-                    str(runs), *extra, "--no-plots", "--quiet", "--force", "--out", str(out)],
-                   env=env, check=True)
-    return time.perf_counter() - t
+    proc = subprocess.Popen([sys.executable, "-m", "syntrack", "montecarlo", "paper-eight",
+                             "--runs", str(runs), *extra, "--no-plots", "--quiet", "--force",
+                             "--out", str(out)], env=env)
+    _, status, usage = os.wait4(proc.pid, 0)
+    if os.waitstatus_to_exitcode(status) != 0:
+        raise SystemExit(f"the study at {checkout} failed")
+    return time.perf_counter() - t, usage.ru_utime + usage.ru_stime
 
 
 def main() -> int:
@@ -54,10 +59,11 @@ def main() -> int:
             for path in checkouts:  # compile into each cache, untimed
                 study_s(path, 40, args.sets, Path(tmp) / "warm")
             best = [float("inf")] * len(checkouts)
+            cpu = [float("inf")] * len(checkouts)
             for r in range(args.rounds):
                 for i, path in enumerate(checkouts):
-                    best[i] = min(best[i], study_s(path, args.runs, args.sets,
-                                                   Path(tmp) / f"out{i}"))
+                    wall, cpu_s = study_s(path, args.runs, args.sets, Path(tmp) / f"out{i}")
+                    best[i], cpu[i] = min(best[i], wall), min(cpu[i], cpu_s)
                 print(f"round {r + 1} of {args.rounds} done", file=sys.stderr)
         finally:
             for path in checkouts:
@@ -66,10 +72,10 @@ def main() -> int:
     sets = "".join(f" --set {s}" for s in args.sets)
     print(f"`syntrack montecarlo paper-eight --runs {args.runs}{sets} --no-plots --quiet`, "
           f"best of {args.rounds} interleaved rounds; ratio to {args.commits[0]}")
-    print("| commit | wall time | ratio |")
-    print("|---|---:|---:|")
-    for commit, b in zip(args.commits, best, strict=True):
-        print(f"| {commit} | {b:.2f} s | {b / best[0]:.3f} |")
+    print("| commit | wall time | ratio | CPU time (all threads) | ratio |")
+    print("|---|---:|---:|---:|---:|")
+    for commit, b, c in zip(args.commits, best, cpu, strict=True):
+        print(f"| {commit} | {b:.2f} s | {b / best[0]:.3f} | {c:.2f} s | {c / cpu[0]:.3f} |")
     return 0
 
 

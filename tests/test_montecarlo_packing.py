@@ -128,3 +128,12 @@ def test_a_study_is_the_same_packed_or_per_run(monkeypatch):
     per_run = rows_and_error()
     assert packed[1] == per_run[1] and "leaving no chassis mass" in packed[1]
     assert repr(packed[0]) == repr(per_run[0])
+
+
+def test_packed_rows_of_the_wrong_shape_are_refused():
+    _, setup = setup_of()
+    with pytest.raises(UserError, match=r"plant_rows: expected shape \(3, 7\)"):
+        setup.simulate_batch(record=False, seed=[0, 1, 2], plant_rows=np.zeros((2, 7)))
+    with pytest.raises(UserError, match="noise_rows: only for compiled plants"):
+        setup.simulate_batch(record=False, seed=[0], noise_rows=np.zeros((1, 4)),
+                             controller_impl="c-double")
