@@ -5,8 +5,9 @@
 Each commit is checked out in a temporary git worktree and measured in new processes with its
 own numba cache, the commits interleaved round by round so that a burst of load on this
 shared machine hits them alike: a warm single run of clean paper-eight (100 s, 20 000 steps),
-a batch of 2000 such runs, and the per-call Python overhead (a 0.05 s run). Prints the best
-of the rounds for each (the least disturbed figure), with the ratio to the first commit.
+a batch of 2000 such runs, a batch of 2000 runs of paper-eight with its disturbances (torque
+noise and slips, the seeds 0..1999), and the per-call Python overhead (a 0.05 s run). Prints
+the best of the rounds for each (the least disturbed figure), with the ratio to the first commit.
 """
 
 from __future__ import annotations
@@ -27,9 +28,11 @@ import json, time
 from syntrack import scenario as sc
 clean = ["disturbance.torque_noise.enabled=false", "disturbance.slip.enabled=false"]
 setup = sc.Setup.of(*sc.load("paper-eight", clean))
+disturbed = sc.Setup.of(*sc.load("paper-eight", []))
 short = sc.Setup.of(*sc.load("paper-eight", [*clean, "duration_s=0.05",
                                               "metrics.steady_from_s=0.01"]))
 setup.simulate(); setup.simulate_batch(record=False, seed=list(range(200)))
+disturbed.simulate_batch(record=False, seed=list(range(200)))
 for _ in range(50):
     short.simulate()
 
@@ -43,6 +46,8 @@ print(json.dumps({
     "single_ms": 1e3 * best(setup.simulate, 30),
     "batch_Msteps_s": 2000 * setup.n_steps / best(
         lambda: setup.simulate_batch(record=False, seed=list(range(2000))), 5) / 1e6,
+    "disturbed_Msteps_s": 2000 * disturbed.n_steps / best(
+        lambda: disturbed.simulate_batch(record=False, seed=list(range(2000))), 5) / 1e6,
     "overhead_us": 1e6 * best(short.simulate, 300),
 }))
 """
@@ -77,7 +82,7 @@ def main() -> int:
                 for i, path in enumerate(checkouts):
                     got = measure(path, path / ".numba-cache")
                     for key, value in got.items():
-                        better = min if key != "batch_Msteps_s" else max
+                        better = max if key.endswith("Msteps_s") else min
                         best[i][key] = better(best[i].get(key, value), value)
                 print(f"round {r + 1} of {args.rounds} done", file=sys.stderr)
         finally:
@@ -85,13 +90,16 @@ def main() -> int:
                 subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force",
                                 str(path)], check=False)
     print(f"best of {args.rounds} rounds, interleaved; ratio to {args.commits[0]}")
-    print("| commit | warm single run | batch (2000 robots) | Python per call |")
-    print("|---|---:|---:|---:|")
+    print("| commit | warm single run | batch (2000 robots) | batch with disturbances "
+          "| Python per call |")
+    print("|---|---:|---:|---:|---:|")
     for commit, b in zip(args.commits, best, strict=True):
         base = best[0]
         print(f"| {commit} | {b['single_ms']:.2f} ms ({b['single_ms'] / base['single_ms']:.3f}) "
               f"| {b['batch_Msteps_s']:.2f} M steps/s "
               f"({b['batch_Msteps_s'] / base['batch_Msteps_s']:.3f}) "
+              f"| {b['disturbed_Msteps_s']:.2f} M steps/s "
+              f"({b['disturbed_Msteps_s'] / base['disturbed_Msteps_s']:.3f}) "
               f"| {b['overhead_us']:.0f} µs ({b['overhead_us'] / base['overhead_us']:.3f}) |")
     return 0
 

@@ -91,14 +91,14 @@ def control_period(k, n_steps, dt_s, ref, ctrl_kind, cp, cs, dp, sp, es, delay_b
     return control_period_at(k, k, n_steps, dt_s, ref, ctrl_kind, cp, cs, dp, sp, es,
                              delay_buffer, ap, pp, rng, x, y, theta, v, omega, wheel_right_rad,
                              wheel_left_rad, wheel_speed_right_rad_s, wheel_speed_left_rad_s,
-                             steady_step, acc, record, log)
+                             steady_step, acc, record, log, True)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
 def control_period_at(k, row, n_steps, dt_s, ref, ctrl_kind, cp, cs, dp, sp, es, delay_buffer,
                       ap, pp, rng, x, y, theta, v, omega, wheel_right_rad, wheel_left_rad,
                       wheel_speed_right_rad_s, wheel_speed_left_rad_s, steady_step, acc, record,
-                      log):
+                      log, stages):
     """Run the controller side of step k; returns
     (ok, tau_right, tau_left, d1, d2, v_cmd, omega_cmd, e_pos).
 
@@ -112,6 +112,10 @@ def control_period_at(k, row, n_steps, dt_s, ref, ctrl_kind, cp, cs, dp, sp, es,
     count on arrays every robot of a batch shares.)
     v_cmd, omega_cmd are the (delayed) velocity commands, which drive a kinematic plant.
     ok is False when the controller's output is not finite (nothing is logged then).
+    stages: None when no robot of the batch uses the sensors' estimate, a delay or an actuator
+    beyond the torque limit (the stages' code is then left out at compile time: None is a type
+    of its own, so this is a separate specialisation), else True (each stage is then called
+    when its robot configures it).
     """
     last = k == n_steps
     t = k * dt_s
@@ -120,7 +124,7 @@ def control_period_at(k, row, n_steps, dt_s, ref, ctrl_kind, cp, cs, dp, sp, es,
     if not last:
         d1, d2 = draw_torque_noise(dp, rng[STREAM_TORQUE_NOISE])
     # Each stage is called only when configured: the default loop stays as lean as the paper's.
-    estimate = sp[SEN_ESTIMATE] != 0.0
+    estimate = stages is not None and sp[SEN_ESTIMATE] != 0.0
     if estimate:
         xm, ym, thm, vm, wm = sense(sp, es, rng[STREAM_SENSORS], k, dt_s, x, y, theta, v,
                                     omega, wheel_right_rad, wheel_left_rad)
@@ -137,7 +141,7 @@ def control_period_at(k, row, n_steps, dt_s, ref, ctrl_kind, cp, cs, dp, sp, es,
     if not (math.isfinite(v_c) and math.isfinite(omega_c) and math.isfinite(tau_v)
             and math.isfinite(tau_omega)):
         return False, 0.0, 0.0, d1, d2, 0.0, 0.0, 0.0
-    if sp[SEN_DELAY] != 0.0:
+    if stages is not None and sp[SEN_DELAY] != 0.0:
         tau_v_now, tau_omega_now, v_cmd, omega_cmd = delayed(delay_buffer, sp[SEN_DELAY], k,
                                                              tau_v, tau_omega, v_c, omega_c)
     else:
@@ -145,7 +149,7 @@ def control_period_at(k, row, n_steps, dt_s, ref, ctrl_kind, cp, cs, dp, sp, es,
     tau_r_cmd, tau_l_cmd = wheel_torques(tau_v, tau_omega)
     req_r, req_l = wheel_torques(tau_v_now, tau_omega_now)
     limit = pp[P_MAX_WHEEL_TORQUE]
-    if ap[A_MOTOR] != 0.0 or ap[A_MAX_WHEEL_SPEED] < math.inf:
+    if stages is not None and (ap[A_MOTOR] != 0.0 or ap[A_MAX_WHEEL_SPEED] < math.inf):
         tau_r, volt_r, sat_r = actuate(ap, limit, req_r, wheel_speed_right_rad_s)
         tau_l, volt_l, sat_l = actuate(ap, limit, req_l, wheel_speed_left_rad_s)
     else:  # the torque limit alone

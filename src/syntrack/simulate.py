@@ -37,7 +37,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit, prange
 
-from syntrack.actuators import Actuator
+from syntrack.actuators import A_MAX_WHEEL_SPEED, A_MOTOR, Actuator
 from syntrack.closed_loop import LoopParams, LoopSettings, control_period_at
 from syntrack.constraints import NON_NEGATIVE, POSITIVE, Number, OneOf
 from syntrack.controllers.layout import N_CTRL_STATE
@@ -116,7 +116,8 @@ def _divergence_cause(x, y, theta, v, omega):
 @njit(cache=True, error_model="numpy")
 def simulate_one(ref, k_first, plant_kind, pp, ctrl_kind, cp, dp, sp, ap, rng, state, cs, es,
                  delay_buffer, counters, slip_steps, slip_dx_m, slip_dy_m, dt_s, n_steps,
-                 integrator, steady_step, recovery_threshold_m, record, log, acc, recovery_s):
+                 integrator, steady_step, recovery_threshold_m, record, log, acc, recovery_s,
+                 stages):
     """Simulate one robot over the window of steps k = k_first .. k_first + len(ref) - 1;
     returns (n_valid, cause, diverged_at_s), cause RUNNING if the run goes on after it.
 
@@ -126,14 +127,16 @@ def simulate_one(ref, k_first, plant_kind, pp, ctrl_kind, cp, dp, sp, ap, rng, s
     (N_RUN_STATE,): x, y, theta, v, omega and the wheel angles; cs, es: controller and
     estimator memory; delay_buffer (>= max(1, delay), 4); counters (2,): the next slip and the
     slip being recovered from (-1: none); acc (2, N_ACC); recovery_s (n_slips,).
-    log: (n_steps+1, N_LOG), row k written when record.
+    log: (n_steps+1, N_LOG), row k written when record. stages: None or True, see
+    closed_loop.control_period_at (None: the batch uses no sensor, delay or actuator stage).
     """
     streams = rng.copy()  # the robot's own: a per-step row view touches no shared refcount
     x, y, theta, v, omega = state[0], state[1], state[2], state[3], state[4]
     wheel_r, wheel_l = state[5], state[6]
     inv_r = 1.0 / pp[P_WHEEL_RADIUS]
     l_half = pp[P_HALF_TRACK]
-    odometry = sp[SEN_ESTIMATE] != 0.0  # the true wheel angles matter only to the encoders
+    # the true wheel angles matter only to the encoders
+    odometry = stages is not None and sp[SEN_ESTIMATE] != 0.0
     n_slips = slip_steps.shape[0]
     next_slip = counters[0]
     pending = counters[1]
@@ -149,7 +152,7 @@ def simulate_one(ref, k_first, plant_kind, pp, ctrl_kind, cp, dp, sp, ap, rng, s
             k, k - k_first, n_steps, dt_s, ref, ctrl_kind, cp, cs, dp, sp, es, delay_buffer,
             ap, pp, streams, x, y, theta, v, omega, wheel_r, wheel_l,
             (v + l_half * omega) * inv_r, (v - l_half * omega) * inv_r, steady_step, acc,
-            record, log,
+            record, log, stages,
         )
         if not ok:
             n_valid, cause, diverged_at_s = k, CAUSE_NON_FINITE_CONTROL, k * dt_s
@@ -192,11 +195,13 @@ class RunMemory(NamedTuple):
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
-def simulate_packed(ref, k_first, plant_kind, ctrl_kind, params, memory, settings, outcome):
+def simulate_packed(ref, k_first, plant_kind, ctrl_kind, params, memory, settings, outcome,
+                    stages):
     """Advance N robots in parallel over one window of steps (see simulate_one); robots whose
     cause is no longer RUNNING are left alone. params: closed_loop.LoopParams, memory:
     RunMemory, settings: closed_loop.LoopSettings, outcome: results.RunOutcome (its cause
     RUNNING until the robot's run ends); per-robot arrays have a leading axis of length N.
+    stages: None or True (uses_stages), a compile-time choice of the loop's specialisation.
     """
     # The records are unpacked before the parallel loop: numba 0.68's parfor lowering does not
     # carry writes through a record's array (outcome.cause[i] = c) out of a prange body, and
@@ -220,7 +225,7 @@ def simulate_packed(ref, k_first, plant_kind, ctrl_kind, params, memory, setting
             ref, k_first, plant_kind, pp[i], ctrl_kind, cp[i], dp[i], sp[i], ap[i], rng[i],
             state[i], cs[i], es[i], delay_buffer[i], counters[i], slip_steps, slip_dx_m,
             slip_dy_m, dt_s, n_steps, integrator, steady_step, recovery_threshold_m, record,
-            robot_log, acc[i], recovery_s[i],
+            robot_log, acc[i], recovery_s[i], stages,
         )
         n_valid[i] = nv
         cause[i] = c
@@ -509,6 +514,14 @@ def simulate_batch(
     )
 
 
+def uses_stages(params: LoopParams) -> bool:
+    """Whether any robot uses the sensors' estimate, a delay, or an actuator beyond the torque
+    limit: the stages closed_loop.control_period_at leaves out of the loop when none does."""
+    return bool((params.sp[:, SEN_ESTIMATE] != 0.0).any() or (params.sp[:, SEN_DELAY] != 0.0).any()
+                or (params.ap[:, A_MOTOR] != 0.0).any()
+                or (params.ap[:, A_MAX_WHEEL_SPEED] < math.inf).any())
+
+
 def _simulate_windows(reference, plant_kind, ctrl_kind, params, rng, s_init, settings,
                       outcome) -> np.ndarray:
     """Run simulate_packed window by window (trajectories.windows), each window's reference
@@ -526,12 +539,13 @@ def _simulate_windows(reference, plant_kind, ctrl_kind, params, rng, s_init, set
         delay_buffer=np.zeros((n, max(1, int(params.sp[:, SEN_DELAY].max())), 4)),
         counters=counters,
     )
+    stages = True if uses_stages(params) else None
     parts, theta_r = [], 0.0
     for first, last in windows(n_steps):
         ref = reference_window(reference, dt_s, first, last, theta_r)
         theta_r = float(ref[-1, REF_THETA])
         simulate_packed(ref, np.int64(first), plant_kind, ctrl_kind, params, memory, settings,
-                        outcome)
+                        outcome, stages)
         if record:  # the whole table is kept, for the time series
             parts.append(ref)
         elif not (outcome.cause == RUNNING).any():
