@@ -72,8 +72,13 @@ def draw_torque_noise(dp, rng):
     if dp[D_ENABLED] == 0.0:
         return 0.0, 0.0
     w = dp[D_HALF_WIDTH]
-    low1 = dp[D_FORCE_MEAN] - w
-    d1 = low1 + ((dp[D_FORCE_MEAN] + w) - low1) * pcg64_next_double(rng)
-    low2 = dp[D_TORQUE_MEAN] - w
-    d2 = low2 + ((dp[D_TORQUE_MEAN] + w) - low2) * pcg64_next_double(rng)
+    d1 = uniform_around(dp[D_FORCE_MEAN], w, pcg64_next_double(rng))
+    d2 = uniform_around(dp[D_TORQUE_MEAN], w, pcg64_next_double(rng))
     return d1, d2
+
+
+@njit(cache=True, error_model="numpy")
+def uniform_around(mean, half_width, unit):
+    """mean + U(-w, w) from a draw `unit` in [0, 1), as numpy's uniform(mean - w, mean + w)."""
+    low = mean - half_width
+    return low + ((mean + half_width) - low) * unit

@@ -42,25 +42,42 @@ def accumulate(acc, t_s, step_s, e_pos, e_theta, tau_r, tau_l, tau_r_cmd, tau_l_
     step_s: the time the sample stands for (dt, or 0 for the final sample, whose torques are
     never applied).
     """
-    acc[ACC_COUNT] += 1.0
-    acc[ACC_SUM_E2] += e_pos * e_pos
-    if e_pos > acc[ACC_MAX_E]:
-        acc[ACC_MAX_E] = e_pos
-    acc[ACC_SUM_ETH2] += e_theta * e_theta
+    (acc[ACC_COUNT], acc[ACC_SUM_E2], acc[ACC_MAX_E], acc[ACC_SUM_ETH2], acc[ACC_IAE],
+     acc[ACC_ISE], acc[ACC_ITAE], acc[ACC_MAX_TAU], acc[ACC_EFFORT], acc[ACC_MAX_TAU_CMD],
+     acc[ACC_SAT_TIME]) = accumulate_of(
+        acc[ACC_COUNT], acc[ACC_SUM_E2], acc[ACC_MAX_E], acc[ACC_SUM_ETH2], acc[ACC_IAE],
+        acc[ACC_ISE], acc[ACC_ITAE], acc[ACC_MAX_TAU], acc[ACC_EFFORT], acc[ACC_MAX_TAU_CMD],
+        acc[ACC_SAT_TIME], t_s, step_s, e_pos, e_theta, tau_r, tau_l, tau_r_cmd, tau_l_cmd,
+        saturated)
+
+
+@njit(cache=True, error_model="numpy")
+def accumulate_of(count, sum_e2, max_e, sum_eth2, iae, ise, itae, max_tau, effort, max_tau_cmd,
+                  sat_time, t_s, step_s, e_pos, e_theta, tau_r, tau_l, tau_r_cmd, tau_l_cmd,
+                  saturated):
+    """accumulate on the N_ACC values (in ACC_* order), returned updated: scalars, for the
+    SIMD lanes (lanes.py)."""
+    count += 1.0
+    sum_e2 += e_pos * e_pos
+    if e_pos > max_e:
+        max_e = e_pos
+    sum_eth2 += e_theta * e_theta
     if step_s > 0.0:
         ae = abs(e_pos)
-        acc[ACC_IAE] += ae * step_s
-        acc[ACC_ISE] += e_pos * e_pos * step_s
-        acc[ACC_ITAE] += t_s * ae * step_s
-        acc[ACC_EFFORT] += (tau_r * tau_r + tau_l * tau_l) * step_s
+        iae += ae * step_s
+        ise += e_pos * e_pos * step_s
+        itae += t_s * ae * step_s
+        effort += (tau_r * tau_r + tau_l * tau_l) * step_s
         m = max(abs(tau_r), abs(tau_l))
-        if m > acc[ACC_MAX_TAU]:
-            acc[ACC_MAX_TAU] = m
+        if m > max_tau:
+            max_tau = m
         mc = max(abs(tau_r_cmd), abs(tau_l_cmd))
-        if mc > acc[ACC_MAX_TAU_CMD]:
-            acc[ACC_MAX_TAU_CMD] = mc
+        if mc > max_tau_cmd:
+            max_tau_cmd = mc
         if saturated:
-            acc[ACC_SAT_TIME] += step_s
+            sat_time += step_s
+    return (count, sum_e2, max_e, sum_eth2, iae, ise, itae, max_tau, effort, max_tau_cmd,
+            sat_time)
 
 
 @njit(cache=True, error_model="numpy")

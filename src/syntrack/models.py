@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
+from syntrack.poly_trig import sincos
 from syntrack.robot import (
     P_ANGULAR_INERTIA,
     P_CHASSIS_MASS,
@@ -84,21 +85,41 @@ def dynamic_accelerations(p, v, omega, tau_v, tau_omega, d1_N, d2_Nm):
     M_v v' - m_c d w^2 + d1 = tau_v / R
     M_w w' + m_c d v w + d2 = (l / R) tau_w
     """
-    mcd = p[P_CHASSIS_MASS] * p[P_COM_OFFSET]
+    mcd, r, l_over_r, m_v, m_w = model_terms(p)
+    return dynamic_accelerations_of(mcd, r, l_over_r, m_v, m_w, v, omega, tau_v, tau_omega,
+                                    d1_N, d2_Nm)
+
+
+@njit(cache=True, error_model="numpy")
+def model_terms(p):
+    """(m_c d [kg m], R [m], l / R, M_v [kg], M_w [kg m^2]) of a packed RobotParams: what the
+    *_of kernels take, scalars, so that the SIMD lanes (lanes.py) need no array per robot."""
     r = p[P_WHEEL_RADIUS]
-    dv = (tau_v / r + mcd * omega * omega - d1_N) / p[P_LINEAR_INERTIA]
-    domega = (p[P_HALF_TRACK] / r * tau_omega - mcd * v * omega - d2_Nm) / p[P_ANGULAR_INERTIA]
+    return (p[P_CHASSIS_MASS] * p[P_COM_OFFSET], r, p[P_HALF_TRACK] / r, p[P_LINEAR_INERTIA],
+            p[P_ANGULAR_INERTIA])
+
+
+@njit(cache=True, error_model="numpy")
+def dynamic_accelerations_of(mcd, r, l_over_r, m_v, m_w, v, omega, tau_v, tau_omega, d1_N,
+                             d2_Nm):
+    """dynamic_accelerations on the model_terms."""
+    dv = (tau_v / r + mcd * omega * omega - d1_N) / m_v
+    domega = (l_over_r * tau_omega - mcd * v * omega - d2_Nm) / m_w
     return dv, domega
 
 
 @njit(cache=True, error_model="numpy")
 def inverse_dynamics(p, v, omega, dv, domega):
     """(tau_v, tau_omega) [N m] that give accelerations (dv, domega) in eq. (9) with d = 0."""
-    mcd = p[P_CHASSIS_MASS] * p[P_COM_OFFSET]
-    r = p[P_WHEEL_RADIUS]
-    r_over_l = r / p[P_HALF_TRACK]
-    tau_v = r * p[P_LINEAR_INERTIA] * dv - r * mcd * omega * omega
-    tau_omega = r_over_l * p[P_ANGULAR_INERTIA] * domega + r_over_l * mcd * v * omega
+    mcd, r, l_over_r, m_v, m_w = model_terms(p)
+    return inverse_dynamics_of(mcd, r, r / p[P_HALF_TRACK], m_v, m_w, v, omega, dv, domega)
+
+
+@njit(cache=True, error_model="numpy")
+def inverse_dynamics_of(mcd, r, r_over_l, m_v, m_w, v, omega, dv, domega):
+    """inverse_dynamics on the model_terms (with R / l in place of l / R)."""
+    tau_v = r * m_v * dv - r * mcd * omega * omega
+    tau_omega = r_over_l * m_w * domega + r_over_l * mcd * v * omega
     return tau_v, tau_omega
 
 
@@ -110,6 +131,15 @@ def dynamic_rates(p, s0, s1, s2, s3, s4, tau_v, tau_omega, d1_N, d2_Nm):
     return dx, dy, dth, dv, dw
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _dynamic_rates_of(mcd, r, l_over_r, m_v, m_w, s2, s3, s4, tau_v, tau_omega, d1_N, d2_Nm,
+                      poly):
+    sin_th, cos_th = sincos(s2, poly)
+    dv, dw = dynamic_accelerations_of(mcd, r, l_over_r, m_v, m_w, s3, s4, tau_v, tau_omega,
+                                      d1_N, d2_Nm)
+    return s3 * cos_th, s3 * sin_th, s4, dv, dw
+
+
 @njit(cache=True, error_model="numpy")
 def step_dynamic_travel(p, s0, s1, s2, s3, s4, tau_v, tau_omega, d1_N, d2_Nm, dt_s, integrator):
     """One fixed step of the dynamic plant, inputs held over it (zero-order hold).
@@ -117,7 +147,18 @@ def step_dynamic_travel(p, s0, s1, s2, s3, s4, tau_v, tau_omega, d1_N, d2_Nm, dt
     Returns the new state (x, y, theta, v, omega) and the distance travelled [m] over the step
     (the integral of v, by the same integrator), from which the wheels' rotation follows.
     """
-    k1 = dynamic_rates(p, s0, s1, s2, s3, s4, tau_v, tau_omega, d1_N, d2_Nm)
+    mcd, r, l_over_r, m_v, m_w = model_terms(p)
+    return step_dynamic_travel_of(mcd, r, l_over_r, m_v, m_w, s0, s1, s2, s3, s4, tau_v,
+                                  tau_omega, d1_N, d2_Nm, dt_s, integrator, False)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def step_dynamic_travel_of(mcd, r, l_over_r, m_v, m_w, s0, s1, s2, s3, s4, tau_v, tau_omega,
+                           d1_N, d2_Nm, dt_s, integrator, poly):
+    """step_dynamic_travel on the model_terms; poly: the sines and cosines by
+    poly_trig.sincos_poly (True) or libm (False), a compile-time constant."""
+    k1 = _dynamic_rates_of(mcd, r, l_over_r, m_v, m_w, s2, s3, s4, tau_v, tau_omega, d1_N,
+                           d2_Nm, poly)
     if integrator == INTEGRATOR_EULER:
         return (
             s0 + dt_s * k1[0],
@@ -129,20 +170,14 @@ def step_dynamic_travel(p, s0, s1, s2, s3, s4, tau_v, tau_omega, d1_N, d2_Nm, dt
         )
     h = 0.5 * dt_s
     v2 = s3 + h * k1[3]
-    k2 = dynamic_rates(
-        p, s0 + h * k1[0], s1 + h * k1[1], s2 + h * k1[2], v2, s4 + h * k1[4],
-        tau_v, tau_omega, d1_N, d2_Nm,
-    )
+    k2 = _dynamic_rates_of(mcd, r, l_over_r, m_v, m_w, s2 + h * k1[2], v2, s4 + h * k1[4],
+                           tau_v, tau_omega, d1_N, d2_Nm, poly)
     v3 = s3 + h * k2[3]
-    k3 = dynamic_rates(
-        p, s0 + h * k2[0], s1 + h * k2[1], s2 + h * k2[2], v3, s4 + h * k2[4],
-        tau_v, tau_omega, d1_N, d2_Nm,
-    )
+    k3 = _dynamic_rates_of(mcd, r, l_over_r, m_v, m_w, s2 + h * k2[2], v3, s4 + h * k2[4],
+                           tau_v, tau_omega, d1_N, d2_Nm, poly)
     v4 = s3 + dt_s * k3[3]
-    k4 = dynamic_rates(
-        p, s0 + dt_s * k3[0], s1 + dt_s * k3[1], s2 + dt_s * k3[2], v4,
-        s4 + dt_s * k3[4], tau_v, tau_omega, d1_N, d2_Nm,
-    )
+    k4 = _dynamic_rates_of(mcd, r, l_over_r, m_v, m_w, s2 + dt_s * k3[2], v4,
+                           s4 + dt_s * k3[4], tau_v, tau_omega, d1_N, d2_Nm, poly)
     c = dt_s / 6.0
     return (
         s0 + c * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),

@@ -76,21 +76,35 @@ def _mulhi64(a, b):
 @njit(cache=True, error_model="numpy")
 def pcg64_next_uint64(st):
     """Advance the state in place (LCG step mod 2^128) and return the XSL-RR output."""
-    hi = st[0]
-    lo = st[1]
+    new_hi, new_lo, out = pcg64_step(st[0], st[1], st[2], st[3])
+    st[0] = new_hi
+    st[1] = new_lo
+    return out
+
+
+@njit(cache=True, error_model="numpy")
+def pcg64_step(hi, lo, inc_hi, inc_lo):
+    """pcg64_next_uint64 on the state's four words: (new state_hi, new state_lo, output);
+    scalars, for the SIMD lanes (lanes.py)."""
     new_lo = lo * _MULT_LO
     new_hi = _mulhi64(lo, _MULT_LO) + lo * _MULT_HI + hi * _MULT_LO
-    sum_lo = new_lo + st[3]
-    carry = _ONE if sum_lo < new_lo else _ZERO
-    new_hi = new_hi + st[2] + carry
-    st[0] = new_hi
-    st[1] = sum_lo
+    sum_lo = new_lo + inc_lo
+    # the carry out of that sum, from the bits (a compare would become llvm.uadd.with.overflow,
+    # which the loop vectoriser cannot widen)
+    carry = ((new_lo & inc_lo) | ((new_lo | inc_lo) & ~sum_lo)) >> _S63
+    new_hi = new_hi + inc_hi + carry
     xored = new_hi ^ sum_lo
     rot = new_hi >> _S58
-    return (xored >> rot) | (xored << ((_S64 - rot) & _S63))
+    return new_hi, sum_lo, (xored >> rot) | (xored << ((_S64 - rot) & _S63))
+
+
+@njit(cache=True, error_model="numpy")
+def uint64_to_unit(u):
+    """A double in [0, 1) from one 64-bit draw, as numpy's `Generator.random()` makes it."""
+    return np.float64(u >> _S11) * _TWO_POW_M53
 
 
 @njit(cache=True, error_model="numpy")
 def pcg64_next_double(st):
     """A double in [0, 1), as numpy's `Generator.random()` makes it from one 64-bit draw."""
-    return np.float64(pcg64_next_uint64(st) >> _S11) * _TWO_POW_M53
+    return uint64_to_unit(pcg64_next_uint64(st))

@@ -76,6 +76,10 @@ INTEGRATOR = OneOf(tuple(INTEGRATORS))
 # which implementation of the controller runs: the compiled kernels, or the C library in the
 # loop (software in the loop, deploy/sil.py), double or float build
 CONTROLLER_IMPL = OneOf(("numba", "c-double", "c-float"))
+# the sines, cosines and hypot of the batch loop in SIMD lanes (lanes.py): libm's, or
+# poly_trig's polynomials (within 1 ulp of libm per call; the effect on a run is bounded in
+# tests/test_lanes.py)
+TRANSCENDENTALS = OneOf(("libm", "poly"))
 STEADY_FROM_S = NON_NEGATIVE
 RECOVERY_THRESHOLD_M = POSITIVE
 _DIVERGES = "where a run counts as diverged"
@@ -403,6 +407,7 @@ def simulate_batch(
     actuator: Actuator | Sequence[Actuator] | None = None,
     sensors: Sensors | Sequence[Sensors] | None = None,
     controller_impl: str = "numba",
+    transcendentals: str = "libm",
 ) -> BatchResult:
     """Simulate a batch of N closed-loop runs on one reference.
 
@@ -414,9 +419,12 @@ def simulate_batch(
     silently do nothing are refused (refuse_no_ops). A plant stepped from Python (MuJoCo) runs
     its robots one after the other, in the episode driver (episode.py); so does every plant
     with controller_impl "c-double" or "c-float", the C library in the loop (deploy/sil.py).
+    transcendentals: "libm" or "poly", for the batches the SIMD lane loop runs (lanes.covers;
+    others use libm in the scalar loop).
     """
     INTEGRATOR.check("integrator", integrator)
     CONTROLLER_IMPL.check("controller_impl", controller_impl)
+    TRANSCENDENTALS.check("transcendentals", transcendentals)
     n_steps = step_count(duration_s, dt_s)
     check_metrics(duration_s, steady_from_s, recovery_threshold_m)
     noise = TorqueNoise(enabled=False) if torque_noise is None else torque_noise
@@ -496,7 +504,7 @@ def simulate_batch(
                      np.int64(ctrl0.kind), params, rng, s_init, settings, outcome)
     else:
         ref_table = _simulate_windows(reference, np.int64(plant0.kind), np.int64(ctrl0.kind),
-                                      params, rng, s_init, settings, outcome)
+                                      params, rng, s_init, settings, outcome, transcendentals)
     t_s = np.arange(n_steps + 1) * dt_s if record else np.zeros(0)
     return BatchResult(
         t_s=t_s,
@@ -523,10 +531,12 @@ def uses_stages(params: LoopParams) -> bool:
 
 
 def _simulate_windows(reference, plant_kind, ctrl_kind, params, rng, s_init, settings,
-                      outcome) -> np.ndarray:
+                      outcome, transcendentals="libm") -> np.ndarray:
     """Run simulate_packed window by window (trajectories.windows), each window's reference
     evaluated only for it, so that memory does not grow with the duration when nothing is
-    recorded. Returns the whole reference table when recorded, else an empty one."""
+    recorded; or lanes.simulate_lanes, for the batches it covers. Returns the whole reference
+    table when recorded, else an empty one."""
+    from syntrack import lanes  # imported here: lanes imports this module
     n = s_init.shape[0]
     dt_s, n_steps, record = settings.dt_s, int(settings.n_steps), settings.record
     state = np.zeros((n, N_RUN_STATE))
@@ -540,12 +550,19 @@ def _simulate_windows(reference, plant_kind, ctrl_kind, params, rng, s_init, set
         counters=counters,
     )
     stages = True if uses_stages(params) else None
+    in_lanes = lanes.covers(int(plant_kind), int(ctrl_kind), int(settings.integrator), params.cp,
+                            stages is not None)
+    poly_flag = True if transcendentals == "poly" else None
     parts, theta_r = [], 0.0
     for first, last in windows(n_steps):
         ref = reference_window(reference, dt_s, first, last, theta_r)
         theta_r = float(ref[-1, REF_THETA])
-        simulate_packed(ref, np.int64(first), plant_kind, ctrl_kind, params, memory, settings,
-                        outcome, stages)
+        if in_lanes:
+            lanes.simulate_lanes(ref, np.int64(first), params, memory, settings, outcome,
+                                 poly_flag, outcome.log if record else None)
+        else:
+            simulate_packed(ref, np.int64(first), plant_kind, ctrl_kind, params, memory,
+                            settings, outcome, stages)
         if record:  # the whole table is kept, for the time series
             parts.append(ref)
         elif not (outcome.cause == RUNNING).any():

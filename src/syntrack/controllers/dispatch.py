@@ -19,12 +19,7 @@ from syntrack.controllers.baselines import (
     pi_torques,
     sliding_accelerations,
 )
-from syntrack.controllers.kinematic import (
-    kinematic_law,
-    kinematic_law_rates,
-    lyapunov,
-    pose_error,
-)
+from syntrack.controllers.kinematic import kinematic_law_rates_cs, outer_loop
 from syntrack.controllers.layout import (
     C_DERIVATIVE,
     C_G0,
@@ -66,12 +61,12 @@ from syntrack.robot import P_ANGULAR_INERTIA, P_HALF_TRACK, P_LINEAR_INERTIA, P_
 
 
 @njit(cache=True, error_model="numpy")
-def command_rates(cp, cs, dt_s, e_x, e_y, e_theta, v_r, omega_r, dv_r, domega_r, v, omega,
-                  v_c, omega_c):
+def command_rates(cp, cs, dt_s, e_x, e_y, cos_e_theta, sin_e_theta, v_r, omega_r, dv_r,
+                  domega_r, v, omega, v_c, omega_c):
     """(v_c', omega_c'): analytic through (16), or a backward difference (0 at the first step)."""
     if cp[C_DERIVATIVE] == DERIVATIVE_ANALYTIC:
-        return kinematic_law_rates(e_x, e_y, e_theta, v_r, omega_r, dv_r, domega_r, v, omega,
-                                   cp[C_K_X], cp[C_K_Y], cp[C_K_THETA])
+        return kinematic_law_rates_cs(e_x, e_y, cos_e_theta, sin_e_theta, v_r, omega_r, dv_r,
+                                      domega_r, v, omega, cp[C_K_X], cp[C_K_Y], cp[C_K_THETA])
     dv_c = 0.0
     domega_c = 0.0
     if cs[S_HAS_PREV] != 0.0:
@@ -94,9 +89,8 @@ def control_step(kind, cp, cs, dt_s, x_r, y_r, theta_r, v_r, omega_r, dv_r, dome
     commands and torques.
     """
     k_x, k_y, k_theta = cp[C_K_X], cp[C_K_Y], cp[C_K_THETA]
-    e_x, e_y, e_theta = pose_error(x, y, theta, x_r, y_r, theta_r)
-    v_c, omega_c = kinematic_law(e_x, e_y, e_theta, v_r, omega_r, k_x, k_y, k_theta)
-    lyap = lyapunov(e_x, e_y, e_theta, k_theta)
+    e_x, e_y, e_theta, cos_e, sin_e, v_c, omega_c, lyap = outer_loop(
+        x, y, theta, x_r, y_r, theta_r, v_r, omega_r, k_x, k_y, k_theta, False)
     shaped = cp[C_SHAPE + SH_ENABLED] != 0.0
     dv_c = 0.0
     domega_c = 0.0
@@ -110,8 +104,8 @@ def control_step(kind, cp, cs, dt_s, x_r, y_r, theta_r, v_r, omega_r, dv_r, dome
     model = cp[C_MODEL:C_SHAPE]
     plain_pi = kind == CTRL_CASCADE_PI and cp[C_G4] == 0.0  # needs no v_c', omega_c'
     if not shaped and not plain_pi:
-        dv_c, domega_c = command_rates(cp, cs, dt_s, e_x, e_y, e_theta, v_r, omega_r, dv_r,
-                                       domega_r, v, omega, v_c, omega_c)
+        dv_c, domega_c = command_rates(cp, cs, dt_s, e_x, e_y, cos_e, sin_e, v_r, omega_r,
+                                       dv_r, domega_r, v, omega, v_c, omega_c)
     if kind == CTRL_CASCADE_PI:  # inertial feedforward of v_c', omega_c' unless plain
         r = model[P_WHEEL_RADIUS]
         ff_v = 0.0 if plain_pi else r * model[P_LINEAR_INERTIA] * dv_c

@@ -1,0 +1,411 @@
+"""Robots in SIMD lanes: a block of LANES robots advanced together, one step at a time.
+
+The paper's loop (dynamic plant, RK4, the cascade-synergetic controller with analytic
+v_c', omega_c' and no shaping, the true state seen, no delay, the torque limit alone; torque
+noise and slips as configured) for a batch, with the block's state in structure-of-arrays
+layout: one flat work array of rows of LANES doubles (W_* rows), so that the inner loop over
+the block's lanes is straight-line arithmetic on contiguous rows, which LLVM packs into
+ymm/zmm registers. The laws are the scalar kernels the scalar loop runs
+(kinematic.outer_loop, kinematic_law_rates_cs, synergetic_accelerations,
+models.inverse_dynamics_of, models.step_dynamic_travel_of, metrics.accumulate_of,
+pcg64.pcg64_step), inlined into the lane loop; what is per robot and branchy (a slip's
+recovery, a divergence, the log) is done lane by lane after it.
+
+Transcendentals: "libm" calls math.sin/cos/hypot per lane, in the scalar loop's order, so a
+robot's results are bit for bit the scalar loop's (tests/test_lanes.py); "poly" uses
+poly_trig's polynomials, which vectorise, and differ from libm by at most 1 ulp per call
+(the difference this makes to whole runs is bounded in tests/test_lanes.py and
+docs/architecture.md). A robot that stops (diverged) is carried along in its lane, frozen in
+its metrics, until the block ends.
+
+`covers(...)` says which batches this loop runs; every other batch runs the scalar loop.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from syntrack.actuators import clip_torque
+from syntrack.controllers.kinematic import kinematic_law_rates_cs, outer_loop
+from syntrack.controllers.layout import (
+    C_DERIVATIVE,
+    C_G0,
+    C_G1,
+    C_K_THETA,
+    C_K_X,
+    C_K_Y,
+    C_MODEL,
+    C_SHAPE,
+    CTRL_CASCADE_SYNERGETIC,
+    DERIVATIVE_ANALYTIC,
+)
+from syntrack.controllers.shaping import SH_ENABLED
+from syntrack.controllers.synergetic import synergetic_accelerations
+from syntrack.disturbances import (
+    D_ENABLED,
+    D_FORCE_MEAN,
+    D_HALF_WIDTH,
+    D_TORQUE_MEAN,
+    uniform_around,
+)
+from syntrack.metrics import N_ACC, accumulate_of
+from syntrack.models import (
+    INTEGRATOR_RK4,
+    PLANT_DYNAMIC,
+    inverse_dynamics_of,
+    model_terms,
+    step_dynamic_travel_of,
+    wheel_torques,
+)
+from syntrack.pcg64 import STREAM_TORQUE_NOISE, pcg64_step, uint64_to_unit
+from syntrack.poly_trig import hypot
+from syntrack.results import (
+    LOG_D1,
+    LOG_D2,
+    LOG_E_POS,
+    LOG_ETHETA,
+    LOG_EX,
+    LOG_EY,
+    LOG_OMEGA,
+    LOG_OMEGAC,
+    LOG_SAT_L,
+    LOG_SAT_R,
+    LOG_TAU_L,
+    LOG_TAU_L_CMD,
+    LOG_TAU_R,
+    LOG_TAU_R_CMD,
+    LOG_THETA,
+    LOG_THETA_EST,
+    LOG_V,
+    LOG_V_LYAP,
+    LOG_VC,
+    LOG_VOLT_L,
+    LOG_VOLT_R,
+    LOG_X,
+    LOG_X_EST,
+    LOG_Y,
+    LOG_Y_EST,
+    N_LOG,
+)
+from syntrack.robot import P_HALF_TRACK, P_MAX_WHEEL_TORQUE
+from syntrack.simulate import CAUSE_NON_FINITE_CONTROL, CAUSE_NONE, RUNNING, _divergence_cause
+
+# robots per block, the stride of the work array's rows; the lane loop runs over the block's
+# robots (fewer in the last block), a trip count LLVM does not know, so that it vectorises
+# with a run-time alias check (a known count under 16 would forbid that check, and with it
+# the vectorisation: measured in the machine code)
+LANES = 32
+TRANSCENDENTALS = ("libm", "poly")
+
+# Rows of a block's work array (each LANES doubles): state, parameters, per-step results.
+(W_X, W_Y, W_THETA, W_V, W_OMEGA,
+ W_K_X, W_K_Y, W_K_THETA, W_T_V, W_T_OMEGA,
+ W_MCD, W_R, W_L_OVER_R, W_M_V, W_M_W,  # the plant's model terms
+ W_C_MCD, W_C_R, W_C_R_OVER_L, W_C_M_V, W_C_M_W,  # the controller's model
+ W_LIMIT, W_NOISE_ON, W_FORCE_MEAN, W_TORQUE_MEAN, W_HALF_WIDTH,
+ W_RUNNING, W_OK, W_CODE, W_E_POS) = range(29)
+W_ACC = 29  # 2 windows x N_ACC rows
+W_LOG = W_ACC + 2 * N_ACC  # N_LOG rows, written when the log is kept
+N_W = W_LOG + N_LOG
+# rows of a block's PCG64 torque-noise streams (uint64)
+R_HI, R_LO, R_INC_HI, R_INC_LO = range(4)
+
+
+def covers(plant_kind: int, ctrl_kind: int, integrator: int, cp: np.ndarray,
+           uses_stages: bool) -> bool:
+    """Whether this loop runs a batch: the dynamic plant with RK4, the cascade-synergetic
+    controller with analytic rates and no shaping, and none of the sensor, delay and
+    actuator stages (simulate.uses_stages)."""
+    return (plant_kind == PLANT_DYNAMIC and integrator == INTEGRATOR_RK4
+            and ctrl_kind == CTRL_CASCADE_SYNERGETIC and not uses_stages
+            and bool((cp[:, C_DERIVATIVE] == DERIVATIVE_ANALYTIC).all())
+            and bool((cp[:, C_SHAPE + SH_ENABLED] == 0.0).all()))
+
+
+@njit(cache=True, error_model="numpy")
+def _load_block(i0, n, pp, cp, dp, rng, state, acc, cause, w, rw):
+    """Fill the work arrays of the block of robots i0 .. min(n, i0 + LANES) - 1."""
+    L = LANES
+    for j in range(min(L, n - i0)):
+        i = i0 + j
+        w[W_X * L + j] = state[i, 0]
+        w[W_Y * L + j] = state[i, 1]
+        w[W_THETA * L + j] = state[i, 2]
+        w[W_V * L + j] = state[i, 3]
+        w[W_OMEGA * L + j] = state[i, 4]
+        w[W_K_X * L + j] = cp[i, C_K_X]
+        w[W_K_Y * L + j] = cp[i, C_K_Y]
+        w[W_K_THETA * L + j] = cp[i, C_K_THETA]
+        w[W_T_V * L + j] = cp[i, C_G0]
+        w[W_T_OMEGA * L + j] = cp[i, C_G1]
+        mcd, r, l_over_r, m_v, m_w = model_terms(pp[i])
+        w[W_MCD * L + j], w[W_R * L + j], w[W_L_OVER_R * L + j] = mcd, r, l_over_r
+        w[W_M_V * L + j], w[W_M_W * L + j] = m_v, m_w
+        model = cp[i, C_MODEL:C_SHAPE]
+        mcd, r, l_over_r, m_v, m_w = model_terms(model)
+        w[W_C_MCD * L + j], w[W_C_R * L + j] = mcd, r
+        w[W_C_R_OVER_L * L + j] = r / model[P_HALF_TRACK]
+        w[W_C_M_V * L + j], w[W_C_M_W * L + j] = m_v, m_w
+        w[W_LIMIT * L + j] = pp[i, P_MAX_WHEEL_TORQUE]
+        w[W_NOISE_ON * L + j] = 1.0 if dp[i, D_ENABLED] != 0.0 else 0.0
+        w[W_FORCE_MEAN * L + j] = dp[i, D_FORCE_MEAN]
+        w[W_TORQUE_MEAN * L + j] = dp[i, D_TORQUE_MEAN]
+        w[W_HALF_WIDTH * L + j] = dp[i, D_HALF_WIDTH]
+        w[W_RUNNING * L + j] = 1.0 if cause[i] == RUNNING else 0.0
+        for a in range(2 * N_ACC):
+            w[(W_ACC + a) * L + j] = acc[i, a // N_ACC, a % N_ACC]
+        st = rng[i, STREAM_TORQUE_NOISE]
+        rw[R_HI * L + j], rw[R_LO * L + j] = st[0], st[1]
+        rw[R_INC_HI * L + j], rw[R_INC_LO * L + j] = st[2], st[3]
+
+
+@njit(cache=True, error_model="numpy")
+def _store_block(i0, n, w, rw, rng, state, acc):
+    L = LANES
+    for j in range(min(L, n - i0)):
+        i = i0 + j
+        state[i, 0] = w[W_X * L + j]
+        state[i, 1] = w[W_Y * L + j]
+        state[i, 2] = w[W_THETA * L + j]
+        state[i, 3] = w[W_V * L + j]
+        state[i, 4] = w[W_OMEGA * L + j]
+        for a in range(2 * N_ACC):
+            acc[i, a // N_ACC, a % N_ACC] = w[(W_ACC + a) * L + j]
+        rng[i, STREAM_TORQUE_NOISE, 0] = rw[R_HI * L + j]
+        rng[i, STREAM_TORQUE_NOISE, 1] = rw[R_LO * L + j]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _lane_period(x, y, theta, v, omega, gains, c_model, model, limit, noisy, noise, stream,
+                 dt_s, ref, poly):
+    """One control period and plant step of one lane, in the scalar loop's order: scalars in,
+    scalars out (no array, so nothing but arithmetic in the SIMD loop). gains: (k_x, k_y,
+    k_theta, T_v, T_omega); c_model, model: the controller's and the plant's model terms
+    (models.model_terms, the controller's with R / l third); noise: (force mean, torque mean,
+    half width); stream: the PCG64 words; ref: the reference sample (x_r .. domega_r)."""
+    k_x, k_y, k_theta, t_v, t_omega = gains
+    c_mcd, c_r, c_r_over_l, c_m_v, c_m_w = c_model
+    mcd, r, l_over_r, m_v, m_w = model
+    force_mean, torque_mean, half_width = noise
+    hi, lo, inc_hi, inc_lo = stream
+    x_r, y_r, theta_r, v_r, omega_r, dv_r, domega_r = ref
+    # torque noise for [t_k, t_k+1): two draws from the lane's stream when enabled
+    h1, l1, u1 = pcg64_step(hi, lo, inc_hi, inc_lo)
+    h2, l2, u2 = pcg64_step(h1, l1, inc_hi, inc_lo)
+    d1 = uniform_around(force_mean, half_width, uint64_to_unit(u1)) if noisy else 0.0
+    d2 = uniform_around(torque_mean, half_width, uint64_to_unit(u2)) if noisy else 0.0
+    new_hi = h2 if noisy else hi
+    new_lo = l2 if noisy else lo
+    # the controller (dispatch.control_step's path for this kind)
+    e_x, e_y, e_theta, cos_e, sin_e, v_c, omega_c, lyap = outer_loop(
+        x, y, theta, x_r, y_r, theta_r, v_r, omega_r, k_x, k_y, k_theta, poly)
+    dv_c, domega_c = kinematic_law_rates_cs(e_x, e_y, cos_e, sin_e, v_r, omega_r, dv_r,
+                                            domega_r, v, omega, k_x, k_y, k_theta)
+    dv, domega = synergetic_accelerations(v, omega, v_c, omega_c, dv_c, domega_c, t_v, t_omega)
+    tau_v, tau_omega = inverse_dynamics_of(c_mcd, c_r, c_r_over_l, c_m_v, c_m_w, v, omega, dv,
+                                           domega)
+    ok = (math.isfinite(v_c) and math.isfinite(omega_c) and math.isfinite(tau_v)
+          and math.isfinite(tau_omega))
+    tau_r_cmd, tau_l_cmd = wheel_torques(tau_v, tau_omega)
+    tau_r, sat_r = clip_torque(tau_r_cmd, limit)
+    tau_l, sat_l = clip_torque(tau_l_cmd, limit)
+    e_pos = hypot(x_r - x, y_r - y, poly)
+    # the plant: eq. (9) by RK4, torques and noise held over the step
+    nx, ny, ntheta, nv, nomega, _ = step_dynamic_travel_of(
+        mcd, r, l_over_r, m_v, m_w, x, y, theta, v, omega, tau_r + tau_l, tau_r - tau_l, d1,
+        d2, dt_s, INTEGRATOR_RK4, poly)
+    return (nx, ny, ntheta, nv, nomega, new_hi, new_lo, ok, e_x, e_y, e_theta, v_c, omega_c,
+            lyap, tau_r, tau_l, tau_r_cmd, tau_l_cmd, sat_r, sat_l, d1, d2, e_pos)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _accumulated(keep, old, t_s, step_s, e_pos, e_theta, tau_r, tau_l, tau_r_cmd, tau_l_cmd,
+                 saturated):
+    """metrics.accumulate_of on a window's N_ACC values `old` where `keep`, else `old`."""
+    new = accumulate_of(old[0], old[1], old[2], old[3], old[4], old[5], old[6], old[7], old[8],
+                        old[9], old[10], t_s, step_s, e_pos, e_theta, tau_r, tau_l, tau_r_cmd,
+                        tau_l_cmd, saturated)
+    return (new[0] if keep else old[0], new[1] if keep else old[1],
+            new[2] if keep else old[2], new[3] if keep else old[3],
+            new[4] if keep else old[4], new[5] if keep else old[5],
+            new[6] if keep else old[6], new[7] if keep else old[7],
+            new[8] if keep else old[8], new[9] if keep else old[9],
+            new[10] if keep else old[10])
+
+
+@njit(cache=True, error_model="numpy")
+def _lanes_period(w, rw, nl, t_s, dt_s, draw, steady, step_s, ref_k, poly_flag, log):
+    """One control period and plant step of the block's nl lanes: the SIMD loop, a function of
+    its own so that nothing but it is in the loop LLVM vectorises. poly_flag, log: None or
+    not, compile-time (see _advance_block)."""
+    L = LANES
+    poly = poly_flag is not None
+    for j in range(nl):  # the SIMD loop
+        x, y, theta = w[W_X * L + j], w[W_Y * L + j], w[W_THETA * L + j]
+        v, omega = w[W_V * L + j], w[W_OMEGA * L + j]
+        noisy = draw and w[W_NOISE_ON * L + j] != 0.0
+        gains = (w[W_K_X * L + j], w[W_K_Y * L + j], w[W_K_THETA * L + j],
+                 w[W_T_V * L + j], w[W_T_OMEGA * L + j])
+        c_model = (w[W_C_MCD * L + j], w[W_C_R * L + j], w[W_C_R_OVER_L * L + j],
+                   w[W_C_M_V * L + j], w[W_C_M_W * L + j])
+        model = (w[W_MCD * L + j], w[W_R * L + j], w[W_L_OVER_R * L + j],
+                 w[W_M_V * L + j], w[W_M_W * L + j])
+        noise = (w[W_FORCE_MEAN * L + j], w[W_TORQUE_MEAN * L + j],
+                 w[W_HALF_WIDTH * L + j])
+        stream = (rw[R_HI * L + j], rw[R_LO * L + j], rw[R_INC_HI * L + j],
+                  rw[R_INC_LO * L + j])
+        (nx, ny, ntheta, nv, nomega, new_hi, new_lo, ok, e_x, e_y, e_theta, v_c, omega_c,
+         lyap, tau_r, tau_l, tau_r_cmd, tau_l_cmd, sat_r, sat_l, d1, d2,
+         e_pos) = _lane_period(x, y, theta, v, omega, gains, c_model, model,
+                               w[W_LIMIT * L + j], noisy, noise, stream, dt_s, ref_k, poly)
+        live = ok & (w[W_RUNNING * L + j] != 0.0)
+        saturated = (sat_r | sat_l) != 0
+        # both windows written out (the whole run's N_ACC values L apart from `whole`, the
+        # steady window's after them): an inner loop (numba's range) would keep this one from
+        # vectorising; a window is kept or not by selects, never a conditional store
+        whole = W_ACC * L + j
+        steady_at = whole + N_ACC * L
+        (w[whole], w[whole + 1 * L], w[whole + 2 * L], w[whole + 3 * L], w[whole + 4 * L], w[whole
+         + 5 * L], w[whole + 6 * L], w[whole + 7 * L], w[whole + 8 * L], w[whole + 9 * L], w[whole
+         + 10 * L]) = _accumulated(
+            live, (w[whole], w[whole + 1 * L], w[whole + 2 * L], w[whole + 3 * L], w[whole + 4 *
+            L], w[whole + 5 * L], w[whole + 6 * L], w[whole + 7 * L], w[whole + 8 * L], w[whole + 9
+            * L], w[whole + 10 * L]), t_s, step_s, e_pos, e_theta, tau_r, tau_l, tau_r_cmd,
+            tau_l_cmd, saturated)
+        (w[steady_at], w[steady_at + 1 * L], w[steady_at + 2 * L], w[steady_at + 3 * L],
+         w[steady_at + 4 * L], w[steady_at + 5 * L], w[steady_at + 6 * L], w[steady_at + 7 * L],
+         w[steady_at + 8 * L], w[steady_at + 9 * L], w[steady_at + 10 * L]) = _accumulated(
+            live & steady, (w[steady_at], w[steady_at + 1 * L], w[steady_at + 2 * L], w[steady_at +
+            3 * L], w[steady_at + 4 * L], w[steady_at + 5 * L], w[steady_at + 6 * L], w[steady_at +
+            7 * L], w[steady_at + 8 * L], w[steady_at + 9 * L], w[steady_at + 10 * L]), t_s,
+            step_s, e_pos, e_theta, tau_r, tau_l, tau_r_cmd, tau_l_cmd, saturated)
+        if log is not None:
+            w[(W_LOG + LOG_X) * L + j] = x
+            w[(W_LOG + LOG_Y) * L + j] = y
+            w[(W_LOG + LOG_THETA) * L + j] = theta
+            w[(W_LOG + LOG_V) * L + j] = v
+            w[(W_LOG + LOG_OMEGA) * L + j] = omega
+            w[(W_LOG + LOG_EX) * L + j] = e_x
+            w[(W_LOG + LOG_EY) * L + j] = e_y
+            w[(W_LOG + LOG_ETHETA) * L + j] = e_theta
+            w[(W_LOG + LOG_VC) * L + j] = v_c
+            w[(W_LOG + LOG_OMEGAC) * L + j] = omega_c
+            w[(W_LOG + LOG_TAU_R) * L + j] = tau_r
+            w[(W_LOG + LOG_TAU_L) * L + j] = tau_l
+            w[(W_LOG + LOG_TAU_R_CMD) * L + j] = tau_r_cmd
+            w[(W_LOG + LOG_TAU_L_CMD) * L + j] = tau_l_cmd
+            w[(W_LOG + LOG_D1) * L + j] = d1
+            w[(W_LOG + LOG_D2) * L + j] = d2
+            w[(W_LOG + LOG_V_LYAP) * L + j] = lyap
+            w[(W_LOG + LOG_E_POS) * L + j] = e_pos
+            w[(W_LOG + LOG_VOLT_R) * L + j] = 0.0
+            w[(W_LOG + LOG_VOLT_L) * L + j] = 0.0
+            w[(W_LOG + LOG_SAT_R) * L + j] = sat_r
+            w[(W_LOG + LOG_SAT_L) * L + j] = sat_l
+            w[(W_LOG + LOG_X_EST) * L + j] = x
+            w[(W_LOG + LOG_Y_EST) * L + j] = y
+            w[(W_LOG + LOG_THETA_EST) * L + j] = theta
+        w[W_OK * L + j] = 1.0 if ok else 0.0
+        w[W_E_POS * L + j] = e_pos
+        w[W_X * L + j] = nx
+        w[W_Y * L + j] = ny
+        w[W_THETA * L + j] = ntheta
+        w[W_V * L + j] = nv
+        w[W_OMEGA * L + j] = nomega
+        rw[R_HI * L + j] = new_hi
+        rw[R_LO * L + j] = new_lo
+
+
+@njit(cache=True, error_model="numpy")
+def _advance_block(i0, n, ref, k_first, pp, cp, dp, rng, state, counters, slip_steps,
+                   slip_dx_m, slip_dy_m, dt_s, n_steps, steady_step, recovery_threshold_m,
+                   log, acc, recovery_s, n_valid, cause, diverged_at_s, poly_flag):
+    """Advance the block of robots i0 .. i0 + LANES - 1 over the window (the contract of
+    simulate.simulate_one for each of them). poly_flag: None (libm) or True (poly); log:
+    None when not recorded (both compile-time: separate specialisations)."""
+    L = LANES
+    nl = min(L, n - i0)  # the block's robots
+    w = np.zeros(N_W * L)
+    rw = np.zeros(4 * L, dtype=np.uint64)
+    _load_block(i0, n, pp, cp, dp, rng, state, acc, cause, w, rw)
+    next_slip = counters[i0, 0]  # the same for every robot of a batch (shared slip steps)
+    pending = np.full(L, -1, dtype=np.int64)
+    for j in range(nl):
+        pending[j] = counters[i0 + j, 1]
+    n_slips = slip_steps.shape[0]
+    k_last = k_first + ref.shape[0] - 1
+    n_running = 0
+    for j in range(nl):
+        n_running += 1 if w[W_RUNNING * L + j] != 0.0 else 0
+    k = k_first
+    while k <= k_last and n_running > 0:
+        if next_slip < n_slips and slip_steps[next_slip] == k:
+            for j in range(nl):
+                w[W_X * L + j] += slip_dx_m
+                w[W_Y * L + j] += slip_dy_m
+                pending[j] = next_slip
+            next_slip += 1
+        row = k - k_first
+        last = k == n_steps
+        steady = k >= steady_step
+        step_s = 0.0 if last else dt_s
+        ref_k = (ref[row, 0], ref[row, 1], ref[row, 2], ref[row, 3], ref[row, 4], ref[row, 5],
+                 ref[row, 6])
+        _lanes_period(w, rw, nl, k * dt_s, dt_s, not last, steady, step_s, ref_k, poly_flag,
+                      log)
+        for j in range(nl):  # lane by lane: the outcome of the step
+            if w[W_RUNNING * L + j] == 0.0:
+                continue
+            i = i0 + j
+            if w[W_OK * L + j] == 0.0:
+                n_valid[i], cause[i] = k, CAUSE_NON_FINITE_CONTROL
+                diverged_at_s[i] = k * dt_s
+                w[W_RUNNING * L + j] = 0.0
+                n_running -= 1
+                continue
+            if log is not None:
+                for s in range(N_LOG):
+                    log[i, k, s] = w[(W_LOG + s) * L + j]
+            p = pending[j]
+            if p >= 0 and w[W_E_POS * L + j] < recovery_threshold_m:
+                recovery_s[i, p] = (k - slip_steps[p]) * dt_s
+                pending[j] = -1
+            if last:
+                n_valid[i], cause[i] = n_steps + 1, CAUSE_NONE
+                w[W_RUNNING * L + j] = 0.0
+                n_running -= 1
+                continue
+            code = _divergence_cause(w[W_X * L + j], w[W_Y * L + j], w[W_THETA * L + j],
+                              w[W_V * L + j], w[W_OMEGA * L + j])
+            if code != CAUSE_NONE:
+                n_valid[i], cause[i], diverged_at_s[i] = k + 1, code, (k + 1) * dt_s
+                w[W_RUNNING * L + j] = 0.0
+                n_running -= 1
+        k += 1
+    _store_block(i0, n, w, rw, rng, state, acc)
+    for j in range(nl):
+        counters[i0 + j, 0] = next_slip
+        counters[i0 + j, 1] = pending[j]
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def simulate_lanes(ref, k_first, params, memory, settings, outcome, poly_flag, log):
+    """simulate.simulate_packed's contract, in blocks of LANES robots (blocks in parallel):
+    one window for the batches `covers` accepts. log: outcome.log, or None when not recorded."""
+    pp, cp, dp = params.pp, params.cp, params.dp
+    rng, state, counters = memory.rng, memory.state, memory.counters
+    acc, recovery_s = outcome.acc, outcome.recovery_s
+    n_valid, cause, diverged_at_s = outcome.n_valid, outcome.cause, outcome.diverged_at_s
+    slip_steps, slip_dx_m, slip_dy_m = settings.slip_steps, settings.slip_dx_m, settings.slip_dy_m
+    dt_s, n_steps = settings.dt_s, settings.n_steps
+    steady_step, recovery_threshold_m = settings.steady_step, settings.recovery_threshold_m
+    n = state.shape[0]
+    n_blocks = (n + LANES - 1) // LANES
+    for b in prange(n_blocks):
+        _advance_block(b * LANES, n, ref, k_first, pp, cp, dp, rng, state, counters,
+                       slip_steps, slip_dx_m, slip_dy_m, dt_s, n_steps, steady_step,
+                       recovery_threshold_m, log, acc, recovery_s, n_valid, cause,
+                       diverged_at_s, poly_flag)
