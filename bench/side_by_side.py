@@ -6,8 +6,10 @@ Each commit is checked out in a temporary git worktree and measured in new proce
 own numba cache, the commits interleaved round by round so that a burst of load on this
 shared machine hits them alike: a warm single run of clean paper-eight (100 s, 20 000 steps),
 a batch of 2000 such runs, a batch of 2000 runs of paper-eight with its disturbances (torque
-noise and slips, the seeds 0..1999), and the per-call Python overhead (a 0.05 s run). Prints
-the best of the rounds for each (the least disturbed figure), with the ratio to the first commit.
+noise and slips, the seeds 0..1999), the same with simulate_batch(transcendentals="poly") (the
+default where a commit has no such option), and the per-call Python overhead (a 0.05 s run).
+Prints the best of the rounds for each (the least disturbed figure), with the ratio to the
+first commit.
 """
 
 from __future__ import annotations
@@ -33,6 +35,12 @@ short = sc.Setup.of(*sc.load("paper-eight", [*clean, "duration_s=0.05",
                                               "metrics.steady_from_s=0.01"]))
 setup.simulate(); setup.simulate_batch(record=False, seed=list(range(200)))
 disturbed.simulate_batch(record=False, seed=list(range(200)))
+try:
+    disturbed.simulate_batch(record=False, seed=[0], transcendentals="poly")
+    poly = {"transcendentals": "poly"}
+except TypeError:  # a commit before the option
+    poly = {}
+disturbed.simulate_batch(record=False, seed=list(range(200)), **poly)
 for _ in range(50):
     short.simulate()
 
@@ -48,6 +56,8 @@ print(json.dumps({
         lambda: setup.simulate_batch(record=False, seed=list(range(2000))), 5) / 1e6,
     "disturbed_Msteps_s": 2000 * disturbed.n_steps / best(
         lambda: disturbed.simulate_batch(record=False, seed=list(range(2000))), 5) / 1e6,
+    "poly_Msteps_s": 2000 * disturbed.n_steps / best(
+        lambda: disturbed.simulate_batch(record=False, seed=list(range(2000)), **poly), 5) / 1e6,
     "overhead_us": 1e6 * best(short.simulate, 300),
 }))
 """
@@ -91,8 +101,8 @@ def main() -> int:
                                 str(path)], check=False)
     print(f"best of {args.rounds} rounds, interleaved; ratio to {args.commits[0]}")
     print("| commit | warm single run | batch (2000 robots) | batch with disturbances "
-          "| Python per call |")
-    print("|---|---:|---:|---:|---:|")
+          "| the same, poly | Python per call |")
+    print("|---|---:|---:|---:|---:|---:|")
     for commit, b in zip(args.commits, best, strict=True):
         base = best[0]
         print(f"| {commit} | {b['single_ms']:.2f} ms ({b['single_ms'] / base['single_ms']:.3f}) "
@@ -100,6 +110,8 @@ def main() -> int:
               f"({b['batch_Msteps_s'] / base['batch_Msteps_s']:.3f}) "
               f"| {b['disturbed_Msteps_s']:.2f} M steps/s "
               f"({b['disturbed_Msteps_s'] / base['disturbed_Msteps_s']:.3f}) "
+              f"| {b['poly_Msteps_s']:.2f} M steps/s "
+              f"({b['poly_Msteps_s'] / base['poly_Msteps_s']:.3f}) "
               f"| {b['overhead_us']:.0f} µs ({b['overhead_us'] / base['overhead_us']:.3f}) |")
     return 0
 
