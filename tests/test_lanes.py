@@ -1,0 +1,102 @@
+"""The SIMD lane loop (lanes.py) against the scalar loop: libm bit for bit, poly within the
+bounds of issue 16 (1e-12 relative on every metric, 1e-9 m on the trajectory over 100 s);
+batch = single in either; divergences and partial blocks; what it covers."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from syntrack import lanes, scenario
+from syntrack.metrics import WINDOWS, window_metrics
+from syntrack.results import LOG_THETA, LOG_X, LOG_Y
+
+
+def _setup(*overrides):
+    return scenario.Setup.of(*scenario.load("paper-eight", list(overrides)))
+
+
+@pytest.fixture
+def scalar_loop(monkeypatch):
+    """Within it, simulate_batch runs every batch in the scalar loop."""
+    def run(setup, **options):
+        with monkeypatch.context() as m:
+            m.setattr(lanes, "covers", lambda *args, **kwargs: False)
+            return setup.simulate_batch(**options)
+    return run
+
+
+def _same(a, b):
+    for name in ("acc", "recovery_s", "n_valid", "cause", "diverged_at_s"):
+        assert np.array_equal(getattr(a, name), getattr(b, name), equal_nan=True), name
+    if a.log is not None:
+        assert np.array_equal(a.log, b.log, equal_nan=True)
+
+
+def test_libm_lanes_are_the_scalar_loop_bit_for_bit(scalar_loop):
+    """37 robots: a full block of 32 and a partial one; masses varied, seeds varied."""
+    setup = _setup("duration_s=12", "metrics.steady_from_s=4")
+    masses = np.linspace(22.0, 32.0, 37)
+    robots = [dataclasses.replace(setup.plant.robot, mass_kg=float(m)) for m in masses]
+    plants = [dataclasses.replace(setup.plant, robot=r) for r in robots]
+    options = dict(record=False, seed=list(range(37)), plant=plants)
+    _same(setup.simulate_batch(**options), scalar_loop(setup, **options))
+
+
+def test_a_diverging_robot_stops_alone_as_in_the_scalar_loop(scalar_loop):
+    setup = _setup("duration_s=12", "metrics.steady_from_s=4")
+    bad = dataclasses.replace(setup.controller, k_theta=1e-9)  # omega_c explodes
+    controllers = [setup.controller, bad, setup.controller, bad, setup.controller]
+    options = dict(record=False, seed=[1, 2, 3, 4, 5], controller=controllers)
+    got = setup.simulate_batch(**options)
+    _same(got, scalar_loop(setup, **options))
+    assert (got.cause[[1, 3]] != 0).all() and (got.cause[[0, 2, 4]] == 0).all()
+
+
+@pytest.fixture(scope="module")
+def runs_100_s():
+    setup = _setup()  # paper-eight with its disturbances, 100 s
+    return (setup, setup.simulate_batch(record=True, seed=[0, 1, 2]),
+            setup.simulate_batch(record=True, seed=[0, 1, 2], transcendentals="poly"))
+
+
+def test_poly_is_within_the_bounds_of_libm_over_100_s(runs_100_s):
+    """Issue 16's constraint, measured: the largest differences are in docs/architecture.md."""
+    _, libm, poly = runs_100_s
+    assert (libm.cause == 0).all() and (poly.cause == 0).all()
+    for i in range(3):
+        a, b = libm.log[i], poly.log[i]
+        for w in WINDOWS:
+            ma, mb = window_metrics(libm.acc[i, WINDOWS.index(w)]), window_metrics(
+                poly.acc[i, WINDOWS.index(w)])
+            for name, value in ma.items():
+                assert abs(mb[name] - value) <= 1e-12 * abs(value), (w, name)
+        assert np.array_equal(libm.recovery_s[i], poly.recovery_s[i], equal_nan=True)
+        dist = np.hypot(a[:, LOG_X] - b[:, LOG_X], a[:, LOG_Y] - b[:, LOG_Y])
+        assert dist.max() <= 1e-9
+        assert np.abs(a[:, LOG_THETA] - b[:, LOG_THETA]).max() <= 1e-9
+    assert not np.array_equal(libm.log, poly.log)  # the polynomials did run
+
+
+def test_poly_batch_is_the_single_run_bit_for_bit(runs_100_s):
+    setup, _, poly = runs_100_s
+    alone = setup.simulate_batch(record=True, seed=[1], transcendentals="poly")
+    assert np.array_equal(alone.log[0], poly.log[1], equal_nan=True)
+    assert np.array_equal(alone.acc[0], poly.acc[1])
+    unrecorded = setup.simulate_batch(record=False, seed=[0, 1, 2], transcendentals="poly")
+    assert np.array_equal(unrecorded.acc, poly.acc)
+
+
+@pytest.mark.parametrize("override", [
+    "sensor.delay_steps=2", "integrator=\"euler\"", "controller.kind=\"cascade-pi\"",
+    "controller.derivative=\"finite-difference\"",
+])
+def test_what_it_does_not_cover_runs_in_the_scalar_loop(monkeypatch, override):
+    def refuse(*args):
+        raise AssertionError("the lane loop ran")
+    monkeypatch.setattr(lanes, "simulate_lanes", refuse)
+    result = _setup("duration_s=2", "metrics.steady_from_s=1", override).simulate_batch(
+        record=False, seed=[0, 1], transcendentals="poly")
+    assert (result.cause == 0).all()
