@@ -263,25 +263,24 @@ def _lanes_period(w, rw, nl, t_s, dt_s, draw, steady, step_s, ref_k, poly_flag, 
                                w[W_LIMIT * L + j], noisy, noise, stream, dt_s, ref_k, poly)
         live = ok & (w[W_RUNNING * L + j] != 0.0)
         saturated = (sat_r | sat_l) != 0
-        # both windows written out (the whole run's N_ACC values L apart from `whole`, the
-        # steady window's after them): an inner loop (numba's range) would keep this one from
+        # both windows written out: an inner loop (numba's range) would keep this one from
         # vectorising; a window is kept or not by selects, never a conditional store
-        whole = W_ACC * L + j
-        steady_at = whole + N_ACC * L
-        (w[whole], w[whole + 1 * L], w[whole + 2 * L], w[whole + 3 * L], w[whole + 4 * L], w[whole
-         + 5 * L], w[whole + 6 * L], w[whole + 7 * L], w[whole + 8 * L], w[whole + 9 * L], w[whole
-         + 10 * L]) = _accumulated(
-            live, (w[whole], w[whole + 1 * L], w[whole + 2 * L], w[whole + 3 * L], w[whole + 4 *
-            L], w[whole + 5 * L], w[whole + 6 * L], w[whole + 7 * L], w[whole + 8 * L], w[whole + 9
-            * L], w[whole + 10 * L]), t_s, step_s, e_pos, e_theta, tau_r, tau_l, tau_r_cmd,
-            tau_l_cmd, saturated)
-        (w[steady_at], w[steady_at + 1 * L], w[steady_at + 2 * L], w[steady_at + 3 * L],
-         w[steady_at + 4 * L], w[steady_at + 5 * L], w[steady_at + 6 * L], w[steady_at + 7 * L],
-         w[steady_at + 8 * L], w[steady_at + 9 * L], w[steady_at + 10 * L]) = _accumulated(
-            live & steady, (w[steady_at], w[steady_at + 1 * L], w[steady_at + 2 * L], w[steady_at +
-            3 * L], w[steady_at + 4 * L], w[steady_at + 5 * L], w[steady_at + 6 * L], w[steady_at +
-            7 * L], w[steady_at + 8 * L], w[steady_at + 9 * L], w[steady_at + 10 * L]), t_s,
-            step_s, e_pos, e_theta, tau_r, tau_l, tau_r_cmd, tau_l_cmd, saturated)
+        whole = W_ACC * L + j  # the whole run's N_ACC values, L apart
+        old = (w[whole], w[whole + L], w[whole + 2 * L], w[whole + 3 * L], w[whole + 4 * L],
+               w[whole + 5 * L], w[whole + 6 * L], w[whole + 7 * L], w[whole + 8 * L],
+               w[whole + 9 * L], w[whole + 10 * L])
+        (w[whole], w[whole + L], w[whole + 2 * L], w[whole + 3 * L], w[whole + 4 * L],
+         w[whole + 5 * L], w[whole + 6 * L], w[whole + 7 * L], w[whole + 8 * L],
+         w[whole + 9 * L], w[whole + 10 * L]) = _accumulated(
+            live, old, t_s, step_s, e_pos, e_theta, tau_r, tau_l, tau_r_cmd, tau_l_cmd,
+            saturated)
+        st = whole + N_ACC * L  # the steady window's, after them
+        old = (w[st], w[st + L], w[st + 2 * L], w[st + 3 * L], w[st + 4 * L], w[st + 5 * L],
+               w[st + 6 * L], w[st + 7 * L], w[st + 8 * L], w[st + 9 * L], w[st + 10 * L])
+        (w[st], w[st + L], w[st + 2 * L], w[st + 3 * L], w[st + 4 * L], w[st + 5 * L],
+         w[st + 6 * L], w[st + 7 * L], w[st + 8 * L], w[st + 9 * L],
+         w[st + 10 * L]) = _accumulated(live & steady, old, t_s, step_s, e_pos, e_theta, tau_r,
+                                        tau_l, tau_r_cmd, tau_l_cmd, saturated)
         if log is not None:
             w[(W_LOG + LOG_X) * L + j] = x
             w[(W_LOG + LOG_Y) * L + j] = y

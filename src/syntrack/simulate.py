@@ -550,9 +550,12 @@ def _simulate_windows(reference, plant_kind, ctrl_kind, params, rng, s_init, set
         counters=counters,
     )
     stages = True if uses_stages(params) else None
-    in_lanes = lanes.covers(int(plant_kind), int(ctrl_kind), int(settings.integrator), params.cp,
-                            stages is not None)
     poly_flag = True if transcendentals == "poly" else None
+    # with libm the lanes give the scalar loop's results bit for bit, so a lone robot (`syntrack
+    # run`) keeps the scalar loop and its one cached entry point; with poly every run takes
+    # the lanes, alone or in a batch
+    in_lanes = lanes.covers(int(plant_kind), int(ctrl_kind), int(settings.integrator), params.cp,
+                            stages is not None) and (poly_flag is not None or n > 1)
     parts, theta_r = [], 0.0
     for first, last in windows(n_steps):
         ref = reference_window(reference, dt_s, first, last, theta_r)
