@@ -5,11 +5,14 @@ batch = single in either; divergences and partial blocks; what it covers."""
 from __future__ import annotations
 
 import dataclasses
+import subprocess
+import sys
 
 import numpy as np
 import pytest
 
 from syntrack import lanes, scenario
+from syntrack.errors import UserError
 from syntrack.metrics import WINDOWS, window_metrics
 from syntrack.results import LOG_THETA, LOG_X, LOG_Y
 
@@ -97,6 +100,20 @@ def test_what_it_does_not_cover_runs_in_the_scalar_loop(monkeypatch, override):
     def refuse(*args):
         raise AssertionError("the lane loop ran")
     monkeypatch.setattr(lanes, "simulate_lanes", refuse)
-    result = _setup("duration_s=2", "metrics.steady_from_s=1", override).simulate_batch(
-        record=False, seed=[0, 1], transcendentals="poly")
+    setup = _setup("duration_s=2", "metrics.steady_from_s=1", override)
+    result = setup.simulate_batch(record=False, seed=[0, 1])
     assert (result.cause == 0).all()
+    with pytest.raises(UserError, match='transcendentals: "poly" runs only in the SIMD lane'):
+        setup.simulate_batch(record=False, seed=[0, 1], transcendentals="poly")
+
+
+def test_poly_where_the_lanes_do_not_run_is_one_line_exit_2(tmp_path):
+    done = subprocess.run(
+        [sys.executable, "-m", "syntrack", "run", "paper-eight", "--set", "duration_s=2",
+         "--set", "metrics.steady_from_s=1", "--set", "transcendentals=poly", "--set",
+         "controller.kind=cascade-pi", "--no-plots", "--quiet", "--out", str(tmp_path / "o")],
+        capture_output=True, text=True)
+    assert done.returncode == 2
+    assert len(done.stderr.strip().splitlines()) == 1
+    assert "transcendentals" in done.stderr and "Traceback" not in done.stderr
+    assert not (tmp_path / "o").exists()

@@ -535,6 +535,9 @@ def simulate_batch(
     )
     outcome = RunOutcome(log=log, acc=acc, recovery_s=recovery, n_valid=n_valid, cause=cause,
                          diverged_at_s=diverged_at)
+    if transcendentals == "poly":
+        _refuse_poly_outside_lanes(stepped or controller_impl != "numba", plant0, ctrl0,
+                                   integrator, params)
     if controller_impl != "numba":  # the C library in the loop, in the episode driver
         from syntrack.deploy.sil import run_c_episodes
 
@@ -572,6 +575,18 @@ def uses_stages(params: LoopParams) -> bool:
     return bool((params.sp[:, SEN_ESTIMATE] != 0.0).any() or (params.sp[:, SEN_DELAY] != 0.0).any()
                 or (params.ap[:, A_MOTOR] != 0.0).any()
                 or (params.ap[:, A_MAX_WHEEL_SPEED] < math.inf).any())
+
+
+def _refuse_poly_outside_lanes(outside_loop: bool, plant, controller, integrator: str,
+                               params: LoopParams) -> None:
+    """transcendentals = "poly" would silently be libm where the lane loop does not run."""
+    from syntrack import lanes  # imported here: lanes imports this module
+
+    if outside_loop or not lanes.covers(int(plant.kind), int(controller.kind),
+                                        INTEGRATORS[integrator], params.cp, uses_stages(params)):
+        raise UserError('transcendentals: "poly" runs only in the SIMD lane loop (dynamic plant, '
+                        'rk4, cascade-synergetic with analytic rates, no shaping, sensor, delay '
+                        'or actuator model), and this batch runs elsewhere with libm; use "libm"')
 
 
 def _simulate_windows(reference, plant_kind, ctrl_kind, params, rng, s_init, settings,

@@ -29,6 +29,7 @@ from syntrack.simulate import (
     RECOVERY_THRESHOLD_M,
     SEED,
     STEADY_FROM_S,
+    TRANSCENDENTALS,
     check_memory,
     check_metrics,
     refuse_no_ops,
@@ -52,7 +53,7 @@ REFERENCES = {cls.kind: cls for cls in  # [trajectory] kinds
 # simulate_batch's options that a scenario sets, by name, with simulate's rules: the top-level
 # keys, and the [metrics] table (the schema generates both from these)
 RUN_OPTIONS = {"duration_s": DURATION_S, "dt_s": DT_S, "integrator": INTEGRATOR, "seed": SEED,
-               "controller_impl": CONTROLLER_IMPL}
+               "controller_impl": CONTROLLER_IMPL, "transcendentals": TRANSCENDENTALS}
 METRICS_OPTIONS = {"steady_from_s": STEADY_FROM_S, "recovery_threshold_m": RECOVERY_THRESHOLD_M}
 
 
