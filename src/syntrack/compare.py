@@ -124,21 +124,35 @@ class Comparison:
         return out
 
 
-def run_comparison(scenario: Scenario, label: str, names: list[str], n_runs: int) -> Comparison:
-    """Simulate n_runs seeds of the scenario for each controller (metrics in the loop)."""
+def run_comparison(scenario: Scenario, label: str, names: list[str], n_runs: int,
+                   executor=None) -> Comparison:
+    """Simulate n_runs seeds of the scenario for each controller (metrics in the loop). With
+    an (entered) executor (campaign.executor), every controller's runs after the first (which
+    is recorded here, for the figures) are slices run there together: the same rows."""
     if isinstance(n_runs, bool) or not isinstance(n_runs, int) or n_runs < 1:
         raise UserError(f"--runs: expected an integer >= 1, got {n_runs!r}")
     seeds = [run_seed(scenario.seed, i) for i in range(n_runs)]
     rows, examples, torque_free = {}, {}, set()
-    for name in names:
-        setup = Setup.of(scenario_for(scenario, name, label), label)
+    setups = {name: Setup.of(scenario_for(scenario, name, label), label) for name in names}
+    for name, setup in setups.items():
         first = setup.simulate_batch(record=True, seed=seeds[0])  # recorded for the figures
         examples[name] = first.run(0)
         rows[name] = first.metric_rows()
-        if n_runs > 1:
-            rows[name] += setup.simulate_batch(record=False, seed=seeds[1:]).metric_rows()
         if not setup.controller.produces_torque:
             torque_free.add(name)
+    if n_runs > 1:
+        rest = [{"seed": seeds[1:]} for _ in names]
+        if executor is None:
+            batches = [setups[n].simulate_batch(record=False, **c)
+                       for n, c in zip(names, rest, strict=True)]
+        else:
+            from syntrack.campaign.batches import simulate
+
+            batches = simulate(executor, [setups[n] for n in names], rest, lambda b, part: (
+                f"the comparison of {scenario.name} with seed {scenario.seed}: {names[b]}, runs "
+                f"{part.start + 1}..{part.stop}"))
+        for name, batch in zip(names, batches, strict=True):
+            rows[name] += batch.metric_rows()
     return Comparison(names, seeds, rows, examples, torque_free)
 
 
@@ -222,12 +236,13 @@ class TunedComparison:
 
 
 def run_tuned_comparison(scenario: Scenario, label: str, names: list[str], request,
-                         progress=None, interrupts: tuple = (KeyboardInterrupt,)
-                         ) -> TunedComparison:
+                         progress=None, interrupts: tuple = (KeyboardInterrupt,),
+                         executor=None) -> TunedComparison:
     """Tune each controller of `names` on its compare scenario (scenario_for) with the same
     request (objective, constraints, --vary, budget) and seed, so the same generations' runs
     and the same held-out runs; all its gains are tuned. Every request is checked before the
-    first tune starts. `progress(name, row)` after each generation."""
+    first tune starts. `progress(name, row)` after each generation; `executor`: see
+    pipeline.tune."""
     from syntrack.tuning import pipeline
 
     prepared = {n: pipeline.prepare(scenario_for(scenario, n, label), label, request)
@@ -235,7 +250,7 @@ def run_tuned_comparison(scenario: Scenario, label: str, names: list[str], reque
     tunes = {}
     for n in names:
         show = None if progress is None else (lambda row, n=n: progress(n, row))
-        tunes[n] = pipeline.tune(prepared[n], show, interrupts)
+        tunes[n] = pipeline.tune(prepared[n], show, interrupts, executor)
         if tunes[n].search.interrupted is not None:
             raise tunes[n].search.interrupted
     return TunedComparison(list(names), tunes)

@@ -64,23 +64,27 @@ def plan(n_runs: int, chunk_runs: int) -> list[Chunk]:
             for start in range(0, n_runs, chunk_runs)]
 
 
-_SETUPS: dict = {}  # per process: the Setup of the last study seen, keyed by its spec
+_SETUPS: dict = {}  # per process: the Setups of the last studies seen, keyed by their scenario
+_SETUPS_KEPT = 8  # a compare's controllers each have their own
 
 
-def _setup_of(spec: StudySpec):
+def setup_of(scenario: dict, label: str):
+    """The Setup of Scenario.model_dump() `scenario`, built once per process."""
     from syntrack.scenario import Setup
     from syntrack.scenario.schema import Scenario
 
-    key = spec.label, json.dumps(spec.scenario, sort_keys=True, default=str)
+    key = label, json.dumps(scenario, sort_keys=True, default=str)
     if key not in _SETUPS:
-        _SETUPS.clear()
-        _SETUPS[key] = Setup.of(Scenario.model_validate(spec.scenario), spec.label)
+        if len(_SETUPS) >= _SETUPS_KEPT:
+            del _SETUPS[next(iter(_SETUPS))]
+        _SETUPS[key] = Setup.of(Scenario.model_validate(scenario), label)
     return _SETUPS[key]
 
 
-def chunk_failed(spec: StudySpec, chunk: Chunk, exc: BaseException) -> str:
+def chunk_failed(spec: StudySpec, chunk: Chunk, exc: BaseException | None = None) -> str:
     """The one line that says a chunk failed: its runs, the study's seed, its error."""
-    return f"{chunk} of the study with seed {spec.master_seed}: {exc}"
+    where = f"{chunk} of the study with seed {spec.master_seed}"
+    return where if exc is None else f"{where}: {exc}"
 
 
 def run_chunk(spec: StudySpec, chunk: Chunk) -> bytes:
@@ -91,8 +95,8 @@ def run_chunk(spec: StudySpec, chunk: Chunk) -> bytes:
     from syntrack.campaign import shards
 
     try:
-        rows = mc.chunk_values(_setup_of(spec), list(spec.variations), spec.master_seed,
-                               chunk.start, chunk.stop)
+        rows = mc.chunk_values(setup_of(spec.scenario, spec.label), list(spec.variations),
+                               spec.master_seed, chunk.start, chunk.stop)
     except UserError as exc:
         raise UserError(chunk_failed(spec, chunk, exc)) from None
     return shards.encode(rows, list(spec.variations))

@@ -1,8 +1,10 @@
 """Where a study's chunks run: in this process, or on Dask distributed.
 
 An executor is a context manager with `workers` (how many tasks run at once) and
-`run(task, items)`, which yields `(item, result)` as each task completes; an exception raised
-by a task is raised from `run` (the remaining tasks are cancelled when it is left).
+`run(task, items, *args, describe=str)`, which yields `(item, result)` as each task
+completes; an exception raised by a task is raised from `run` (the remaining tasks are
+cancelled when it is left). A task that Dask gives up on because every worker that ran it
+died (more than its `allowed-failures`) raises `WorkerDied`, naming the item by `describe`.
 
 - `InProcess`: one task after another here; the compiled loop uses every core.
 - `Dask(workers=N)`: a LocalCluster of N single-threaded worker processes, each with
@@ -25,6 +27,16 @@ CLUSTER_EXTRA = "pip install 'syntrack[cluster]'"
 CONNECT_TIMEOUT_S = 30
 
 
+class WorkerDied(RuntimeError):
+    """A task given up: each worker that ran it died. Not a user's mistake (a run that crashes
+    its process, a worker out of memory or killed): the CLI prints the one line, exit 1."""
+
+    def __init__(self, what: str, deaths: int):
+        super().__init__(f"{what}: a worker died {deaths} times running it, so Dask gave the "
+                         "task up (a run that crashes its process, or workers killed or out of "
+                         "memory; see the workers' logs)")
+
+
 class InProcess:
     """Runs the tasks one after another in this process, in order."""
 
@@ -36,7 +48,7 @@ class InProcess:
     def __exit__(self, *exc) -> bool:
         return False
 
-    def run(self, task: Callable, items: Iterable, *args) -> Iterator:
+    def run(self, task: Callable, items: Iterable, *args, describe: Callable = str) -> Iterator:
         for item in items:
             yield item, task(*args, item)
 
@@ -111,15 +123,23 @@ class Dask:
         self.client = self.cluster = None
         return False
 
-    def run(self, task: Callable, items: Iterable, *args) -> Iterator:
-        from distributed import as_completed
+    def run(self, task: Callable, items: Iterable, *args, describe: Callable = str) -> Iterator:
+        """Each result is released on the cluster once it is here, so the cluster holds only
+        the results not yet taken (memory bounded by the tasks in flight)."""
+        from distributed import KilledWorker, as_completed
 
-        items = list(items)
-        spec = [self.client.scatter(a, broadcast=True) for a in args]
+        spec = [self.client.scatter(a, broadcast=True, hash=False) for a in args]
         futures = {self.client.submit(task, *spec, item, pure=False): item for item in items}
         try:
             for future in as_completed(futures):
-                yield futures[future], future.result()
+                item = futures.pop(future)
+                try:
+                    result = future.result()
+                except KilledWorker as exc:
+                    raise WorkerDied(describe(item), exc.allowed_failures + 1) from None
+                future.release()
+                del future
+                yield item, result
         finally:
             self.client.cancel(list(futures))
 

@@ -78,7 +78,8 @@ def run(spec: ch.StudySpec, folder: Path, executor, n_steps: int, *,
         chunk_list = ch.plan(spec.n_runs, chunk_runs)
         done = shards.complete(target, chunk_list, variations)  # resumed: not progress
         todo = [c for c in chunk_list if c not in done]
-        for chunk, data in executor.run(ch.run_chunk, todo, spec):
+        for chunk, data in executor.run(ch.run_chunk, todo, spec,
+                                        describe=lambda c: ch.chunk_failed(spec, c)):
             shards.write(target, chunk, data)
             if progress is not None:
                 progress(chunk.runs)

@@ -1,7 +1,8 @@
 """The `syntrack` command: one module per command (run, montecarlo, compare, tune, animate,
 catalogue, export), each adding its parsers; common.py holds what they share.
 
-Exit codes: 0 success, 2 bad input (one line on stderr, no traceback), 3 a run that diverged,
+Exit codes: 0 success, 1 a task given up by Dask (its workers died running it; one line),
+2 bad input (one line on stderr, no traceback), 3 a run that diverged,
 130 interrupted (SIGINT, Ctrl-C), 143 terminated (SIGTERM). Outputs go through
 `syntrack.outputs`: written beside `--out` and renamed into place when complete, so an
 interrupted or failed command leaves no folder that looks complete. The one exception is
@@ -15,8 +16,10 @@ from __future__ import annotations
 
 import sys
 
+from syntrack.campaign.executor import WorkerDied
 from syntrack.cli import animate, catalogue, compare, export, montecarlo, run, tune
 from syntrack.cli.common import (
+    EXIT_FAILED,
     EXIT_USAGE,
     INTERRUPTS,
     Parser,
@@ -49,6 +52,9 @@ def main(argv: list[str] | None = None) -> int:
         except UserError as exc:
             print(f"error: {exc}", file=sys.stderr)
             return EXIT_USAGE
+        except WorkerDied as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return EXIT_FAILED
         except INTERRUPTS as exc:
             published = getattr(exc, "published_out", None)  # see syntrack.outputs
             if published is not None:

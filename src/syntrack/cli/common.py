@@ -11,16 +11,13 @@ from pathlib import Path
 from syntrack.errors import UserError
 from syntrack.outputs import check_out, default_out
 
-EXIT_OK, EXIT_USAGE, EXIT_DIVERGED = 0, 2, 3
+EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_DIVERGED = 0, 1, 2, 3  # 1: not the user's mistake
 EXIT_SIGINT, EXIT_SIGTERM = 128 + signal.SIGINT, 128 + signal.SIGTERM  # 130, 143
 
 
 class Terminated(BaseException):
     """SIGTERM, raised in the main thread so that cleanup runs (a BaseException, like
     KeyboardInterrupt, so that no `except Exception` swallows it)."""
-
-
-INTERRUPTS = (KeyboardInterrupt, Terminated)
 
 
 INTERRUPTS = (KeyboardInterrupt, Terminated)
@@ -105,6 +102,42 @@ def add_output_options(p: argparse.ArgumentParser, default_out: str) -> None:
                    help="replace an existing --out folder as a whole (refused without it)")
     p.add_argument("--no-plots", action="store_true", help="write no figures")
     p.add_argument("--quiet", action="store_true", help="print nothing on success")
+
+
+def add_executor_options(p, what: str) -> argparse._ArgumentGroup:
+    """--workers and --scheduler (the cluster extra); the group, for a command's own options.
+    `what` says what becomes the tasks."""
+    where = p.add_argument_group(
+        "where the runs go (default: this process, the compiled loop on every core)")
+    where.add_argument("--workers", type=positive_int, default=None, metavar="N",
+                       help=f"run {what} on a local Dask cluster of N single-threaded worker "
+                       "processes (the cluster extra); the results are the same bit for bit")
+    where.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
+                       help=f"run {what} on the workers of a running Dask scheduler (see "
+                       "docs/distributed.md)")
+    return where
+
+
+def executor_of(args):
+    """The executor --workers / --scheduler ask for (not entered), refused in one line
+    without the cluster extra; None for neither (this process, as always)."""
+    if args.workers is None and args.scheduler is None:
+        return None
+    from syntrack.campaign import executor
+
+    runner = executor.executor(args.workers, args.scheduler)
+    executor.require_extra(dask=True)
+    return runner
+
+
+@contextmanager
+def entered(runner):
+    """`with runner` for an executor of executor_of; nothing for None."""
+    if runner is None:
+        yield None
+    else:
+        with runner:
+            yield runner
 
 
 def integer_at_least(minimum: int):

@@ -6,10 +6,13 @@ import time
 
 from syntrack.cli.common import (
     EXIT_OK,
+    add_executor_options,
     add_output_options,
     add_scenario_options,
     cannot_write,
     checked_out,
+    entered,
+    executor_of,
     load_scenario,
     positive_float,
     positive_int,
@@ -51,6 +54,8 @@ def add_parsers(sub) -> None:
                      help="tune each torque controller first (the options below, as `syntrack "
                      "tune`), then compare the tuned ones on the same held-out runs")
     add_tuning_options(cmp.add_argument_group("with --tune"))
+    add_executor_options(cmp, "each controller's runs (with --tune: each generation), in "
+                         "slices,")
     add_output_options(cmp, "runs/NAME-compare")
     cmp.set_defaults(handler=cmd_compare)
 
@@ -86,10 +91,11 @@ def cmd_compare(args) -> int:
     args.runs = 1 if args.runs is None else args.runs
     scenario, label = load_scenario(args)
     names = names or compare.default_controllers(scenario)
+    runner = executor_of(args)
     out = checked_out(args, f"{scenario.name}-compare")
-    with StagedFolder(out, args.force) as stage:
+    with StagedFolder(out, args.force) as stage, entered(runner):
         started = time.perf_counter()
-        comparison = compare.run_comparison(scenario, label, names, args.runs)
+        comparison = compare.run_comparison(scenario, label, names, args.runs, runner)
         elapsed = time.perf_counter() - started
         title = _title(scenario)
         try:
@@ -119,13 +125,14 @@ def cmd_compare_tuned(args, names: list[str] | None) -> int:
     names = compare.tunable(scenario, names or compare.default_controllers(scenario))
     if not names:
         raise UserError("compare --tune: no controller that applies torques to tune")
+    runner = executor_of(args)
     out = checked_out(args, f"{scenario.name}-compare-tuned")
     command = command_line(args, "compare") + " --tune"
     progress = _named_progress(args.quiet)
-    with StagedFolder(out, args.force) as stage:
+    with StagedFolder(out, args.force) as stage, entered(runner):
         started = time.perf_counter()
         comparison = compare.run_tuned_comparison(scenario, label, names, tune_request(args),
-                                                  progress)
+                                                  progress, executor=runner)
         elapsed = time.perf_counter() - started
         title = _title(scenario)
         try:

@@ -9,11 +9,14 @@ import shutil
 import sys
 from pathlib import Path
 
+from syntrack.campaign.executor import WorkerDied
 from syntrack.cli import run as run_command
 from syntrack.cli.common import (
+    EXIT_FAILED,
     EXIT_OK,
     EXIT_USAGE,
     INTERRUPTS,
+    add_executor_options,
     add_output_options,
     add_scenario_options,
     cannot_write,
@@ -45,15 +48,7 @@ def add_parsers(sub) -> None:
     mc.add_argument("--record-sample", type=positive_int, default=None, metavar="K",
                     help="keep K runs' trajectories (evenly spaced run indices, every 0.05 s) "
                     "in samples.csv, drawn as a fan in fan.png and by `syntrack animate`")
-    where = mc.add_argument_group(
-        "where the runs go (default: this process, runs.csv streamed chunk by chunk)")
-    where.add_argument("--workers", type=positive_int, default=None, metavar="N",
-                       help="run the study on a local Dask cluster of N single-threaded worker "
-                       "processes (the cluster extra), one Parquet shard per chunk in "
-                       "OUT/shards/; runs.csv and summary.json are the same bit for bit")
-    where.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
-                       help="run the study on the workers of a running Dask scheduler (see "
-                       "docs/distributed.md)")
+    where = add_executor_options(mc, "the study, one Parquet shard per chunk in OUT/shards/,")
     where.add_argument("--chunk-runs", type=positive_int, default=None, metavar="K",
                        help="runs per task with --workers/--scheduler (default: about 2e7 "
                        "robot-steps, at least 1024 runs)")
@@ -73,7 +68,9 @@ def cmd_montecarlo(args) -> int:
     the figures: the worst run is not replayed, so that stopping is immediate (replay it with
     the printed command). Stopped means interrupted (SIGINT or SIGTERM: exit 130 or 143,
     summary.json "interrupted") or a run that a user error refuses, such as a sampled value
-    out of range (exit 2 with the one-line error, recorded in summary.json "error"). A second
+    out of range (exit 2 with the one-line error, recorded in summary.json "error"), or a
+    chunk that Dask gave up on because the workers running it died (WorkerDied: exit 1, the
+    same way). A second
     Ctrl-C while that is saved is ignored. A signal that arrives as the complete folder is
     being renamed into place is raised once it is there: exit 130 or 143, saying that --out
     is complete.
@@ -134,7 +131,8 @@ def cmd_montecarlo(args) -> int:
                 else:
                     mc.run_study(setup, args.runs, master_seed, variations, rows_path,
                                  progress=progress.advance)
-            except UserError as exc:  # a late run refused: keep the chunks before it
+            except (UserError, WorkerDied) as exc:  # a late run refused or a task given up:
+                # keep the chunks completed before it
                 with signals_ignored():
                     progress.close()
                     if sharded:
@@ -224,11 +222,14 @@ def _study_summary(args, setup, variations, rows_path: Path,
 
 def _keep_completed_runs(args, setup, variations, stage: StagedFolder, master_seed: int,
                          exc: BaseException) -> int:
-    """Put the completed runs in place after an interruption or a user error (see
-    cmd_montecarlo); the exit code. With no run completed, nothing is kept: an interruption
-    says so, a user error is raised again."""
-    error = isinstance(exc, UserError)
-    name, code = ("error", EXIT_USAGE) if error else (signal_name(exc), exit_code(exc))
+    """Put the completed runs in place after an interruption, a user error or a chunk given
+    up (see cmd_montecarlo); the exit code. With no run completed, nothing is kept: an
+    interruption says so, an error is raised again."""
+    error = isinstance(exc, UserError | WorkerDied)
+    if error:
+        name, code = "error", EXIT_USAGE if isinstance(exc, UserError) else EXIT_FAILED
+    else:
+        name, code = signal_name(exc), exit_code(exc)
     rows_path = stage.path / "runs.csv"
     summary = None
     if rows_path.exists():

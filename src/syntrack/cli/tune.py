@@ -8,10 +8,13 @@ import sys
 from syntrack.cli.common import (
     EXIT_OK,
     INTERRUPTS,
+    add_executor_options,
     add_output_options,
     add_scenario_options,
     cannot_write,
     checked_out,
+    entered,
+    executor_of,
     exit_code,
     integer_at_least,
     load_scenario,
@@ -67,6 +70,7 @@ def add_parsers(sub) -> None:
                    "registry's (repeatable; default: the registry's, an unbounded side start "
                    "x/÷ 30)")
     add_tuning_options(p)
+    add_executor_options(p, "each generation's candidates x runs, in slices,")
     add_output_options(p, "runs/NAME-tune")
     p.set_defaults(handler=cmd_tune)
 
@@ -123,10 +127,11 @@ def cmd_tune(args) -> int:
 
     scenario, label = load_scenario(args)
     prepared = pipeline.prepare(scenario, label, tune_request(args, args.gains, args.ranges))
+    runner = executor_of(args)
     out = checked_out(args, f"{scenario.name}-tune")
     command = command_line(args)
-    with StagedFolder(out, args.force) as stage:
-        tuned = pipeline.tune(prepared, progress_printer(args.quiet), INTERRUPTS)
+    with StagedFolder(out, args.force) as stage, entered(runner):
+        tuned = pipeline.tune(prepared, progress_printer(args.quiet), INTERRUPTS, runner)
         try:
             report.write_all(tuned, stage.path, command, plots=not args.no_plots)
         except OSError as exc:

@@ -8,7 +8,9 @@ by their gains. The held-out set and the final selection are generations of thei
 indices no search generation reaches (HOLDOUT, SELECTION).
 
 The candidates x runs robots are simulated in ONE `simulate_batch` call, metrics only: robot
-c * n_runs + j is candidate c on run j.
+c * n_runs + j is candidate c on run j. On --workers / --scheduler that call is the Setup's
+of campaign.batches.OnExecutor, which splits it into slices of robots run by the executor and
+puts their results back in robot order: the same batch bit for bit.
 """
 
 from __future__ import annotations

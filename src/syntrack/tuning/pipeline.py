@@ -96,13 +96,21 @@ def tuned_scenario(scenario: Scenario, gains: dict[str, float], label: str) -> S
 
 
 def tune(p: Prepared, progress: Callable[[dict], None] | None = None,
-         interrupts: tuple = (KeyboardInterrupt,)) -> Tuned:
-    """Search, choose, check on the held-out runs, and run the tuned scenario once."""
+         interrupts: tuple = (KeyboardInterrupt,), executor=None) -> Tuned:
+    """Search, choose, check on the held-out runs, and run the tuned scenario once. With an
+    (entered) executor (campaign.executor), each generation's, the final choice's and the
+    held-out batch are split into slices run there: the same results bit for bit."""
     r = p.request
-    result = search(p.setup, p.space, p.objective, p.variations, p.scenario.seed,
+    setup = p.setup
+    if executor is not None:
+        from syntrack.campaign.batches import OnExecutor
+
+        setup = OnExecutor(p.setup, executor,
+                           f"the tune of {p.scenario.name} with seed {p.scenario.seed}")
+    result = search(setup, p.space, p.objective, p.variations, p.scenario.seed,
                     r.generations, r.runs_per_candidate, r.candidates, progress, interrupts)
     gains = {"initial": p.space.start_values(), "tuned": result.tuned.gains}
-    check = held_out(p.setup, p.variations, p.objective, p.scenario.seed, r.holdout, gains)
+    check = held_out(setup, p.variations, p.objective, p.scenario.seed, r.holdout, gains)
     scenario = tuned_scenario(p.scenario, result.tuned.gains, p.label)
     nominal = Setup.of(scenario, p.label).simulate_batch(record=False).run_metrics(0)
     return Tuned(p, result, check, scenario, nominal)
