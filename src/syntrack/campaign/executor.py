@@ -32,7 +32,8 @@ class WorkerDied(RuntimeError):
     its process, a worker out of memory or killed): the CLI prints the one line, exit 1."""
 
     def __init__(self, what: str, deaths: int):
-        super().__init__(f"{what}: a worker died {deaths} times running it, so Dask gave the "
+        times = "once" if deaths == 1 else f"{deaths} times"
+        super().__init__(f"{what}: a worker died {times} running it, so Dask gave the "
                          "task up (a run that crashes its process, or workers killed or out of "
                          "memory; see the workers' logs)")
 
@@ -124,12 +125,12 @@ class Dask:
         return False
 
     def run(self, task: Callable, items: Iterable, *args, describe: Callable = str) -> Iterator:
-        """Each result is released on the cluster once it is here, so the cluster holds only
-        the results not yet taken (memory bounded by the tasks in flight)."""
+        """`args` go with each task (not scattered: data scattered to workers is lost with
+        them, a task's own arguments are not). Each result is released on the cluster once
+        it is here, so the cluster holds only the results not yet taken."""
         from distributed import KilledWorker, as_completed
 
-        spec = [self.client.scatter(a, broadcast=True, hash=False) for a in args]
-        futures = {self.client.submit(task, *spec, item, pure=False): item for item in items}
+        futures = {self.client.submit(task, *args, item, pure=False): item for item in items}
         try:
             for future in as_completed(futures):
                 item = futures.pop(future)

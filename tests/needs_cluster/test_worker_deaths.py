@@ -1,0 +1,45 @@
+"""A task that kills every worker that runs it: Dask gives it up after its allowed failures,
+and the command ends in one line naming the chunk's runs and the study's seed, exit 1 (not a
+user's mistake), no traceback; chunks completed before it are kept, as after a refused run."""
+
+import json
+import os
+
+import dask
+
+from syntrack import montecarlo as mc
+from syntrack.campaign import chunks
+from syntrack.cli import main
+
+REAL_RUN_CHUNK = chunks.run_chunk
+DEADLY_START = 64
+
+
+def deadly_run_chunk(spec, chunk):
+    """run_chunk, but the chunk starting at DEADLY_START kills its worker's process."""
+    if chunk.start == DEADLY_START:
+        os._exit(3)
+    return REAL_RUN_CHUNK(spec, chunk)
+
+
+def test_a_chunk_that_kills_its_workers_fails_in_one_line_exit_1(tmp_path, capsys,
+                                                                  monkeypatch):
+    monkeypatch.setattr(chunks, "run_chunk", deadly_run_chunk)
+    out = tmp_path / "mc"
+    # one task at a time on the worker: the chunk before the deadly one is not on the worker
+    # when it dies (Dask counts a death against every task the worker held)
+    with dask.config.set({"distributed.scheduler.allowed-failures": 1,
+                          "distributed.scheduler.worker-saturation": 1.0}):
+        code = main(["montecarlo", "paper-eight", "--runs", "128", "--chunk-runs", "64",
+                     "--seed", "5", "--set", "duration_s=2", "--set",
+                     "metrics.steady_from_s=1", "--workers", "1", "--no-plots", "--quiet",
+                     "--out", str(out)])
+    err = capsys.readouterr().err
+    assert code == 1, err
+    line = err.splitlines()[-1]
+    assert line.startswith("error: runs 64..127 of the study with seed 5: a worker died 2 "
+                           "times running it, so Dask gave the task up"), err
+    assert "Traceback" not in err and "KilledWorker" not in err
+    summary = json.loads((out / "summary.json").read_text())  # chunk 0 ran first: kept
+    assert summary["complete"] is False and summary["error"] in line
+    assert list(mc.read_rows(out / "runs.csv")["run"]) == list(range(64))
