@@ -22,8 +22,8 @@ class InterruptedAfter(executor.InProcess):
     def __init__(self, n: int):
         self.n = n
 
-    def run(self, task, items, *args):
-        for k, done in enumerate(super().run(task, items, *args)):
+    def run(self, task, items, *args, describe=str):
+        for k, done in enumerate(super().run(task, items, *args, describe=describe)):
             if k == self.n:
                 raise KeyboardInterrupt
             yield done
