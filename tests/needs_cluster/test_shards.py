@@ -34,6 +34,14 @@ def test_runs_csv_from_shards_is_the_rows_written_in_process(tmp_path, variation
     out = tmp_path / "runs.csv"
     assert shards.write_csv(tmp_path, plan, variations, out) == 6
     assert out.read_text() == mc.csv_header(variations) + mc.csv_lines(rows)
+    # the typed columns hold the same values as the shards' runs.csv lines
+    import pyarrow.parquet as pq
+
+    back = []
+    for c in plan:
+        table = pq.read_table(shards.shard_path(tmp_path, c))
+        back += [list(r) for r in zip(*(col.to_pylist() for col in table.columns), strict=True)]
+    assert mc.csv_lines(back) == mc.csv_lines(rows)
 
 
 def test_a_value_of_another_type_is_refused_not_converted(variations):

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import os
 import re
+import threading
 from collections.abc import Callable, Iterable, Iterator
 
 from syntrack.errors import UserError
@@ -85,7 +86,12 @@ def worker_threads(workers: int, cores: int | None = None) -> int:
 
 class Dask:
     """Runs the tasks on Dask distributed: a LocalCluster of `workers` processes, or the
-    cluster of a running `scheduler` (tcp://HOST:PORT)."""
+    cluster of a running `scheduler` (tcp://HOST:PORT).
+
+    Entering starts the LocalCluster in a thread and returns at once, so that the worker
+    processes start while the caller goes on (loads its own compiled loop, say); the first
+    `run` waits for them. Entering again, inside, does nothing (one cluster per outer `with`).
+    """
 
     def __init__(self, workers: int | None = None, scheduler: str | None = None):
         if (workers is None) == (scheduler is None):
@@ -95,33 +101,70 @@ class Dask:
         self.n_local, self.scheduler = workers, scheduler
         self.cluster = self.client = None
         self.workers = workers or 1
+        self._depth = 0
+        self._starting: threading.Thread | None = None
+        self._started: dict = {}
 
     def __enter__(self) -> Dask:
+        self._depth += 1
+        if self._depth > 1:
+            return self
         distributed = _distributed()
+        if self.scheduler is None:
+            self._starting = threading.Thread(target=self._start_local, args=(distributed,),
+                                              name="syntrack-local-cluster", daemon=True)
+            self._starting.start()
+            return self
         try:
-            if self.scheduler is None:
-                threads = worker_threads(self.n_local)
-                self.cluster = distributed.LocalCluster(
-                    n_workers=self.n_local, threads_per_worker=1, processes=True,
-                    dashboard_address=None, silence_logs=40,
-                    env={"NUMBA_NUM_THREADS": str(threads)})
-                self.client = distributed.Client(self.cluster)
-            else:
-                self.client = distributed.Client(self.scheduler, timeout=CONNECT_TIMEOUT_S)
-                self.workers = max(1, sum(self.client.nthreads().values()))
+            self.client = distributed.Client(self.scheduler, timeout=CONNECT_TIMEOUT_S)
+            self.workers = max(1, sum(self.client.nthreads().values()))
         except OSError as exc:
             self.__exit__(None, None, None)
-            where = (f"--scheduler {self.scheduler}: cannot connect" if self.scheduler
-                     else f"--workers {self.n_local}: cannot start a local cluster")
-            raise UserError(f"{where}: {exc}") from None
+            raise UserError(f"--scheduler {self.scheduler}: cannot connect: {exc}") from None
         return self
 
+    def _start_local(self, distributed) -> None:
+        """In the starting thread: the cluster and its client, or the exception."""
+        try:
+            cluster = distributed.LocalCluster(
+                n_workers=self.n_local, threads_per_worker=1, processes=True,
+                dashboard_address=None, silence_logs=40,
+                env={"NUMBA_NUM_THREADS": str(worker_threads(self.n_local))})
+            self._started["cluster"] = cluster
+            self._started["client"] = distributed.Client(cluster)
+        except BaseException as exc:  # noqa: BLE001 - raised again by _ready, in the caller
+            self._started["error"] = exc
+
+    def _ready(self) -> None:
+        """Wait for the LocalCluster being started; a one-line UserError if it cannot."""
+        if self._starting is None:
+            return
+        self._starting.join()
+        self._starting = None
+        self.cluster = self._started.get("cluster")
+        self.client = self._started.get("client")
+        error = self._started.get("error")
+        if error is not None:
+            if isinstance(error, OSError):
+                raise UserError(f"--workers {self.n_local}: cannot start a local cluster: "
+                                f"{error}") from None
+            raise error
+
     def __exit__(self, *exc) -> bool:
+        self._depth = max(0, self._depth - 1)
+        if self._depth > 0:
+            return False
+        if self._starting is not None:
+            self._starting.join()
+            self._starting = None
+            self.cluster = self._started.get("cluster")
+            self.client = self._started.get("client")
         if self.client is not None:
             self.client.close()
         if self.cluster is not None:
             self.cluster.close()
         self.client = self.cluster = None
+        self._started = {}
         return False
 
     def run(self, task: Callable, items: Iterable, *args, describe: Callable = str) -> Iterator:
@@ -130,6 +173,7 @@ class Dask:
         it is here, so the cluster holds only the results not yet taken."""
         from distributed import KilledWorker, as_completed
 
+        self._ready()
         futures = {self.client.submit(task, *args, item, pure=False): item for item in items}
         try:
             for future in as_completed(futures):

@@ -2,10 +2,13 @@
 
 A shard holds a chunk's rows with typed columns (run, seed: int64; sampled values and
 metrics: float64, null where there is none; unrecovered_slips: int64; diverged: bool;
-divergence_cause: string). It is written to a temporary name and renamed, so a file with a
-shard's name is whole; `complete` also reads it back and checks its runs before counting it.
-runs.csv is put together from the shards in run order, each value written as the in-process
-study writes it (`montecarlo.csv_lines`), so it is the same file byte for byte.
+divergence_cause: string), and in its metadata (CSV_KEY, zlib) the same rows as runs.csv
+lines, formatted by the worker as the in-process study writes them (`montecarlo.csv_lines`).
+It is written to a temporary name and renamed, so a file with a shard's name is whole;
+`complete` also reads it back and checks its runs before counting it. runs.csv is put
+together from the shards' lines in run order, so it is the same file byte for byte, and the
+client copies text instead of formatting each of a study's values itself (which took longer
+than the workers' share of the study's work beyond a few thousand runs).
 """
 
 from __future__ import annotations
@@ -13,6 +16,7 @@ from __future__ import annotations
 import io
 import json
 import os
+import zlib
 from pathlib import Path
 
 from syntrack.campaign.chunks import Chunk
@@ -20,6 +24,7 @@ from syntrack.campaign.chunks import Chunk
 SHARDS = "shards"  # the folder of a study's shards, in its output folder
 MANIFEST = "study.json"  # in SHARDS: what the shards are of (checked by --resume)
 PARTIAL = ".partial"  # suffix of a shard being written
+CSV_KEY = b"syntrack.runs_csv_lines.zlib"  # a shard's rows as runs.csv lines, in its metadata
 
 
 def _schema(variations):
@@ -38,13 +43,15 @@ _PYTHON_TYPES = {"int64": int, "double": float, "bool": bool, "string": str}
 
 
 def encode(rows: list[list], variations) -> bytes:
-    """A chunk's rows (`montecarlo.chunk_values`) as Parquet bytes.
+    """A chunk's rows (`montecarlo.chunk_values`) as Parquet bytes, with their runs.csv lines.
 
     Every value must already have its column's type (or be None): a value that a column would
     convert (an int in a float column) would come back written differently, so it is refused.
     """
     import pyarrow as pa
     import pyarrow.parquet as pq
+
+    from syntrack import montecarlo as mc
 
     schema = _schema(variations)
     arrays = []
@@ -56,8 +63,10 @@ def encode(rows: list[list], variations) -> bytes:
         if wrong is not None:
             raise TypeError(f"shard column {field.name}: {wrong!r} is not a {kind.__name__}")
         arrays.append(pa.array(column, type=field.type, from_pandas=False))
+    lines = zlib.compress(mc.csv_lines(rows).encode(), 1)
+    table = pa.Table.from_arrays(arrays, schema=schema.with_metadata({CSV_KEY: lines}))
     buffer = io.BytesIO()
-    pq.write_table(pa.Table.from_arrays(arrays, schema=schema), buffer, compression="zstd")
+    pq.write_table(table, buffer, compression="zstd")
     return buffer.getvalue()
 
 
@@ -76,13 +85,18 @@ def write(folder: Path, chunk: Chunk, data: bytes) -> None:
     os.replace(partial, path)
 
 
-def _rows(path: Path, variations):
+def _checked_schema(path: Path, variations):
+    """The shard's schema (its footer only), refused unless it is this study's."""
     import pyarrow.parquet as pq
 
-    table = pq.read_table(path)
-    if table.schema != _schema(variations):
+    schema = pq.read_schema(path)
+    if schema != _schema(variations) or CSV_KEY not in (schema.metadata or {}):
         raise ValueError("its columns are not this study's")
-    return table
+    return schema
+
+
+def _csv_lines(path: Path, variations) -> str:
+    return zlib.decompress(_checked_schema(path, variations).metadata[CSV_KEY]).decode()
 
 
 def complete(folder: Path, chunks: list[Chunk], variations) -> set[Chunk]:
@@ -95,7 +109,10 @@ def complete(folder: Path, chunks: list[Chunk], variations) -> set[Chunk]:
         if not path.is_file():
             continue
         try:
-            runs = _rows(path, variations).column("run").to_pylist()
+            import pyarrow.parquet as pq
+
+            _checked_schema(path, variations)
+            runs = pq.read_table(path, columns=["run"]).column("run").to_pylist()
         except Exception:  # noqa: BLE001 - any unreadable file is simply not a shard
             continue
         if runs == list(range(chunk.start, chunk.stop)):
@@ -105,19 +122,15 @@ def complete(folder: Path, chunks: list[Chunk], variations) -> set[Chunk]:
 
 def write_csv(folder: Path, chunks: list[Chunk], variations, rows_path: Path) -> int:
     """runs.csv from the shards of `chunks` (in run order; those without a shard are left
-    out): the header, then each shard's rows as the in-process study writes them. Returns
-    the number of rows written."""
+    out): the header, then each shard's runs.csv lines. Returns the number of rows written."""
     from syntrack import montecarlo as mc
 
     n_rows = 0
     with open(rows_path, "w", newline="") as file:
         file.write(mc.csv_header(variations))
         for chunk in sorted(chunks, key=lambda c: c.start):
-            table = _rows(shard_path(folder, chunk), variations)
-            columns = [table.column(j).to_pylist() for j in range(table.num_columns)]
-            rows = [list(row) for row in zip(*columns, strict=True)]
-            file.write(mc.csv_lines(rows))
-            n_rows += len(rows)
+            file.write(_csv_lines(shard_path(folder, chunk), variations))
+            n_rows += chunk.runs
     return n_rows
 
 

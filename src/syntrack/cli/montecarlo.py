@@ -21,6 +21,7 @@ from syntrack.cli.common import (
     add_scenario_options,
     cannot_write,
     checked_out,
+    entered,
     exit_code,
     load_scenario,
     positive_int,
@@ -103,9 +104,13 @@ def cmd_montecarlo(args) -> int:
         out = checked_out(args, f"{scenario.name}-montecarlo")
         chunk_runs = args.chunk_runs
     mc.check_first_run(setup, variations, master_seed)  # before anything is printed
-    with StagedFolder(out, args.force or args.resume) as stage:
+    # a local cluster starts in the background from here (campaign.executor.Dask)
+    with StagedFolder(out, args.force or args.resume) as stage, \
+            entered(runner if sharded else None):
         rows_path = stage.path / "runs.csv"
         progress = StudyProgress(args.runs, setup.n_steps, quiet=args.quiet)
+        # run 0 alone, untimed: loads the compiled loop and checks its sampled values
+        warm_up = stage.path / ".warm-up.csv"
         try:
             (stage.path / "scenario.toml").write_text(scenario.to_toml())
             if sharded:
@@ -116,13 +121,12 @@ def cmd_montecarlo(args) -> int:
                     if not args.quiet:
                         print(f"resuming {out}: {resumed:,} of {args.runs:,} runs done",
                               file=sys.stderr)
-                progress.start(scenario.name)  # each worker loads the compiled loop itself
-            else:
-                # run 0 alone, untimed: loads the compiled loop and checks its sampled values
-                warm_up = stage.path / ".warm-up.csv"
-                progress.start(scenario.name, warm_up=lambda: mc.run_study(
-                    setup, 1, master_seed, variations, warm_up))
-                warm_up.unlink(missing_ok=True)
+                # here too, even quiet, while the workers start: the worst run replays here
+                if args.quiet:
+                    mc.run_study(setup, 1, master_seed, variations, warm_up)
+            progress.start(scenario.name, warm_up=lambda: mc.run_study(
+                setup, 1, master_seed, variations, warm_up))
+            warm_up.unlink(missing_ok=True)
             try:
                 if sharded:
                     study.run(spec, stage.path, runner, setup.n_steps, chunk_runs=chunk_runs,
