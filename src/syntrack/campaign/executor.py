@@ -1,8 +1,10 @@
 """Where a study's chunks run: in this process, or on Dask distributed.
 
 An executor is a context manager with `workers` (how many tasks run at once) and
-`run(task, items)`, which yields `(item, result)` as each task completes; an exception raised
-by a task is raised from `run` (the remaining tasks are cancelled when it is left).
+`run(task, items, *args, describe=str)`, which yields `(item, result)` as each task
+completes; an exception raised by a task is raised from `run` (the remaining tasks are
+cancelled when it is left). A task that Dask gives up on because every worker that ran it
+died (more than its `allowed-failures`) raises `WorkerDied`, naming the item by `describe`.
 
 - `InProcess`: one task after another here; the compiled loop uses every core.
 - `Dask(workers=N)`: a LocalCluster of N single-threaded worker processes, each with
@@ -17,12 +19,31 @@ from __future__ import annotations
 
 import os
 import re
+import threading
 from collections.abc import Callable, Iterable, Iterator
 
 from syntrack.errors import UserError
 
 CLUSTER_EXTRA = "pip install 'syntrack[cluster]'"
 CONNECT_TIMEOUT_S = 30
+# A LocalCluster's housekeeping, slowed: Dask's defaults (a statistical profiler sampling each
+# worker every 10 ms, system and memory monitors every 0.5 s and 0.1 s, event-loop checks every
+# 20 ms) took 11 % of a core on 2 idle workers here, 1.6 % with these.
+QUIET_LOCAL_CLUSTER = {"distributed.worker.profile.enabled": False,
+                       "distributed.admin.system-monitor.interval": "5s",
+                       "distributed.worker.memory.monitor-interval": "1s",
+                       "distributed.admin.tick.interval": "1s"}
+
+
+class WorkerDied(RuntimeError):
+    """A task given up: each worker that ran it died. Not a user's mistake (a run that crashes
+    its process, a worker out of memory or killed): the CLI prints the one line, exit 1."""
+
+    def __init__(self, what: str, deaths: int):
+        times = "once" if deaths == 1 else f"{deaths} times"
+        super().__init__(f"{what}: a worker died {times} running it, so Dask gave the "
+                         "task up (a run that crashes its process, or workers killed or out of "
+                         "memory; see the workers' logs)")
 
 
 class InProcess:
@@ -36,7 +57,7 @@ class InProcess:
     def __exit__(self, *exc) -> bool:
         return False
 
-    def run(self, task: Callable, items: Iterable, *args) -> Iterator:
+    def run(self, task: Callable, items: Iterable, *args, describe: Callable = str) -> Iterator:
         for item in items:
             yield item, task(*args, item)
 
@@ -72,7 +93,12 @@ def worker_threads(workers: int, cores: int | None = None) -> int:
 
 class Dask:
     """Runs the tasks on Dask distributed: a LocalCluster of `workers` processes, or the
-    cluster of a running `scheduler` (tcp://HOST:PORT)."""
+    cluster of a running `scheduler` (tcp://HOST:PORT).
+
+    Entering starts the LocalCluster in a thread and returns at once, so that the worker
+    processes start while the caller goes on (loads its own compiled loop, say); the first
+    `run` waits for them. Entering again, inside, does nothing (one cluster per outer `with`).
+    """
 
     def __init__(self, workers: int | None = None, scheduler: str | None = None):
         if (workers is None) == (scheduler is None):
@@ -82,44 +108,93 @@ class Dask:
         self.n_local, self.scheduler = workers, scheduler
         self.cluster = self.client = None
         self.workers = workers or 1
+        self._depth = 0
+        self._starting: threading.Thread | None = None
+        self._started: dict = {}
 
     def __enter__(self) -> Dask:
+        self._depth += 1
+        if self._depth > 1:
+            return self
         distributed = _distributed()
+        if self.scheduler is None:
+            self._starting = threading.Thread(target=self._start_local, args=(distributed,),
+                                              name="syntrack-local-cluster", daemon=True)
+            self._starting.start()
+            return self
         try:
-            if self.scheduler is None:
-                threads = worker_threads(self.n_local)
-                self.cluster = distributed.LocalCluster(
-                    n_workers=self.n_local, threads_per_worker=1, processes=True,
-                    dashboard_address=None, silence_logs=40,
-                    env={"NUMBA_NUM_THREADS": str(threads)})
-                self.client = distributed.Client(self.cluster)
-            else:
-                self.client = distributed.Client(self.scheduler, timeout=CONNECT_TIMEOUT_S)
-                self.workers = max(1, sum(self.client.nthreads().values()))
+            self.client = distributed.Client(self.scheduler, timeout=CONNECT_TIMEOUT_S)
+            self.workers = max(1, sum(self.client.nthreads().values()))
         except OSError as exc:
             self.__exit__(None, None, None)
-            where = (f"--scheduler {self.scheduler}: cannot connect" if self.scheduler
-                     else f"--workers {self.n_local}: cannot start a local cluster")
-            raise UserError(f"{where}: {exc}") from None
+            raise UserError(f"--scheduler {self.scheduler}: cannot connect: {exc}") from None
         return self
 
+    def _start_local(self, distributed) -> None:
+        """In the starting thread: the cluster and its client, or the exception."""
+        import dask
+
+        try:
+            with dask.config.set(QUIET_LOCAL_CLUSTER):  # the workers take it when they start
+                cluster = distributed.LocalCluster(
+                    n_workers=self.n_local, threads_per_worker=1, processes=True,
+                    dashboard_address=None, silence_logs=40,
+                    env={"NUMBA_NUM_THREADS": str(worker_threads(self.n_local))})
+            self._started["cluster"] = cluster
+            self._started["client"] = distributed.Client(cluster)
+        except BaseException as exc:  # noqa: BLE001 - raised again by _ready, in the caller
+            self._started["error"] = exc
+
+    def _ready(self) -> None:
+        """Wait for the LocalCluster being started; a one-line UserError if it cannot."""
+        if self._starting is None:
+            return
+        self._starting.join()
+        self._starting = None
+        self.cluster = self._started.get("cluster")
+        self.client = self._started.get("client")
+        error = self._started.get("error")
+        if error is not None:
+            if isinstance(error, OSError):
+                raise UserError(f"--workers {self.n_local}: cannot start a local cluster: "
+                                f"{error}") from None
+            raise error
+
     def __exit__(self, *exc) -> bool:
+        self._depth = max(0, self._depth - 1)
+        if self._depth > 0:
+            return False
+        if self._starting is not None:
+            self._starting.join()
+            self._starting = None
+            self.cluster = self._started.get("cluster")
+            self.client = self._started.get("client")
         if self.client is not None:
             self.client.close()
         if self.cluster is not None:
             self.cluster.close()
         self.client = self.cluster = None
+        self._started = {}
         return False
 
-    def run(self, task: Callable, items: Iterable, *args) -> Iterator:
-        from distributed import as_completed
+    def run(self, task: Callable, items: Iterable, *args, describe: Callable = str) -> Iterator:
+        """`args` go with each task (not scattered: data scattered to workers is lost with
+        them, a task's own arguments are not). Each result is released on the cluster once
+        it is here, so the cluster holds only the results not yet taken."""
+        from distributed import KilledWorker, as_completed
 
-        items = list(items)
-        spec = [self.client.scatter(a, broadcast=True) for a in args]
-        futures = {self.client.submit(task, *spec, item, pure=False): item for item in items}
+        self._ready()
+        futures = {self.client.submit(task, *args, item, pure=False): item for item in items}
         try:
             for future in as_completed(futures):
-                yield futures[future], future.result()
+                item = futures.pop(future)
+                try:
+                    result = future.result()
+                except KilledWorker as exc:
+                    raise WorkerDied(describe(item), exc.allowed_failures + 1) from None
+                future.release()
+                del future
+                yield item, result
         finally:
             self.client.cancel(list(futures))
 
