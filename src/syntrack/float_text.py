@@ -209,18 +209,13 @@ def write_repr(value, bits, out, at, buf):
         out[at] = 45  # '-'
         at += 1
     n = 0  # the digits into buf, most significant first, two at a time
-    while digits >= _U100:
+    while digits >= _U10:
         pair = 2 * np.int64(digits % _U100)
         digits //= _U100
         buf[15 - n] = DIGIT_PAIRS[pair]
         buf[16 - n] = DIGIT_PAIRS[pair + 1]
         n += 2
-    if digits >= _U10:
-        pair = 2 * np.int64(digits)
-        buf[15 - n] = DIGIT_PAIRS[pair]
-        buf[16 - n] = DIGIT_PAIRS[pair + 1]
-        n += 2
-    elif digits > _U0:
+    if digits > _U0:
         buf[16 - n] = 48 + np.uint8(digits)
         n += 1
     first = 17 - n
