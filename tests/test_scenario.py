@@ -206,7 +206,8 @@ def test_run_options_and_metrics_come_from_simulate_declarations():
     api = inspect.signature(sim.simulate_batch).parameters
     assert schema.RUN_OPTIONS == {"duration_s": sim.DURATION_S, "dt_s": sim.DT_S,
                               "integrator": sim.INTEGRATOR, "seed": sim.SEED,
-                              "controller_impl": sim.CONTROLLER_IMPL}
+                              "controller_impl": sim.CONTROLLER_IMPL,
+                              "transcendentals": sim.TRANSCENDENTALS}
     assert schema.METRICS_OPTIONS == {"steady_from_s": sim.STEADY_FROM_S,
                                   "recovery_threshold_m": sim.RECOVERY_THRESHOLD_M}
     tables = {**{k: sc.Scenario for k in schema.RUN_OPTIONS},
