@@ -5,8 +5,6 @@ user's mistake), no traceback; chunks completed before it are kept, as after a r
 import json
 import os
 
-import dask
-
 from syntrack import montecarlo as mc
 from syntrack.campaign import chunks
 from syntrack.cli import main
@@ -24,6 +22,8 @@ def deadly_run_chunk(spec, chunk):
 
 def test_a_chunk_that_kills_its_workers_fails_in_one_line_exit_1(tmp_path, capsys,
                                                                   monkeypatch):
+    import dask  # here, not at the top: without the extra the module is collected and skipped
+
     monkeypatch.setattr(chunks, "run_chunk", deadly_run_chunk)
     out = tmp_path / "mc"
     # one task at a time on the worker: the chunk before the deadly one is not on the worker
