@@ -20,7 +20,6 @@ whatever the inner loop (the bound of an ideal inner loop, the kinematic plant).
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 from pathlib import Path
@@ -29,6 +28,7 @@ import numpy as np
 
 from syntrack import scenario as sc
 from syntrack.actuators import SAT_SPEED, SAT_TORQUE, SAT_VOLTAGE
+from syntrack.outputs import write_json_whole
 
 WINDOWS_S = ((0.0, 1.0), (1.0, 2.0), (2.0, 4.0), (4.0, math.inf))  # seconds after a slip
 
@@ -76,9 +76,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error_breakdown: no timeseries.csv in {', '.join(missing)}", file=sys.stderr)
         return 2
     result = {d.name: breakdown(d) for d in args.runs}
-    tmp = args.out.with_name(args.out.name + ".tmp")
-    tmp.write_text(json.dumps(result, indent=1))
-    tmp.replace(args.out)
+    write_json_whole(args.out, result)
     return 0
 
 

@@ -23,12 +23,12 @@ docs/synergetic-extensions.md (MuJoCo) compares these with the MuJoCo runs.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
 from syntrack import compare
 from syntrack import scenario as sc
+from syntrack.outputs import write_json_whole
 
 IDEAL = ["plant=kinematic", "controller.kind=kinematic", "disturbance.torque_noise.enabled=false"]
 NO_ACCEL_BOUNDS = ["shaping.max_accel_m_s2=inf", "shaping.max_angular_accel_rad_s2=inf"]
@@ -78,9 +78,7 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     result = {name: {v: measure(name, o) for v, o in variants(name).items()}
               for name in args.scenarios}
-    tmp = args.out.with_name(args.out.name + ".tmp")
-    tmp.write_text(json.dumps(result, indent=1))
-    tmp.replace(args.out)
+    write_json_whole(args.out, result)
     return 0
 
 

@@ -30,6 +30,16 @@ STAGING_MARK = ".partial-"
 OUTPUT_MARK = "scenario.toml"  # at the top of every output folder: --force replaces only those
 
 
+def write_json_whole(path: Path, data) -> None:
+    """Write data as JSON to path through a temporary name beside it, renamed into place, so
+    that path is never a partial file."""
+    import json
+
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(data, indent=1))
+    tmp.replace(path)
+
+
 def is_output_folder(path: Path) -> bool:
     """Whether `path` is a folder that syntrack wrote (it holds OUTPUT_MARK at its top)."""
     return path.is_dir() and not path.is_symlink() and (path / OUTPUT_MARK).is_file()
