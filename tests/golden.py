@@ -28,6 +28,12 @@ CASES = {
     "compare paper-eight --runs 2": ["comparison.csv"],
     "montecarlo paper-eight --runs 200 --vary robot.mass_kg=uniform:-20%,+20%":
         ["runs.csv", "summary.json"],
+    # the reference arithmetic (transcendentals = "auto" is poly where the SIMD lanes run)
+    "run paper-square --set transcendentals=libm": ["metrics.json", "timeseries.csv"],
+    "run paper-eight --set transcendentals=libm": ["metrics.json", "timeseries.csv"],
+    "compare paper-eight --runs 2 --set transcendentals=libm": ["comparison.csv"],
+    "montecarlo paper-eight --runs 200 --vary robot.mass_kg=uniform:-20%,+20% --set "
+    "transcendentals=libm": ["runs.csv", "summary.json"],
 }
 MUJOCO_CASES = {"run mujoco-square", "run mujoco-eight"}
 

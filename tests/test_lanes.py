@@ -1,6 +1,7 @@
 """The SIMD lane loop (lanes.py) against the scalar loop: libm bit for bit, poly within the
 bounds of issue 16 (1e-12 relative on every metric, 1e-9 m on the trajectory over 100 s);
-batch = single in either; divergences and partial blocks; what it covers."""
+batch = single in either; divergences and partial blocks; what it covers; what "auto" (the
+default) picks."""
 
 from __future__ import annotations
 
@@ -18,7 +19,9 @@ from syntrack.results import LOG_THETA, LOG_X, LOG_Y
 
 
 def _setup(*overrides):
-    return scenario.Setup.of(*scenario.load("paper-eight", list(overrides)))
+    """paper-eight with libm (the reference) unless an override says otherwise."""
+    return scenario.Setup.of(*scenario.load("paper-eight",
+                                            ["transcendentals=libm", *overrides]))
 
 
 @pytest.fixture
@@ -117,3 +120,30 @@ def test_poly_where_the_lanes_do_not_run_is_one_line_exit_2(tmp_path):
     assert len(done.stderr.strip().splitlines()) == 1
     assert "transcendentals" in done.stderr and "Traceback" not in done.stderr
     assert not (tmp_path / "o").exists()
+
+
+def test_auto_is_poly_where_the_lanes_run_and_libm_elsewhere():
+    assert scenario.load("paper-eight")[0].transcendentals == "auto"  # the default
+    short = ("duration_s=2", "metrics.steady_from_s=1")
+    for override, used in (("transcendentals=auto", "poly"),
+                           ("controller.kind=cascade-pi", "libm"),
+                           ("sensor.delay_steps=1", "libm"), ("integrator=euler", "libm")):
+        setup = scenario.Setup.of(*scenario.load("paper-eight", [*short, override]))
+        auto = setup.simulate_batch(record=True, seed=[0, 1])
+        same = setup.simulate_batch(record=True, seed=[0, 1], transcendentals=used)
+        assert auto.transcendentals == same.transcendentals == used, override
+        _same(auto, same)
+        assert setup.simulate().transcendentals == used  # a single run says it too
+
+
+@pytest.mark.parametrize("asked, used", [("auto", "poly"), ("libm", "libm")])
+def test_run_writes_what_it_computed_with_into_metrics_json(tmp_path, asked, used):
+    import json
+
+    from syntrack.cli import main
+    out = tmp_path / asked
+    assert main(["run", "paper-eight", "--set", "duration_s=2", "--set",
+                 "metrics.steady_from_s=1", "--set", f"transcendentals={asked}", "--no-plots",
+                 "--quiet", "--out", str(out)]) == 0
+    assert json.loads((out / "metrics.json").read_text())["transcendentals"] == used
+    assert f'transcendentals = "{asked}"' in (out / "scenario.toml").read_text()

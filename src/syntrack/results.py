@@ -191,6 +191,7 @@ class RunResult:
     duration_s: float
     slip_times_s: np.ndarray = field(default_factory=lambda: np.zeros(0))
     steady_from_s: float = 0.0
+    transcendentals: str = "libm"  # what the run's sines, cosines and hypot were: libm or poly
 
     def __getitem__(self, name: str) -> np.ndarray:
         return self.signals[name]
@@ -240,6 +241,7 @@ class BatchResult:
     duration_s: float
     slip_times_s: np.ndarray
     steady_from_s: float
+    transcendentals: str = "libm"  # what the batch computed with: "libm" or "poly" (lanes.py)
 
     def __len__(self) -> int:
         return self.acc.shape[0]
@@ -277,6 +279,7 @@ class BatchResult:
             duration_s=self.duration_s,
             slip_times_s=self.slip_times_s,
             steady_from_s=self.steady_from_s,
+            transcendentals=self.transcendentals,
         )
 
     def metric_rows(self) -> list[dict]:

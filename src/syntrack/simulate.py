@@ -77,10 +77,11 @@ INTEGRATOR = OneOf(tuple(INTEGRATORS))
 # which implementation of the controller runs: the compiled kernels, or the C library in the
 # loop (software in the loop, deploy/sil.py), double or float build
 CONTROLLER_IMPL = OneOf(("numba", "c-double", "c-float"))
-# the sines, cosines and hypot of the batch loop in SIMD lanes (lanes.py): libm's, or
-# poly_trig's polynomials (within 1 ulp of libm per call; the effect on a run is bounded in
-# tests/test_lanes.py)
-TRANSCENDENTALS = OneOf(("libm", "poly"))
+# the sines, cosines and hypot of a run: "poly", poly_trig's polynomials (within 1 ulp of libm
+# per call; the effect on a run is bounded in tests/test_lanes.py), which only the SIMD lane
+# loop runs (lanes.py); "libm", the reference, everywhere; "auto", poly where the lanes run and
+# libm elsewhere (what a batch used is BatchResult.transcendentals)
+TRANSCENDENTALS = OneOf(("auto", "libm", "poly"))
 STEADY_FROM_S = NON_NEGATIVE
 RECOVERY_THRESHOLD_M = POSITIVE
 _DIVERGES = "where a run counts as diverged"
@@ -440,7 +441,7 @@ def simulate_batch(
     controller_impl: str = "numba",
     plant_rows: np.ndarray | None = None,
     noise_rows: np.ndarray | None = None,
-    transcendentals: str = "libm",
+    transcendentals: str = "auto",
 ) -> BatchResult:
     """Simulate a batch of N closed-loop runs on one reference.
 
@@ -457,8 +458,9 @@ def simulate_batch(
     plant.pack() / torque_noise.pack() (Monte Carlo packs its sampled columns so, without an
     object per run: montecarlo.pack_runs); the objects given then only say the kinds and
     options. Only for compiled plants and the numba controller.
-    transcendentals: "libm" or "poly", for the batches the SIMD lane loop runs (lanes.covers;
-    others use libm in the scalar loop).
+    transcendentals: "auto" (poly_trig's polynomials where the SIMD lane loop runs the batch,
+    lanes.covers, else libm), "libm" (the reference), or "poly" (refused where the lanes do
+    not run). The result's `transcendentals` says which one the batch used.
     """
     INTEGRATOR.check("integrator", integrator)
     CONTROLLER_IMPL.check("controller_impl", controller_impl)
@@ -535,9 +537,8 @@ def simulate_batch(
     )
     outcome = RunOutcome(log=log, acc=acc, recovery_s=recovery, n_valid=n_valid, cause=cause,
                          diverged_at_s=diverged_at)
-    if transcendentals == "poly":
-        _refuse_poly_outside_lanes(stepped or controller_impl != "numba", plant0, ctrl0,
-                                   integrator, params)
+    used = _transcendentals_used(transcendentals, stepped or controller_impl != "numba", plant0,
+                                 ctrl0, integrator, params)
     if controller_impl != "numba":  # the C library in the loop, in the episode driver
         from syntrack.deploy.sil import run_c_episodes
 
@@ -551,7 +552,7 @@ def simulate_batch(
                      np.int64(ctrl0.kind), params, rng, s_init, settings, outcome)
     else:
         ref_table = _simulate_windows(reference, np.int64(plant0.kind), np.int64(ctrl0.kind),
-                                      params, rng, s_init, settings, outcome, transcendentals)
+                                      params, rng, s_init, settings, outcome, used)
     t_s = np.arange(n_steps + 1) * dt_s if record else np.zeros(0)
     return BatchResult(
         t_s=t_s,
@@ -566,6 +567,7 @@ def simulate_batch(
         duration_s=float(duration_s),
         slip_times_s=slip_steps * dt_s,
         steady_from_s=float(steady_from_s),
+        transcendentals=used,
     )
 
 
@@ -577,16 +579,25 @@ def uses_stages(params: LoopParams) -> bool:
                 or (params.ap[:, A_MAX_WHEEL_SPEED] < math.inf).any())
 
 
-def _refuse_poly_outside_lanes(outside_loop: bool, plant, controller, integrator: str,
-                               params: LoopParams) -> None:
-    """transcendentals = "poly" would silently be libm where the lane loop does not run."""
+def _transcendentals_used(asked: str, outside_loop: bool, plant, controller, integrator: str,
+                         params: LoopParams) -> str:
+    """"libm" or "poly": what the batch computes with. "poly" where the lane loop does not run
+    is refused (it would silently be libm); "auto" is poly where it runs."""
     from syntrack import lanes  # imported here: lanes imports this module
 
-    if outside_loop or not lanes.covers(int(plant.kind), int(controller.kind),
-                                        INTEGRATORS[integrator], params.cp, uses_stages(params)):
+    if asked == "libm":
+        return "libm"
+    in_lanes = not outside_loop and lanes.covers(int(plant.kind), int(controller.kind),
+                                                 INTEGRATORS[integrator], params.cp,
+                                                 uses_stages(params))
+    if in_lanes:
+        return "poly"
+    if asked == "poly":
         raise UserError('transcendentals: "poly" runs only in the SIMD lane loop (dynamic plant, '
                         'rk4, cascade-synergetic with analytic rates, no shaping, sensor, delay '
-                        'or actuator model), and this batch runs elsewhere with libm; use "libm"')
+                        'or actuator model), and this batch runs elsewhere with libm; use "libm" '
+                        'or "auto"')
+    return "libm"
 
 
 def _simulate_windows(reference, plant_kind, ctrl_kind, params, rng, s_init, settings,

@@ -22,7 +22,8 @@ INTEGRAL_KINDS = ("cascade-synergetic-integral", "cascade-synergetic-bounded")
 
 @functools.cache  # a run is used by several tests (its arrays are only read)
 def _batch(name, impl, *overrides):
-    s, label = sc.load(name, [f"controller_impl={impl}", *overrides])
+    """The C library calls libm: the numba run it equals is the one with libm (the reference)."""
+    s, label = sc.load(name, [f"controller_impl={impl}", "transcendentals=libm", *overrides])
     return Setup.of(s, label).simulate_batch(record=True)
 
 

@@ -37,7 +37,7 @@ def write_run(result, scenario, out: Path, plots: bool) -> list[Path]:
     written = [out / "scenario.toml", out / "metrics.json", out / "timeseries.csv"]
     written[0].write_text(scenario.to_toml())
     metrics = {"scenario": scenario.name, "steady_from_s": scenario.metrics.steady_from_s,
-               **result.metrics.to_dict()}
+               "transcendentals": result.transcendentals, **result.metrics.to_dict()}
     written[1].write_text(json.dumps(metrics, indent=2) + "\n")
     result.write_csv(written[2])
     if plots:
