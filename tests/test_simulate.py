@@ -206,7 +206,9 @@ def test_slip_jump_is_seen_by_the_logged_error(paper_run):
     _, r = paper_run
     k = np.rint(SLIP_TIMES_S / DT_S).astype(int)
     d_ref = np.hypot(r.x_ref_m[k] - r.x_m[k], r.y_ref_m[k] - r.y_m[k])
-    np.testing.assert_array_equal(r.position_error_m[k], d_ref)
+    # libm's hypot in numpy; the run's is poly_trig's where the lanes ran it: within 1 ulp
+    assert r.transcendentals == "poly"
+    assert (np.abs(r.position_error_m[k] - d_ref) <= np.spacing(d_ref)).all()
 
 
 def test_clean_figure_eight_tracks_below_a_millimetre():

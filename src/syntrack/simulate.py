@@ -303,12 +303,12 @@ def available_memory_bytes() -> int:
     return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
 
 
-# Writing one recorded run out (`syntrack run`): its DataFrame of every signal, and the copies
-# the figures make (about 6 signals); and what the CSV writer, pandas and matplotlib take
-# whatever the length. Measured as the peak RSS of a fresh process (tests/test_soak.py): 574 B
-# per sample and 17 MB, for 20 001 to 400 001 samples.
-WRITTEN_COLUMNS = len(SIGNALS) + 6
-WRITE_BASE_BYTES = 17 * 2**20
+# Writing one recorded run out (`syntrack run`): a column of every signal, and the copies the
+# CSV writer and the figures make (about 14 columns); and what the writers and matplotlib take
+# whatever the length. Measured as the peak RSS of a fresh process (tests/test_soak.py): 640 B
+# per sample and 8 MiB (32.5 MiB at 40 001 samples, 81.3 MiB at 120 001).
+WRITTEN_COLUMNS = len(SIGNALS) + 14
+WRITE_BASE_BYTES = 8 * 2**20
 
 
 def memory_needed_bytes(n_robots: int, n_samples: int) -> int:

@@ -69,7 +69,8 @@ def replay(setup):
     of every step of the scenario's run, from the numba kernels."""
     _refuse_unsupported(setup)
     fields = of_setup(setup)
-    batch = setup.simulate_batch(record=True)
+    # libm: the kernels replayed below, and the C library, call libm ("auto" may be poly)
+    batch = setup.simulate_batch(record=True, transcendentals="libm")
     n = int(batch.n_valid[0])
     log, ref = batch.log[0], batch.reference_table
     controller = setup.controller
