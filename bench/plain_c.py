@@ -120,7 +120,7 @@ def plain_c_rate(exe: Path, data: Path, n_robots: int, n_steps: int,
 
 
 def syntrack_rate(setup: Setup, n_robots: int,
-                  transcendentals: str = "libm") -> tuple[float, float]:
+                  transcendentals: str = "auto") -> tuple[float, float]:
     """(robot-steps/s, robot-steps per CPU-second) of syntrack's batch of n_robots (seeds
     0 .. N-1), metrics only, as `syntrack montecarlo` runs them: the call's wall time, its
     Python prologue included, and this process's CPU time (all threads) over it."""
@@ -146,13 +146,13 @@ def plain_c_lines(n_robots: int, repeats: int) -> tuple[list[str], str, bool]:
         data = folder / "robots.bin"
         write_input(data, setup, list(range(n_robots)))
         syntrack_rate(setup, 2)  # compiled or loaded from the cache before timing
-        syntrack_rate(setup, 2, "poly")
-        best_syn = best_c = cpu_syn = cpu_c = best_poly = cpu_poly = 0.0
+        syntrack_rate(setup, 2, "libm")
+        best_syn = best_c = cpu_syn = cpu_c = best_libm = cpu_libm = 0.0
         for _ in range(repeats):
             rate, per_cpu = syntrack_rate(setup, n_robots)
             best_syn, cpu_syn = max(best_syn, rate), max(cpu_syn, per_cpu)
-            rate, per_cpu = syntrack_rate(setup, n_robots, "poly")
-            best_poly, cpu_poly = max(best_poly, rate), max(cpu_poly, per_cpu)
+            rate, per_cpu = syntrack_rate(setup, n_robots, "libm")
+            best_libm, cpu_libm = max(best_libm, rate), max(cpu_libm, per_cpu)
             rate, per_cpu = plain_c_rate(exe, data, n_robots, setup.n_steps)
             best_c, cpu_c = max(best_c, rate), max(cpu_c, per_cpu)
     steps = n_robots * setup.n_steps
@@ -160,9 +160,10 @@ def plain_c_lines(n_robots: int, repeats: int) -> tuple[list[str], str, bool]:
     cores = os.cpu_count()
     lines = [
         f"| syntrack, batch of N = {n_robots:,}, paper-eight with torque noise and slips, "
-        f"metrics only | {steps / best_syn * 1e3:,.0f} ms | {best_syn:,.0f} | | | |",
-        f"| syntrack, the same batch, transcendentals = poly (SIMD lanes) | "
-        f"{steps / best_poly * 1e3:,.0f} ms | {best_poly:,.0f} | | | |",
+        f"metrics only (transcendentals = auto, the default: poly in the SIMD lanes) | "
+        f"{steps / best_syn * 1e3:,.0f} ms | {best_syn:,.0f} | | | |",
+        f"| syntrack, the same batch, transcendentals = libm (the reference) | "
+        f"{steps / best_libm * 1e3:,.0f} ms | {best_libm:,.0f} | | | |",
         f"| plain C, the same loop and N (bench/plain_c/loop.c: syn_step + RK4, {cores} "
         f"processes) | {steps / best_c * 1e3:,.0f} ms | {best_c:,.0f} | | | robot 0: clean "
         f"{clean:.1e}, disturbed {noisy:.1e} ({'agrees' if ok else 'DIFFERS'}: rtol "
@@ -172,8 +173,8 @@ def plain_c_lines(n_robots: int, repeats: int) -> tuple[list[str], str, bool]:
             f"{cores} cores (best of {repeats} interleaved rounds): syntrack "
             f"**{best_syn / best_c:.2f}x** plain C in robot-steps/s, {cpu_syn / cpu_c:.2f}x in "
             f"robot-steps per CPU-second ({cpu_syn:,.0f} against {cpu_c:,.0f}: what a busy "
-            f"machine's timings distort least); with transcendentals = poly "
-            f"**{best_poly / best_c:.2f}x** ({cpu_poly / cpu_c:.2f}x per CPU-second); {how}.")
+            f"machine's timings distort least); with transcendentals = libm "
+            f"**{best_libm / best_c:.2f}x** ({cpu_libm / cpu_c:.2f}x per CPU-second); {how}.")
     return lines, note, ok
 
 

@@ -6,8 +6,9 @@ Each commit is checked out in a temporary git worktree and measured in new proce
 own numba cache, the commits interleaved round by round so that a burst of load on this
 shared machine hits them alike: a warm single run of clean paper-eight (100 s, 20 000 steps),
 a batch of 2000 such runs, a batch of 2000 runs of paper-eight with its disturbances (torque
-noise and slips, the seeds 0..1999), the same with simulate_batch(transcendentals="poly") (the
-default where a commit has no such option), and the per-call Python overhead (a 0.05 s run).
+noise and slips, the seeds 0..1999), all with transcendentals = "libm" (what a commit without
+the key computes with), the same with simulate_batch(transcendentals="poly") (libm where a
+commit has no such option), and the per-call Python overhead (a 0.05 s run).
 Prints the best of the rounds for each (the least disturbed figure), with the ratio to the
 first commit.
 """
@@ -28,9 +29,14 @@ ROOT = Path(__file__).resolve().parents[1]
 PROBE = """
 import json, time
 from syntrack import scenario as sc
-clean = ["disturbance.torque_noise.enabled=false", "disturbance.slip.enabled=false"]
+try:  # libm, the reference, where a commit has the key (its default became "auto")
+    sc.load("paper-eight", ["transcendentals=libm"])
+    libm = ["transcendentals=libm"]
+except Exception:  # a commit before the key: libm is all it has
+    libm = []
+clean = ["disturbance.torque_noise.enabled=false", "disturbance.slip.enabled=false", *libm]
 setup = sc.Setup.of(*sc.load("paper-eight", clean))
-disturbed = sc.Setup.of(*sc.load("paper-eight", []))
+disturbed = sc.Setup.of(*sc.load("paper-eight", libm))
 short = sc.Setup.of(*sc.load("paper-eight", [*clean, "duration_s=0.05",
                                               "metrics.steady_from_s=0.01"]))
 setup.simulate(); setup.simulate_batch(record=False, seed=list(range(200)))
