@@ -215,8 +215,11 @@ def main() -> None:
         lines.append(f"| syntrack, batch of N = {n:,}, metrics only | {t * 1e3:,.0f} ms | "
                      f"{n * N_STEPS / t:,.0f} | | | |")
     floor = floor_rate(2000, N_STEPS)
-    lines.append(f"| bound: the loop's 12 sin/cos + 1 hypot per step alone, N = 2,000 "
+    poly_floor = floor_rate(2000, N_STEPS, poly=True)
+    lines.append(f"| bound: the loop's 12 sin/cos + 1 hypot per step alone, libm, N = 2,000 "
                  f"(bench/floor.py) | | {floor:,.0f} | | | |")
+    lines.append(f"| bound: the same with poly_trig in SIMD lanes (what the default, "
+                 f"transcendentals = auto, runs here) | | {poly_floor:,.0f} | | | |")
     c_rows, c_note, agree = plain_c_lines(PLAIN_C_ROBOTS // 5 if args.quick else PLAIN_C_ROBOTS,
                                           2 if args.quick else 3)
     lines += c_rows
@@ -229,8 +232,9 @@ def main() -> None:
     lines += ["", f"`syntrack run paper-square` again (4 figures, 20 001-row CSV): "
               f"{cli_run_s(3):.2f} s wall.",
               f"Import of syntrack in a new process: {import_s * 1e3:.0f} ms. "
-              f"The best batch runs at {best_rate / floor:.0%} of the transcendental-function "
-              "bound.", c_note, ""]
+              f"The best batch (transcendentals = auto: poly in the lanes) runs at "
+              f"{best_rate / poly_floor:.0%} of the poly lanes' transcendental bound "
+              f"({best_rate / floor:.0%} of libm's).", c_note, ""]
     process_lines, process_ok = whole_process_lines(2 if args.quick else 5, CONTINUOUS_RTOL)
     lines += [*process_lines, ""]
     memory_ok = True
