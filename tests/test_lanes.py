@@ -147,3 +147,27 @@ def test_run_writes_what_it_computed_with_into_metrics_json(tmp_path, asked, use
                  "--quiet", "--out", str(out)]) == 0
     assert json.loads((out / "metrics.json").read_text())["transcendentals"] == used
     assert f'transcendentals = "{asked}"' in (out / "scenario.toml").read_text()
+
+
+@pytest.mark.parametrize("override, used", [
+    ("transcendentals=auto", "poly"), ("transcendentals=libm", "libm"),
+    ("controller.kind=cascade-pi", "libm"), ("controller_impl=c-double", "libm"),
+    ("actuator.max_wheel_speed_rad_s=30", "libm"), ("shaping.enabled=true", "libm"),
+])
+def test_setup_knows_what_its_runs_use_before_they_run(override, used):
+    setup = scenario.Setup.of(*scenario.load("paper-eight", [override]))
+    assert setup.transcendentals_used() == used
+    batch = setup.simulate_batch(record=False, seed=[0, 1], duration_s=0.1, steady_from_s=0.0)
+    assert batch.transcendentals == used
+
+
+def test_compare_refuses_poly_before_any_controller_runs(monkeypatch):
+    from syntrack import compare
+    from syntrack.scenario import components
+
+    def ran(*args, **kwargs):
+        raise AssertionError("a controller ran")
+    monkeypatch.setattr(components, "simulate_batch", ran)
+    s, label = scenario.load("paper-eight", ["transcendentals=poly"])
+    with pytest.raises(UserError, match='cascade-pi.*transcendentals: "poly" runs only'):
+        compare.run_comparison(s, label, ["cascade-synergetic", "cascade-pi"], 2)

@@ -134,6 +134,11 @@ def run_comparison(scenario: Scenario, label: str, names: list[str], n_runs: int
     seeds = [run_seed(scenario.seed, i) for i in range(n_runs)]
     rows, examples, torque_free = {}, {}, set()
     setups = {name: Setup.of(scenario_for(scenario, name, label), label) for name in names}
+    for name, setup in setups.items():  # "poly" where a controller's runs cannot: before any
+        try:
+            setup.transcendentals_used()
+        except UserError as exc:
+            raise UserError(f"{name}: {exc}") from None
     for name, setup in setups.items():
         first = setup.simulate_batch(record=True, seed=seeds[0])  # recorded for the figures
         examples[name] = first.run(0)

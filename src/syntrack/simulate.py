@@ -600,6 +600,22 @@ def _transcendentals_used(asked: str, outside_loop: bool, plant, controller, int
     return "libm"
 
 
+def transcendentals_used(asked: str, controller, plant, *, integrator: str = "rk4",
+                         controller_impl: str = "numba", actuator: Actuator | None = None,
+                         sensors: Sensors | None = None, dt_s: float = 0.005) -> str:
+    """What a run of these components computes its sines, cosines and hypot with, "libm" or
+    "poly", decided before it runs (as simulate_batch decides it); "poly" where the SIMD
+    lanes would not run is refused."""
+    TRANSCENDENTALS.check("transcendentals", asked)
+    actuator = Actuator() if actuator is None else actuator
+    sensors = Sensors() if sensors is None else sensors
+    outside_loop = is_stepped(plant) or controller_impl != "numba"
+    params = LoopParams(pp=np.zeros((1, 0)), cp=controller.pack()[None, :], dp=np.zeros((1, 0)),
+                        sp=sensors.pack(dt_s, *_odometry_geometry(controller, plant))[None, :],
+                        ap=actuator.pack()[None, :])
+    return _transcendentals_used(asked, outside_loop, plant, controller, integrator, params)
+
+
 def _simulate_windows(reference, plant_kind, ctrl_kind, params, rng, s_init, settings,
                       outcome, transcendentals="libm") -> np.ndarray:
     """Run simulate_packed window by window (trajectories.windows), each window's reference

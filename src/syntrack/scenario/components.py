@@ -35,6 +35,7 @@ from syntrack.simulate import (
     refuse_no_ops,
     simulate_batch,
     step_count,
+    transcendentals_used,
 )
 from syntrack.trajectories import (
     Circle,
@@ -192,6 +193,17 @@ class Setup:
         plant = opts.pop("plant", self.plant)
         try:
             return simulate_batch(self.reference, controller, plant, record=record, **opts)
+        except UserError as exc:
+            raise UserError(f"{self.label}: {exc}") from None
+
+    def transcendentals_used(self) -> str:
+        """"libm" or "poly": what the scenario's runs compute with (simulate.transcendentals_used),
+        decided before anything runs; "poly" where the lanes would not run is refused."""
+        s = self.scenario
+        try:
+            return transcendentals_used(s.transcendentals, self.controller, self.plant,
+                                        integrator=s.integrator, controller_impl=s.controller_impl,
+                                        actuator=self.actuator, sensors=self.sensors, dt_s=s.dt_s)
         except UserError as exc:
             raise UserError(f"{self.label}: {exc}") from None
 

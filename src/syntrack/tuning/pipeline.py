@@ -77,6 +77,7 @@ def prepare(scenario: Scenario, label: str, request: TuneRequest) -> Prepared:
     objective = Objective(check_metric(r.metric, "--objective"), check_stat(r.stat),
                           tuple(parse_constraint(c) for c in r.constraints))
     setup = Setup.of(scenario, label)
+    setup.transcendentals_used()  # "poly" where the lanes would not run: refused now
     variations = [parse_variation(v, scenario) for v in r.varies]
     keys = [v.key for v in variations]
     for key in keys:
