@@ -82,6 +82,13 @@ class LoopbackCluster:
         with Client(self.address, timeout=10) as client:
             return len(client.scheduler_info()["workers"])
 
+    def tasks_run(self) -> int:
+        """How many tasks the workers have run so far, all together."""
+        from distributed import Client
+
+        with Client(self.address, timeout=10) as client:
+            return sum(client.run(lambda dask_worker: dask_worker.state.executed_count).values())
+
     def _wait(self, ready, what: str) -> None:
         deadline = time.monotonic() + START_TIMEOUT_S
         while not ready():
