@@ -6,10 +6,11 @@ import json
 import os
 
 from syntrack import montecarlo as mc
-from syntrack.campaign import chunks
+from syntrack.campaign import batches, chunks
 from syntrack.cli import main
 
 REAL_RUN_CHUNK = chunks.run_chunk
+REAL_RUN_SLICE = batches.run_slice
 DEADLY_START = 64
 
 
@@ -43,3 +44,32 @@ def test_a_chunk_that_kills_its_workers_fails_in_one_line_exit_1(tmp_path, capsy
     summary = json.loads((out / "summary.json").read_text())  # chunk 0 ran first: kept
     assert summary["complete"] is False and summary["error"] in line
     assert list(mc.read_rows(out / "runs.csv")["run"]) == list(range(64))
+
+
+def deadly_run_slice(specs, part):
+    """run_slice, but the second controller's slice from its robot 16 kills its worker."""
+    if part.batch == 1 and part.start == 16:
+        os._exit(3)
+    return REAL_RUN_SLICE(specs, part)
+
+
+def test_a_comparison_slice_that_kills_its_workers_fails_in_one_line_exit_1(
+        tmp_path, capsys, monkeypatch):
+    """compare's slices are of each controller's runs after its first (recorded here): robots
+    16.. of the batch of cascade-pi are its runs 17.. of the comparison."""
+    import dask
+
+    monkeypatch.setattr(batches, "run_slice", deadly_run_slice)
+    out = tmp_path / "cmp"
+    with dask.config.set({"distributed.scheduler.allowed-failures": 1,
+                          "distributed.scheduler.worker-saturation": 1.0}):
+        code = main(["compare", "paper-eight", "--controllers", "cascade-synergetic,cascade-pi",
+                     "--runs", "41", "--seed", "5", "--set", "duration_s=2", "--set",
+                     "metrics.steady_from_s=1", "--workers", "1", "--no-plots", "--quiet",
+                     "--out", str(out)])
+    err = capsys.readouterr().err
+    assert code == 1, err
+    assert err.count("\n") == 1 and "Traceback" not in err, err
+    assert err.startswith("error: the comparison of paper-eight with seed 5: cascade-pi, runs "
+                          "17..32: a worker died 2 times running it, so Dask gave the task up"), err
+    assert not out.exists()  # a comparison keeps nothing
