@@ -114,6 +114,12 @@ class LoopbackCluster:
                     p.wait()
 
 
+@pytest.fixture
+def nothing_listening() -> str:
+    """tcp://127.0.0.1:PORT of a port that nothing listens on."""
+    return f"tcp://127.0.0.1:{free_port()}"
+
+
 @pytest.fixture(scope="module")
 def loopback_cluster():
     """A scheduler and two single-threaded workers on 127.0.0.1, shared by a module's tests;

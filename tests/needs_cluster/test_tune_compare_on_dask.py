@@ -144,3 +144,18 @@ def test_a_worker_killed_mid_tune_changes_no_output(in_process, loopback_cluster
     assert tune.returncode == 0, err
     assert running_at_kill  # the kill came mid-tune
     assert_same_outputs(in_process("tune"), out)
+
+
+@pytest.mark.parametrize("command", ["tune", "compare"])
+def test_a_scheduler_that_is_not_there_is_one_line_exit_2(command, nothing_listening, tmp_path,
+                                                          capsys, monkeypatch):
+    from syntrack.campaign import executor
+
+    monkeypatch.setattr(executor, "CONNECT_TIMEOUT_S", 1)
+    address = nothing_listening
+    out = tmp_path / "out"
+    assert main([*COMMANDS[command], "--scheduler", address, "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err, err
+    assert err.startswith(f"error: --scheduler {address}: cannot connect: "), err
+    assert not out.exists()
