@@ -1,6 +1,7 @@
 """A task that kills every worker that runs it: Dask gives it up after its allowed failures,
 and the command ends in one line naming the chunk's runs and the study's seed, exit 1 (not a
-user's mistake), no traceback; chunks completed before it are kept, as after a refused run."""
+user's mistake), no traceback; chunks completed before it are kept, as after a refused run.
+A comparison's slice given up: the line names the controller and its runs, nothing is kept."""
 
 import json
 import os
