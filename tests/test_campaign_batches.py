@@ -19,8 +19,8 @@ def assert_same_batch(a, b) -> None:
         x, y = getattr(a, f.name), getattr(b, f.name)
         if f.name == "log":
             assert x is None and y is None
-        elif isinstance(x, str):  # transcendentals: what the batch computed with
-            assert x == y, f.name
+        elif f.name == "transcendentals":  # (N,) str: what each robot computed with
+            assert np.array_equal(x, y), f.name
         else:
             assert np.array_equal(x, y, equal_nan=True), f.name
             assert np.asarray(x).dtype == np.asarray(y).dtype, f.name

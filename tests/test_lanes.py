@@ -131,7 +131,7 @@ def test_auto_is_poly_where_the_lanes_run_and_libm_elsewhere():
         setup = scenario.Setup.of(*scenario.load("paper-eight", [*short, override]))
         auto = setup.simulate_batch(record=True, seed=[0, 1])
         same = setup.simulate_batch(record=True, seed=[0, 1], transcendentals=used)
-        assert auto.transcendentals == same.transcendentals == used, override
+        assert list(auto.transcendentals) == list(same.transcendentals) == [used] * 2, override
         _same(auto, same)
         assert setup.simulate().transcendentals == used  # a single run says it too
 
@@ -158,7 +158,7 @@ def test_setup_knows_what_its_runs_use_before_they_run(override, used):
     setup = scenario.Setup.of(*scenario.load("paper-eight", [override]))
     assert setup.transcendentals_used() == used
     batch = setup.simulate_batch(record=False, seed=[0, 1], duration_s=0.1, steady_from_s=0.0)
-    assert batch.transcendentals == used
+    assert list(batch.transcendentals) == [used] * 2
 
 
 def test_compare_refuses_poly_before_any_controller_runs(monkeypatch):
@@ -171,3 +171,21 @@ def test_compare_refuses_poly_before_any_controller_runs(monkeypatch):
     s, label = scenario.load("paper-eight", ["transcendentals=poly"])
     with pytest.raises(UserError, match='cascade-pi.*transcendentals: "poly" runs only'):
         compare.run_comparison(s, label, ["cascade-synergetic", "cascade-pi"], 2)
+
+
+def test_each_robot_computes_with_its_own_transcendentals_whatever_its_batch():
+    """auto in a batch that mixes robots the lanes can run with others (a delay): each group
+    runs apart, so a robot's result is the one it has alone, or in a batch of its own kind."""
+    setup = _setup("duration_s=2", "metrics.steady_from_s=1", "transcendentals=auto")
+    delayed = dataclasses.replace(setup.sensors, delay_steps=1)
+    sensors = [setup.sensors, delayed, setup.sensors, delayed, delayed]
+    mixed = setup.simulate_batch(record=True, seed=[0, 1, 2, 3, 4], sensors=sensors)
+    assert list(mixed.transcendentals) == ["poly", "libm", "poly", "libm", "libm"]
+    for i in range(5):
+        alone = setup.simulate_batch(record=True, seed=[i], sensors=[sensors[i]])
+        assert alone.transcendentals[0] == mixed.transcendentals[i]
+        assert np.array_equal(alone.log[0], mixed.log[i], equal_nan=True)
+        for name in ("acc", "recovery_s", "n_valid", "cause", "diverged_at_s"):
+            assert np.array_equal(getattr(alone, name)[0], getattr(mixed, name)[i],
+                                  equal_nan=True), name
+        assert mixed.run(i).transcendentals == alone.run(0).transcendentals

@@ -114,15 +114,23 @@ N_W = W_LOG + N_LOG
 R_HI, R_LO, R_INC_HI, R_INC_LO = range(4)
 
 
+def covered_robots(plant_kind: int, ctrl_kind: int, integrator: int, cp: np.ndarray,
+                   stages: np.ndarray) -> np.ndarray:
+    """(N,) bool: the robots this loop could run: with the dynamic plant and RK4, the
+    cascade-synergetic controller with analytic rates and no shaping, and none of the sensor,
+    delay and actuator stages (stages: simulate.robot_stages)."""
+    kinds = (plant_kind == PLANT_DYNAMIC and integrator == INTEGRATOR_RK4
+             and ctrl_kind == CTRL_CASCADE_SYNERGETIC)
+    return (kinds & ~stages & (cp[:, C_DERIVATIVE] == DERIVATIVE_ANALYTIC)
+            & (cp[:, C_SHAPE + SH_ENABLED] == 0.0))
+
+
 def covers(plant_kind: int, ctrl_kind: int, integrator: int, cp: np.ndarray,
            uses_stages: bool) -> bool:
-    """Whether this loop runs a batch: the dynamic plant with RK4, the cascade-synergetic
-    controller with analytic rates and no shaping, and none of the sensor, delay and
-    actuator stages (simulate.uses_stages)."""
-    return (plant_kind == PLANT_DYNAMIC and integrator == INTEGRATOR_RK4
-            and ctrl_kind == CTRL_CASCADE_SYNERGETIC and not uses_stages
-            and bool((cp[:, C_DERIVATIVE] == DERIVATIVE_ANALYTIC).all())
-            and bool((cp[:, C_SHAPE + SH_ENABLED] == 0.0).all()))
+    """Whether this loop runs a batch: every robot of it is one covered_robots allows (and
+    none uses a stage: uses_stages, simulate.uses_stages)."""
+    return not uses_stages and bool(covered_robots(
+        plant_kind, ctrl_kind, integrator, cp, np.zeros(cp.shape[0], dtype=bool)).all())
 
 
 @njit(cache=True, error_model="numpy")

@@ -241,7 +241,8 @@ class BatchResult:
     duration_s: float
     slip_times_s: np.ndarray
     steady_from_s: float
-    transcendentals: str = "libm"  # what the batch computed with: "libm" or "poly" (lanes.py)
+    # (N,) str: what each robot's sines, cosines and hypot were, "libm" or "poly" (lanes.py)
+    transcendentals: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype="<U4"))
 
     def __len__(self) -> int:
         return self.acc.shape[0]
@@ -279,7 +280,7 @@ class BatchResult:
             duration_s=self.duration_s,
             slip_times_s=self.slip_times_s,
             steady_from_s=self.steady_from_s,
-            transcendentals=self.transcendentals,
+            transcendentals=str(self.transcendentals[i]),
         )
 
     def metric_rows(self) -> list[dict]:

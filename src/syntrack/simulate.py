@@ -29,6 +29,7 @@ message for the same bad value.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 from collections.abc import Sequence
@@ -507,12 +508,6 @@ def simulate_batch(
     slip_steps = slips.steps(dt_s, n_steps)
     steady_step = math.ceil(steady_from_s / dt_s - 1e-9)
 
-    log = np.full((n, n_steps + 1, N_LOG) if record else (1, 1, N_LOG), np.nan)
-    acc = np.zeros((n, 2, N_ACC))
-    recovery = np.full((n, slip_steps.shape[0]), np.nan)
-    n_valid = np.zeros(n, dtype=np.int64)
-    cause = np.full(n, RUNNING, dtype=np.int64)
-    diverged_at = np.zeros(n)
     controllers = batches["controller"] * (n if len(batches["controller"]) == 1 else 1)
     sensor_rows = _rows(
         list(zip(batches["sensors"] * (n if len(batches["sensors"]) == 1 else 1), controllers,
@@ -529,6 +524,38 @@ def simulate_batch(
         dp=dp if noise_rows is None else np.ascontiguousarray(noise_rows), sp=sensor_rows,
         ap=_rows(batches["actuator"], n, lambda a: a.pack()),
     )
+    outside_loop = stepped or controller_impl != "numba"
+    if transcendentals == "auto" and not outside_loop:
+        from syntrack import lanes  # imported here: lanes imports this module
+
+        in_lanes = lanes.covered_robots(int(plant0.kind), int(ctrl0.kind),
+                                        INTEGRATORS[integrator], params.cp, robot_stages(params))
+        if in_lanes.any() and not in_lanes.all():
+            # each robot's arithmetic is its own (poly where the lanes could run it alone),
+            # whatever else is in its batch: the two groups run apart
+            parts = [(idx, simulate_batch(
+                reference, controller=[batches["controller"][i % len(batches["controller"])]
+                                       for i in idx],
+                plant=[batches["plant"][i % len(batches["plant"])] for i in idx],
+                initial_state=s_init[idx],
+                torque_noise=[batches["torque_noise"][i % len(batches["torque_noise"])]
+                              for i in idx],
+                slips=slips, seed=[batches["seed"][i % len(batches["seed"])] for i in idx],
+                duration_s=duration_s, dt_s=dt_s, integrator=integrator, record=record,
+                steady_from_s=steady_from_s, recovery_threshold_m=recovery_threshold_m,
+                actuator=[batches["actuator"][i % len(batches["actuator"])] for i in idx],
+                sensors=[batches["sensors"][i % len(batches["sensors"])] for i in idx],
+                plant_rows=None if plant_rows is None else plant_rows[idx],
+                noise_rows=None if noise_rows is None else noise_rows[idx]))
+                for idx in (np.flatnonzero(in_lanes), np.flatnonzero(~in_lanes))]
+            return _merged(n, parts)
+
+    log = np.full((n, n_steps + 1, N_LOG) if record else (1, 1, N_LOG), np.nan)
+    acc = np.zeros((n, 2, N_ACC))
+    recovery = np.full((n, slip_steps.shape[0]), np.nan)
+    n_valid = np.zeros(n, dtype=np.int64)
+    cause = np.full(n, RUNNING, dtype=np.int64)
+    diverged_at = np.zeros(n)
     settings = LoopSettings(
         slip_steps=slip_steps, slip_dx_m=float(slips.dx_m), slip_dy_m=float(slips.dy_m),
         dt_s=float(dt_s), n_steps=np.int64(n_steps),
@@ -537,8 +564,7 @@ def simulate_batch(
     )
     outcome = RunOutcome(log=log, acc=acc, recovery_s=recovery, n_valid=n_valid, cause=cause,
                          diverged_at_s=diverged_at)
-    used = _transcendentals_used(transcendentals, stepped or controller_impl != "numba", plant0,
-                                 ctrl0, integrator, params)
+    used = _transcendentals_used(transcendentals, outside_loop, plant0, ctrl0, integrator, params)
     if controller_impl != "numba":  # the C library in the loop, in the episode driver
         from syntrack.deploy.sil import run_c_episodes
 
@@ -567,16 +593,35 @@ def simulate_batch(
         duration_s=float(duration_s),
         slip_times_s=slip_steps * dt_s,
         steady_from_s=float(steady_from_s),
-        transcendentals=used,
+        transcendentals=np.full(n, used),
     )
 
 
+def _merged(n: int, parts: list[tuple[np.ndarray, BatchResult]]) -> BatchResult:
+    """One BatchResult of N robots from groups of them (robot indices, their BatchResult): the
+    per-robot fields put back in robot order, the batch's own taken from the first group."""
+    first = parts[0][1]
+    per_robot = {}
+    for name in ("acc", "recovery_s", "n_valid", "cause", "diverged_at_s", "transcendentals",
+                 *(("log",) if first.log is not None else ())):
+        a = getattr(first, name)
+        out = np.empty((n, *a.shape[1:]), dtype=a.dtype)
+        for idx, part in parts:
+            out[idx] = getattr(part, name)
+        per_robot[name] = out
+    return dataclasses.replace(first, **per_robot)
+
+
+def robot_stages(params: LoopParams) -> np.ndarray:
+    """(N,) bool: whether each robot uses the sensors' estimate, a delay, or an actuator beyond
+    the torque limit (the stages closed_loop.control_period_at leaves out when none does)."""
+    return ((params.sp[:, SEN_ESTIMATE] != 0.0) | (params.sp[:, SEN_DELAY] != 0.0)
+            | (params.ap[:, A_MOTOR] != 0.0) | (params.ap[:, A_MAX_WHEEL_SPEED] < math.inf))
+
+
 def uses_stages(params: LoopParams) -> bool:
-    """Whether any robot uses the sensors' estimate, a delay, or an actuator beyond the torque
-    limit: the stages closed_loop.control_period_at leaves out of the loop when none does."""
-    return bool((params.sp[:, SEN_ESTIMATE] != 0.0).any() or (params.sp[:, SEN_DELAY] != 0.0).any()
-                or (params.ap[:, A_MOTOR] != 0.0).any()
-                or (params.ap[:, A_MAX_WHEEL_SPEED] < math.inf).any())
+    """Whether any robot uses a stage of robot_stages."""
+    return bool(robot_stages(params).any())
 
 
 def _transcendentals_used(asked: str, outside_loop: bool, plant, controller, integrator: str,

@@ -27,7 +27,7 @@ MIN_SLICE_ROBOTS = 16  # a generation is small: a slice is at least this many ro
 PER_ROBOT = ("seed", "controller", "plant", "torque_noise", "actuator", "sensors",
              "initial_state")
 # BatchResult fields with a leading robot axis (the others are the batch's, shared)
-ROBOT_AXIS = ("acc", "recovery_s", "n_valid", "cause", "diverged_at_s")
+ROBOT_AXIS = ("acc", "recovery_s", "n_valid", "cause", "diverged_at_s", "transcendentals")
 
 
 @dataclass(frozen=True)
