@@ -255,7 +255,10 @@ def test_memory_is_bounded_whatever_the_number_of_runs(tmp_path):
     s, setup = short(["duration_s=2", "metrics.steady_from_s=1"])
     peaks = []
     for n in (200, 2000):
-        mc.run_study(setup, 8, 1, [], tmp_path / "warm.csv")  # compiled, caches filled
+        # compiled, caches filled, and CPython's free lists too (tracemalloc counts their
+        # blocks as allocated: up to 2000 tuples of a size, filled over a study's first
+        # thousands of runs, which would otherwise weigh on the smaller study's peak alone)
+        mc.run_study(setup, 2000, 1, [], tmp_path / "warm.csv", chunk_runs=100)
         tracemalloc.start()
         mc.run_study(setup, n, 1, [], tmp_path / f"{n}.csv", chunk_runs=100)
         peaks.append(tracemalloc.get_traced_memory()[1])

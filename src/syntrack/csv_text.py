@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -67,3 +68,66 @@ def write_float_columns_csv(path: Path, columns: dict[str, np.ndarray]) -> None:
     with open(path, "wb") as f:
         for block in float_columns_csv_bytes(columns):
             f.write(block)
+
+
+class TextColumn(NamedTuple):
+    """A column of a few distinct texts: row r reads cells[codes[r]] (codes: (n,) int)."""
+
+    codes: np.ndarray
+    cells: tuple[str, ...]
+
+
+def csv_field(text: str) -> str:
+    """text as the csv module writes a field (QUOTE_MINIMAL, "\\n" line ends)."""
+    if _NEEDS_QUOTES & set(text):
+        return '"' + text.replace('"', '""') + '"'
+    return text
+
+
+def table_csv_bytes(columns: list) -> bytes:
+    """CSV lines (no header) of a table, byte for byte as csv.writer writes rows of its Python
+    values (with "\n" line ends): each column, of one length n, is a float64 array (repr, NaN
+    an empty field), an integer array (decimal), a bool array (True/False) or a TextColumn."""
+    from syntrack.float_text import FLOAT, INT, MAX_CHARS, MAX_INT_CHARS, TEXT, table_rows
+
+    kinds, slots, floats, ints, widths = [], [], [], [], []
+    cells: list[bytes] = []  # every TEXT column's cells, one after the other
+    for column in columns:
+        if not isinstance(column, TextColumn) and np.asarray(column).dtype == np.bool_:
+            column = TextColumn(np.asarray(column), ("False", "True"))
+        if isinstance(column, TextColumn):
+            kinds.append(TEXT)
+            slots.append(len(ints))
+            ints.append(np.asarray(column.codes, dtype=np.int64) + len(cells))
+            own = [csv_field(c).encode() for c in column.cells]
+            cells += own
+            widths.append(max(map(len, own), default=0))
+            continue
+        array = np.asarray(column)
+        if array.dtype == np.float64:
+            kinds.append(FLOAT)
+            slots.append(len(floats))
+            floats.append(array)
+            widths.append(MAX_CHARS)
+        elif array.dtype.kind in "iu" and not (array.size and array.max() >= 2**63):
+            kinds.append(INT)
+            slots.append(len(ints))
+            ints.append(array.astype(np.int64))
+            widths.append(MAX_INT_CHARS)
+        else:
+            raise ValueError(f"a column of {array.dtype} cannot be written as CSV")
+    lengths = {len(a) for a in (*floats, *ints)}
+    if len(lengths) > 1:
+        raise ValueError("columns must be of one length")
+    n = lengths.pop() if lengths else 0
+    if n == 0:
+        return b""
+    float_table = np.stack(floats) if floats else np.zeros((0, n))
+    int_table = np.stack(ints) if ints else np.zeros((0, n), dtype=np.int64)
+    starts = np.concatenate([[0], np.cumsum([len(c) for c in cells], dtype=np.int64)])
+    out = np.empty(n * (sum(widths) + len(widths) + 3), dtype=np.uint8)
+    used = table_rows(np.array(kinds, dtype=np.int64), np.array(slots, dtype=np.int64),
+                      float_table, float_table.view(np.uint64), int_table,
+                      np.frombuffer(b"".join(cells), dtype=np.uint8), starts.astype(np.int64),
+                      0, n, len(kinds) == 1, out)
+    return out[:used].tobytes()

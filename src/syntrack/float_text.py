@@ -5,7 +5,8 @@ else d.ddde+XX; "inf", "-inf", "-0.0"). Both Ryu and `repr` (David Gay's dtoa, m
 shortest digit string that reads back to the same double, the nearest one to it and ties to even,
 so the bytes agree (tested against `repr` on random bit patterns and the edge cases).
 
-Used by csv_text.py for timeseries.csv: about 20x faster than `repr` through Python objects.
+Used by csv_text.py for timeseries.csv and (with integer and text columns, `table_rows`) for a
+Monte Carlo study's runs.csv: about 20x faster than `repr` through Python objects.
 """
 
 from __future__ import annotations
@@ -267,28 +268,77 @@ def write_repr(value, bits, out, at, buf):
 
 
 @njit(cache=True, error_model="numpy")
-def csv_rows(columns, bits, start, stop, empty_quoted, out):
-    """Rows start .. stop-1 of columns (n_columns, n_rows) float64 (bits: the same viewed as
-    uint64) as CSV lines into the uint8
-    buffer out (room for (stop - start) * n_columns * (MAX_CHARS + 1) + 2 bytes): fields joined
-    by ",", NaN as an empty field ('""' when empty_quoted), each line ended by "\\n". Returns the
-    number of bytes written."""
+def write_int(value, out, at, buf):
+    """Write str(value) of an int64 into the uint8 buffer out from index at (room for 20
+    needed); buf: uint8 scratch of 20. Returns the index after it."""
+    if value < 0:
+        out[at] = 45  # '-'
+        at += 1
+    magnitude = np.uint64(-(value + 1)) + _U1 if value < 0 else np.uint64(value)  # int64 min
+    n = 0
+    while True:
+        buf[19 - n] = 48 + np.uint8(magnitude % _U10)
+        magnitude //= _U10
+        n += 1
+        if magnitude == _U0:
+            break
+    for i in range(20 - n, 20):
+        out[at] = buf[i]
+        at += 1
+    return at
+
+
+FLOAT, INT, TEXT = 0, 1, 2  # the kinds of a table_rows column
+MAX_INT_CHARS = 20  # "-9223372036854775808"
+
+
+@njit(cache=True, error_model="numpy")
+def table_rows(kinds, slots, floats, float_bits, ints, texts, text_starts, start, stop,
+               empty_quoted, out):
+    """Rows start .. stop-1 of a table of typed columns as CSV lines into the uint8 buffer
+    out (room for every field, a "," after each and "\n" a line): column c (of kinds,
+    slots: (n_columns,) int64) is row slots[c] of floats (n_float, n_rows) float64, bits the
+    same viewed as uint64 (FLOAT: repr, NaN an empty field), of ints (n_int, n_rows) int64
+    (INT: decimal), or the code in that row of ints (TEXT: the bytes texts[text_starts[code]:
+    text_starts[code + 1]], a CSV field as written). A line whose only field is empty is '""'
+    when empty_quoted. Returns the number of bytes written."""
     at = 0
-    buf = np.empty(17, dtype=np.uint8)
-    n_columns = columns.shape[0]
+    buf = np.empty(20, dtype=np.uint8)
     for r in range(start, stop):
-        for c in range(n_columns):
+        for c in range(kinds.shape[0]):
             if c > 0:
                 out[at] = 44  # ','
                 at += 1
-            value = columns[c, r]
-            if np.isnan(value):
-                if empty_quoted:
-                    out[at] = 34
-                    out[at + 1] = 34
-                    at += 2
+            field = at
+            row = slots[c]
+            if kinds[c] == FLOAT:
+                value = floats[row, r]
+                if not np.isnan(value):
+                    at = write_repr(value, float_bits[row, r], out, at, buf)
+            elif kinds[c] == INT:
+                at = write_int(ints[row, r], out, at, buf)
             else:
-                at = write_repr(value, bits[c, r], out, at, buf)
+                code = ints[row, r]
+                for i in range(text_starts[code], text_starts[code + 1]):
+                    out[at] = texts[i]
+                    at += 1
+            if empty_quoted and at == field:
+                out[at] = 34
+                out[at + 1] = 34
+                at += 2
         out[at] = 10
         at += 1
     return at
+
+
+@njit(cache=True, error_model="numpy")
+def csv_rows(columns, bits, start, stop, empty_quoted, out):
+    """Rows start .. stop-1 of columns (n_columns, n_rows) float64 (bits: the same viewed as
+    uint64) as CSV lines into the uint8 buffer out (room for (stop - start) * n_columns *
+    (MAX_CHARS + 1) + 2 bytes): table_rows with every column FLOAT."""
+    n_columns = columns.shape[0]
+    kinds = np.zeros(n_columns, dtype=np.int64)
+    slots = np.arange(n_columns)
+    none = np.zeros((0, 0), dtype=np.int64)
+    return table_rows(kinds, slots, columns, bits, none, np.zeros(0, dtype=np.uint8),
+                      np.zeros(1, dtype=np.int64), start, stop, empty_quoted, out)

@@ -11,8 +11,6 @@ serves the simulator and `accumulate_series` (for time series made elsewhere).
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from numba import njit
 
@@ -106,20 +104,25 @@ def accumulate_series(t_s, dt_s, e_pos, e_theta, tau_r, tau_l, tau_r_cmd, tau_l_
                        tau_r_cmd[k], tau_l_cmd[k], sat)
 
 
+# the accumulator each metric is read from, in METRIC_NAMES order (the RMSEs divide by the count)
+_METRIC_SOURCES = np.array([ACC_SUM_E2, ACC_MAX_E, ACC_SUM_ETH2, ACC_IAE, ACC_ISE, ACC_ITAE,
+                            ACC_MAX_TAU, ACC_MAX_TAU_CMD, ACC_EFFORT, ACC_SAT_TIME])
+_RMSE_METRICS = [METRIC_NAMES.index("rmse_position_m"), METRIC_NAMES.index("rmse_heading_rad")]
+
+
+def window_metric_table(acc: np.ndarray) -> np.ndarray:
+    """Metric values of windows from their accumulators, shape (..., N_ACC) -> (...,
+    len(METRIC_NAMES)) in METRIC_NAMES order; NaN for an empty window."""
+    acc = np.asarray(acc, dtype=float)
+    table = acc[..., _METRIC_SOURCES]
+    n = acc[..., ACC_COUNT]
+    empty = n == 0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        table[..., _RMSE_METRICS] = np.sqrt(table[..., _RMSE_METRICS] / n[..., None])
+    table[empty] = np.nan
+    return table
+
+
 def window_metrics(acc: np.ndarray) -> dict[str, float]:
     """Metric values of one window from its accumulator (shape (N_ACC,)); NaN if empty."""
-    n = acc[ACC_COUNT]
-    if n == 0:
-        return {name: math.nan for name in METRIC_NAMES}
-    return {
-        "rmse_position_m": math.sqrt(acc[ACC_SUM_E2] / n),
-        "max_position_error_m": float(acc[ACC_MAX_E]),
-        "rmse_heading_rad": math.sqrt(acc[ACC_SUM_ETH2] / n),
-        "iae_position_m_s": float(acc[ACC_IAE]),
-        "ise_position_m2_s": float(acc[ACC_ISE]),
-        "itae_position_m_s2": float(acc[ACC_ITAE]),
-        "max_abs_wheel_torque_Nm": float(acc[ACC_MAX_TAU]),
-        "max_abs_commanded_wheel_torque_Nm": float(acc[ACC_MAX_TAU_CMD]),
-        "control_effort_N2m2s": float(acc[ACC_EFFORT]),
-        "saturated_time_s": float(acc[ACC_SAT_TIME]),
-    }
+    return dict(zip(METRIC_NAMES, window_metric_table(acc).tolist(), strict=True))

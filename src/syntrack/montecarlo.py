@@ -32,7 +32,6 @@ runs are left out of every statistic.
 
 from __future__ import annotations
 
-import csv
 import dataclasses
 import difflib
 import io
@@ -48,11 +47,13 @@ import numpy as np
 from syntrack.censoring import censored_stats
 from syntrack.censoring import stats as _stats
 from syntrack.constraints import RULE, ruled_fields
+from syntrack.csv_text import TextColumn, table_csv_bytes
 from syntrack.disturbances import D_FORCE_MEAN, D_HALF_WIDTH, D_TORQUE_MEAN, TorqueNoise
 from syntrack.errors import UserError
-from syntrack.metrics import METRIC_NAMES, WINDOWS
+from syntrack.metrics import METRIC_NAMES, WINDOWS, window_metric_table
 from syntrack.models import COMPILED_PLANTS
 from syntrack.pcg64 import SAMPLING_SPAWN_KEY
+from syntrack.results import DIVERGENCE_CAUSES, BatchResult
 from syntrack.robot import P_CHASSIS_MASS, RobotParams, pack_columns
 from syntrack.scenario import SHAPING_BOUNDS, RobotSpec, Scenario, Setup
 from syntrack.seed_sequence import first_doubles, generate_states, int_words, pcg64_states
@@ -367,13 +368,6 @@ def check_runs(n_runs, variations: list[Variation]) -> None:
             raise UserError(f"--vary {key}: given more than once")
 
 
-def _cell(value):
-    """A value as pandas' to_csv writes it: NaN and None empty, floats by repr."""
-    if value is None or (isinstance(value, float) and math.isnan(value)):
-        return ""
-    return value
-
-
 def _named_components(setup: Setup, variations: list[Variation], i: int, seed: int,
                       values: list[float]):
     """run_components of run i, its error naming the run, its seed and its sampled values."""
@@ -391,25 +385,102 @@ def check_first_run(setup: Setup, variations: list[Variation], master_seed: int)
     _named_components(setup, variations, 0, seed, sample_values(seed, variations))
 
 
+_INT_COLUMNS = ("run", "seed", "unrecovered_slips")
+_TEXT_COLUMNS = ("diverged", "divergence_cause")  # bools and texts (None: an empty field)
+_CAUSE_TEXTS = tuple(DIVERGENCE_CAUSES.get(code) for code in range(max(DIVERGENCE_CAUSES) + 1))
+
+
+def batch_columns(runs, seeds: list[int], values: list[list[float]],
+                  batch: BatchResult) -> list:
+    """The runs.csv columns of a batch (in the order of `columns(variations)`), each of shape
+    (N,) and computed together: run, seed, unrecovered_slips int64; the sampled values, the
+    metrics (NaN where a window has no value or it is not finite), max_recovery_time_s (NaN
+    without slips or with one not recovered from) and diverged_at_s (NaN if it did not)
+    float64; diverged bool; divergence_cause a TextColumn (None: it did not diverge)."""
+    n = len(batch)
+    metrics = window_metric_table(batch.acc).reshape(n, -1)  # whole's, then steady's
+    metrics[~np.isfinite(metrics)] = np.nan
+    recovery = batch.recovery_s
+    unrecovered = np.isnan(recovery).sum(axis=1)
+    max_recovery = np.full(n, np.nan)
+    recovered = (unrecovered == 0) & (recovery.shape[1] > 0)
+    if recovered.any():
+        max_recovery[recovered] = recovery[recovered].max(axis=1)
+    diverged = batch.cause != 0
+    sampled = np.array(values, dtype=float).reshape(n, -1)
+    return [np.asarray(list(runs), dtype=np.int64), np.array(seeds, dtype=np.int64),
+            *sampled.T, *metrics.T, max_recovery, unrecovered.astype(np.int64), diverged,
+            np.where(diverged, batch.diverged_at_s, np.nan),
+            TextColumn(batch.cause.astype(np.int64), _CAUSE_TEXTS)]
+
+
+def _is_float_column(name: str) -> bool:
+    return name not in _INT_COLUMNS and name not in _TEXT_COLUMNS
+
+
+def column_rows(names: list[str], table: list) -> list[list]:
+    """Rows of the columns of `batch_columns` (names: their header), as Python values: ints,
+    floats (None for NaN), bools, and None or a string for divergence_cause."""
+    cells = []
+    for name, column in zip(names, table, strict=True):
+        if isinstance(column, TextColumn):
+            cells.append([column.cells[c] for c in column.codes.tolist()])
+        elif _is_float_column(name):
+            cells.append([None if x != x else x for x in column.tolist()])
+        else:
+            cells.append(column.tolist())
+    return [list(row) for row in zip(*cells, strict=True)]
+
+
+def rows_columns(rows: list[list]) -> list:
+    """The columns of rows of `column_rows` (the inverse): what `columns_text` writes."""
+    n_values = (len(rows[0]) if rows else 2 + len(RESULT_COLUMNS)) - 2 - len(RESULT_COLUMNS)
+    names = ["run", "seed", *([""] * n_values), *RESULT_COLUMNS]
+    table = []
+    for j, name in enumerate(names):
+        cells = [row[j] for row in rows]
+        if name == "divergence_cause":
+            texts = tuple(dict.fromkeys(cells))
+            code = {text: k for k, text in enumerate(texts)}
+            table.append(TextColumn(np.array([code[c] for c in cells], dtype=np.int64), texts))
+        elif name == "diverged":
+            table.append(np.array(cells, dtype=bool))
+        elif _is_float_column(name):
+            table.append(np.array([math.nan if x is None else x for x in cells], dtype=float))
+        else:
+            table.append(np.array(cells, dtype=np.int64))
+    return table
+
+
+def columns_text(table: list) -> str:
+    """runs.csv lines of columns of `batch_columns` (csv.writer's text of the rows' values:
+    None and NaN empty, floats by repr, ints, True/False, the cause's text): the one
+    function that writes rows, in this process and in a campaign's workers (`csv_lines`)."""
+    table = [TextColumn(c.codes, tuple("" if t is None else t for t in c.cells))
+             if isinstance(c, TextColumn) else c for c in table]
+    return table_csv_bytes(table).decode()
+
+
+def chunk_columns(setup: Setup, variations: list[Variation], master_seed: int, start: int,
+                  stop: int) -> list:
+    """The runs.csv columns (`batch_columns`) of runs start..stop-1, simulated together."""
+    seeds, values, batch = _simulate_runs(setup, variations, master_seed, range(start, stop),
+                                          record=False)
+    return batch_columns(range(start, stop), seeds, values, batch)
+
+
 def chunk_values(setup: Setup, variations: list[Variation], master_seed: int, start: int,
                  stop: int) -> list[list]:
     """The rows of runs start..stop-1 (simulated together), one list per run in the order of
-    `columns(variations)`: Python ints, floats (NaN or None where there is no value), bools
-    and None or a string for divergence_cause."""
-    seeds, values, batch = _simulate_runs(setup, variations, master_seed, range(start, stop),
-                                          record=False)
-    return [[i, seed, *vals, *(row[c] for c in RESULT_COLUMNS)]
-            for i, seed, vals, row in zip(range(start, stop), seeds, values, batch.metric_rows(),
-                                          strict=True)]
+    `columns(variations)`: Python ints, floats (None where there is no value), bools and None
+    or a string for divergence_cause."""
+    return column_rows(columns(variations),
+                       chunk_columns(setup, variations, master_seed, start, stop))
 
 
 def csv_lines(rows: list[list]) -> str:
-    """runs.csv lines of rows of `chunk_values` (NaN and None empty, floats by repr)."""
-    buffer = io.StringIO()
-    writer = csv.writer(buffer, lineterminator="\n")
-    for row in rows:
-        writer.writerow([_cell(x) for x in row])
-    return buffer.getvalue()
+    """runs.csv lines of rows of `chunk_values` (None empty, floats by repr)."""
+    return columns_text(rows_columns(rows)) if rows else ""
 
 
 def csv_header(variations: list[Variation]) -> str:
@@ -420,7 +491,7 @@ def csv_header(variations: list[Variation]) -> str:
 def _chunk_text(setup: Setup, variations: list[Variation], master_seed: int, start: int,
                 stop: int) -> str:
     """The runs.csv lines of runs start..stop-1 (simulated together), without header."""
-    return csv_lines(chunk_values(setup, variations, master_seed, start, stop))
+    return columns_text(chunk_columns(setup, variations, master_seed, start, stop))
 
 
 def _simulate_runs(setup: Setup, variations: list[Variation], master_seed: int, runs,
