@@ -35,6 +35,7 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import io
+import itertools
 import math
 import re
 import time
@@ -635,6 +636,32 @@ def _chunks(rows_path: Path, columns: list[str] | None, n_rows: int):
                            **exact)
 
 
+def _column_chunks(rows_path: Path, names: list[str], n_rows: int):
+    """The named columns of the first n_rows rows of runs.csv, READ_CHUNK_ROWS rows at a
+    time, without pandas (its import is most of a summary's time): dicts of arrays, run,
+    seed and unrecovered_slips int64, diverged bool, every other float64 (NaN where empty,
+    read back exactly: numpy parses with Python's correctly rounded float)."""
+    with open(rows_path, newline="") as file:
+        header = file.readline().rstrip("\n").split(",")
+        where = [header.index(name) for name in names]
+        last = len(header) - 1  # divergence_cause, the only field that may be quoted, is last
+        left = n_rows
+        while left > 0:
+            lines = list(itertools.islice(file, min(left, READ_CHUNK_ROWS)))
+            left -= len(lines)
+            fields = [line.rstrip("\n").split(",", last) for line in lines]
+            chunk = {}
+            for name, j in zip(names, where, strict=True):
+                cells = [f[j] for f in fields]
+                if name == "diverged":
+                    chunk[name] = np.array(cells) == "True"
+                elif name in _INT_COLUMNS:
+                    chunk[name] = np.array(cells, dtype=np.int64)
+                else:
+                    chunk[name] = np.array([c or "nan" for c in cells], dtype=float)
+            yield chunk
+
+
 def read_rows(rows_path: Path, columns: list[str] | None = None):
     """runs.csv (its complete rows) as a pandas DataFrame, floats exactly as written."""
     import pandas as pd
@@ -646,10 +673,10 @@ def read_rows(rows_path: Path, columns: list[str] | None = None):
 def _worst_in(chunk, best_rmse: float | None) -> int | None:
     """Index in chunk of its first diverged run, else of its largest steady position RMSE if
     that beats best_rmse (None: anything does); None otherwise."""
-    diverged = chunk["diverged"].to_numpy(dtype=bool)
+    diverged = chunk["diverged"]
     if diverged.any():
         return int(np.argmax(diverged))
-    rmse = np.nan_to_num(chunk["steady.rmse_position_m"].to_numpy(dtype=float), nan=-math.inf)
+    rmse = np.nan_to_num(chunk["steady.rmse_position_m"], nan=-math.inf)
     k = int(np.argmax(rmse))
     return k if best_rmse is None or rmse[k] > best_rmse else None
 
@@ -672,18 +699,16 @@ def summarize(rows_path: Path, variations: list[Variation], n_planned: int) -> d
     n_runs = n_diverged = n_unrecovered = 0
     seeds: list[int] = []
     worst, worst_rmse, worst_diverged = None, -math.inf, False
-    for chunk in _chunks(rows_path, first, n_rows):
-        if chunk.empty:
-            continue
-        n_runs += len(chunk)
-        diverged = chunk["diverged"].to_numpy(dtype=bool)
+    for chunk in _column_chunks(rows_path, first, n_rows):
+        n_runs += len(chunk["run"])
+        diverged = chunk["diverged"]
         ok = ~diverged
         ok_parts.append(ok)
         n_diverged += int(diverged.sum())
         seeds += [int(s) for s in chunk["seed"][diverged][:MAX_LISTED_SEEDS - len(seeds)]]
-        unrecovered = chunk["unrecovered_slips"].to_numpy()[ok] > 0
+        unrecovered = chunk["unrecovered_slips"][ok] > 0
         n_unrecovered += int(unrecovered.sum())
-        times = chunk["max_recovery_time_s"].to_numpy(dtype=float)[ok]
+        times = chunk["max_recovery_time_s"][ok]
         has_slips = unrecovered | ~np.isnan(times)
         recovery_parts.append(times[has_slips])
         censored_parts.append(unrecovered[has_slips])
@@ -691,11 +716,9 @@ def summarize(rows_path: Path, variations: list[Variation], n_planned: int) -> d
             k = _worst_in(chunk, worst_rmse if worst is not None else None)
             if k is not None:
                 worst_diverged = bool(diverged[k])
-                worst_rmse = float(chunk["steady.rmse_position_m"].to_numpy(dtype=float)[k])
-                worst = {"run": int(chunk["run"].to_numpy()[k]),
-                         "seed": int(chunk["seed"].to_numpy()[k]),
-                         "values": {key: float(chunk[key].to_numpy(dtype=float)[k])
-                                    for key in keys}}
+                worst_rmse = float(chunk["steady.rmse_position_m"][k])
+                worst = {"run": int(chunk["run"][k]), "seed": int(chunk["seed"][k]),
+                         "values": {key: float(chunk[key][k]) for key in keys}}
     ok = np.concatenate(ok_parts) if ok_parts else np.zeros(0, dtype=bool)
     stats = {}
     names = [f"{w}.{k}" for w in WINDOWS for k in METRIC_NAMES]
@@ -704,11 +727,11 @@ def summarize(rows_path: Path, variations: list[Variation], n_planned: int) -> d
         group = names[g:g + per_pass]
         values = {name: [] for name in group}
         offset = 0
-        for chunk in _chunks(rows_path, group, n_rows):
-            mask = ok[offset:offset + len(chunk)]
-            offset += len(chunk)
+        for chunk in _column_chunks(rows_path, group, n_rows):
+            mask = ok[offset:offset + len(chunk[group[0]])]
+            offset += len(mask)
             for name in group:
-                values[name].append(chunk[name].to_numpy(dtype=float)[mask])
+                values[name].append(chunk[name][mask])
         for name in group:
             stats[name] = _stats(np.concatenate(values[name]) if values[name] else np.zeros(0))
             del values[name]
