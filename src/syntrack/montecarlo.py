@@ -695,15 +695,22 @@ def summarize(rows_path: Path, variations: list[Variation], n_planned: int) -> d
     n_rows = _complete_rows(rows_path)
     first = ["run", "seed", *keys, "diverged", "unrecovered_slips", "max_recovery_time_s",
              "steady.rmse_position_m"]
+    # the metrics a pass holds (of at most n_rows runs); the first pass also reads `first`
+    names = [f"{w}.{k}" for w in WINDOWS for k in METRIC_NAMES]
+    per_pass = max(1, SUMMARY_BUDGET_BYTES // (8 * max(1, n_rows)))
+    groups = [names[g:g + per_pass] for g in range(0, len(names), per_pass)]
+    values: dict[str, list[np.ndarray]] = {name: [] for name in groups[0]}
     ok_parts, recovery_parts, censored_parts = [], [], []
     n_runs = n_diverged = n_unrecovered = 0
     seeds: list[int] = []
     worst, worst_rmse, worst_diverged = None, -math.inf, False
-    for chunk in _column_chunks(rows_path, first, n_rows):
+    for chunk in _column_chunks(rows_path, list(dict.fromkeys([*first, *groups[0]])), n_rows):
         n_runs += len(chunk["run"])
         diverged = chunk["diverged"]
         ok = ~diverged
         ok_parts.append(ok)
+        for name in groups[0]:
+            values[name].append(chunk[name][ok])
         n_diverged += int(diverged.sum())
         seeds += [int(s) for s in chunk["seed"][diverged][:MAX_LISTED_SEEDS - len(seeds)]]
         unrecovered = chunk["unrecovered_slips"][ok] > 0
@@ -721,17 +728,15 @@ def summarize(rows_path: Path, variations: list[Variation], n_planned: int) -> d
                          "values": {key: float(chunk[key][k]) for key in keys}}
     ok = np.concatenate(ok_parts) if ok_parts else np.zeros(0, dtype=bool)
     stats = {}
-    names = [f"{w}.{k}" for w in WINDOWS for k in METRIC_NAMES]
-    per_pass = max(1, SUMMARY_BUDGET_BYTES // (8 * max(1, int(ok.sum()))))
-    for g in range(0, len(names), per_pass):
-        group = names[g:g + per_pass]
-        values = {name: [] for name in group}
-        offset = 0
-        for chunk in _column_chunks(rows_path, group, n_rows):
-            mask = ok[offset:offset + len(chunk[group[0]])]
-            offset += len(mask)
-            for name in group:
-                values[name].append(chunk[name][mask])
+    for g, group in enumerate(groups):
+        if g > 0:
+            values = {name: [] for name in group}
+            offset = 0
+            for chunk in _column_chunks(rows_path, group, n_rows):
+                mask = ok[offset:offset + len(chunk[group[0]])]
+                offset += len(mask)
+                for name in group:
+                    values[name].append(chunk[name][mask])
         for name in group:
             stats[name] = _stats(np.concatenate(values[name]) if values[name] else np.zeros(0))
             del values[name]
