@@ -22,7 +22,10 @@ bound when shaping is on. The replay is then the row's run, bit for bit.
 
 Rows are simulated chunk by chunk in the compiled loop on all cores, metrics only, and each
 chunk is appended to runs.csv in one write (a file only ever holds whole chunks, also when
-interrupted); memory does not grow with N. The summary is computed from the written rows.
+interrupted); memory does not grow with N. A chunk's rows are columns computed together
+(`batch_columns`, no object per run) and written by the compiled formatter
+(`columns_text`, the one that writes rows, also for a campaign's workers). The summary is
+computed from the written rows, read back without pandas.
 
 Censored recovery times: unrecovered slips are censored values (syntrack.censoring): counted
 (`not_recovered`), ranked above every recovered run, and a statistic that depends on them
