@@ -2,7 +2,8 @@
 them (floats in their shortest round-trip form, NaN as an empty field, "\\n" line ends), without
 importing pandas: the fields are formatted by the compiled float_text.csv_rows (Ryu's
 shortest digits laid out as Python's repr), and pandas' import is saved. Written in blocks of
-rows, so that memory stays that of one block, not the file's.
+rows, so that memory stays that of one block, not the file's. Also tables of float, integer,
+bool and text columns as csv.writer writes their rows (`table_csv_bytes`, for runs.csv).
 """
 
 from __future__ import annotations
