@@ -22,7 +22,10 @@ bound when shaping is on. The replay is then the row's run, bit for bit.
 
 Rows are simulated chunk by chunk in the compiled loop on all cores, metrics only, and each
 chunk is appended to runs.csv in one write (a file only ever holds whole chunks, also when
-interrupted); memory does not grow with N. The summary is computed from the written rows.
+interrupted); memory does not grow with N. A chunk's rows are columns computed together
+(`batch_columns`, no object per run) and written by the compiled formatter
+(`columns_text`, the one that writes rows, also for a campaign's workers). The summary is
+computed from the written rows, read back without pandas.
 
 Censored recovery times: unrecovered slips are censored values (syntrack.censoring): counted
 (`not_recovered`), ranked above every recovered run, and a statistic that depends on them
@@ -32,10 +35,10 @@ runs are left out of every statistic.
 
 from __future__ import annotations
 
-import csv
 import dataclasses
 import difflib
 import io
+import itertools
 import math
 import re
 import time
@@ -48,11 +51,13 @@ import numpy as np
 from syntrack.censoring import censored_stats
 from syntrack.censoring import stats as _stats
 from syntrack.constraints import RULE, ruled_fields
+from syntrack.csv_text import TextColumn, table_csv_bytes
 from syntrack.disturbances import D_FORCE_MEAN, D_HALF_WIDTH, D_TORQUE_MEAN, TorqueNoise
 from syntrack.errors import UserError
-from syntrack.metrics import METRIC_NAMES, WINDOWS
+from syntrack.metrics import METRIC_NAMES, WINDOWS, window_metric_table
 from syntrack.models import COMPILED_PLANTS
 from syntrack.pcg64 import SAMPLING_SPAWN_KEY
+from syntrack.results import DIVERGENCE_CAUSES, BatchResult
 from syntrack.robot import P_CHASSIS_MASS, RobotParams, pack_columns
 from syntrack.scenario import SHAPING_BOUNDS, RobotSpec, Scenario, Setup
 from syntrack.seed_sequence import first_doubles, generate_states, int_words, pcg64_states
@@ -367,13 +372,6 @@ def check_runs(n_runs, variations: list[Variation]) -> None:
             raise UserError(f"--vary {key}: given more than once")
 
 
-def _cell(value):
-    """A value as pandas' to_csv writes it: NaN and None empty, floats by repr."""
-    if value is None or (isinstance(value, float) and math.isnan(value)):
-        return ""
-    return value
-
-
 def _named_components(setup: Setup, variations: list[Variation], i: int, seed: int,
                       values: list[float]):
     """run_components of run i, its error naming the run, its seed and its sampled values."""
@@ -391,25 +389,102 @@ def check_first_run(setup: Setup, variations: list[Variation], master_seed: int)
     _named_components(setup, variations, 0, seed, sample_values(seed, variations))
 
 
+_INT_COLUMNS = ("run", "seed", "unrecovered_slips")
+_TEXT_COLUMNS = ("diverged", "divergence_cause")  # bools and texts (None: an empty field)
+_CAUSE_TEXTS = tuple(DIVERGENCE_CAUSES.get(code) for code in range(max(DIVERGENCE_CAUSES) + 1))
+
+
+def batch_columns(runs, seeds: list[int], values: list[list[float]],
+                  batch: BatchResult) -> list:
+    """The runs.csv columns of a batch (in the order of `columns(variations)`), each of shape
+    (N,) and computed together: run, seed, unrecovered_slips int64; the sampled values, the
+    metrics (NaN where a window has no value or it is not finite), max_recovery_time_s (NaN
+    without slips or with one not recovered from) and diverged_at_s (NaN if it did not)
+    float64; diverged bool; divergence_cause a TextColumn (None: it did not diverge)."""
+    n = len(batch)
+    metrics = window_metric_table(batch.acc).reshape(n, -1)  # whole's, then steady's
+    metrics[~np.isfinite(metrics)] = np.nan
+    recovery = batch.recovery_s
+    unrecovered = np.isnan(recovery).sum(axis=1)
+    max_recovery = np.full(n, np.nan)
+    recovered = (unrecovered == 0) & (recovery.shape[1] > 0)
+    if recovered.any():
+        max_recovery[recovered] = recovery[recovered].max(axis=1)
+    diverged = batch.cause != 0
+    sampled = np.array(values, dtype=float).reshape(n, -1)
+    return [np.asarray(list(runs), dtype=np.int64), np.array(seeds, dtype=np.int64),
+            *sampled.T, *metrics.T, max_recovery, unrecovered.astype(np.int64), diverged,
+            np.where(diverged, batch.diverged_at_s, np.nan),
+            TextColumn(batch.cause.astype(np.int64), _CAUSE_TEXTS)]
+
+
+def _is_float_column(name: str) -> bool:
+    return name not in _INT_COLUMNS and name not in _TEXT_COLUMNS
+
+
+def column_rows(names: list[str], table: list) -> list[list]:
+    """Rows of the columns of `batch_columns` (names: their header), as Python values: ints,
+    floats (None for NaN), bools, and None or a string for divergence_cause."""
+    cells = []
+    for name, column in zip(names, table, strict=True):
+        if isinstance(column, TextColumn):
+            cells.append([column.cells[c] for c in column.codes.tolist()])
+        elif _is_float_column(name):
+            cells.append([None if x != x else x for x in column.tolist()])
+        else:
+            cells.append(column.tolist())
+    return [list(row) for row in zip(*cells, strict=True)]
+
+
+def rows_columns(rows: list[list]) -> list:
+    """The columns of rows of `column_rows` (the inverse): what `columns_text` writes."""
+    n_values = (len(rows[0]) if rows else 2 + len(RESULT_COLUMNS)) - 2 - len(RESULT_COLUMNS)
+    names = ["run", "seed", *([""] * n_values), *RESULT_COLUMNS]
+    table = []
+    for j, name in enumerate(names):
+        cells = [row[j] for row in rows]
+        if name == "divergence_cause":
+            texts = tuple(dict.fromkeys(cells))
+            code = {text: k for k, text in enumerate(texts)}
+            table.append(TextColumn(np.array([code[c] for c in cells], dtype=np.int64), texts))
+        elif name == "diverged":
+            table.append(np.array(cells, dtype=bool))
+        elif _is_float_column(name):
+            table.append(np.array([math.nan if x is None else x for x in cells], dtype=float))
+        else:
+            table.append(np.array(cells, dtype=np.int64))
+    return table
+
+
+def columns_text(table: list) -> str:
+    """runs.csv lines of columns of `batch_columns` (csv.writer's text of the rows' values:
+    None and NaN empty, floats by repr, ints, True/False, the cause's text): the one
+    function that writes rows, in this process and in a campaign's workers (`csv_lines`)."""
+    table = [TextColumn(c.codes, tuple("" if t is None else t for t in c.cells))
+             if isinstance(c, TextColumn) else c for c in table]
+    return table_csv_bytes(table).decode()
+
+
+def chunk_columns(setup: Setup, variations: list[Variation], master_seed: int, start: int,
+                  stop: int) -> list:
+    """The runs.csv columns (`batch_columns`) of runs start..stop-1, simulated together."""
+    seeds, values, batch = _simulate_runs(setup, variations, master_seed, range(start, stop),
+                                          record=False)
+    return batch_columns(range(start, stop), seeds, values, batch)
+
+
 def chunk_values(setup: Setup, variations: list[Variation], master_seed: int, start: int,
                  stop: int) -> list[list]:
     """The rows of runs start..stop-1 (simulated together), one list per run in the order of
-    `columns(variations)`: Python ints, floats (NaN or None where there is no value), bools
-    and None or a string for divergence_cause."""
-    seeds, values, batch = _simulate_runs(setup, variations, master_seed, range(start, stop),
-                                          record=False)
-    return [[i, seed, *vals, *(row[c] for c in RESULT_COLUMNS)]
-            for i, seed, vals, row in zip(range(start, stop), seeds, values, batch.metric_rows(),
-                                          strict=True)]
+    `columns(variations)`: Python ints, floats (None where there is no value), bools and None
+    or a string for divergence_cause."""
+    return column_rows(columns(variations),
+                       chunk_columns(setup, variations, master_seed, start, stop))
 
 
 def csv_lines(rows: list[list]) -> str:
-    """runs.csv lines of rows of `chunk_values` (NaN and None empty, floats by repr)."""
-    buffer = io.StringIO()
-    writer = csv.writer(buffer, lineterminator="\n")
-    for row in rows:
-        writer.writerow([_cell(x) for x in row])
-    return buffer.getvalue()
+    """runs.csv lines of rows of `chunk_values` (None empty, floats by repr)."""
+    return columns_text(rows_columns(rows)) if rows else ""
 
 
 def csv_header(variations: list[Variation]) -> str:
@@ -420,7 +495,7 @@ def csv_header(variations: list[Variation]) -> str:
 def _chunk_text(setup: Setup, variations: list[Variation], master_seed: int, start: int,
                 stop: int) -> str:
     """The runs.csv lines of runs start..stop-1 (simulated together), without header."""
-    return csv_lines(chunk_values(setup, variations, master_seed, start, stop))
+    return columns_text(chunk_columns(setup, variations, master_seed, start, stop))
 
 
 def _simulate_runs(setup: Setup, variations: list[Variation], master_seed: int, runs,
@@ -564,6 +639,32 @@ def _chunks(rows_path: Path, columns: list[str] | None, n_rows: int):
                            **exact)
 
 
+def _column_chunks(rows_path: Path, names: list[str], n_rows: int):
+    """The named columns of the first n_rows rows of runs.csv, READ_CHUNK_ROWS rows at a
+    time, without pandas (its import is most of a summary's time): dicts of arrays, run,
+    seed and unrecovered_slips int64, diverged bool, every other float64 (NaN where empty,
+    read back exactly: numpy parses with Python's correctly rounded float)."""
+    with open(rows_path, newline="") as file:
+        header = file.readline().rstrip("\n").split(",")
+        where = [header.index(name) for name in names]
+        last = len(header) - 1  # divergence_cause, the only field that may be quoted, is last
+        left = n_rows
+        while left > 0:
+            lines = list(itertools.islice(file, min(left, READ_CHUNK_ROWS)))
+            left -= len(lines)
+            fields = [line.rstrip("\n").split(",", last) for line in lines]
+            chunk = {}
+            for name, j in zip(names, where, strict=True):
+                cells = [f[j] for f in fields]
+                if name == "diverged":
+                    chunk[name] = np.array(cells) == "True"
+                elif name in _INT_COLUMNS:
+                    chunk[name] = np.array(cells, dtype=np.int64)
+                else:
+                    chunk[name] = np.array([c or "nan" for c in cells], dtype=float)
+            yield chunk
+
+
 def read_rows(rows_path: Path, columns: list[str] | None = None):
     """runs.csv (its complete rows) as a pandas DataFrame, floats exactly as written."""
     import pandas as pd
@@ -575,10 +676,10 @@ def read_rows(rows_path: Path, columns: list[str] | None = None):
 def _worst_in(chunk, best_rmse: float | None) -> int | None:
     """Index in chunk of its first diverged run, else of its largest steady position RMSE if
     that beats best_rmse (None: anything does); None otherwise."""
-    diverged = chunk["diverged"].to_numpy(dtype=bool)
+    diverged = chunk["diverged"]
     if diverged.any():
         return int(np.argmax(diverged))
-    rmse = np.nan_to_num(chunk["steady.rmse_position_m"].to_numpy(dtype=float), nan=-math.inf)
+    rmse = np.nan_to_num(chunk["steady.rmse_position_m"], nan=-math.inf)
     k = int(np.argmax(rmse))
     return k if best_rmse is None or rmse[k] > best_rmse else None
 
@@ -597,22 +698,27 @@ def summarize(rows_path: Path, variations: list[Variation], n_planned: int) -> d
     n_rows = _complete_rows(rows_path)
     first = ["run", "seed", *keys, "diverged", "unrecovered_slips", "max_recovery_time_s",
              "steady.rmse_position_m"]
+    # the metrics a pass holds (of at most n_rows runs); the first pass also reads `first`
+    names = [f"{w}.{k}" for w in WINDOWS for k in METRIC_NAMES]
+    per_pass = max(1, SUMMARY_BUDGET_BYTES // (8 * max(1, n_rows)))
+    groups = [names[g:g + per_pass] for g in range(0, len(names), per_pass)]
+    values: dict[str, list[np.ndarray]] = {name: [] for name in groups[0]}
     ok_parts, recovery_parts, censored_parts = [], [], []
     n_runs = n_diverged = n_unrecovered = 0
     seeds: list[int] = []
     worst, worst_rmse, worst_diverged = None, -math.inf, False
-    for chunk in _chunks(rows_path, first, n_rows):
-        if chunk.empty:
-            continue
-        n_runs += len(chunk)
-        diverged = chunk["diverged"].to_numpy(dtype=bool)
+    for chunk in _column_chunks(rows_path, list(dict.fromkeys([*first, *groups[0]])), n_rows):
+        n_runs += len(chunk["run"])
+        diverged = chunk["diverged"]
         ok = ~diverged
         ok_parts.append(ok)
+        for name in groups[0]:
+            values[name].append(chunk[name][ok])
         n_diverged += int(diverged.sum())
         seeds += [int(s) for s in chunk["seed"][diverged][:MAX_LISTED_SEEDS - len(seeds)]]
-        unrecovered = chunk["unrecovered_slips"].to_numpy()[ok] > 0
+        unrecovered = chunk["unrecovered_slips"][ok] > 0
         n_unrecovered += int(unrecovered.sum())
-        times = chunk["max_recovery_time_s"].to_numpy(dtype=float)[ok]
+        times = chunk["max_recovery_time_s"][ok]
         has_slips = unrecovered | ~np.isnan(times)
         recovery_parts.append(times[has_slips])
         censored_parts.append(unrecovered[has_slips])
@@ -620,24 +726,20 @@ def summarize(rows_path: Path, variations: list[Variation], n_planned: int) -> d
             k = _worst_in(chunk, worst_rmse if worst is not None else None)
             if k is not None:
                 worst_diverged = bool(diverged[k])
-                worst_rmse = float(chunk["steady.rmse_position_m"].to_numpy(dtype=float)[k])
-                worst = {"run": int(chunk["run"].to_numpy()[k]),
-                         "seed": int(chunk["seed"].to_numpy()[k]),
-                         "values": {key: float(chunk[key].to_numpy(dtype=float)[k])
-                                    for key in keys}}
+                worst_rmse = float(chunk["steady.rmse_position_m"][k])
+                worst = {"run": int(chunk["run"][k]), "seed": int(chunk["seed"][k]),
+                         "values": {key: float(chunk[key][k]) for key in keys}}
     ok = np.concatenate(ok_parts) if ok_parts else np.zeros(0, dtype=bool)
     stats = {}
-    names = [f"{w}.{k}" for w in WINDOWS for k in METRIC_NAMES]
-    per_pass = max(1, SUMMARY_BUDGET_BYTES // (8 * max(1, int(ok.sum()))))
-    for g in range(0, len(names), per_pass):
-        group = names[g:g + per_pass]
-        values = {name: [] for name in group}
-        offset = 0
-        for chunk in _chunks(rows_path, group, n_rows):
-            mask = ok[offset:offset + len(chunk)]
-            offset += len(chunk)
-            for name in group:
-                values[name].append(chunk[name].to_numpy(dtype=float)[mask])
+    for g, group in enumerate(groups):
+        if g > 0:
+            values = {name: [] for name in group}
+            offset = 0
+            for chunk in _column_chunks(rows_path, group, n_rows):
+                mask = ok[offset:offset + len(chunk[group[0]])]
+                offset += len(mask)
+                for name in group:
+                    values[name].append(chunk[name][mask])
         for name in group:
             stats[name] = _stats(np.concatenate(values[name]) if values[name] else np.zeros(0))
             del values[name]
