@@ -104,6 +104,7 @@ def cmd_montecarlo(args) -> int:
         out = checked_out(args, f"{scenario.name}-montecarlo")
         chunk_runs = args.chunk_runs
     mc.check_first_run(setup, variations, master_seed)  # before anything is printed
+    setup.transcendentals_used()  # "poly" where the lanes would not run: refused now too
     # a local cluster starts in the background from here (campaign.executor.Dask)
     with StagedFolder(out, args.force or args.resume) as stage, \
             entered(runner if sharded else None):
@@ -213,6 +214,8 @@ def _study_summary(args, setup, variations, rows_path: Path,
 
     summary = mc.summarize(rows_path, variations, args.runs)
     summary["seed"] = master_seed
+    # what every run computed with: --vary changes nothing lanes.covered_robots looks at
+    summary["transcendentals"] = setup.transcendentals_used()
     worst = summary["worst_run"]
     if worst is None:  # no run written
         return summary, []
