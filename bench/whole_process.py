@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import inspect
+import os
 import subprocess
 import sys
 import tempfile
@@ -59,6 +60,19 @@ if __name__ == "__main__":
     main(_sys.argv[1])
 '''
 
+FLOOR_SCRIPT = '''"""The floor of a numba tool (written by bench/whole_process.py)."""
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def one_more(x):
+    return x + 1.0
+
+
+one_more(np.float64(1.0))
+'''
+
 
 def write_script(path: Path) -> None:
     """The python-control script: numpy, python-control and bench/continuous.py's loop."""
@@ -92,9 +106,9 @@ def script_difference(script: Path, folder: Path) -> float:
     return float(np.hypot(*(xy_script - xy).T).max() / np.hypot(*xy.T).max())
 
 
-def wall_s(cmd: list[str]) -> float:
+def wall_s(cmd: list[str], env: dict | None = None) -> float:
     t = time.perf_counter()
-    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, env=env)
     return time.perf_counter() - t
 
 
@@ -106,18 +120,24 @@ def whole_process_lines(rounds: int, rtol: float) -> tuple[list[str], bool]:
         script = folder / "python_control_loop.py"
         write_script(script)
         diff = script_difference(script, folder)
+        floor = folder / "numba_floor.py"
+        floor.write_text(FLOOR_SCRIPT)
+        floor_env = {**os.environ, "NUMBA_CACHE_DIR": str(folder / "numba-floor-cache")}
         commands = {
             "import": [sys.executable, "-c", "import syntrack"],
+            "floor": [sys.executable, str(floor)],
             "files": [exe, "run", "paper-eight", "--no-plots", "--quiet", "--out"],
             "figures": [exe, "run", "paper-eight", "--quiet", "--out"],
             "script": [sys.executable, str(script), str(folder / "script.csv")],
         }
         subprocess.run(commands["files"] + [str(folder / "warm")], check=True)  # fill caches
+        subprocess.run(commands["floor"], check=True, env=floor_env)
         best = dict.fromkeys(commands, float("inf"))
         for r in range(rounds):
             for name, cmd in commands.items():
                 out = [str(folder / f"{name}{r}")] if cmd[-1] == "--out" else []
-                best[name] = min(best[name], wall_s(cmd + out))
+                env = floor_env if name == "floor" else None
+                best[name] = min(best[name], wall_s(cmd + out, env))
     ok = diff <= rtol
     ratio = best["script"] / best["files"]
     return [
@@ -127,11 +147,17 @@ def whole_process_lines(rounds: int, rtol: float) -> tuple[list[str], bool]:
         "| what | wall time | target (issue 16) |",
         "|---|---:|---:|",
         f"| `python -c 'import syntrack'` | {best['import']:.2f} s | <= 0.2 s |",
+        f"| numba floor: import numpy+numba, call one cached trivial njit function | "
+        f"{best['floor']:.2f} s | |",
         f"| `syntrack run paper-eight --no-plots --quiet` | {best['files']:.2f} s | <= 0.6 s |",
         f"| `syntrack run paper-eight --quiet` (4 figures) | {best['figures']:.2f} s "
         "| <= 1.5 s |",
         f"| python-control script of the same loop (clean), a file run by a new interpreter, "
         f"writing its CSV | {best['script']:.2f} s | |",
+        "",
+        f"`syntrack run paper-eight --no-plots --quiet` is {best['files'] - best['floor']:.2f} s "
+        f"above the numba floor ({best['files'] / best['floor']:.2f}x it); with its figures "
+        f"{best['figures'] - best['floor']:.2f} s above it.",
         "",
         f"python-control script / `syntrack run paper-eight --no-plots --quiet`: "
         f"**{ratio:.2f}x** (target >= {TARGET_RATIO:g}x); the script's trajectory against "
