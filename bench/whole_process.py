@@ -10,6 +10,11 @@ rounds:
     (its `figure_eight` and `closed_loop_rhs`, copied into the script by `inspect`, with the
     robot's parameters as numbers) with input_output_response over the 100 s, 20 001 samples,
     and writes the states to a CSV file, as a user's script would.
+syntrack's own bytecode is compiled first (compileall, as `pip install` does for an installed
+package): an editable install writes it at its first import, unless PYTHONDONTWRITEBYTECODE
+is set, as it is on this project's machines, where every process would otherwise compile
+syntrack's ~55 modules from source (~0.1-0.3 s); numpy, numba and python-control were
+compiled when pip installed them.
 The script's trajectory is checked against syntrack's clean paper-eight first (continuous
 control against control held over 5 ms steps: bench/run.py's CONTINUOUS_RTOL). The ratio
 reported is the script's wall time over `syntrack run paper-eight --no-plots --quiet`'s.
@@ -23,6 +28,7 @@ run well under a millisecond.
 from __future__ import annotations
 
 import argparse
+import compileall
 import inspect
 import os
 import subprocess
@@ -32,6 +38,8 @@ import time
 from pathlib import Path
 
 import numpy as np
+
+import syntrack
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
@@ -115,6 +123,7 @@ def wall_s(cmd: list[str], env: dict | None = None) -> float:
 def whole_process_lines(rounds: int, rtol: float) -> tuple[list[str], bool]:
     """Lines for bench/run.py (a table of its own) and whether the script agrees (rtol)."""
     exe = str(Path(sys.executable).parent / "syntrack")
+    compileall.compile_dir(Path(syntrack.__file__).parent, quiet=1)
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         script = folder / "python_control_loop.py"
