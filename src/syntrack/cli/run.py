@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import gc
 import json
 import sys
 import time
+from contextlib import contextmanager
 from pathlib import Path
 
 from syntrack.cli.common import (
@@ -47,7 +49,32 @@ def write_run(result, scenario, out: Path, plots: bool) -> list[Path]:
     return written
 
 
+@contextmanager
+def collector_paused():
+    """Python's cyclic garbage collector off inside, as it was after; yields `resume`, which
+    turns it back on early (if it was on). The imports, numba's first call and matplotlib
+    create some 200 000 long-lived objects, and the collector's passes over them cost ~0.1 s
+    of a run (measured with gc.callbacks), while a run makes few reference cycles (its
+    figures: a few megabytes, freed once the collector is on again)."""
+    was_on = gc.isenabled()
+    gc.disable()
+
+    def resume() -> None:
+        if was_on:
+            gc.enable()
+
+    try:
+        yield resume
+    finally:
+        resume()
+
+
 def cmd_run(args) -> int:
+    with collector_paused() as resume_collector:
+        return _run(args, resume_collector)
+
+
+def _run(args, resume_collector) -> int:
     from syntrack.scenario import Setup
 
     scenario, label = load_scenario(args)
@@ -68,6 +95,7 @@ def cmd_run(args) -> int:
         try:
             write_run(result, scenario, stage.path, plots=not args.no_plots)
             if movie_format is not None:
+                resume_collector()  # the movie draws thousands of frames: collect as it goes
                 from syntrack.animation.movie import MovieOptions, make_movie
                 from syntrack.animation.sources import from_result
 
