@@ -10,6 +10,11 @@ rounds:
     (its `figure_eight` and `closed_loop_rhs`, copied into the script by `inspect`, with the
     robot's parameters as numbers) with input_output_response over the 100 s, 20 001 samples,
     and writes the states to a CSV file, as a user's script would.
+syntrack's own bytecode is compiled first (compileall, as `pip install` does for an installed
+package): an editable install writes it at its first import, unless PYTHONDONTWRITEBYTECODE
+is set, as it is on this project's machines, where every process would otherwise compile
+syntrack's ~55 modules from source (~0.1-0.3 s); numpy, numba and python-control were
+compiled when pip installed them.
 The script's trajectory is checked against syntrack's clean paper-eight first (continuous
 control against control held over 5 ms steps: bench/run.py's CONTINUOUS_RTOL). The ratio
 reported is the script's wall time over `syntrack run paper-eight --no-plots --quiet`'s.
@@ -23,7 +28,9 @@ run well under a millisecond.
 from __future__ import annotations
 
 import argparse
+import compileall
 import inspect
+import os
 import subprocess
 import sys
 import tempfile
@@ -31,6 +38,8 @@ import time
 from pathlib import Path
 
 import numpy as np
+
+import syntrack
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
@@ -57,6 +66,19 @@ if __name__ == "__main__":
     import sys as _sys
 
     main(_sys.argv[1])
+'''
+
+FLOOR_SCRIPT = '''"""The floor of a numba tool (written by bench/whole_process.py)."""
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def one_more(x):
+    return x + 1.0
+
+
+one_more(np.float64(1.0))
 '''
 
 
@@ -92,32 +114,39 @@ def script_difference(script: Path, folder: Path) -> float:
     return float(np.hypot(*(xy_script - xy).T).max() / np.hypot(*xy.T).max())
 
 
-def wall_s(cmd: list[str]) -> float:
+def wall_s(cmd: list[str], env: dict | None = None) -> float:
     t = time.perf_counter()
-    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, env=env)
     return time.perf_counter() - t
 
 
 def whole_process_lines(rounds: int, rtol: float) -> tuple[list[str], bool]:
     """Lines for bench/run.py (a table of its own) and whether the script agrees (rtol)."""
     exe = str(Path(sys.executable).parent / "syntrack")
+    compileall.compile_dir(Path(syntrack.__file__).parent, quiet=1)
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         script = folder / "python_control_loop.py"
         write_script(script)
         diff = script_difference(script, folder)
+        floor = folder / "numba_floor.py"
+        floor.write_text(FLOOR_SCRIPT)
+        floor_env = {**os.environ, "NUMBA_CACHE_DIR": str(folder / "numba-floor-cache")}
         commands = {
             "import": [sys.executable, "-c", "import syntrack"],
+            "floor": [sys.executable, str(floor)],
             "files": [exe, "run", "paper-eight", "--no-plots", "--quiet", "--out"],
             "figures": [exe, "run", "paper-eight", "--quiet", "--out"],
             "script": [sys.executable, str(script), str(folder / "script.csv")],
         }
         subprocess.run(commands["files"] + [str(folder / "warm")], check=True)  # fill caches
+        subprocess.run(commands["floor"], check=True, env=floor_env)
         best = dict.fromkeys(commands, float("inf"))
         for r in range(rounds):
             for name, cmd in commands.items():
                 out = [str(folder / f"{name}{r}")] if cmd[-1] == "--out" else []
-                best[name] = min(best[name], wall_s(cmd + out))
+                env = floor_env if name == "floor" else None
+                best[name] = min(best[name], wall_s(cmd + out, env))
     ok = diff <= rtol
     ratio = best["script"] / best["files"]
     return [
@@ -127,11 +156,17 @@ def whole_process_lines(rounds: int, rtol: float) -> tuple[list[str], bool]:
         "| what | wall time | target (issue 16) |",
         "|---|---:|---:|",
         f"| `python -c 'import syntrack'` | {best['import']:.2f} s | <= 0.2 s |",
+        f"| numba floor: import numpy+numba, call one cached trivial njit function | "
+        f"{best['floor']:.2f} s | |",
         f"| `syntrack run paper-eight --no-plots --quiet` | {best['files']:.2f} s | <= 0.6 s |",
         f"| `syntrack run paper-eight --quiet` (4 figures) | {best['figures']:.2f} s "
         "| <= 1.5 s |",
         f"| python-control script of the same loop (clean), a file run by a new interpreter, "
         f"writing its CSV | {best['script']:.2f} s | |",
+        "",
+        f"`syntrack run paper-eight --no-plots --quiet` is {best['files'] - best['floor']:.2f} s "
+        f"above the numba floor ({best['files'] / best['floor']:.2f}x it); with its figures "
+        f"{best['figures'] - best['floor']:.2f} s above it.",
         "",
         f"python-control script / `syntrack run paper-eight --no-plots --quiet`: "
         f"**{ratio:.2f}x** (target >= {TARGET_RATIO:g}x); the script's trajectory against "
