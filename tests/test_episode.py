@@ -103,7 +103,10 @@ def test_the_driver_reproduces_the_compiled_loop_bit_for_bit(reference, start):
     kw = dict(initial_state=[start, start], torque_noise=TorqueNoise(),
               slips=Slips(first_s=1.0, period_s=2.3), duration_s=8.0, steady_from_s=2.0,
               seed=[3, 4], sensors=[Sensors(), sensors])
-    compiled = simulate_batch(reference, CascadeSynergetic(), DynamicPlant(), **kw)
+    # libm: what a plant stepped from Python runs with ("auto" would give robot 0, which has
+    # no stage, poly_trig's polynomials in the compiled loop)
+    compiled = simulate_batch(reference, CascadeSynergetic(), DynamicPlant(),
+                              transcendentals="libm", **kw)
     plant = PythonDynamicPlant()
     stepped = simulate_batch(reference, CascadeSynergetic(), plant, **kw)
     assert stepped.metric_rows() == compiled.metric_rows()
