@@ -89,6 +89,29 @@ class LoopbackCluster:
         with Client(self.address, timeout=10) as client:
             return sum(client.run(lambda dask_worker: dask_worker.state.executed_count).values())
 
+    def kill_a_busy_worker_during(self, command: list[str], env: dict) -> tuple[int, str, bool]:
+        """Start `command`, SIGKILL the first worker seen processing one of its tasks, replace
+        it (stopped at the end), wait for the command: (exit code, stderr, whether it was
+        still running when the worker died)."""
+        from distributed import Client
+
+        with Client(self.address, timeout=10) as client:
+            pids = client.run(os.getpid)  # worker address -> its process id
+            proc = subprocess.Popen(command, env=env, stdout=subprocess.DEVNULL,
+                                    stderr=subprocess.PIPE, text=True)
+            deadline = time.monotonic() + 90
+            while not (busy := [a for a, keys in client.processing().items() if keys]):
+                assert proc.poll() is None and time.monotonic() < deadline
+                time.sleep(0.01)
+            k, victim = next((k, p) for k, p in enumerate(self.workers)
+                             if p.pid == pids[busy[0]])
+            victim.send_signal(signal.SIGKILL)
+            victim.wait()
+            running_at_kill = proc.poll() is None
+        _, err = proc.communicate(timeout=120)
+        self.workers[k] = self.start_worker()
+        return proc.returncode, err, running_at_kill
+
     def _wait(self, ready, what: str) -> None:
         deadline = time.monotonic() + START_TIMEOUT_S
         while not ready():

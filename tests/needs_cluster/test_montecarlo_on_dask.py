@@ -3,9 +3,7 @@ for bit, on a LocalCluster (--workers) and on a real scheduler on the loopback i
 (--scheduler), also when a worker is killed mid-study; a failing chunk's error."""
 
 import json
-import signal
 import subprocess
-import time
 
 import pytest
 
@@ -105,28 +103,10 @@ def test_a_worker_killed_mid_study_loses_no_run(in_process, loopback_cluster, tm
                                                 syntrack_cmd, cli_env):
     """The worker killed is one that holds tasks of the study at that moment, so they must
     be run again elsewhere. Runs last here: a fresh worker takes its place."""
-    import os
-
-    from distributed import Client
-
     out = tmp_path / "mc"
-    with Client(loopback_cluster.address, timeout=10) as client:
-        pids = client.run(os.getpid)  # worker address -> its process id
-        study_process = subprocess.Popen(
-            [*syntrack_cmd, *study("--scheduler", loopback_cluster.address,
-                                   "--chunk-runs", "256", "--out", str(out))],
-            env=cli_env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-        deadline = time.monotonic() + 90
-        while not (busy := [a for a, keys in client.processing().items() if keys]):
-            assert study_process.poll() is None and time.monotonic() < deadline
-            time.sleep(0.01)
-        k, victim = next((k, p) for k, p in enumerate(loopback_cluster.workers)
-                         if p.pid == pids[busy[0]])
-        victim.send_signal(signal.SIGKILL)
-        victim.wait()
-        running_at_kill = study_process.poll() is None
-    _, err = study_process.communicate(timeout=120)
-    loopback_cluster.workers[k] = loopback_cluster.start_worker()  # stopped at the end
-    assert study_process.returncode == 0, err
+    code, err, running_at_kill = loopback_cluster.kill_a_busy_worker_during(
+        [*syntrack_cmd, *study("--scheduler", loopback_cluster.address, "--chunk-runs", "256",
+                               "--out", str(out))], cli_env)
+    assert code == 0, err
     assert running_at_kill  # the kill came mid-study
     assert_same_study(in_process, out)

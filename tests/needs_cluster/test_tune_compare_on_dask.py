@@ -117,31 +117,11 @@ def test_a_worker_killed_mid_tune_changes_no_output(in_process, loopback_cluster
                                                     syntrack_cmd, cli_env):
     """The worker killed holds slices of the tune at that moment: Dask runs them again on the
     other one, and every output is the same. Runs last here: a fresh worker takes its place."""
-    import os
-    import signal
-    import time
-
-    from distributed import Client
-
     out = tmp_path / "out"
-    with Client(loopback_cluster.address, timeout=10) as client:
-        pids = client.run(os.getpid)  # worker address -> its process id
-        tune = subprocess.Popen([*syntrack_cmd, *COMMANDS["tune"], "--scheduler",
-                                 loopback_cluster.address, "--out", str(out)],
-                                env=cli_env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                                text=True)
-        deadline = time.monotonic() + 90
-        while not (busy := [a for a, keys in client.processing().items() if keys]):
-            assert tune.poll() is None and time.monotonic() < deadline
-            time.sleep(0.01)
-        k, victim = next((k, p) for k, p in enumerate(loopback_cluster.workers)
-                         if p.pid == pids[busy[0]])
-        victim.send_signal(signal.SIGKILL)
-        victim.wait()
-        running_at_kill = tune.poll() is None
-    _, err = tune.communicate(timeout=120)
-    loopback_cluster.workers[k] = loopback_cluster.start_worker()  # stopped at the end
-    assert tune.returncode == 0, err
+    code, err, running_at_kill = loopback_cluster.kill_a_busy_worker_during(
+        [*syntrack_cmd, *COMMANDS["tune"], "--scheduler", loopback_cluster.address, "--out",
+         str(out)], cli_env)
+    assert code == 0, err
     assert running_at_kill  # the kill came mid-tune
     assert_same_outputs(in_process("tune"), out)
 
