@@ -250,8 +250,12 @@ def run_tuned_comparison(scenario: Scenario, label: str, names: list[str], reque
     pipeline.tune."""
     from syntrack.tuning import pipeline
 
-    prepared = {n: pipeline.prepare(scenario_for(scenario, n, label), label, request)
-                for n in names}
+    prepared = {}
+    for n in names:  # every request, "poly" where a controller's runs cannot included
+        try:
+            prepared[n] = pipeline.prepare(scenario_for(scenario, n, label), label, request)
+        except UserError as exc:
+            raise UserError(f"{n}: {exc}") from None
     tunes = {}
     for n in names:
         show = None if progress is None else (lambda row, n=n: progress(n, row))

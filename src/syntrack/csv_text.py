@@ -79,7 +79,9 @@ class TextColumn(NamedTuple):
 
 
 def csv_field(text: str) -> str:
-    """text as the csv module writes a field (QUOTE_MINIMAL, "\\n" line ends)."""
+    """text as the csv module writes a field (QUOTE_MINIMAL, "\\n" line ends); a carriage
+    return, which no text syntrack writes has, is quoted too (csv.writer's choice there
+    depends on the Python version)."""
     if _NEEDS_QUOTES & set(text):
         return '"' + text.replace('"', '""') + '"'
     return text

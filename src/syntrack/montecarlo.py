@@ -402,7 +402,7 @@ def batch_columns(runs, seeds: list[int], values: list[list[float]],
     without slips or with one not recovered from) and diverged_at_s (NaN if it did not)
     float64; diverged bool; divergence_cause a TextColumn (None: it did not diverge)."""
     n = len(batch)
-    metrics = window_metric_table(batch.acc).reshape(n, -1)  # whole's, then steady's
+    metrics = window_metric_table(batch.acc).reshape(n, len(WINDOWS) * len(METRIC_NAMES))
     metrics[~np.isfinite(metrics)] = np.nan
     recovery = batch.recovery_s
     unrecovered = np.isnan(recovery).sum(axis=1)
@@ -411,7 +411,7 @@ def batch_columns(runs, seeds: list[int], values: list[list[float]],
     if recovered.any():
         max_recovery[recovered] = recovery[recovered].max(axis=1)
     diverged = batch.cause != 0
-    sampled = np.array(values, dtype=float).reshape(n, -1)
+    sampled = np.array(values, dtype=float).reshape(n, len(values[0]) if n else 0)
     return [np.asarray(list(runs), dtype=np.int64), np.array(seeds, dtype=np.int64),
             *sampled.T, *metrics.T, max_recovery, unrecovered.astype(np.int64), diverged,
             np.where(diverged, batch.diverged_at_s, np.nan),
@@ -651,6 +651,8 @@ def _column_chunks(rows_path: Path, names: list[str], n_rows: int):
         left = n_rows
         while left > 0:
             lines = list(itertools.islice(file, min(left, READ_CHUNK_ROWS)))
+            if not lines:  # fewer rows than counted: the file changed under us
+                break
             left -= len(lines)
             fields = [line.rstrip("\n").split(",", last) for line in lines]
             chunk = {}

@@ -241,8 +241,7 @@ class BatchResult:
     duration_s: float
     slip_times_s: np.ndarray
     steady_from_s: float
-    # (N,) str: what each robot's sines, cosines and hypot were, "libm" or "poly" (lanes.py)
-    transcendentals: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype="<U4"))
+    transcendentals: np.ndarray  # (N,) str: each robot's sin/cos/hypot, "libm" or "poly"
 
     def __len__(self) -> int:
         return self.acc.shape[0]

@@ -80,8 +80,8 @@ INTEGRATOR = OneOf(tuple(INTEGRATORS))
 CONTROLLER_IMPL = OneOf(("numba", "c-double", "c-float"))
 # the sines, cosines and hypot of a run: "poly", poly_trig's polynomials (within 1 ulp of libm
 # per call; the effect on a run is bounded in tests/test_lanes.py), which only the SIMD lane
-# loop runs (lanes.py); "libm", the reference, everywhere; "auto", poly where the lanes run and
-# libm elsewhere (what a batch used is BatchResult.transcendentals)
+# loop runs (lanes.py); "libm", the reference, everywhere; "auto", poly for the robots the lanes
+# run and libm for the others (what each robot used is BatchResult.transcendentals, (N,))
 TRANSCENDENTALS = OneOf(("auto", "libm", "poly"))
 STEADY_FROM_S = NON_NEGATIVE
 RECOVERY_THRESHOLD_M = POSITIVE
@@ -459,9 +459,11 @@ def simulate_batch(
     plant.pack() / torque_noise.pack() (Monte Carlo packs its sampled columns so, without an
     object per run: montecarlo.pack_runs); the objects given then only say the kinds and
     options. Only for compiled plants and the numba controller.
-    transcendentals: "auto" (poly_trig's polynomials where the SIMD lane loop runs the batch,
-    lanes.covers, else libm), "libm" (the reference), or "poly" (refused where the lanes do
-    not run). The result's `transcendentals` says which one the batch used.
+    transcendentals: "auto" (poly_trig's polynomials for the robots the SIMD lane loop runs,
+    lanes.covered_robots, and libm for the others: a batch mixing both runs the two groups
+    apart, so each robot's result is the one it has alone), "libm" (the reference), or "poly"
+    (refused unless the lanes run every robot). The result's `transcendentals`, (N,), says what
+    each robot used.
     """
     INTEGRATOR.check("integrator", integrator)
     CONTROLLER_IMPL.check("controller_impl", controller_impl)
@@ -532,8 +534,14 @@ def simulate_batch(
                                         INTEGRATORS[integrator], params.cp, robot_stages(params))
         if in_lanes.any() and not in_lanes.all():
             # each robot's arithmetic is its own (poly where the lanes could run it alone),
-            # whatever else is in its batch: the two groups run apart
-            parts = [(idx, simulate_batch(
+            # whatever else is in its batch: the two groups run apart, one after the other,
+            # each copied into the whole batch's arrays as it ends
+            groups = (np.flatnonzero(in_lanes), np.flatnonzero(~in_lanes))
+            if record:
+                check_memory(n + max(map(len, groups)), n_steps + 1)
+            merged = None
+            for idx in groups:
+                merged = _merged_into(merged, n, idx, simulate_batch(
                 reference, controller=[batches["controller"][i % len(batches["controller"])]
                                        for i in idx],
                 plant=[batches["plant"][i % len(batches["plant"])] for i in idx],
@@ -546,9 +554,9 @@ def simulate_batch(
                 actuator=[batches["actuator"][i % len(batches["actuator"])] for i in idx],
                 sensors=[batches["sensors"][i % len(batches["sensors"])] for i in idx],
                 plant_rows=None if plant_rows is None else plant_rows[idx],
-                noise_rows=None if noise_rows is None else noise_rows[idx]))
-                for idx in (np.flatnonzero(in_lanes), np.flatnonzero(~in_lanes))]
-            return _merged(n, parts)
+                noise_rows=None if noise_rows is None else noise_rows[idx],
+                controller_impl=controller_impl, transcendentals=transcendentals))
+            return merged
 
     log = np.full((n, n_steps + 1, N_LOG) if record else (1, 1, N_LOG), np.nan)
     acc = np.zeros((n, 2, N_ACC))
@@ -597,19 +605,19 @@ def simulate_batch(
     )
 
 
-def _merged(n: int, parts: list[tuple[np.ndarray, BatchResult]]) -> BatchResult:
-    """One BatchResult of N robots from groups of them (robot indices, their BatchResult): the
-    per-robot fields put back in robot order, the batch's own taken from the first group."""
-    first = parts[0][1]
-    per_robot = {}
-    for name in ("acc", "recovery_s", "n_valid", "cause", "diverged_at_s", "transcendentals",
-                 *(("log",) if first.log is not None else ())):
-        a = getattr(first, name)
-        out = np.empty((n, *a.shape[1:]), dtype=a.dtype)
-        for idx, part in parts:
-            out[idx] = getattr(part, name)
-        per_robot[name] = out
-    return dataclasses.replace(first, **per_robot)
+def _merged_into(merged: BatchResult | None, n: int, idx: np.ndarray,
+                 part: BatchResult) -> BatchResult:
+    """`part`, the BatchResult of robots idx of a batch of n, copied into `merged` (made from
+    the first part: its per-robot arrays of n robots, the batch's own fields)."""
+    names = ("acc", "recovery_s", "n_valid", "cause", "diverged_at_s", "transcendentals",
+             *(("log",) if part.log is not None else ()))
+    if merged is None:
+        merged = dataclasses.replace(part, **{
+            name: np.empty((n, *getattr(part, name).shape[1:]), dtype=getattr(part, name).dtype)
+            for name in names})
+    for name in names:
+        getattr(merged, name)[idx] = getattr(part, name)
+    return merged
 
 
 def robot_stages(params: LoopParams) -> np.ndarray:
@@ -640,8 +648,8 @@ def _transcendentals_used(asked: str, outside_loop: bool, plant, controller, int
     if asked == "poly":
         raise UserError('transcendentals: "poly" runs only in the SIMD lane loop (dynamic plant, '
                         'rk4, cascade-synergetic with analytic rates, no shaping, sensor, delay '
-                        'or actuator model), and this batch runs elsewhere with libm; use "libm" '
-                        'or "auto"')
+                        'or actuator model), and not every robot of this batch runs there; use '
+                        '"libm" or "auto"')
     return "libm"
 
 
