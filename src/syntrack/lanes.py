@@ -128,7 +128,7 @@ def covered_robots(plant_kind: int, ctrl_kind: int, integrator: int, cp: np.ndar
 def covers(plant_kind: int, ctrl_kind: int, integrator: int, cp: np.ndarray,
            uses_stages: bool) -> bool:
     """Whether this loop runs a batch: every robot of it is one covered_robots allows (and
-    none uses a stage: uses_stages, simulate.uses_stages)."""
+    none uses a stage: uses_stages, any of simulate.robot_stages)."""
     return not uses_stages and bool(covered_robots(
         plant_kind, ctrl_kind, integrator, cp, np.zeros(cp.shape[0], dtype=bool)).all())
 

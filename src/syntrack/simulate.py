@@ -208,7 +208,8 @@ def simulate_packed(ref, k_first, plant_kind, ctrl_kind, params, memory, setting
     cause is no longer RUNNING are left alone. params: closed_loop.LoopParams, memory:
     RunMemory, settings: closed_loop.LoopSettings, outcome: results.RunOutcome (its cause
     RUNNING until the robot's run ends); per-robot arrays have a leading axis of length N.
-    stages: None or True (uses_stages), a compile-time choice of the loop's specialisation.
+    stages: None or True (a robot uses one of robot_stages), a compile-time choice of the
+    loop's specialisation.
     """
     # The records are unpacked before the parallel loop: numba 0.68's parfor lowering does not
     # carry writes through a record's array (outcome.cause[i] = c) out of a prange body, and
@@ -526,12 +527,13 @@ def simulate_batch(
         dp=dp if noise_rows is None else np.ascontiguousarray(noise_rows), sp=sensor_rows,
         ap=_rows(batches["actuator"], n, lambda a: a.pack()),
     )
-    outside_loop = stepped or controller_impl != "numba"
-    if transcendentals == "auto" and not outside_loop:
-        from syntrack import lanes  # imported here: lanes imports this module
+    from syntrack import lanes  # imported here: lanes imports this module
 
+    outside_loop = stepped or controller_impl != "numba"
+    stages = robot_stages(params.sp, params.ap)
+    if transcendentals == "auto" and not outside_loop:
         in_lanes = lanes.covered_robots(int(plant0.kind), int(ctrl0.kind),
-                                        INTEGRATORS[integrator], params.cp, robot_stages(params))
+                                        INTEGRATORS[integrator], params.cp, stages)
         if in_lanes.any() and not in_lanes.all():
             # each robot's arithmetic is its own (poly where the lanes could run it alone),
             # whatever else is in its batch: the two groups run apart, one after the other,
@@ -541,22 +543,19 @@ def simulate_batch(
                 check_memory(n + max(map(len, groups)), n_steps + 1)
             merged = None
             for idx in groups:
-                merged = _merged_into(merged, n, idx, simulate_batch(
-                reference, controller=[batches["controller"][i % len(batches["controller"])]
-                                       for i in idx],
-                plant=[batches["plant"][i % len(batches["plant"])] for i in idx],
-                initial_state=s_init[idx],
-                torque_noise=[batches["torque_noise"][i % len(batches["torque_noise"])]
-                              for i in idx],
-                slips=slips, seed=[batches["seed"][i % len(batches["seed"])] for i in idx],
-                duration_s=duration_s, dt_s=dt_s, integrator=integrator, record=record,
-                steady_from_s=steady_from_s, recovery_threshold_m=recovery_threshold_m,
-                actuator=[batches["actuator"][i % len(batches["actuator"])] for i in idx],
-                sensors=[batches["sensors"][i % len(batches["sensors"])] for i in idx],
-                plant_rows=None if plant_rows is None else plant_rows[idx],
-                noise_rows=None if noise_rows is None else noise_rows[idx],
-                controller_impl=controller_impl, transcendentals=transcendentals))
+                group = {name: _pick(items, idx) for name, items in batches.items()}
+                part = simulate_batch(
+                    reference, initial_state=s_init[idx], slips=slips, duration_s=duration_s,
+                    dt_s=dt_s, integrator=integrator, record=record, steady_from_s=steady_from_s,
+                    recovery_threshold_m=recovery_threshold_m, controller_impl=controller_impl,
+                    plant_rows=None if plant_rows is None else plant_rows[idx],
+                    noise_rows=None if noise_rows is None else noise_rows[idx],
+                    transcendentals=transcendentals, **group)
+                merged = _merged_into(merged, n, idx, part)
             return merged
+    lanes_run = not outside_loop and lanes.covers(int(plant0.kind), int(ctrl0.kind),
+                                                  INTEGRATORS[integrator], params.cp,
+                                                  bool(stages.any()))
 
     log = np.full((n, n_steps + 1, N_LOG) if record else (1, 1, N_LOG), np.nan)
     acc = np.zeros((n, 2, N_ACC))
@@ -572,7 +571,7 @@ def simulate_batch(
     )
     outcome = RunOutcome(log=log, acc=acc, recovery_s=recovery, n_valid=n_valid, cause=cause,
                          diverged_at_s=diverged_at)
-    used = _transcendentals_used(transcendentals, outside_loop, plant0, ctrl0, integrator, params)
+    used = _transcendentals_used(transcendentals, lanes_run)
     if controller_impl != "numba":  # the C library in the loop, in the episode driver
         from syntrack.deploy.sil import run_c_episodes
 
@@ -586,7 +585,8 @@ def simulate_batch(
                      np.int64(ctrl0.kind), params, rng, s_init, settings, outcome)
     else:
         ref_table = _simulate_windows(reference, np.int64(plant0.kind), np.int64(ctrl0.kind),
-                                      params, rng, s_init, settings, outcome, used)
+                                      params, rng, s_init, settings, outcome,
+                                      bool(stages.any()), lanes_run, used)
     t_s = np.arange(n_steps + 1) * dt_s if record else np.zeros(0)
     return BatchResult(
         t_s=t_s,
@@ -605,6 +605,11 @@ def simulate_batch(
     )
 
 
+def _pick(items: list, idx: np.ndarray) -> list:
+    """The items of robots idx of a batch given one item (shared) or one per robot."""
+    return [items[i % len(items)] for i in idx]
+
+
 def _merged_into(merged: BatchResult | None, n: int, idx: np.ndarray,
                  part: BatchResult) -> BatchResult:
     """`part`, the BatchResult of robots idx of a batch of n, copied into `merged` (made from
@@ -620,30 +625,21 @@ def _merged_into(merged: BatchResult | None, n: int, idx: np.ndarray,
     return merged
 
 
-def robot_stages(params: LoopParams) -> np.ndarray:
-    """(N,) bool: whether each robot uses the sensors' estimate, a delay, or an actuator beyond
-    the torque limit (the stages closed_loop.control_period_at leaves out when none does)."""
-    return ((params.sp[:, SEN_ESTIMATE] != 0.0) | (params.sp[:, SEN_DELAY] != 0.0)
-            | (params.ap[:, A_MOTOR] != 0.0) | (params.ap[:, A_MAX_WHEEL_SPEED] < math.inf))
+def robot_stages(sp: np.ndarray, ap: np.ndarray) -> np.ndarray:
+    """(N,) bool: whether each robot (its sensor rows sp, actuator rows ap) uses the sensors'
+    estimate, a delay, or an actuator beyond the torque limit (the stages
+    closed_loop.control_period_at leaves out when none does)."""
+    return ((sp[:, SEN_ESTIMATE] != 0.0) | (sp[:, SEN_DELAY] != 0.0)
+            | (ap[:, A_MOTOR] != 0.0) | (ap[:, A_MAX_WHEEL_SPEED] < math.inf))
 
 
-def uses_stages(params: LoopParams) -> bool:
-    """Whether any robot uses a stage of robot_stages."""
-    return bool(robot_stages(params).any())
-
-
-def _transcendentals_used(asked: str, outside_loop: bool, plant, controller, integrator: str,
-                         params: LoopParams) -> str:
-    """"libm" or "poly": what the batch computes with. "poly" where the lane loop does not run
-    is refused (it would silently be libm); "auto" is poly where it runs."""
-    from syntrack import lanes  # imported here: lanes imports this module
-
+def _transcendentals_used(asked: str, lanes_run: bool) -> str:
+    """"libm" or "poly": what a batch computes with, given whether the lane loop runs it.
+    "poly" where it does not is refused (it would silently be libm); "auto" is poly where
+    it does."""
     if asked == "libm":
         return "libm"
-    in_lanes = not outside_loop and lanes.covers(int(plant.kind), int(controller.kind),
-                                                 INTEGRATORS[integrator], params.cp,
-                                                 uses_stages(params))
-    if in_lanes:
+    if lanes_run:
         return "poly"
     if asked == "poly":
         raise UserError('transcendentals: "poly" runs only in the SIMD lane loop (dynamic plant, '
@@ -659,22 +655,27 @@ def transcendentals_used(asked: str, controller, plant, *, integrator: str = "rk
     """What a run of these components computes its sines, cosines and hypot with, "libm" or
     "poly", decided before it runs (as simulate_batch decides it); "poly" where the SIMD
     lanes would not run is refused."""
+    from syntrack import lanes  # imported here: lanes imports this module
+
     TRANSCENDENTALS.check("transcendentals", asked)
     actuator = Actuator() if actuator is None else actuator
     sensors = Sensors() if sensors is None else sensors
-    outside_loop = is_stepped(plant) or controller_impl != "numba"
-    params = LoopParams(pp=np.zeros((1, 0)), cp=controller.pack()[None, :], dp=np.zeros((1, 0)),
-                        sp=sensors.pack(dt_s, *_odometry_geometry(controller, plant))[None, :],
-                        ap=actuator.pack()[None, :])
-    return _transcendentals_used(asked, outside_loop, plant, controller, integrator, params)
+    stages = robot_stages(sensors.pack(dt_s, *_odometry_geometry(controller, plant))[None, :],
+                          actuator.pack()[None, :])
+    lanes_run = (not is_stepped(plant) and controller_impl == "numba"
+                 and lanes.covers(int(plant.kind), int(controller.kind),
+                                  INTEGRATORS[integrator], controller.pack()[None, :],
+                                  bool(stages[0])))
+    return _transcendentals_used(asked, lanes_run)
 
 
 def _simulate_windows(reference, plant_kind, ctrl_kind, params, rng, s_init, settings,
-                      outcome, transcendentals="libm") -> np.ndarray:
+                      outcome, uses_stages: bool, lanes_run: bool,
+                      transcendentals: str) -> np.ndarray:
     """Run simulate_packed window by window (trajectories.windows), each window's reference
     evaluated only for it, so that memory does not grow with the duration when nothing is
-    recorded; or lanes.simulate_lanes, for the batches it covers. Returns the whole reference
-    table when recorded, else an empty one."""
+    recorded; or lanes.simulate_lanes, for the batches it covers (lanes_run). Returns the
+    whole reference table when recorded, else an empty one."""
     from syntrack import lanes  # imported here: lanes imports this module
     n = s_init.shape[0]
     dt_s, n_steps, record = settings.dt_s, int(settings.n_steps), settings.record
@@ -688,13 +689,12 @@ def _simulate_windows(reference, plant_kind, ctrl_kind, params, rng, s_init, set
         delay_buffer=np.zeros((n, max(1, int(params.sp[:, SEN_DELAY].max())), 4)),
         counters=counters,
     )
-    stages = True if uses_stages(params) else None
+    stages = True if uses_stages else None
     poly_flag = True if transcendentals == "poly" else None
     # with libm the lanes give the scalar loop's results bit for bit, so a lone robot (`syntrack
     # run`) keeps the scalar loop and its one cached entry point; with poly every run takes
     # the lanes, alone or in a batch
-    in_lanes = lanes.covers(int(plant_kind), int(ctrl_kind), int(settings.integrator), params.cp,
-                            stages is not None) and (poly_flag is not None or n > 1)
+    in_lanes = lanes_run and (poly_flag is not None or n > 1)
     parts, theta_r = [], 0.0
     for first, last in windows(n_steps):
         ref = reference_window(reference, dt_s, first, last, theta_r)
