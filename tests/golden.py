@@ -5,6 +5,9 @@ bit for bit (`tests/test_golden.py`, `tests/needs_mujoco/test_golden_mujoco.py`)
 The hashes are in tests/data/golden.json. Regenerate them only for a change that means to
 alter results, and say so in its commit:
     .venv/bin/python tests/golden.py --write
+`--json` prints the hashes instead (tests/test_cpu_paths.py compares them between CPU paths);
+`--no-mujoco` leaves out the MuJoCo cases, `--mujoco-only` the others, and `--case CASE`
+(repeatable) picks cases.
 """
 
 from __future__ import annotations
@@ -13,6 +16,8 @@ import contextlib
 import hashlib
 import io
 import json
+import os
+import subprocess
 import sys
 import tempfile
 from pathlib import Path
@@ -52,9 +57,45 @@ def hashes(case: str) -> dict[str, str]:
                 for name in CASES[case]}
 
 
+def numpy_simd_groups() -> str:
+    """The SIMD groups numpy dispatches to above its baseline (X86_V3 = AVX2, X86_V4 and
+    AVX512_* = AVX-512 on x86-64), as NPY_DISABLE_CPU_FEATURES takes them."""
+    from numpy._core._multiarray_umath import __cpu_dispatch__
+
+    return " ".join(__cpu_dispatch__)
+
+
+def generic_cpu(numba_cache: Path) -> dict[str, str]:
+    """The environment of a process that runs as on the plainest x86-64: numpy's SIMD dispatch
+    off (`numpy_simd_groups`) and numba compiling for a generic CPU (SSE2, no FMA), with its own
+    cache (`numba_cache`, compiled anew)."""
+    return {"NPY_DISABLE_CPU_FEATURES": numpy_simd_groups(), "NUMBA_CPU_NAME": "generic",
+            "NUMBA_CACHE_DIR": str(numba_cache)}
+
+
+def hashes_elsewhere(env: dict[str, str], *flags: str) -> dict:
+    """`hashes` of the cases that `flags` pick (all by default), computed by a new interpreter
+    with `env` added to this one's: {case: {file: sha256}}."""
+    done = subprocess.run(
+        [sys.executable, str(Path(__file__).resolve()), "--json", *flags],
+        env={**os.environ, **env},
+        capture_output=True, text=True, timeout=900, check=False)
+    assert done.returncode == 0, done.stderr[-2000:]
+    return json.loads(done.stdout.splitlines()[-1])
+
+
 if __name__ == "__main__":
-    found = {case: hashes(case) for case in CASES}
-    if sys.argv[1:] == ["--write"]:
+    args = sys.argv[1:]
+    picked = [args[i + 1] for i, a in enumerate(args) if a == "--case"]
+    cases = [case for case in CASES
+             if not ("--no-mujoco" in args and case in MUJOCO_CASES)
+             and not ("--mujoco-only" in args and case not in MUJOCO_CASES)
+             and (not picked or case in picked)]
+    found = {case: hashes(case) for case in cases}
+    if "--json" in args:  # the hashes themselves (tests/test_cpu_paths.py compares them)
+        print(json.dumps(found))
+        sys.exit(0)
+    if "--write" in args:
         GOLDEN_FILE.write_text(json.dumps(found, indent=1) + "\n")
     for case, files in found.items():
         print(f"{'same' if EXPECTED.get(case) == files else 'DIFFERENT'}: {case}")

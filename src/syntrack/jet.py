@@ -6,6 +6,10 @@ rounding) by the Leibniz rule and Faa di Bruno's formula, so any reference writt
 as a formula or a Python function, has exact x', x'', x''' without symbolic algebra or finite
 differences. numpy ufuncs (`np.sin(t)`, ...) dispatch here through `__array_ufunc__`.
 
+The elementary functions' values come from `syntrack.portable_math` (the same bits on every
+CPU), never from numpy's ufuncs, and powers are products, never `np.power`: a reference's last
+bits must not depend on the machine (see portable_math's docstring).
+
 Non-smooth points: `abs` uses the sign of the first non-zero Taylor coefficient, so derivatives
 at a kink are the right-sided ones (the direction the reference is about to move).
 """
@@ -15,6 +19,8 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
+
+from syntrack import portable_math as pm
 
 Number = float | np.ndarray
 
@@ -118,20 +124,20 @@ def compose(u: Jet, f0, f1, f2, f3) -> Jet:
     return Jet(
         f0,
         f1 * u.d1,
-        f2 * u.d1**2 + f1 * u.d2,
-        f3 * u.d1**3 + 3.0 * f2 * u.d1 * u.d2 + f1 * u.d3,
+        f2 * (u.d1 * u.d1) + f1 * u.d2,
+        f3 * (u.d1 * u.d1 * u.d1) + 3.0 * f2 * u.d1 * u.d2 + f1 * u.d3,
     )
 
 
 def sin(u) -> Jet:
     u = as_jet(u)
-    s, c = np.sin(u.d0), np.cos(u.d0)
+    s, c = pm.sin(u.d0), pm.cos(u.d0)
     return compose(u, s, c, -s, -c)
 
 
 def cos(u) -> Jet:
     u = as_jet(u)
-    s, c = np.sin(u.d0), np.cos(u.d0)
+    s, c = pm.sin(u.d0), pm.cos(u.d0)
     return compose(u, c, -s, -c, s)
 
 
@@ -151,7 +157,7 @@ def exp(u) -> Jet:
 def log(u) -> Jet:
     u = as_jet(u)
     inv = 1.0 / u.d0
-    return compose(u, np.log(u.d0), inv, -inv * inv, 2.0 * inv**3)
+    return compose(u, np.log(u.d0), inv, -inv * inv, 2.0 * inv * inv * inv)
 
 
 def sqrt(u) -> Jet:
@@ -184,14 +190,15 @@ def arctan(u) -> Jet:
     u = as_jet(u)
     x = u.d0
     q = 1.0 / (1.0 + x * x)
-    return compose(u, np.arctan(x), q, -2.0 * x * q * q, (6.0 * x * x - 2.0) * q**3)
+    return compose(u, pm.arctan(x), q, -2.0 * x * q * q, (6.0 * x * x - 2.0) * q * q * q)
 
 
 def arcsin(u) -> Jet:
     u = as_jet(u)
     x = u.d0
     g = 1.0 / np.sqrt(1.0 - x * x)  # (1 - x^2)^(-1/2)
-    return compose(u, np.arcsin(x), g, x * g**3, (1.0 + 2.0 * x * x) * g**5)
+    g3 = g * g * g
+    return compose(u, np.arcsin(x), g, x * g3, (1.0 + 2.0 * x * x) * g3 * g * g)
 
 
 def arccos(u) -> Jet:
@@ -203,7 +210,8 @@ def arccos(u) -> Jet:
 def reciprocal(u) -> Jet:
     u = as_jet(u)
     inv = 1.0 / u.d0
-    return compose(u, inv, -inv * inv, 2.0 * inv**3, -6.0 * inv**4)
+    inv2 = inv * inv
+    return compose(u, inv, -inv2, 2.0 * inv2 * inv, -6.0 * inv2 * inv2)
 
 
 def power(u, c: float) -> Jet:

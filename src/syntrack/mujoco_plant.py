@@ -204,7 +204,10 @@ class _Reader:
         c, s = math.cos(self.theta), math.sin(self.theta)
         v = d.qvel[0] * c + d.qvel[1] * s
         self.mujoco.mju_quat2Mat(self.xmat, d.qpos[3:7])
-        omega = float(self.xmat[6:9] @ d.qvel[3:6])  # world z of the body angular velocity
+        # world z of the body angular velocity, summed in this order (a BLAS dot product's
+        # order and rounding depend on the CPU)
+        m, w_body = self.xmat, d.qvel
+        omega = float(m[6] * w_body[3] + m[7] * w_body[4] + m[8] * w_body[5])
         return (float(d.qpos[0]), float(d.qpos[1]), self.theta, float(v), omega,
                 float(d.qpos[7]), float(d.qpos[8]), float(d.qvel[6]), float(d.qvel[7]))
 

@@ -70,22 +70,24 @@ class RobotParams:
         """I = I_c + m_c d^2 + 2 m_w l^2 + 2 I_m [kg m^2]."""
         return (
             self.chassis_inertia_kgm2
-            + self.chassis_mass_kg * self.com_offset_m**2
-            + 2.0 * self.wheel_mass_kg * self.half_track_m**2
+            + self.chassis_mass_kg * self.com_offset_m * self.com_offset_m
+            + 2.0 * self.wheel_mass_kg * self.half_track_m * self.half_track_m
             + 2.0 * self.wheel_diameter_inertia_kgm2
         )
 
     @property
     def linear_inertia_kg(self) -> float:
         """M_v = m + 2 I_w / R^2 [kg]: the v channel's effective mass in eq. (9)."""
-        return self.mass_kg + 2.0 * self.wheel_inertia_kgm2 / self.wheel_radius_m**2
+        radius_m = self.wheel_radius_m
+        return self.mass_kg + 2.0 * self.wheel_inertia_kgm2 / (radius_m * radius_m)
 
     @property
     def angular_inertia_kgm2(self) -> float:
         """M_w = I + 2 l^2 I_w / R^2 [kg m^2]: the w channel's effective inertia in eq. (9)."""
         return (
             self.total_inertia_kgm2
-            + 2.0 * self.half_track_m**2 * self.wheel_inertia_kgm2 / self.wheel_radius_m**2
+            + 2.0 * self.half_track_m * self.half_track_m * self.wheel_inertia_kgm2
+            / (self.wheel_radius_m * self.wheel_radius_m)
         )
 
     def pack(self) -> np.ndarray:

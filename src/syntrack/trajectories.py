@@ -19,13 +19,13 @@ rest), so that nothing is NaN or infinite:
 from __future__ import annotations
 
 import functools
-import math
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from syntrack import portable_math as pm
 from syntrack.constraints import FINITE, POSITIVE, check_fields, ruled, ruled_each
 from syntrack.errors import UserError
 from syntrack.expressions import compile_formula
@@ -76,20 +76,20 @@ def unicycle_reference(t_s: np.ndarray, px: Jet, py: Jet,
     px, py = _as_array_jet(px, n), _as_array_jet(py, n)
     x1, y1, x2, y2, x3, y3 = px.d1, py.d1, px.d2, py.d2, px.d3, py.d3
     with np.errstate(all="ignore"):
-        v = np.hypot(x1, y1)
+        v = pm.hypot(x1, y1)
         moving = v > SPEED_EPS_M_S
-        acc = np.hypot(x2, y2)
+        acc = pm.hypot(x2, y2)
         accelerating = ~moving & (acc > SPEED_EPS_M_S)
-        jerking = ~moving & ~accelerating & (np.hypot(x3, y3) > 0.0)
+        jerking = ~moving & ~accelerating & (pm.hypot(x3, y3) > 0.0)
         v2 = v * v
         cross12 = x1 * y2 - y1 * x2
         dot12 = x1 * x2 + y1 * y2
         # Within rounding before a stop, p' = -p'' (t_stop - t): still moving along -p''.
         stopping = np.where(dot12 < 0.0, -1.0, 1.0)
         theta = np.where(
-            moving, np.arctan2(y1, x1),
-            np.where(accelerating, np.arctan2(stopping * y2, stopping * x2),
-                     np.arctan2(y3, x3)),
+            moving, pm.arctan2(y1, x1),
+            np.where(accelerating, pm.arctan2(stopping * y2, stopping * x2),
+                     pm.arctan2(y3, x3)),
         )
         omega = np.where(
             moving, cross12 / v2,
@@ -229,9 +229,8 @@ class Line(Reference):
 
     def position(self, t):
         s = self.speed_m_s * t
-        return self.start_x_m + math.cos(self.heading_rad) * s, self.start_y_m + math.sin(
-            self.heading_rad
-        ) * s
+        return (self.start_x_m + float(pm.cos(self.heading_rad)) * s,
+                self.start_y_m + float(pm.sin(self.heading_rad)) * s)
 
     def to_dict(self):
         return {"kind": self.kind, "speed_m_s": self.speed_m_s, "heading_rad": self.heading_rad,
