@@ -1,0 +1,69 @@
+"""The two 32-bit words of a float64, as fdlibm reads and writes them (exact bit moves).
+
+fdlibm's kernels branch on the high word of x (sign, exponent and the top 20 bits of the
+mantissa) and build doubles from words, e.g. 2**k by its exponent field or a number whose low
+word is cleared (its top 21 mantissa bits, so that products of two such are exact). These
+intrinsics are LLVM bitcasts and integer ops: no rounding, the same on every CPU.
+
+`high_word(x)`: bits 63..32 of x as a signed integer (negative iff x's sign bit is set), like
+fdlibm's `int hx = __HI(x)`. `low_word(x)`: bits 31..0, in [0, 2**32). `from_words(hi, lo)`:
+the double whose words are the low 32 bits of hi and of lo. `clear_low_word(x)`: x with its
+low word zeroed (fdlibm's `SET_LOW_WORD(x, 0)`). Usable from compiled code only.
+"""
+
+from __future__ import annotations
+
+from llvmlite import ir
+from numba import njit, types
+from numba.extending import intrinsic
+
+_I64 = ir.IntType(64)
+_WORD_MASK = ir.Constant(_I64, 0xFFFFFFFF)
+
+
+def _as_float64(context, builder, value, type_):
+    return context.cast(builder, value, type_, types.float64)
+
+
+@intrinsic
+def high_word(typingctx, x):
+    if not isinstance(x, (types.Float, types.Integer)):
+        return None
+
+    def codegen(context, builder, signature, args):
+        bits = builder.bitcast(_as_float64(context, builder, args[0], signature.args[0]), _I64)
+        return builder.ashr(bits, ir.Constant(_I64, 32))
+
+    return types.int64(x), codegen
+
+
+@intrinsic
+def low_word(typingctx, x):
+    if not isinstance(x, (types.Float, types.Integer)):
+        return None
+
+    def codegen(context, builder, signature, args):
+        bits = builder.bitcast(_as_float64(context, builder, args[0], signature.args[0]), _I64)
+        return builder.and_(bits, _WORD_MASK)
+
+    return types.int64(x), codegen
+
+
+@intrinsic
+def from_words(typingctx, hi, lo):
+    if not (isinstance(hi, types.Integer) and isinstance(lo, types.Integer)):
+        return None
+
+    def codegen(context, builder, signature, args):
+        hi64 = context.cast(builder, args[0], signature.args[0], types.int64)
+        lo64 = context.cast(builder, args[1], signature.args[1], types.int64)
+        bits = builder.or_(builder.shl(builder.and_(hi64, _WORD_MASK), ir.Constant(_I64, 32)),
+                           builder.and_(lo64, _WORD_MASK))
+        return builder.bitcast(bits, ir.DoubleType())
+
+    return types.float64(hi, lo), codegen
+
+
+@njit(cache=True, inline="always")
+def clear_low_word(x):
+    return from_words(high_word(x), 0)
