@@ -9,7 +9,14 @@ kernels chosen by CPU) and glibc's libm (an FMA or an SSE2 build chosen by CPU) 
 The algorithms and coefficients are fdlibm's (Sun Microsystems, 1993: "Developed at SunPro, a
 Sun Microsystems, Inc. business. Permission to use, copy, modify, and distribute this software
 is freely granted, provided that this notice is preserved."); their error is below 1 ulp,
-measured against mpmath in tests/test_fdlibm.py. sin and cos are `poly_trig.sincos_poly`.
+measured against mpmath in tests/test_fdlibm.py. sin and cos are `poly_trig.sincos_poly`;
+exp, log, pow and the hyperbolic functions are in `fdlibm_exp`.
+
+tan reduces x by pi/2 with fdlibm's __rem_pio2 medium case (up to three parts of pi/2, taken
+as the cancellation needs), exact to 1 ulp for |x| <= TAN_EXACT_RANGE_RAD = 2**20 pi/2
+(about 1.6e6 rad). Beyond it (where fdlibm uses Payne-Hanek) the same three-part reduction is
+used as is: deterministic, but its error grows like |x| 2**-53 (absolute, before tan's
+amplification), the rounding of x itself.
 """
 
 from __future__ import annotations
@@ -17,6 +24,8 @@ from __future__ import annotations
 import math
 
 from numba import njit
+
+from syntrack.fdlibm_bits import clear_low_word, high_word, low_word
 
 _ATAN_HI = (4.63647609000806093515e-01, 7.85398163397448278999e-01,
             9.82793723247329054082e-01, 1.57079632679489655800e+00)  # atan(0.5, 1, 1.5, inf)
@@ -120,3 +129,180 @@ def hypot(x, y):
         ax, ay = ax * _SCALE_UP, ay * _SCALE_UP
         return math.sqrt(ax * ax + ay * ay) * _SCALE_DOWN
     return math.sqrt(ax * ax + ay * ay)
+
+
+_INV_PIO2 = 6.36619772367581382433e-01
+_PIO2_1, _PIO2_1T = 1.57079632673412561417e+00, 6.07710050650619224932e-11  # 33 bits, the rest
+_PIO2_2, _PIO2_2T = 6.07710050630396597660e-11, 2.02226624879595063154e-21
+_PIO2_3, _PIO2_3T = 2.02226624871116645580e-21, 8.47842766036889956997e-32
+TAN_EXACT_RANGE_RAD = 2.0**20 * math.pi / 2
+
+
+@njit(cache=True, error_model="numpy")
+def _rem_pio2(x):
+    """(odd, y0, y1): x = n pi/2 + y0 + y1 with |y0 + y1| <= pi/4 (y1 the tail), odd = n is
+    odd (fdlibm e_rem_pio2.c's small and medium cases; x finite)."""
+    hx = high_word(x)
+    ix = hx & 0x7FFFFFFF
+    if ix <= 0x3FE921FB:  # |x| <= pi/4
+        return False, x, 0.0
+    if ix < 0x4002D97C:  # |x| < 3 pi/4: n = +-1
+        sign = -1.0 if hx < 0 else 1.0
+        z = x - sign * _PIO2_1
+        if ix != 0x3FF921FB:  # 33 + 53 bits of pi/2 are enough
+            y0 = z - sign * _PIO2_1T
+            return True, y0, (z - y0) - sign * _PIO2_1T
+        z -= sign * _PIO2_2  # near pi/2: 33 + 33 + 53 bits
+        y0 = z - sign * _PIO2_2T
+        return True, y0, (z - y0) - sign * _PIO2_2T
+    t = abs(x)
+    fn = math.floor(t * _INV_PIO2 + 0.5)  # fdlibm's (int)(t * invpio2 + half) for t >= 0
+    r = t - fn * _PIO2_1
+    w = fn * _PIO2_1T
+    y0 = r - w
+    j = ix >> 20
+    if j - ((high_word(y0) >> 20) & 0x7FF) > 16:  # cancellation: a second part of pi/2
+        t = r
+        w = fn * _PIO2_2
+        r = t - w
+        w = fn * _PIO2_2T - ((t - r) - w)
+        y0 = r - w
+        if j - ((high_word(y0) >> 20) & 0x7FF) > 49:  # and a third
+            t = r
+            w = fn * _PIO2_3
+            r = t - w
+            w = fn * _PIO2_3T - ((t - r) - w)
+            y0 = r - w
+    y1 = (r - y0) - w
+    odd = fn - 2.0 * math.floor(0.5 * fn) != 0.0  # exact for any double fn
+    if hx < 0:
+        return odd, -y0, -y1
+    return odd, y0, y1
+
+
+_T = (3.33333333333334091986e-01, 1.33333333333201242699e-01, 5.39682539762260521377e-02,
+      2.18694882948595424599e-02, 8.86323982359930005737e-03, 3.59207910759131235356e-03,
+      1.45620945432529025516e-03, 5.88041240820264096874e-04, 2.46463134818469906812e-04,
+      7.81794442939557092300e-05, 7.14072491382608190305e-05, -1.85586374855275456654e-05,
+      2.59073051863633712884e-05)
+
+
+@njit(cache=True, error_model="numpy")
+def _minus_reciprocal(w, x, r):
+    """-1 / w for w = x + r, to within an ulp (fdlibm: -1 / (x + r) alone may err by 2)."""
+    z = clear_low_word(w)
+    v = r - (z - x)  # z + v = x + r
+    a = -1.0 / w
+    t = clear_low_word(a)
+    s = 1.0 + t * z
+    return t + a * (s + t * v)
+
+
+@njit(cache=True, error_model="numpy")
+def _kernel_tan(x, y, odd):
+    """tan(x + y) (odd False) or -1 / tan(x + y) (odd True) for |x + y| <= pi/4, y the tail
+    of x (fdlibm k_tan.c, 2004, with FreeBSD's careful -1 / (x + y) for tiny x)."""
+    hx = high_word(x)
+    ix = hx & 0x7FFFFFFF
+    if ix < 0x3E300000:  # |x| < 2**-28
+        if not odd:
+            return x
+        if x == 0.0 and y == 0.0:
+            return 1.0 / abs(x)  # +inf: cot(+-0) at a pole reached from either side
+        return _minus_reciprocal(x + y, x, y)
+    big = ix >= 0x3FE59428  # |x| >= 0.6744: tan(pi/4 - x') = (1 - tan x') / (1 + tan x')
+    if big:
+        if hx < 0:
+            x, y = -x, -y
+        x = (_PI_O_4 - x) + (_ATAN_LO[1] - y)  # _ATAN_LO[1] = pi/4 - _PI_O_4
+        y = 0.0
+    z = x * x
+    w = z * z
+    r = _T[1] + w * (_T[3] + w * (_T[5] + w * (_T[7] + w * (_T[9] + w * _T[11]))))
+    v = z * (_T[2] + w * (_T[4] + w * (_T[6] + w * (_T[8] + w * (_T[10] + w * _T[12])))))
+    s = z * x
+    r = y + z * (s * (r + v) + y)
+    r += _T[0] * s
+    w = x + r
+    if big:
+        v = -1.0 if odd else 1.0
+        sign = -1.0 if hx < 0 else 1.0
+        return sign * (v - 2.0 * (x - (w * w / (w + v) - r)))
+    if not odd:
+        return w
+    return _minus_reciprocal(w, x, r)
+
+
+@njit(cache=True, error_model="numpy")
+def tan(x):
+    """tan x [x in rad] (fdlibm s_tan.c); +-0 gives +-0, +-inf and nan give nan. See the
+    module docstring for the error beyond TAN_EXACT_RANGE_RAD."""
+    if x != x or math.isinf(x):
+        return x - x
+    odd, y0, y1 = _rem_pio2(x)
+    return _kernel_tan(y0, y1, odd)
+
+
+_PIO2_LO = _ATAN_LO[3]  # pi/2 - _PI_O_2
+_PS0, _PS1 = 1.66666666666666657415e-01, -3.25565818622400915405e-01
+_PS2, _PS3 = 2.01212532134862925881e-01, -4.00555345006794114027e-02
+_PS4, _PS5 = 7.91534994289814532176e-04, 3.47933107596021167570e-05
+_QS1, _QS2 = -2.40339491173441421878e+00, 2.02094576023350569471e+00
+_QS3, _QS4 = -6.88283971605453293030e-01, 7.70381505559019352791e-02
+
+
+@njit(cache=True, error_model="numpy")
+def _asin_ratio(t):
+    """R(t) of asin x = x + x t R(t), t = x^2 (fdlibm's rational fit, |x| <= 0.5)."""
+    p = t * (_PS0 + t * (_PS1 + t * (_PS2 + t * (_PS3 + t * (_PS4 + t * _PS5)))))
+    q = 1.0 + t * (_QS1 + t * (_QS2 + t * (_QS3 + t * _QS4)))
+    return p / q
+
+
+@njit(cache=True, error_model="numpy")
+def asin(x):
+    """arcsin x [rad] in [-pi/2, pi/2] (fdlibm e_asin.c); |x| > 1 gives nan, +-0 gives +-0."""
+    hx = high_word(x)
+    ix = hx & 0x7FFFFFFF
+    if ix >= 0x3FF00000:  # |x| >= 1
+        if ((ix - 0x3FF00000) | low_word(x)) == 0:
+            return x * _PI_O_2 + x * _PIO2_LO
+        return math.nan if x == x else x + x
+    if ix < 0x3FE00000:  # |x| < 0.5
+        if ix < 0x3E400000:  # |x| < 2**-27
+            return x
+        return x + x * _asin_ratio(x * x)
+    t = (1.0 - abs(x)) * 0.5  # asin |x| = pi/2 - 2 asin sqrt((1 - |x|) / 2)
+    w = _asin_ratio(t)
+    s = math.sqrt(t)
+    if ix >= 0x3FEF3333:  # |x| > 0.975
+        t = _PI_O_2 - (2.0 * (s + s * w) - _PIO2_LO)
+    else:
+        f = clear_low_word(s)
+        c = (t - f * f) / (s + f)  # f + c = sqrt(t) to twice the precision
+        t = _PI_O_4 - ((2.0 * s * w - (_PIO2_LO - 2.0 * c)) - (_PI_O_4 - 2.0 * f))
+    return t if hx > 0 else -t
+
+
+@njit(cache=True, error_model="numpy")
+def acos(x):
+    """arccos x [rad] in [0, pi] (fdlibm e_acos.c); |x| > 1 gives nan."""
+    hx = high_word(x)
+    ix = hx & 0x7FFFFFFF
+    if ix >= 0x3FF00000:  # |x| >= 1
+        if ((ix - 0x3FF00000) | low_word(x)) == 0:
+            return 0.0 if hx > 0 else _PI + 2.0 * _PIO2_LO
+        return math.nan if x == x else x + x
+    if ix < 0x3FE00000:  # |x| < 0.5
+        if ix <= 0x3C600000:  # |x| < 2**-57
+            return _PI_O_2 + _PIO2_LO
+        return _PI_O_2 - (x - (_PIO2_LO - x * _asin_ratio(x * x)))
+    if hx < 0:  # acos x = pi - 2 asin sqrt((1 + x) / 2)
+        z = (1.0 + x) * 0.5
+        s = math.sqrt(z)
+        return _PI - 2.0 * (s + (_asin_ratio(z) * s - _PIO2_LO))
+    z = (1.0 - x) * 0.5  # acos x = 2 asin sqrt((1 - x) / 2)
+    s = math.sqrt(z)
+    df = clear_low_word(s)
+    c = (z - df * df) / (s + df)
+    return 2.0 * (df + (_asin_ratio(z) * s + c))
