@@ -26,9 +26,10 @@ _KERNELS = {
     "tan": fdlibm.tan, "asin": fdlibm.asin, "acos": fdlibm.acos,
     "atan": fdlibm.atan, "atan2": fdlibm.atan2, "hypot": fdlibm.hypot,
 }
-# the most ulps each may be off: fdlibm's sinh, cosh and tanh combine expm1 or exp (each
-# within 1 ulp) with a few roundings more
-_ULP_BOUND = {"sinh": 1.5, "cosh": 1.5, "tanh": 2.0}
+# the most ulps each may be off where it is not 1: these round a few times more around a
+# kernel within 1 ulp (atan2: the quotient y / x; hypot: the squares and their sum; sinh,
+# cosh, tanh: expm1 or exp, whose error tanh's -t / (t + 2) amplifies up to 1.75 times)
+_ULP_BOUND = {"atan2": 2.0, "hypot": 1.5, "sinh": 2.0, "cosh": 2.0, "tanh": 2.5}
 
 
 def _signs(rng, n):
@@ -61,10 +62,11 @@ def _arguments(name, rng):
     if name == "pow":
         x = np.concatenate([_log_uniform(rng, 1e-5, 1e5, 1200, signed=False),
                             -_log_uniform(rng, 1e-2, 1e2, 600, signed=False),
-                            1.0 + rng.uniform(-1e-9, 1e-9, 300)])
+                            1.0 + rng.uniform(-1e-9, 1e-9, 300),
+                            _log_uniform(rng, 5e-324, 1e-300, 100, signed=False)])  # subnormal
         y = np.concatenate([rng.uniform(-60.0, 60.0, 1200),
                             rng.integers(-100, 100, 600).astype(float),
-                            rng.uniform(-3e11, 3e11, 300)])
+                            rng.uniform(-3e11, 3e11, 300), rng.uniform(0.01, 1.0, 100)])
         keep = np.abs(y * np.log2(np.abs(x))) < 1020.0  # results within the double range
         return x[keep], y[keep]
     if name in ("sinh", "cosh", "tanh"):
@@ -186,7 +188,8 @@ def _hash_inputs():
     """A fixed spread of arguments: log-uniform magnitudes of both signs and special values."""
     rng = np.random.default_rng(2024)
     base = np.concatenate([_log_uniform(rng, 1e-12, 1e3, 400), rng.uniform(-1.0, 1.0, 200),
-                           [0.0, -0.0, INF, -INF, NAN, 5e-324, 1.0, -1.0, 22.0, 709.0]])
+                           [0.0, -0.0, INF, -INF, NAN, 5e-324, 1.0, -1.0, 22.0, 709.0],
+                           [1e7, -3.3e9, 1e300, -1.7976931348623157e308]])  # tan's fallback
     return base, np.roll(base, 7)
 
 

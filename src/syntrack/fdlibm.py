@@ -8,15 +8,16 @@ kernels chosen by CPU) and glibc's libm (an FMA or an SSE2 build chosen by CPU) 
 
 The algorithms and coefficients are fdlibm's (Sun Microsystems, 1993: "Developed at SunPro, a
 Sun Microsystems, Inc. business. Permission to use, copy, modify, and distribute this software
-is freely granted, provided that this notice is preserved."); their error is below 1 ulp,
-measured against mpmath in tests/test_fdlibm.py. sin and cos are `poly_trig.sincos_poly`;
+is freely granted, provided that this notice is preserved."); their error is within 1 ulp
+(atan2 and hypot: within 2 and 1.5, the rounding of y / x or of the squares on top), measured
+against mpmath in tests/test_fdlibm.py. sin and cos are `poly_trig.sincos_poly`;
 exp, log, pow and the hyperbolic functions are in `fdlibm_exp`.
 
 tan reduces x by pi/2 with fdlibm's __rem_pio2 medium case (up to three parts of pi/2, taken
 as the cancellation needs), exact to 1 ulp for |x| <= TAN_EXACT_RANGE_RAD = 2**20 pi/2
 (about 1.6e6 rad). Beyond it (where fdlibm uses Payne-Hanek) the same three-part reduction is
-used as is: deterministic, but its error grows like |x| 2**-53 (absolute, before tan's
-amplification), the rounding of x itself.
+used as is: deterministic, but the reduced argument's error grows like |x| 2**-53 (absolute),
+the rounding of x itself, which makes tan meaningless by |x| ~ 1e16.
 """
 
 from __future__ import annotations
@@ -115,7 +116,7 @@ _SCALE_DOWN = 2.0**-600
 @njit(cache=True, error_model="numpy")
 def hypot(x, y):
     """sqrt(x^2 + y^2) without overflow or underflow: the squares are summed at a scale, a
-    power of two (exact), at which they cannot overflow or vanish; within 1 ulp."""
+    power of two (exact), at which they cannot overflow or vanish; within 1.5 ulp."""
     ax, ay = abs(x), abs(y)
     if math.isinf(ax) or math.isinf(ay):
         return math.inf

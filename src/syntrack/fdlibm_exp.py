@@ -7,8 +7,9 @@ Scalar float64 kernels, compiled by numba without fast-math, so the same bits on
 `fdlibm`'s docstring for why). C99's special values: nan in gives nan (pow(1, nan) and
 pow(nan, 0) give 1), a domain error (log of a negative, pow of a negative to a non-integer)
 gives nan, log(+-0) = -inf, overflow gives +-inf, underflow gives +-0 or a subnormal; each
-function keeps the sign of a zero it returns unchanged (sinh, tanh). Measured error against
-mpmath: tests/test_fdlibm.py.
+function keeps the sign of a zero it returns unchanged (sinh, tanh). Error: exp, log and pow
+within 1 ulp; sinh and cosh within 2, tanh within 2.5 (expm1 or exp, within 1, rounded a few
+times more); measured against mpmath in tests/test_fdlibm.py.
 """
 
 from __future__ import annotations
