@@ -137,6 +137,17 @@ _PIO2_1, _PIO2_1T = 1.57079632673412561417e+00, 6.07710050650619224932e-11  # 33
 _PIO2_2, _PIO2_2T = 6.07710050630396597660e-11, 2.02226624879595063154e-21
 _PIO2_3, _PIO2_3T = 2.02226624871116645580e-21, 8.47842766036889956997e-32
 TAN_EXACT_RANGE_RAD = 2.0**20 * math.pi / 2
+_TWO52 = 2.0**52
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _floor_nonnegative(v):
+    """floor v for v >= 0, as a double (numba's math.floor converts to int64, which
+    overflows past 2**63)."""
+    if not v < _TWO52:  # already an integer
+        return v
+    r = (v + _TWO52) - _TWO52  # v rounded to an integer, exactly
+    return r - 1.0 if r > v else r
 
 
 @njit(cache=True, error_model="numpy")
@@ -157,7 +168,7 @@ def _rem_pio2(x):
         y0 = z - sign * _PIO2_2T
         return True, y0, (z - y0) - sign * _PIO2_2T
     t = abs(x)
-    fn = math.floor(t * _INV_PIO2 + 0.5)  # fdlibm's (int)(t * invpio2 + half) for t >= 0
+    fn = _floor_nonnegative(t * _INV_PIO2 + 0.5)  # fdlibm's (int)(t * invpio2 + half)
     r = t - fn * _PIO2_1
     w = fn * _PIO2_1T
     y0 = r - w
@@ -175,7 +186,7 @@ def _rem_pio2(x):
             w = fn * _PIO2_3T - ((t - r) - w)
             y0 = r - w
     y1 = (r - y0) - w
-    odd = fn - 2.0 * math.floor(0.5 * fn) != 0.0  # exact for any double fn
+    odd = fn - 2.0 * _floor_nonnegative(0.5 * fn) != 0.0  # exact for any double fn
     if hx < 0:
         return odd, -y0, -y1
     return odd, y0, y1
