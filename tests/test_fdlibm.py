@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 
 from syntrack import fdlibm, fdlibm_exp
+from syntrack.fdlibm_rem_pio2 import MEDIUM_RANGE_RAD
 
 INF, NAN = math.inf, math.nan
 _KERNELS = {
@@ -76,8 +77,11 @@ def _arguments(name, rng):
     if name == "tan":
         k = np.arange(1.0, 400.0)
         return (np.concatenate([rng.uniform(-10.0, 10.0, 1000),
-                                _log_uniform(rng, 1e-12, fdlibm.TAN_EXACT_RANGE_RAD, 1500),
-                                _around(k * (math.pi / 2)), _around([0.6744, math.pi / 4])]),)
+                                _log_uniform(rng, 1e-12, MEDIUM_RANGE_RAD, 1500),
+                                _log_uniform(rng, MEDIUM_RANGE_RAD, 1.7e308, 1000),
+                                _around(k * (math.pi / 2)), _around([0.6744, math.pi / 4]),
+                                _around([MEDIUM_RANGE_RAD]), [1.7976931348623157e308],
+                                [6381956970095103.0 * 2.0**797]]),)  # tan's hardest reduction
     if name in ("asin", "acos"):
         return (np.concatenate([rng.uniform(-1.0, 1.0, 1500), _log_uniform(rng, 1e-20, 1.0, 800),
                                 (1.0 - _log_uniform(rng, 1e-16, 0.5, 700, signed=False))
@@ -102,6 +106,9 @@ def _exact(name, *args):
 def _ulps(got, exact):
     """|got - exact| in units of the last place of exact rounded to a double."""
     nearest = float(exact)
+    assert not math.isnan(nearest), (got, exact)
+    if math.isinf(nearest):  # the exact value rounds to an overflow
+        return 0.0 if got == nearest else INF
     spacing = math.ulp(nearest) if abs(nearest) >= 2.2250738585072014e-308 else 5e-324
     return float(abs(mpmath.mpf(got) - exact) / spacing)
 
@@ -189,7 +196,7 @@ def _hash_inputs():
     rng = np.random.default_rng(2024)
     base = np.concatenate([_log_uniform(rng, 1e-12, 1e3, 400), rng.uniform(-1.0, 1.0, 200),
                            [0.0, -0.0, INF, -INF, NAN, 5e-324, 1.0, -1.0, 22.0, 709.0],
-                           [1e7, -3.3e9, 1e300, -1.7976931348623157e308]])  # tan's fallback
+                           [1e7, -3.3e9, 1e300, -1.7976931348623157e308]])  # Payne-Hanek
     return base, np.roll(base, 7)
 
 

@@ -13,11 +13,8 @@ is freely granted, provided that this notice is preserved."); their error is wit
 against mpmath in tests/test_fdlibm.py. sin and cos are `poly_trig.sincos_poly`;
 exp, log, pow and the hyperbolic functions are in `fdlibm_exp`.
 
-tan reduces x by pi/2 with fdlibm's __rem_pio2 medium case (up to three parts of pi/2, taken
-as the cancellation needs), exact to 1 ulp for |x| <= TAN_EXACT_RANGE_RAD = 2**20 pi/2
-(about 1.6e6 rad). Beyond it (where fdlibm uses Payne-Hanek) the same three-part reduction is
-used as is: deterministic, but the reduced argument's error grows like |x| 2**-53 (absolute),
-the rounding of x itself, which makes tan meaningless by |x| ~ 1e16.
+tan reduces x by pi/2 with `fdlibm_rem_pio2.rem_pio2` (fdlibm's, Payne-Hanek for large |x|),
+so it is within 1 ulp for every finite x.
 """
 
 from __future__ import annotations
@@ -27,6 +24,7 @@ import math
 from numba import njit
 
 from syntrack.fdlibm_bits import clear_low_word, high_word, low_word
+from syntrack.fdlibm_rem_pio2 import rem_pio2
 
 _ATAN_HI = (4.63647609000806093515e-01, 7.85398163397448278999e-01,
             9.82793723247329054082e-01, 1.57079632679489655800e+00)  # atan(0.5, 1, 1.5, inf)
@@ -132,66 +130,6 @@ def hypot(x, y):
     return math.sqrt(ax * ax + ay * ay)
 
 
-_INV_PIO2 = 6.36619772367581382433e-01
-_PIO2_1, _PIO2_1T = 1.57079632673412561417e+00, 6.07710050650619224932e-11  # 33 bits, the rest
-_PIO2_2, _PIO2_2T = 6.07710050630396597660e-11, 2.02226624879595063154e-21
-_PIO2_3, _PIO2_3T = 2.02226624871116645580e-21, 8.47842766036889956997e-32
-TAN_EXACT_RANGE_RAD = 2.0**20 * math.pi / 2
-_TWO52 = 2.0**52
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _floor_nonnegative(v):
-    """floor v for v >= 0, as a double (numba's math.floor converts to int64, which
-    overflows past 2**63)."""
-    if not v < _TWO52:  # already an integer
-        return v
-    r = (v + _TWO52) - _TWO52  # v rounded to an integer, exactly
-    return r - 1.0 if r > v else r
-
-
-@njit(cache=True, error_model="numpy")
-def _rem_pio2(x):
-    """(odd, y0, y1): x = n pi/2 + y0 + y1 with |y0 + y1| <= pi/4 (y1 the tail), odd = n is
-    odd (fdlibm e_rem_pio2.c's small and medium cases; x finite)."""
-    hx = high_word(x)
-    ix = hx & 0x7FFFFFFF
-    if ix <= 0x3FE921FB:  # |x| <= pi/4
-        return False, x, 0.0
-    if ix < 0x4002D97C:  # |x| < 3 pi/4: n = +-1
-        sign = -1.0 if hx < 0 else 1.0
-        z = x - sign * _PIO2_1
-        if ix != 0x3FF921FB:  # 33 + 53 bits of pi/2 are enough
-            y0 = z - sign * _PIO2_1T
-            return True, y0, (z - y0) - sign * _PIO2_1T
-        z -= sign * _PIO2_2  # near pi/2: 33 + 33 + 53 bits
-        y0 = z - sign * _PIO2_2T
-        return True, y0, (z - y0) - sign * _PIO2_2T
-    t = abs(x)
-    fn = _floor_nonnegative(t * _INV_PIO2 + 0.5)  # fdlibm's (int)(t * invpio2 + half)
-    r = t - fn * _PIO2_1
-    w = fn * _PIO2_1T
-    y0 = r - w
-    j = ix >> 20
-    if j - ((high_word(y0) >> 20) & 0x7FF) > 16:  # cancellation: a second part of pi/2
-        t = r
-        w = fn * _PIO2_2
-        r = t - w
-        w = fn * _PIO2_2T - ((t - r) - w)
-        y0 = r - w
-        if j - ((high_word(y0) >> 20) & 0x7FF) > 49:  # and a third
-            t = r
-            w = fn * _PIO2_3
-            r = t - w
-            w = fn * _PIO2_3T - ((t - r) - w)
-            y0 = r - w
-    y1 = (r - y0) - w
-    odd = fn - 2.0 * _floor_nonnegative(0.5 * fn) != 0.0  # exact for any double fn
-    if hx < 0:
-        return odd, -y0, -y1
-    return odd, y0, y1
-
-
 _T = (3.33333333333334091986e-01, 1.33333333333201242699e-01, 5.39682539762260521377e-02,
       2.18694882948595424599e-02, 8.86323982359930005737e-03, 3.59207910759131235356e-03,
       1.45620945432529025516e-03, 5.88041240820264096874e-04, 2.46463134818469906812e-04,
@@ -247,11 +185,10 @@ def _kernel_tan(x, y, odd):
 
 @njit(cache=True, error_model="numpy")
 def tan(x):
-    """tan x [x in rad] (fdlibm s_tan.c); +-0 gives +-0, +-inf and nan give nan. See the
-    module docstring for the error beyond TAN_EXACT_RANGE_RAD."""
+    """tan x [x in rad] (fdlibm s_tan.c); +-0 gives +-0, +-inf and nan give nan."""
     if x != x or math.isinf(x):
         return x - x
-    odd, y0, y1 = _rem_pio2(x)
+    odd, y0, y1 = rem_pio2(x)
     return _kernel_tan(y0, y1, odd)
 
 
