@@ -58,9 +58,11 @@ def dispatched_calls(monkeypatch):
     return calls
 
 
-EXPRESSION = ExpressionReference(
-    x="a * sin(w * t) + cos(t) * atan(t / 9) + abs(sin(t)) + sqrt(t + 1)",
-    y="a * sin(w * t) * cos(w * t) + t ** 3 / 1000",
+EXPRESSION = ExpressionReference(  # every function of the expression language
+    x="a * sin(w * t) + cos(t) * atan(t / 9) + abs(sin(t)) + sqrt(t + 1) + tan(t / 200)"
+      " + exp(-t / 50) + log(t + 2) + (t + 1) ** 1.5 + 2 ** (t / 100)",
+    y="a * sin(w * t) * cos(w * t) + t ** 3 / 1000 + sinh(t / 100) + cosh(t / 100)"
+      " + tanh(t - 50) + asin(t / 200) + acos(t / 300)",
     constants={"a": 10.0, "w": 0.2})
 REFERENCES = [Square(), FigureEight(), Circle(), Line(speed_m_s=0.5, heading_rad=0.3),
               EXPRESSION, FunctionReference(lambda t: (3.0 * np.sin(0.1 * t), np.cos(t) * t))]
@@ -68,7 +70,7 @@ REFERENCES = [Square(), FigureEight(), Circle(), Line(speed_m_s=0.5, heading_rad
 
 @pytest.mark.parametrize("reference", REFERENCES, ids=lambda r: r.kind)
 def test_references_use_no_cpu_dispatched_numpy_function(reference, dispatched_calls):
-    reference.evaluate(np.arange(0, 20001) * 0.005)
+    reference.evaluate(np.arange(0, 20001) * 0.005)  # 0 .. 100 s
     assert dispatched_calls == []
 
 

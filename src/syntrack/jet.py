@@ -7,8 +7,9 @@ as a formula or a Python function, has exact x', x'', x''' without symbolic alge
 differences. numpy ufuncs (`np.sin(t)`, ...) dispatch here through `__array_ufunc__`.
 
 The elementary functions' values come from `syntrack.portable_math` (the same bits on every
-CPU), never from numpy's ufuncs, and powers are products, never `np.power`: a reference's last
-bits must not depend on the machine (see portable_math's docstring).
+CPU), never from numpy's ufuncs; integer powers are products and the others
+`portable_math.power`, never `np.power`: a reference's last bits must not depend on the machine
+(see portable_math's docstring).
 
 Non-smooth points: `abs` uses the sign of the first non-zero Taylor coefficient, so derivatives
 at a kink are the right-sided ones (the direction the reference is about to move).
@@ -95,7 +96,7 @@ class Jet:
         return power(self, float(exponent))
 
     def __rpow__(self, base):
-        return exp(self * np.log(np.float64(base)))
+        return exp(self * pm.log(np.float64(base)))
 
     def __abs__(self):
         return absolute(self)
@@ -143,21 +144,21 @@ def cos(u) -> Jet:
 
 def tan(u) -> Jet:
     u = as_jet(u)
-    t = np.tan(u.d0)
+    t = pm.tan(u.d0)
     sec2 = 1.0 + t * t
     return compose(u, t, sec2, 2.0 * t * sec2, 2.0 * sec2 * (sec2 + 2.0 * t * t))
 
 
 def exp(u) -> Jet:
     u = as_jet(u)
-    e = np.exp(u.d0)
+    e = pm.exp(u.d0)
     return compose(u, e, e, e, e)
 
 
 def log(u) -> Jet:
     u = as_jet(u)
     inv = 1.0 / u.d0
-    return compose(u, np.log(u.d0), inv, -inv * inv, 2.0 * inv * inv * inv)
+    return compose(u, pm.log(u.d0), inv, -inv * inv, 2.0 * inv * inv * inv)
 
 
 def sqrt(u) -> Jet:
@@ -169,19 +170,19 @@ def sqrt(u) -> Jet:
 
 def sinh(u) -> Jet:
     u = as_jet(u)
-    s, c = np.sinh(u.d0), np.cosh(u.d0)
+    s, c = pm.sinh(u.d0), pm.cosh(u.d0)
     return compose(u, s, c, s, c)
 
 
 def cosh(u) -> Jet:
     u = as_jet(u)
-    s, c = np.sinh(u.d0), np.cosh(u.d0)
+    s, c = pm.sinh(u.d0), pm.cosh(u.d0)
     return compose(u, c, s, c, s)
 
 
 def tanh(u) -> Jet:
     u = as_jet(u)
-    th = np.tanh(u.d0)
+    th = pm.tanh(u.d0)
     g = 1.0 - th * th
     return compose(u, th, g, -2.0 * th * g, g * (6.0 * th * th - 2.0))
 
@@ -198,13 +199,13 @@ def arcsin(u) -> Jet:
     x = u.d0
     g = 1.0 / np.sqrt(1.0 - x * x)  # (1 - x^2)^(-1/2)
     g3 = g * g * g
-    return compose(u, np.arcsin(x), g, x * g3, (1.0 + 2.0 * x * x) * g3 * g * g)
+    return compose(u, pm.arcsin(x), g, x * g3, (1.0 + 2.0 * x * x) * g3 * g * g)
 
 
 def arccos(u) -> Jet:
     u = as_jet(u)
     a = arcsin(u)
-    return Jet(np.arccos(u.d0), -a.d1, -a.d2, -a.d3)
+    return Jet(pm.arccos(u.d0), -a.d1, -a.d2, -a.d3)
 
 
 def reciprocal(u) -> Jet:
@@ -227,10 +228,10 @@ def power(u, c: float) -> Jet:
     x = u.d0
     return compose(
         u,
-        x**c,
-        c * x ** (c - 1.0),
-        c * (c - 1.0) * x ** (c - 2.0),
-        c * (c - 1.0) * (c - 2.0) * x ** (c - 3.0),
+        pm.power(x, c),
+        c * pm.power(x, c - 1.0),
+        c * (c - 1.0) * pm.power(x, c - 2.0),
+        c * (c - 1.0) * (c - 2.0) * pm.power(x, c - 3.0),
     )
 
 
