@@ -126,6 +126,46 @@ def test_bad_input_one_line_exit_2(argv, expected, capsys, tmp_path):
     assert not any(tmp_path.iterdir())  # nothing ran, nothing written
 
 
+IMPLAUSIBLE = [  # (key, value, what the message says)
+    ("robot.mass_kg", "1e308", "robot.mass_kg: outside the plausible range 0.001 .. 1e5 kg, "
+     "got 1e+308"),
+    ("robot.wheel_radius_m", "1e-300", "robot.wheel_radius_m: outside the plausible range "
+     "1e-4 .. 10 m"),
+    ("disturbance.slip.period_s", "1e-300", "disturbance.slip.period_s: outside the plausible "
+     "range 1e-6 .. 1e9 s"),
+    ("dt_s", "1e-300", "dt_s: outside the plausible range 1e-9 .. 1e4 s"),
+]
+
+
+@pytest.mark.parametrize("surface", ["--set", "file"])
+@pytest.mark.parametrize("key,value,expected", IMPLAUSIBLE, ids=[k for k, *_ in IMPLAUSIBLE])
+def test_an_implausible_value_is_refused_in_one_line(surface, key, value, expected, capsys,
+                                                     tmp_path):
+    """A run that would end in exit 3 with a folder left (1e308 kg) is bad input instead."""
+    if surface == "--set":
+        argv = ["run", "paper-eight", "--set", f"{key}={value}"]
+    else:
+        *tables, name = key.split(".")
+        path = tmp_path / "s.toml"
+        path.write_text("".join(f"[{t}]\n" for t in [".".join(tables)] if tables)
+                        + f"{name} = {value}\n")
+        argv = ["run", str(path)]
+    code = main([*argv, "--no-plots", "--out", str(tmp_path / "out")])
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(lines) == 1 and expected in lines[0], lines
+    assert not (tmp_path / "out").exists()
+    assert {p.name for p in tmp_path.iterdir()} <= {"s.toml"}  # no staging folder left
+
+
+def test_an_implausible_sample_is_refused_before_a_study_starts(capsys, tmp_path):
+    code = main(["montecarlo", "paper-eight", "--runs", "4", "--vary",
+                 "robot.mass_kg=uniform:1e6,2e6", "--out", str(tmp_path / "out")])
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(lines) == 1
+    assert "robot.mass_kg: outside the plausible range 0.001 .. 1e5 kg" in lines[0]
+    assert not any(tmp_path.iterdir())
+
+
 def test_bad_input_as_a_process_has_no_traceback(syntrack_cmd, cli_env):
     p = run(syntrack_cmd, "run", str(DATA / "bad-key.toml"), env=cli_env)
     assert p.returncode == 2

@@ -72,7 +72,24 @@ def bad_values(rule) -> list:
             out.append(type(bound)(bound + step) if rule.integer else float(bound + step))
     if rule.gt is not None:
         out.append(rule.gt - 1 if rule.integer else float(rule.gt - 1))
-    return out
+    return out + outside_plausible(rule)
+
+
+def outside_plausible(rule) -> list:
+    """Values just outside a rule's plausible range (that its hard bounds let through), and 1e308
+    where the range has an upper end below it."""
+    if not isinstance(rule, Number) or rule.plausible is None:
+        return []
+    low, high = rule.plausible
+    out = [high * 10, 1e308] if high > 0 else [high - 1]
+    if low > 0:
+        out += [low / 10, 1e-300]
+    elif low < 0:
+        out += [low * 10, -1e308]
+    if rule.integer:
+        out = [int(v) for v in out if abs(v) < 1e300]
+    hard = dataclasses.replace(rule, plausible=None)
+    return [v for v in out if hard.problem(v) is None]
 
 
 def _merge(base: dict, extra: dict) -> dict:
@@ -119,6 +136,55 @@ def test_component_field_refused_alike_by_the_api_and_a_file(component, name, va
     toml = toml_message(_merge(selector, _nested(f"{table}.{name}", value)), tmp_path)
     assert toml == api
     assert api.startswith(f"{table}.{name}: ") and "\n" not in api
+
+
+RANGED = [pytest.param(component, f, id=f"{component.__name__}.{f.name}")
+          for component in COMPONENTS for f in ruled_fields(component)
+          if getattr(f.metadata[RULE], "plausible", None) is not None]
+
+
+def test_the_physical_fields_have_a_plausible_range():
+    names = {(param.values[0], param.values[1].name) for param in RANGED}
+    for field in ("mass_kg", "wheel_radius_m", "half_track_m", "max_wheel_torque_Nm"):
+        assert (RobotParams, field) in names
+    assert {(DCMotor, "resistance_ohm"), (Sensors, "pose_noise_m"), (TorqueNoise, "half_width"),
+            (Slips, "dx_m")} <= names
+
+
+@pytest.mark.parametrize("component, field", RANGED)
+def test_every_ranged_default_lies_inside_its_range(component, field):
+    rule = field.metadata[RULE]
+    low, high = rule.plausible
+    assert low < high and rule.unit
+    assert rule.problem(field.default) is None and rule.holds([field.default]).all()
+    assert rule.holds([low, high]).all()  # the range is inclusive, and inside the hard bounds
+    if not rule.finite:
+        assert rule.problem(math.inf) is None  # inf (no limit) is not a magnitude
+
+
+@pytest.mark.parametrize("component, field", RANGED)
+def test_a_value_outside_the_plausible_range_names_the_range(component, field):
+    rule = field.metadata[RULE]
+    for value in outside_plausible(rule):
+        message = api_message(lambda v=value: component(**{field.name: v}))
+        assert "outside the plausible range" in message and rule.unit in message, message
+        assert not rule.holds([value]).any()
+
+
+def test_the_range_message_for_a_mass():
+    assert api_message(lambda: RobotParams(mass_kg=1e308)) == (
+        "robot.mass_kg: outside the plausible range 0.001 .. 1e5 kg, got 1e+308")
+
+
+@pytest.mark.parametrize("option, value, range_text", [
+    ("duration_s", 1e308, "1e-6 .. 1e9 s"), ("dt_s", 1e-300, "1e-9 .. 1e4 s"),
+    ("recovery_threshold_m", 1e300, "1e-9 .. 1e7 m"), ("steady_from_s", 1e300, "0 .. 1e9 s")])
+def test_run_options_have_plausible_ranges_alike(option, value, range_text, tmp_path):
+    api = api_message(lambda: _run(**{option: value}))
+    assert api.startswith(f"{RUN_OPTIONS[option]}: outside the plausible range {range_text}")
+    raw = _merge({"duration_s": 10.0, "metrics": {"steady_from_s": 0.0}},
+                 _nested(RUN_OPTIONS[option], value))
+    assert toml_message(raw, tmp_path) == api
 
 
 def test_every_component_field_declares_its_rule():

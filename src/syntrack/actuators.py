@@ -33,12 +33,12 @@ class DCMotor:
     9.4 N m and free speed 12.3 rad/s (1.2 m/s) at the wheel.
     """
 
-    resistance_ohm: float = ruled(1.0, POSITIVE)
-    torque_constant_Nm_A: float = ruled(0.0255, POSITIVE)
-    back_emf_V_s_rad: float = ruled(0.0255, POSITIVE)
-    gear_ratio: float = ruled(38.3, POSITIVE)
-    efficiency: float = ruled(0.8, FRACTION)
-    supply_voltage_V: float = ruled(12.0, POSITIVE)
+    resistance_ohm: float = ruled(1.0, POSITIVE.within(1e-4, 1e4, "ohm"))
+    torque_constant_Nm_A: float = ruled(0.0255, POSITIVE.within(1e-5, 100, "N m/A"))
+    back_emf_V_s_rad: float = ruled(0.0255, POSITIVE.within(1e-5, 100, "V s/rad"))
+    gear_ratio: float = ruled(38.3, POSITIVE.within(1e-2, 1e4, "(motor turns per wheel turn)"))
+    efficiency: float = ruled(0.8, FRACTION.within(1e-3, 1, "(of the motor power)"))
+    supply_voltage_V: float = ruled(12.0, POSITIVE.within(1e-2, 1e4, "V"))
 
     def __post_init__(self):
         check_fields(self, "actuator")
@@ -67,7 +67,7 @@ class Actuator:
     """Per-wheel actuation beyond the robot's torque limit: a DC motor and a speed limit."""
 
     motor: DCMotor | None = None
-    max_wheel_speed_rad_s: float = ruled(math.inf, POSITIVE_OR_INF)
+    max_wheel_speed_rad_s: float = ruled(math.inf, POSITIVE_OR_INF.within(1e-3, 1e5, "rad/s"))
 
     def __post_init__(self):
         check_fields(self, "actuator")

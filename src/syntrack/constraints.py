@@ -6,9 +6,12 @@ its `__post_init__` calls `check_fields`, and the scenario schema builds its pyd
 from the same rules (`syntrack.scenario`), so a Python caller and a scenario file get the same
 message for the same bad value: `KEY: should be greater than 0, got -1.0`.
 
-Rules: `Number` (bounds, finite or not, integer or not), `OneOf` (a choice of strings) and
-`Flag` (a bool). A rule's `problem(value)` says what is wrong, or None; `check(key, value)`
-raises the one-line `UserError` and returns the value normalised (float, int, str or bool).
+Rules: `Number` (bounds, finite or not, integer or not, and for a physical quantity its
+plausible range with its unit: `POSITIVE.within(1e-3, 1e5, "kg")`), `OneOf` (a choice of
+strings) and `Flag` (a bool). A rule's `problem(value)` says what is wrong, or None;
+`check(key, value)` raises the one-line `UserError` and returns the value normalised (float,
+int, str or bool). A value outside its plausible range gets
+`robot.mass_kg: outside the plausible range 0.001 .. 1e5 kg, got 1e+308`.
 """
 
 from __future__ import annotations
@@ -29,6 +32,14 @@ EACH = "syntrack.rule_each"  # ... and of the rule on each value of a mapping fi
 
 def _fmt(bound: float) -> str:
     return f"{bound:g}"
+
+
+def _fmt_range(bound: float) -> str:
+    """A range's bound as a person writes it: 0.001, 250, 1e5, 1e-9."""
+    if bound == 0 or 1e-3 <= abs(bound) < 1e4:
+        return f"{bound:g}"
+    mantissa, exponent = f"{bound:.5e}".split("e")
+    return f"{mantissa.rstrip('0').rstrip('.')}e{int(exponent)}"
 
 
 class _Checked:
@@ -53,6 +64,14 @@ class Number(_Checked):
     finite: bool = True
     integer: bool = False
     note: str = ""  # why the bounds are where they are, said with a bound's message
+    # a physical quantity's plausible (low, high), inclusive, in `unit`: a finite value outside
+    # it is a mistake (1e308 kg), refused with the range in the message; inf keeps `finite`
+    plausible: tuple[float, float] | None = None
+    unit: str = ""
+
+    def within(self, low: float, high: float, unit: str) -> Number:
+        """This rule with a plausible range [low, high] in `unit`."""
+        return dataclasses.replace(self, plausible=(float(low), float(high)), unit=unit)
 
     def holds(self, values) -> np.ndarray:
         """Elementwise: whether each of an array of floats keeps the rule (types not checked)."""
@@ -66,6 +85,9 @@ class Number(_Checked):
             ok &= x <= self.le
         if self.integer:
             ok &= x == np.round(x)
+        if self.plausible is not None:
+            low, high = self.plausible
+            ok &= ~np.isfinite(x) | ((x >= low) & (x <= high))
         return ok
 
     def problem(self, value: Any) -> str | None:
@@ -87,6 +109,12 @@ class Number(_Checked):
             return f"should be greater than or equal to {_fmt(self.ge)}{note}, got {value!r}"
         if self.le is not None and not x <= self.le:
             return f"should be less than or equal to {_fmt(self.le)}{note}, got {value!r}"
+        if self.plausible is not None and math.isfinite(x):
+            low, high = self.plausible
+            if not low <= x <= high:
+                unit = f" {self.unit}" if self.unit else ""
+                return (f"outside the plausible range {_fmt_range(low)} .. {_fmt_range(high)}"
+                        f"{unit}{note}, got {value!r}")
         return None
 
     def normalise(self, value: Any):

@@ -24,14 +24,19 @@ D_ENABLED, D_FORCE_MEAN, D_TORQUE_MEAN, D_HALF_WIDTH = 0, 1, 2, 3
 N_NOISE_PARAMS = 4
 
 
+# Plausible ranges, wide on purpose: a disturbance is a stimulus, and the MuJoCo tests drive
+# the engine's blow-up warnings (mjMAXVAL, 1e10) with a 1e9 N m torque and a 1e11 m slip.
+BLOW_UP = 1e10  # [N], [N m]: |mean| and half-width of the torque noise
+SLIP_BLOW_UP_M = 1e12
+
 @dataclass(frozen=True)
 class TorqueNoise:
     """Uniform torque noise around a bias, the paper's d1 = -1 + U(-2, 2), d2 = 1 + U(-2, 2)."""
 
     enabled: bool = ruled(True, FLAG)
-    force_mean_N: float = ruled(-1.0, FINITE)
-    torque_mean_Nm: float = ruled(1.0, FINITE)
-    half_width: float = ruled(2.0, NON_NEGATIVE)
+    force_mean_N: float = ruled(-1.0, FINITE.within(-BLOW_UP, BLOW_UP, "N"))
+    torque_mean_Nm: float = ruled(1.0, FINITE.within(-BLOW_UP, BLOW_UP, "N m"))
+    half_width: float = ruled(2.0, NON_NEGATIVE.within(0, BLOW_UP, "N and N m"))
 
     def __post_init__(self):
         check_fields(self, "disturbance.torque_noise")
@@ -47,10 +52,10 @@ class Slips:
     """Periodic pose jumps: (dx_m, dy_m) at first_s, first_s + period_s, ... before the end."""
 
     enabled: bool = ruled(True, FLAG)
-    first_s: float = ruled(4.0, NON_NEGATIVE)
-    period_s: float = ruled(8.0, POSITIVE)
-    dx_m: float = ruled(0.5, FINITE)
-    dy_m: float = ruled(0.5, FINITE)
+    first_s: float = ruled(4.0, NON_NEGATIVE.within(0, 1e9, "s"))
+    period_s: float = ruled(8.0, POSITIVE.within(1e-6, 1e9, "s"))
+    dx_m: float = ruled(0.5, FINITE.within(-SLIP_BLOW_UP_M, SLIP_BLOW_UP_M, "m"))
+    dy_m: float = ruled(0.5, FINITE.within(-SLIP_BLOW_UP_M, SLIP_BLOW_UP_M, "m"))
 
     def __post_init__(self):
         check_fields(self, "disturbance.slip")

@@ -74,10 +74,13 @@ class MuJoCoPlant:
 
     robot: RobotParams = field(default_factory=RobotParams)
     substeps: int = ruled(5, Number(ge=1, le=100, integer=True))  # physics steps per control step
-    wheel_friction: float = ruled(1.0, POSITIVE)  # sliding friction coefficient
-    caster_friction: float = ruled(0.01, NON_NEGATIVE)
-    caster_distance_m: float = ruled(0.25, POSITIVE)  # front and rear, from the axle midpoint
-    caster_clearance_m: float = ruled(0.001, NON_NEGATIVE)  # gap under the casters at rest
+    # sliding friction coefficient
+    wheel_friction: float = ruled(1.0, POSITIVE.within(1e-4, 100, "(friction coefficient)"))
+    caster_friction: float = ruled(0.01, NON_NEGATIVE.within(0, 100, "(friction coefficient)"))
+    # front and rear, from the axle midpoint
+    caster_distance_m: float = ruled(0.25, POSITIVE.within(1e-4, 100, "m"))
+    # gap under the casters at rest
+    caster_clearance_m: float = ruled(0.001, NON_NEGATIVE.within(0, 1, "m"))
     kind: int = field(default=PLANT_MUJOCO, init=False, repr=False)
 
     def __post_init__(self):

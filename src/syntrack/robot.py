@@ -37,20 +37,23 @@ class RobotParams:
     wheels weigh as much as the robot (m_c <= 0). `max_wheel_torque_Nm` may be `inf` (no limit).
     """
 
-    mass_kg: float = ruled(27.0, POSITIVE)  # m: total mass, chassis and both driving wheels
-    wheel_mass_kg: float = ruled(0.5, POSITIVE)  # m_w: each driving wheel with its motor
+    # m: total mass, chassis and both driving wheels
+    mass_kg: float = ruled(27.0, POSITIVE.within(1e-3, 1e5, "kg"))
+    # m_w: each driving wheel with its motor
+    wheel_mass_kg: float = ruled(0.5, POSITIVE.within(1e-4, 1e4, "kg"))
     # I_c: chassis about the vertical axis through C
-    chassis_inertia_kgm2: float = ruled(0.732, POSITIVE)
+    chassis_inertia_kgm2: float = ruled(0.732, POSITIVE.within(1e-8, 1e6, "kg m^2"))
     # I_w: each wheel and motor about the wheel axis
-    wheel_inertia_kgm2: float = ruled(0.0025, POSITIVE)
+    wheel_inertia_kgm2: float = ruled(0.0025, POSITIVE.within(1e-10, 1e4, "kg m^2"))
     # I_m: each wheel and motor about a diameter
-    wheel_diameter_inertia_kgm2: float = ruled(0.0012, POSITIVE)
+    wheel_diameter_inertia_kgm2: float = ruled(0.0012, POSITIVE.within(1e-10, 1e4, "kg m^2"))
     # d: from the axle midpoint A forward to the centre of mass C
-    com_offset_m: float = ruled(0.05, POSITIVE)
-    wheel_radius_m: float = ruled(0.0975, POSITIVE)  # R
-    half_track_m: float = ruled(0.164, POSITIVE)  # l: half the distance between the wheels
+    com_offset_m: float = ruled(0.05, POSITIVE.within(1e-6, 100, "m"))
+    wheel_radius_m: float = ruled(0.0975, POSITIVE.within(1e-4, 10, "m"))  # R
+    # l: half the distance between the wheels
+    half_track_m: float = ruled(0.164, POSITIVE.within(1e-4, 100, "m"))
     # per-wheel saturation of the applied torque
-    max_wheel_torque_Nm: float = ruled(math.inf, POSITIVE_OR_INF)
+    max_wheel_torque_Nm: float = ruled(math.inf, POSITIVE_OR_INF.within(1e-6, 1e6, "N m"))
 
     def __post_init__(self) -> None:
         check_fields(self, "robot")

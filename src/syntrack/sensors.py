@@ -40,12 +40,13 @@ class Sensors:
     """The controller's view of the robot. Defaults: the true state, no delay."""
 
     source: str = ruled("true", OneOf(SOURCES))
-    encoder_ticks_per_rev: int = ruled(0, Number(ge=0, integer=True))  # 0: ideal (no quantisation)
-    encoder_noise_ticks: float = ruled(0.0, NON_NEGATIVE)
-    pose_noise_m: float = ruled(0.0, NON_NEGATIVE)
-    pose_noise_rad: float = ruled(0.0, NON_NEGATIVE)
-    pose_period_s: float = ruled(0.0, NON_NEGATIVE)  # 0: no pose source
-    pose_gain: float = ruled(1.0, FRACTION)
+    # 0: ideal (no quantisation)
+    encoder_ticks_per_rev: int = ruled(0, Number(ge=0, integer=True).within(0, 1e9, "ticks"))
+    encoder_noise_ticks: float = ruled(0.0, NON_NEGATIVE.within(0, 1e6, "ticks"))
+    pose_noise_m: float = ruled(0.0, NON_NEGATIVE.within(0, 1e3, "m"))
+    pose_noise_rad: float = ruled(0.0, NON_NEGATIVE.within(0, 10, "rad"))
+    pose_period_s: float = ruled(0.0, NON_NEGATIVE.within(0, 1e6, "s"))  # 0: no pose source
+    pose_gain: float = ruled(1.0, FRACTION.within(1e-6, 1, "(of the pose innovation)"))
     delay_steps: int = ruled(0, Number(ge=0, le=1000, integer=True))
 
     def __post_init__(self):

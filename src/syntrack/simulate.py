@@ -71,8 +71,8 @@ MAX_STEPS = 1e12  # about two days of one robot at this loop's speed
 MAX_HEADING_RAD = 1e6
 
 # The rules on simulate_batch's options, shared with the scenario schema (constraints.py).
-DURATION_S = POSITIVE
-DT_S = POSITIVE
+DURATION_S = POSITIVE.within(1e-6, 1e9, "s")  # 1e9 s: about 32 years
+DT_S = POSITIVE.within(1e-9, 1e4, "s")
 SEED = Number(ge=0, integer=True)
 INTEGRATOR = OneOf(tuple(INTEGRATORS))
 # which implementation of the controller runs: the compiled kernels, or the C library in the
@@ -83,8 +83,8 @@ CONTROLLER_IMPL = OneOf(("numba", "c-double", "c-float"))
 # loop runs (lanes.py); "libm", the reference, everywhere; "auto", poly for the robots the lanes
 # run and libm for the others (what each robot used is BatchResult.transcendentals, (N,))
 TRANSCENDENTALS = OneOf(("auto", "libm", "poly"))
-STEADY_FROM_S = NON_NEGATIVE
-RECOVERY_THRESHOLD_M = POSITIVE
+STEADY_FROM_S = NON_NEGATIVE.within(0, 1e9, "s")
+RECOVERY_THRESHOLD_M = POSITIVE.within(1e-9, 1e7, "m")
 _DIVERGES = "where a run counts as diverged"
 INITIAL_STATE = {  # (x, y, theta, v, omega): a start that would count as diverged is refused
     "x_m": Number(ge=-MAX_POSITION_M, le=MAX_POSITION_M, note=_DIVERGES),

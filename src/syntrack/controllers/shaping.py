@@ -36,9 +36,9 @@ class Shaping:
     max_turn_rate_rad_s: float = ruled(math.inf, POSITIVE_OR_INF)
     max_accel_m_s2: float = ruled(math.inf, POSITIVE_OR_INF)
     max_angular_accel_rad_s2: float = ruled(math.inf, POSITIVE_OR_INF)
-    bandwidth_rad_s: float = ruled(100.0, POSITIVE)
+    bandwidth_rad_s: float = ruled(100.0, POSITIVE.within(1e-3, 1e6, "rad/s"))
     # |v omega|: what the tyres can hold sideways
-    max_lateral_accel_m_s2: float = ruled(math.inf, POSITIVE_OR_INF)
+    max_lateral_accel_m_s2: float = ruled(math.inf, POSITIVE_OR_INF.within(1e-6, 1e6, "m/s^2"))
 
     def __post_init__(self):
         check_fields(self, "shaping")
