@@ -55,7 +55,8 @@ def test_header_compiles_and_initialises(tmp_path):
             assert float(m_v) == RobotParams().linear_inertia_kg
         else:
             assert float(kp) == pytest.approx(kp_v, rel=1e-7)
-    assert main(["export-c", "paper-eight", "--out", str(out)]) == 2  # exists, no --force
+    assert main(["export-c", "paper-eight", "--set", "robot.max_wheel_torque_Nm=9.5",
+                 "--out", str(out)]) == 2  # exists, no --force
 
 
 def test_binding_names_the_field_the_library_refuses():
@@ -167,3 +168,79 @@ def test_binding_names_the_integral_kinds_fields():
         CController({**fields, "synergetic_integral.lambda_omega_rad_s": 0.0})
     with pytest.raises(UserError, match="synergetic_integral.attractor"):
         CController({**fields, "synergetic_integral.attractor": 2.0}, "float")
+
+
+# --- what export-c refuses: stages the C library does not have, an unlimited torque ----------
+
+LIMITED = ["--set", "robot.max_wheel_torque_Nm=10"]
+NOT_IN_C = [  # --set options, and the keys the refusal names
+    (["sensor.source=estimate", "sensor.pose_period_s=0.1"],
+     ['sensor.source = "estimate"', "sensor.pose_period_s = 0.1"]),
+    (["sensor.delay_steps=2"], ["sensor.delay_steps = 2"]),
+    (["actuator.motor=true"], ["actuator.motor = true"]),
+    (["actuator.motor=true", "actuator.gear_ratio=20"],
+     ["actuator.motor = true", "actuator.gear_ratio = 20.0"]),
+    (["actuator.max_wheel_speed_rad_s=30"], ["actuator.max_wheel_speed_rad_s = 30.0"]),
+]
+
+
+def _export(tmp_path, *args, out="fw"):
+    return main(["export-c", "paper-eight", *args, "--out", str(tmp_path / out)])
+
+
+def _sets(options):
+    return [a for o in options for a in ("--set", o)]
+
+
+@pytest.mark.parametrize("options, keys", NOT_IN_C, ids=[" ".join(o) for o, _ in NOT_IN_C])
+def test_export_c_refuses_a_stage_the_c_library_lacks(tmp_path, capsys, options, keys):
+    assert _export(tmp_path, *LIMITED, *_sets(options)) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and all(key in lines[0] for key in keys), lines
+    assert "--controller-only" in lines[0]
+    assert not (tmp_path / "fw").exists()  # nothing written, not even the folder
+
+
+@pytest.mark.parametrize("options, keys", NOT_IN_C, ids=[" ".join(o) for o, _ in NOT_IN_C])
+def test_export_c_controller_only_writes_the_controller_and_says_what_it_left_out(
+        tmp_path, capsys, options, keys):
+    assert _export(tmp_path, *LIMITED, out="plain") == 0
+    capsys.readouterr()
+    assert _export(tmp_path, *LIMITED, *_sets(options), "--controller-only") == 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("note: ") and all(k in err[0] for k in keys)
+    assert (tmp_path / "fw" / "syntrack_config.h").read_bytes() == (
+        tmp_path / "plain" / "syntrack_config.h").read_bytes()
+
+
+def test_export_c_refuses_an_unlimited_torque(tmp_path, capsys):
+    assert _export(tmp_path) == 2  # paper-eight: max_wheel_torque_Nm = inf
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: robot.max_wheel_torque_Nm = inf")
+    assert "--allow-unlimited-torque" in lines[0] and not (tmp_path / "fw").exists()
+    assert _export(tmp_path, "--allow-unlimited-torque") == 0
+    assert ".max_wheel_torque_Nm = SYN_LITERAL(INFINITY)" in (
+        tmp_path / "fw" / "syntrack_config.h").read_text()
+    assert capsys.readouterr().err == ""
+
+
+def test_export_c_of_the_kinematic_law_needs_no_torque_limit(tmp_path):
+    sets = ["plant=kinematic", "controller.kind=kinematic",
+            "disturbance.torque_noise.enabled=false"]
+    assert _export(tmp_path, *_sets(sets)) == 0  # it commands velocities, never torques
+
+
+def test_export_c_header_is_the_default_when_nothing_is_refused(tmp_path, capsys):
+    """The flags change what is refused, never what is written."""
+    from syntrack.cli.common import version
+    from syntrack.deploy.header import config_header
+    from syntrack.scenario import Setup, load
+
+    assert _export(tmp_path, *LIMITED, out="plain") == 0
+    assert _export(tmp_path, *LIMITED, "--controller-only", "--allow-unlimited-torque",
+                   out="flags") == 0
+    assert capsys.readouterr().err == ""
+    scenario, label = load("paper-eight", ["robot.max_wheel_torque_Nm=10"])
+    expected = config_header(Setup.of(scenario, label), "paper-eight", version())
+    for out in ("plain", "flags"):
+        assert (tmp_path / out / "syntrack_config.h").read_text() == expected

@@ -3,8 +3,10 @@
 
 from __future__ import annotations
 
+import math
 import os
 import shlex
+import sys
 from pathlib import Path
 
 from syntrack.cli.common import EXIT_OK, add_scenario_options, cannot_write, load_scenario
@@ -16,10 +18,19 @@ CONFIG_HEADER = "syntrack_config.h"
 def add_parsers(sub) -> None:
     c = sub.add_parser("export-c", help="write syntrack_config.h for the C library",
                        description="Write syntrack_config.h: a syn_config_t initialiser with "
-                       "the scenario's controller, gains, model and torque limit (docs/deploy.md).")
+                       "the scenario's controller, gains, model, shaping and torque limit "
+                       "(docs/deploy.md). A scenario with [sensor] or [actuator] settings (the "
+                       "estimate, a delay, the motor, a wheel-speed limit: not in the C "
+                       "library) or without a torque limit is refused unless the flag below "
+                       "says so.")
     add_scenario_options(c)
     c.add_argument("--out", type=Path, required=True, help="folder to write syntrack_config.h in")
     c.add_argument("--force", action="store_true", help="replace an existing syntrack_config.h")
+    c.add_argument("--controller-only", action="store_true",
+                   help="export the controller without the scenario's [sensor] and [actuator] "
+                   "stages, which the C library does not have (a note on stderr names them)")
+    c.add_argument("--allow-unlimited-torque", action="store_true",
+                   help="export robot.max_wheel_torque_Nm = inf as INFINITY (no torque limit)")
     c.set_defaults(handler=cmd_export_c)
 
     v = sub.add_parser("export-vectors", help="write golden vectors for the C library's tests",
@@ -69,13 +80,28 @@ def _setup(args):
 
 def cmd_export_c(args) -> int:
     from syntrack.cli.common import version
+    from syntrack.deploy.config import not_in_c_library
     from syntrack.deploy.header import config_header
 
     if args.out.exists() and not args.out.is_dir():
         raise UserError(f"--out {args.out}: is not a folder")
-    args.out.mkdir(parents=True, exist_ok=True)
     setup = _setup(args)
-    _write(args.out / CONFIG_HEADER, config_header(setup, args.scenario, version()), args.force)
+    left_out = not_in_c_library(setup.scenario)
+    if left_out and not args.controller_only:
+        raise UserError(f"{', '.join(left_out)}: the C library has no such stage (it is the "
+                        "controller, shaping and the torque limit); --controller-only exports "
+                        "the controller without it")
+    unlimited = math.isinf(setup.plant.robot.max_wheel_torque_Nm)
+    if unlimited and setup.controller.produces_torque and not args.allow_unlimited_torque:
+        raise UserError("robot.max_wheel_torque_Nm = inf: the exported controller would "
+                        "command any torque; set the motors' limit (--set "
+                        "robot.max_wheel_torque_Nm=10), or --allow-unlimited-torque")
+    text = config_header(setup, args.scenario, version())
+    args.out.mkdir(parents=True, exist_ok=True)
+    _write(args.out / CONFIG_HEADER, text, args.force)
+    if left_out:
+        print(f"note: {CONFIG_HEADER} leaves out {', '.join(left_out)} (--controller-only: "
+              "not in the C library)", file=sys.stderr)
     return EXIT_OK
 
 

@@ -3,7 +3,8 @@ the numba kernels read (the packed controller row, layout.py), so the C controll
 very numbers the simulated one uses.
 
 The names are the C struct's members ("k_x", "model.wheel_radius_m", "shaping.enabled"...);
-syntrack_config.h (header.py) and the golden vectors (vectors.py) both write them.
+syntrack_config.h (header.py) and the golden vectors (vectors.py) both write them. What a
+scenario sets that the library has no stage for is `not_in_c_library` (export-c refuses it).
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import tomli_w
 
 from syntrack.controllers.layout import (
     C_DERIVATIVE,
@@ -103,6 +105,27 @@ def of_setup(setup) -> dict[str, float]:
     """config_fields of a scenario's Setup (its controller, dt_s and the plant's torque limit)."""
     return config_fields(setup.controller, setup.scenario.dt_s,
                          setup.plant.robot.max_wheel_torque_Nm)
+
+
+# The closed loop's stages before and after the controller that the C library does not have
+# (its syn_step is the controller, shaping and the torque limit): any [sensor] or [actuator]
+# setting of a scenario (the odometry estimate and its noise, the control delay, the DC motor,
+# the wheel-speed limit) is a stage the header cannot carry.
+NOT_IN_C_LIBRARY = ("sensor", "actuator")
+
+
+def not_in_c_library(scenario) -> list[str]:
+    """Each `KEY = VALUE` (TOML) of a scenario that sets a stage the C library lacks: the keys
+    of NOT_IN_C_LIBRARY's tables that differ from their defaults, in table order."""
+    out = []
+    for name in NOT_IN_C_LIBRARY:
+        table = getattr(scenario, name)
+        default = type(table)()
+        for key in type(table).model_fields:
+            value = getattr(table, key)
+            if value != getattr(default, key):
+                out.append(f"{name}.{key} = {tomli_w.dumps({'v': value})[4:].strip()}")
+    return out
 
 
 def c_number(value: float) -> str:
