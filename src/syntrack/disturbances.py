@@ -29,6 +29,7 @@ N_NOISE_PARAMS = 4
 BLOW_UP = 1e10  # [N], [N m]: |mean| and half-width of the torque noise
 SLIP_BLOW_UP_M = 1e12
 
+
 @dataclass(frozen=True)
 class TorqueNoise:
     """Uniform torque noise around a bias, the paper's d1 = -1 + U(-2, 2), d2 = 1 + U(-2, 2)."""
