@@ -8,7 +8,7 @@ import time
 import pytest
 
 from syntrack.errors import UserError
-from syntrack.outputs import StagedFolder, check_out
+from syntrack.outputs import MANIFEST, StagedFolder, check_out, write_manifest
 
 
 def _tree(folder):
@@ -16,10 +16,12 @@ def _tree(folder):
 
 
 def _output_folder(out, *files):
-    """A folder as syntrack writes them: scenario.toml at its top, and `files`."""
+    """A folder as syntrack writes them: scenario.toml and `files`, listed in its manifest."""
     out.mkdir(parents=True)
     for name in ("scenario.toml", *files):
+        (out / name).parent.mkdir(parents=True, exist_ok=True)
         (out / name).write_text(f"old {name}")
+    write_manifest(out, "syntrack run old")
     return out
 
 
@@ -54,8 +56,8 @@ def test_staged_folder_appears_only_when_published(tmp_path):
         assert stage.path.parent == out.parent and stage.path.name.startswith(".out.partial-")
         assert not out.exists()
         stage.publish()
-    assert _tree(out) == ["metrics.json"]
-    assert _tree(out.parent) == ["out", "out/metrics.json"]  # nothing left beside it
+    assert _tree(out) == [MANIFEST, "metrics.json"]
+    assert _tree(out.parent) == ["out", f"out/{MANIFEST}", "out/metrics.json"]  # nothing beside
 
 
 def test_empty_existing_folder_is_used(tmp_path):
@@ -64,20 +66,18 @@ def test_empty_existing_folder_is_used(tmp_path):
     with StagedFolder(check_out(out, False), force=False) as stage:
         (stage.path / "a.txt").write_text("a")
         stage.publish()
-    assert _tree(out) == ["a.txt"]
+    assert _tree(out) == ["a.txt", MANIFEST]
 
 
 def test_force_replaces_the_folder_as_a_whole(tmp_path):
-    out = _output_folder(tmp_path / "out")
-    (out / "old").mkdir(parents=True)
-    (out / "trajectory.png").write_text("old figure")
-    (out / "old" / "x").write_text("old")
+    out = _output_folder(tmp_path / "out", "trajectory.png", "old/x")
     with StagedFolder(check_out(out, True), force=True) as stage:
         (stage.path / "metrics.json").write_text("new")
         assert (out / "trajectory.png").exists()  # untouched until published
         stage.publish()
-    assert _tree(out) == ["metrics.json"] and (out / "metrics.json").read_text() == "new"
-    assert _tree(tmp_path) == ["out", "out/metrics.json"]
+    assert _tree(out) == [MANIFEST, "metrics.json"]
+    assert (out / "metrics.json").read_text() == "new"
+    assert _tree(tmp_path) == ["out", f"out/{MANIFEST}", "out/metrics.json"]
 
 
 @pytest.mark.parametrize("exc", [RuntimeError("boom"), KeyboardInterrupt()])
@@ -119,26 +119,26 @@ def test_a_stale_staging_folder_of_the_same_process_id_is_replaced(tmp_path):
     (stale / "old.txt").write_text("old")
     with StagedFolder(check_out(out, False), force=False) as stage:
         stage.publish()
-    assert _tree(tmp_path) == ["out"]
+    assert _tree(tmp_path) == ["out", f"out/{MANIFEST}"]
 
 
-@pytest.mark.parametrize("what", ["documents", "a folder inside", "a scenario.toml folder"])
+@pytest.mark.parametrize("what", ["documents", "a folder inside", "a manifest.json folder"])
 def test_force_refuses_a_folder_that_is_not_a_syntrack_output(tmp_path, what):
     """`--out ~/Documents --force` must not delete it: --force replaces only a folder with
-    scenario.toml at its top, as every run, montecarlo and compare folder has."""
+    a manifest that syntrack wrote at its top."""
     out = tmp_path / "Documents"
     out.mkdir()
     (out / "thesis.tex").write_text("years of work")
     if what == "a folder inside":
         (out / "sub").mkdir()
-        (out / "sub" / "scenario.toml").write_text("deeper down: not this folder's")
-    elif what == "a scenario.toml folder":
-        (out / "scenario.toml").mkdir()
+        (out / "sub" / MANIFEST).write_text("deeper down: not this folder's")
+    elif what == "a manifest.json folder":
+        (out / MANIFEST).mkdir()
     before = _tree(tmp_path)
     with pytest.raises(UserError) as err:
         check_out(out, force=True)
     assert str(err.value) == (f"--out {out}: exists and is not a syntrack output folder (no "
-                              "scenario.toml in it); --force only replaces a syntrack output "
+                              "manifest.json in it); --force only replaces a syntrack output "
                               "folder: choose another --out")
     assert _tree(tmp_path) == before
 
@@ -197,7 +197,7 @@ def test_a_signal_during_publish_under_force_is_raised_after_it_complete(
         calls = _signal_at_rename(monkeypatch, 1, how)  # the staging folder into place
         with pytest.raises(KeyboardInterrupt) as exc:
             stage.publish()
-    assert _tree(tmp_path) == ["out", "out/scenario.toml"]
+    assert _tree(tmp_path) == ["out", f"out/{MANIFEST}", "out/scenario.toml"]
     assert (out / "scenario.toml").read_text() == "new"
     assert len(calls) == 2 and stage.published and exc.value.published_out == out
 
@@ -213,7 +213,7 @@ def test_a_signal_between_the_renames_is_held_whatever_thread_takes_it(
         with pytest.raises(KeyboardInterrupt):
             stage.publish()
     assert len(calls) == 2 and stage.published
-    assert _tree(tmp_path) == ["out", "out/scenario.toml"]
+    assert _tree(tmp_path) == ["out", f"out/{MANIFEST}", "out/scenario.toml"]
     assert (out / "scenario.toml").read_text() == "new"
 
 
@@ -235,4 +235,4 @@ def test_a_sigterm_during_publish_goes_to_its_own_handler_after_it(tmp_path, mon
     finally:
         signal.signal(signal.SIGTERM, before)
     assert exc.value.published_out == tmp_path / "out"
-    assert _tree(tmp_path) == ["out", "out/scenario.toml"]
+    assert _tree(tmp_path) == ["out", f"out/{MANIFEST}", "out/scenario.toml"]

@@ -25,6 +25,25 @@ def numba_cache_folder() -> str:
     return base if os.path.basename(base) == name else os.path.join(base, name)
 
 
+def version() -> str:
+    """The installed distribution's version; from pyproject.toml in a source checkout that is
+    not installed; else "unknown"."""
+    from importlib.metadata import PackageNotFoundError
+    from importlib.metadata import version as installed_version
+
+    try:
+        return installed_version("syntrack")
+    except PackageNotFoundError:
+        pass
+    try:
+        import tomllib
+
+        pyproject = Path(__file__).resolve().parents[2] / "pyproject.toml"
+        return str(tomllib.loads(pyproject.read_text())["project"]["version"])
+    except (OSError, KeyError, ValueError):
+        return "unknown"
+
+
 def _configure_numba_cache() -> None:
     """Point numba at numba_cache_folder() without importing it (that costs ~0.4 s, and
     `import syntrack` alone needs no compiled code): numba reads $NUMBA_CACHE_DIR when it is

@@ -6,9 +6,10 @@ its `__post_init__` calls `check_fields`, and the scenario schema builds its pyd
 from the same rules (`syntrack.scenario`), so a Python caller and a scenario file get the same
 message for the same bad value: `KEY: should be greater than 0, got -1.0`.
 
-Rules: `Number` (bounds, finite or not, integer or not), `OneOf` (a choice of strings) and
-`Flag` (a bool). A rule's `problem(value)` says what is wrong, or None; `check(key, value)`
-raises the one-line `UserError` and returns the value normalised (float, int, str or bool).
+Rules: `Number` (bounds, finite or not, integer or not), `OneOf` (a choice of strings),
+`Flag` (a bool) and `PlainName` (a token safe as a file name). A rule's `problem(value)` says
+what is wrong, or None; `check(key, value)` raises the one-line `UserError` and returns the
+value normalised (float, int, str or bool).
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import numbers
+import re
 from dataclasses import dataclass
 from typing import Any
 
@@ -119,7 +121,31 @@ class Flag(_Checked):
         return bool(value)
 
 
-Rule = Number | OneOf | Flag
+@dataclass(frozen=True)
+class PlainName(_Checked):
+    """A plain token, safe as one file or folder name: 1 to `max_chars` ASCII letters, digits,
+    '-', '_' and '.', not starting with '.' (so never '', '.', '..', hidden, or a path)."""
+
+    max_chars: int
+    used_for: str = ""  # what the name becomes, said with the message
+
+    def problem(self, value: Any) -> str | None:
+        if not isinstance(value, str):
+            return f"should be a valid string, got {value!r}"
+        why = f" ({self.used_for})" if self.used_for else ""
+        if len(value) > self.max_chars:
+            return (f"should be at most {self.max_chars} characters{why}, got {len(value)} "
+                    f"characters")
+        if re.fullmatch(r"[A-Za-z0-9_-][A-Za-z0-9._-]*", value) is None:
+            return (f"should be a plain name: letters, digits, '-', '_' and '.', not starting "
+                    f"with '.'{why}, got {value!r}")
+        return None
+
+    def normalise(self, value: Any) -> str:
+        return str(value)
+
+
+Rule = Number | OneOf | Flag | PlainName
 
 POSITIVE = Number(gt=0)  # > 0, finite
 POSITIVE_OR_INF = Number(gt=0, finite=False)  # > 0; inf: no limit

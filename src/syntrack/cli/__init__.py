@@ -14,6 +14,7 @@ is complete.
 
 from __future__ import annotations
 
+import shlex
 import sys
 
 from syntrack.campaign.executor import WorkerDied
@@ -48,6 +49,7 @@ def main(argv: list[str] | None = None) -> int:
     with sigterm_raises():
         try:
             args = parser.parse_args(argv)
+            args.invoked = shlex.join(["syntrack", *(sys.argv[1:] if argv is None else argv)])
             return args.handler(args)
         except UserError as exc:
             print(f"error: {exc}", file=sys.stderr)

@@ -85,6 +85,7 @@ def cmd_animate(args) -> int:
     from syntrack.animation.movie import make_movie
     from syntrack.animation.writer import check_target, resolve_format
     from syntrack.errors import UserError
+    from syntrack.outputs import adopt
 
     fmt, note = resolve_format(args.format, args.out)
     options = movie_options(args)  # checked before anything is simulated
@@ -104,7 +105,12 @@ def cmd_animate(args) -> int:
     check_target(out, args.force)
     if note and not args.quiet:
         print(f"syntrack animate: {note}", file=sys.stderr)
+    # a movie inside an output folder is listed in its manifest, so that --force replaces it
+    # with the folder: before it is written (a listed file that is missing is no problem, an
+    # unlisted one would be), and again after, with its size
+    adopt(out)
     n_frames = make_movie(source, out, fmt, options)
+    adopt(out)
     if not args.quiet:
         w, h = options.size_px
         print(f"{source.title}: {n_frames} frames ({w}x{h}, {options.fps} fps, "

@@ -8,6 +8,7 @@ import signal
 from contextlib import contextmanager
 from pathlib import Path
 
+from syntrack import version as version  # the installed version (re-exported for the commands)
 from syntrack.errors import UserError
 from syntrack.outputs import check_out, default_out
 
@@ -58,25 +59,6 @@ def signals_ignored():
     finally:
         for s, handler in held.items():
             signal.signal(s, handler)
-
-
-def version() -> str:
-    """The installed distribution's version; from pyproject.toml in a source checkout that is
-    not installed; else "unknown"."""
-    from importlib.metadata import PackageNotFoundError
-    from importlib.metadata import version as installed_version
-
-    try:
-        return installed_version("syntrack")
-    except PackageNotFoundError:
-        pass
-    try:
-        import tomllib
-
-        pyproject = Path(__file__).resolve().parents[3] / "pyproject.toml"
-        return str(tomllib.loads(pyproject.read_text())["project"]["version"])
-    except (OSError, KeyError, ValueError):
-        return "unknown"
 
 
 class Parser(argparse.ArgumentParser):
@@ -180,6 +162,12 @@ def load_scenario(args, extra: list[str] | tuple = ()):
     if args.no_disturbance:
         overrides += ["disturbance.torque_noise.enabled=false", "disturbance.slip.enabled=false"]
     return sc.load(args.scenario, [*overrides, *extra])
+
+
+def invoked(args) -> str | None:
+    """The command line as given (set by `cli.main`; None without it), for the manifest of the
+    folder the command writes (`outputs.StagedFolder`)."""
+    return getattr(args, "invoked", None)
 
 
 def checked_out(args, default_name: str) -> Path:

@@ -13,6 +13,7 @@ from syntrack.cli.common import (
     checked_out,
     entered,
     executor_of,
+    invoked,
     load_scenario,
     positive_float,
     positive_int,
@@ -93,7 +94,7 @@ def cmd_compare(args) -> int:
     names = names or compare.default_controllers(scenario)
     runner = executor_of(args)
     out = checked_out(args, f"{scenario.name}-compare")
-    with StagedFolder(out, args.force) as stage, entered(runner):
+    with StagedFolder(out, args.force, invoked(args)) as stage, entered(runner):
         started = time.perf_counter()
         comparison = compare.run_comparison(scenario, label, names, args.runs, runner)
         elapsed = time.perf_counter() - started
@@ -129,7 +130,7 @@ def cmd_compare_tuned(args, names: list[str] | None) -> int:
     out = checked_out(args, f"{scenario.name}-compare-tuned")
     command = command_line(args, "compare") + " --tune"
     progress = _named_progress(args.quiet)
-    with StagedFolder(out, args.force) as stage, entered(runner):
+    with StagedFolder(out, args.force, invoked(args)) as stage, entered(runner):
         started = time.perf_counter()
         comparison = compare.run_tuned_comparison(scenario, label, names, tune_request(args),
                                                   progress, executor=runner)

@@ -23,6 +23,7 @@ from syntrack.cli.common import (
     checked_out,
     entered,
     exit_code,
+    invoked,
     load_scenario,
     positive_int,
     signal_name,
@@ -106,7 +107,7 @@ def cmd_montecarlo(args) -> int:
     mc.check_first_run(setup, variations, master_seed)  # before anything is printed
     setup.transcendentals_used()  # "poly" where the lanes would not run: refused now too
     # a local cluster starts in the background from here (campaign.executor.Dask)
-    with StagedFolder(out, args.force or args.resume) as stage, \
+    with StagedFolder(out, args.force or args.resume, invoked(args)) as stage, \
             entered(runner if sharded else None):
         rows_path = stage.path / "runs.csv"
         progress = StudyProgress(args.runs, setup.n_steps, quiet=args.quiet)
@@ -179,12 +180,16 @@ def cmd_montecarlo(args) -> int:
 
 
 def _resumable(args, scenario, default_name: str) -> Path:
-    """--out of --resume: an interrupted study's folder, of this scenario."""
-    from syntrack.outputs import default_out, is_output_folder
+    """--out of --resume: an interrupted study's folder, of this scenario, that --force could
+    replace (the resumed study replaces it as a whole)."""
+    from syntrack.outputs import default_out, replace_refusal
 
     out = default_out(args.out, default_name)
-    if not is_output_folder(out):
+    if not (out / "scenario.toml").is_file():
         raise UserError(f"--resume: {out} is not a study's output folder (give its --out)")
+    refusal = replace_refusal(out)
+    if refusal is not None:
+        raise UserError(f"--resume {out}: {refusal}")
     if (out / "scenario.toml").read_text() != scenario.to_toml():
         raise UserError(f"--resume {out}: its scenario.toml is not this command's scenario; "
                         "give the same scenario, --set and --seed")

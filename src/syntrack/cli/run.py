@@ -16,6 +16,7 @@ from syntrack.cli.common import (
     add_scenario_options,
     cannot_write,
     checked_out,
+    invoked,
     load_scenario,
 )
 from syntrack.outputs import StagedFolder
@@ -88,7 +89,7 @@ def _run(args, resume_collector) -> int:
                                             None)
         if note and not args.quiet:
             print(f"syntrack run --animate: {note}", file=sys.stderr)
-    with StagedFolder(out, args.force) as stage:
+    with StagedFolder(out, args.force, invoked(args)) as stage:
         started = time.perf_counter()
         result = setup.simulate()
         elapsed = time.perf_counter() - started

@@ -17,6 +17,7 @@ from syntrack.cli.common import (
     executor_of,
     exit_code,
     integer_at_least,
+    invoked,
     load_scenario,
     positive_int,
     signal_name,
@@ -130,7 +131,7 @@ def cmd_tune(args) -> int:
     runner = executor_of(args)
     out = checked_out(args, f"{scenario.name}-tune")
     command = command_line(args)
-    with StagedFolder(out, args.force) as stage, entered(runner):
+    with StagedFolder(out, args.force, invoked(args)) as stage, entered(runner):
         tuned = pipeline.tune(prepared, progress_printer(args.quiet), INTERRUPTS, runner)
         try:
             report.write_all(tuned, stage.path, command, plots=not args.no_plots)

@@ -14,7 +14,7 @@ import tomli_w
 from pydantic import BaseModel, ConfigDict, Field, PlainValidator, create_model, model_validator
 
 from syntrack.actuators import Actuator, DCMotor
-from syntrack.constraints import EACH, FLAG, Flag, OneOf, Rule, ruled_fields
+from syntrack.constraints import EACH, FLAG, Flag, OneOf, PlainName, Rule, ruled_fields
 from syntrack.constraints import RULE as RULE
 from syntrack.controllers import registry
 from syntrack.controllers.shaping import Shaping
@@ -48,7 +48,7 @@ def _annotation(rule: Rule, optional: bool = False):
             raise ValueError(problem)
         return rule.normalise(value)
 
-    base = (bool if isinstance(rule, Flag) else str if isinstance(rule, OneOf)
+    base = (bool if isinstance(rule, Flag) else str if isinstance(rule, OneOf | PlainName)
             else int if rule.integer else float)  # the type the value has once checked
     return Annotated[base | None if optional else base, PlainValidator(apply)]
 
@@ -185,9 +185,12 @@ OPTION_DEFAULTS = {**{name: p.default for name, p in inspect.signature(simulate_
                    **SCENARIO_DEFAULTS}
 
 MetricsSpec = _table("MetricsSpec", "[metrics]", _rule_fields(METRICS_OPTIONS, OPTION_DEFAULTS))
+# the default output folder is runs/NAME (or runs/NAME-montecarlo, ...): a plain token, so it
+# stays a child of runs/
+NAME = PlainName(max_chars=64, used_for="it names the output folder runs/NAME")
 _RunSpec = _table("_RunSpec", "A scenario's name and its run options.",
                   _rule_fields(RUN_OPTIONS, OPTION_DEFAULTS),
-                  name=(str, "scenario"), description=(str, ""))
+                  name=(_annotation(NAME), "scenario"), description=(str, ""))
 
 
 class Scenario(_RunSpec):
