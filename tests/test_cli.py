@@ -181,11 +181,11 @@ def test_force_replaces_the_folder_as_a_whole(tmp_path):
     out = tmp_path / "out"
     assert main(["run", "paper-eight", *SHORT, "--quiet", "--out", str(out)]) == 0
     assert len(list(out.glob("*.png"))) == 4
-    (out / "notes.txt").write_text("a file of mine")
     assert main(["run", "paper-eight", *SHORT, "--no-plots", "--quiet", "--out", str(out)]) == 2
     assert main(["run", "paper-eight", *SHORT, "--no-plots", "--quiet", "--force",
                  "--out", str(out)]) == 0
-    assert _tree(out) == ["metrics.json", "scenario.toml", "timeseries.csv"]  # no stale figure
+    assert _tree(out) == ["manifest.json", "metrics.json", "scenario.toml",
+                          "timeseries.csv"]  # no stale figure
     assert _tree(tmp_path) == ["out", *(f"out/{n}" for n in _tree(out))]  # nothing beside it
     assert main(["run", "paper-eight", "--force", "--out", str(out / "metrics.json")]) == 2
 
@@ -299,7 +299,7 @@ def test_compare_on_a_shaped_scenario_leaves_out_the_finite_difference_variant(t
 def test_force_refuses_a_folder_that_is_not_a_syntrack_output(command, tmp_path, capsys,
                                                               monkeypatch):
     """`--out ~/Documents --force` used to delete ~/Documents: --force replaces only a folder
-    with scenario.toml at its top (every run, montecarlo and compare folder has one)."""
+    with a manifest.json of syntrack's at its top (every output folder has one)."""
     argv, work = COMMANDS[command]
 
     def must_not_run(*args, **kwargs):
@@ -313,7 +313,7 @@ def test_force_refuses_a_folder_that_is_not_a_syntrack_output(command, tmp_path,
     err = capsys.readouterr().err
     assert code == 2, err
     assert err == (f"error: --out {out}: exists and is not a syntrack output folder (no "
-                   "scenario.toml in it); --force only replaces a syntrack output folder: "
+                   "manifest.json in it); --force only replaces a syntrack output folder: "
                    "choose another --out\n")
     assert _tree(tmp_path) == ["Documents", "Documents/photos", "Documents/thesis.tex"]
 
@@ -339,9 +339,9 @@ def test_a_signal_as_the_results_are_put_in_place_says_they_are_complete(
     earlier folder is gone (it survived as .out.replaced-PID), and the message says so instead
     of "nothing was written"."""
     argv = [*COMMANDS[command][0], "--no-plots", "--quiet", "--out", str(tmp_path / "out")]
-    assert main(argv) == 0
+    assert main([*argv, "--seed", "3"]) == 0
     first = _tree(tmp_path / "out")
-    (tmp_path / "out" / "notes.txt").write_text("of the earlier run")
+    (tmp_path / "out" / "scenario.toml").unlink()  # of the earlier run
     _signal_after_publishing(monkeypatch, how)
     assert main([*argv, "--force"]) == code
     assert capsys.readouterr().err == (f"syntrack: interrupted by {how} as its results were "

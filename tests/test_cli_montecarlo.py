@@ -17,6 +17,9 @@ from syntrack.cli.progress import PROGRESS_INTERVAL_S, StudyProgress
 # 2 s runs (400 steps), the steady window inside them, no slip before the end
 SHORT = ["--set", "duration_s=2", "--set", "metrics.steady_from_s=1"]
 VARY = ["--vary", "robot.mass_kg=uniform:-20%,+20%"]
+# what a stopped study keeps: its manifest (which lists the rest), runs.csv, the scenario and
+# summary.json
+KEPT = ["mc/manifest.json", "mc/runs.csv", "mc/scenario.toml", "mc/summary.json"]
 
 
 def _tree(folder):
@@ -51,7 +54,7 @@ def test_an_interrupted_study_keeps_its_completed_chunks(sig, code, syntrack_cmd
     last = err.strip().splitlines()[-1]
     assert last.startswith(f"syntrack montecarlo: interrupted by {name}: kept ")
     assert f"of {n_runs:,} runs in {out}" in last and "Traceback" not in err and stdout == ""
-    assert _tree(tmp_path) == ["mc", "mc/runs.csv", "mc/scenario.toml", "mc/summary.json"]
+    assert _tree(tmp_path) == ["mc", *KEPT]
 
     summary = json.loads((out / "summary.json").read_text())
     kept = summary["runs"]
@@ -98,7 +101,7 @@ def test_interrupted_after_the_last_run_keeps_the_rows_without_worst(tmp_path, c
     assert main(["montecarlo", "paper-eight", "--runs", "6", *VARY, *SHORT, "--quiet",
                  "--out", str(out)]) == 130
     assert "kept 6 of 6 runs" in capsys.readouterr().err
-    assert _tree(out) == ["runs.csv", "scenario.toml", "summary.json"]
+    assert _tree(tmp_path) == ["mc", *KEPT]
     summary = json.loads((out / "summary.json").read_text())
     assert summary["complete"] is True and summary["interrupted"] == "SIGINT"
     assert summary["not_written"] == ["worst/", "distributions.png"]
@@ -238,7 +241,7 @@ def test_a_second_ctrl_c_while_the_bar_closes_keeps_the_chunks(tmp_path, capsys,
     err = capsys.readouterr().err
     assert code == 130, err
     assert err.startswith("syntrack montecarlo: interrupted by SIGINT: kept 8 of 20 runs")
-    assert _tree(tmp_path) == ["mc", "mc/runs.csv", "mc/scenario.toml", "mc/summary.json"]
+    assert _tree(tmp_path) == ["mc", *KEPT]
     assert len(mc.read_rows(out / "runs.csv")) == 8
 
 
@@ -274,7 +277,7 @@ def test_a_late_run_refused_keeps_the_completed_chunks(case, tmp_path, capsys, m
     assert err.endswith(f"; kept {kept} of {bad + 9} runs in {out} (runs.csv, summary.json "
                         "with \"complete\": false; no worst/ or figures)\n")
     assert f"run {bad} (seed {mc.run_seed(seed, bad)})" in err  # the error names the run
-    assert _tree(tmp_path) == ["mc", "mc/runs.csv", "mc/scenario.toml", "mc/summary.json"]
+    assert _tree(tmp_path) == ["mc", *KEPT]
     runs = mc.read_rows(out / "runs.csv")
     assert list(runs["run"]) == list(range(kept))
     summary = json.loads((out / "summary.json").read_text())

@@ -10,8 +10,8 @@ from datetime import datetime
 import pytest
 from pydantic import ValidationError
 
+from syntrack import cli
 from syntrack import scenario as sc
-from syntrack import version
 from syntrack.cli import main
 from syntrack.errors import UserError
 
@@ -83,7 +83,7 @@ def test_an_output_folder_has_a_manifest_of_what_wrote_it_and_its_files(tmp_path
     argv = [*COMMANDS["run"], "--out", str(out)]
     assert main(argv) == 0
     manifest = json.loads((out / "manifest.json").read_text())
-    assert manifest["syntrack_output"] == 1 and manifest["syntrack_version"] == version()
+    assert manifest["syntrack_output"] == 1 and manifest["syntrack_version"] == cli.version()
     assert manifest["command"] == shlex.join(["syntrack", *argv])
     assert datetime.fromisoformat(manifest["written_at_utc"]).utcoffset().total_seconds() == 0
     assert manifest["files"] == [{"path": n, "bytes": (out / n).stat().st_size}

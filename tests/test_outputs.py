@@ -236,3 +236,21 @@ def test_a_sigterm_during_publish_goes_to_its_own_handler_after_it(tmp_path, mon
         signal.signal(signal.SIGTERM, before)
     assert exc.value.published_out == tmp_path / "out"
     assert _tree(tmp_path) == ["out", f"out/{MANIFEST}", "out/scenario.toml"]
+
+
+def test_force_keeps_a_file_added_to_the_output_folder_while_the_command_ran(tmp_path):
+    """check_out allowed the folder; a file the user put there meanwhile is not deleted at
+    publish, and the results stay in the staging folder, where the message says."""
+    out = _output_folder(tmp_path / "out", "metrics.json")
+    with pytest.raises(UserError) as err:
+        with StagedFolder(check_out(out, True), force=True) as stage:
+            (stage.path / "metrics.json").write_text("new")
+            (out / "notes.txt").write_text("mine")
+            stage.publish()
+    assert str(err.value) == (f"--out {out}: holds notes.txt, which syntrack did not write (not "
+                              "in its manifest.json); --force only replaces syntrack's own "
+                              f"files: move it out or choose another --out; this command's "
+                              f"results are in {stage.path}")
+    assert _tree(out) == [MANIFEST, "metrics.json", "notes.txt", "scenario.toml"]
+    assert (out / "metrics.json").read_text() == "old metrics.json"
+    assert _tree(stage.path) == [MANIFEST, "metrics.json"]

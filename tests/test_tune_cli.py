@@ -38,8 +38,8 @@ def test_outputs_and_tuned_toml_reproduces_its_metrics(tmp_path, capsys):
     out = tmp_path / "tune"
     assert main(["tune", *EIGHT, *SMALL, "--out", str(out), "--quiet"]) == 0
     names = {p.name for p in out.iterdir()}
-    assert names == {"scenario.toml", "tuned.toml", "history.csv", "candidates.csv",
-                     "convergence.png", "report.md", "report.json"}
+    assert names == {"manifest.json", "scenario.toml", "tuned.toml", "history.csv",
+                     "candidates.csv", "convergence.png", "report.md", "report.json"}
     report = json.loads((out / "report.json").read_text())
     assert report["generations_run"] == 2
     assert report["command"].startswith("syntrack tune paper-eight --set duration_s=6")

@@ -54,6 +54,11 @@ def test_resume_runs_only_the_missing_chunks_and_equals_an_uninterrupted_study(
     partial.with_name(partial.name + shards.PARTIAL).write_bytes(whole_shard)
     # a shard of other runs under a chunk's name does not count either
     shards.shard_path(folder, plan[5]).write_bytes(whole_shard)
+    from syntrack.outputs import adopt
+
+    for path in (*(shards.shard_path(folder, plan[k]) for k in (3, 5)),
+                 partial.with_name(partial.name + shards.PARTIAL)):
+        assert adopt(path) == out  # syntrack's files (a file of the user's blocks --resume)
     assert shards.complete(folder, plan, variations) == set(plan[:3])
 
     ran = []
@@ -82,6 +87,27 @@ def test_resume_refuses_another_study(tmp_path, monkeypatch, capsys, change, nam
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and names in err, err
     assert sorted(p.name for p in (out / shards.SHARDS).iterdir()) == before
+
+
+def test_resume_refuses_a_study_folder_with_a_file_of_the_users(tmp_path, monkeypatch,
+                                                                capsys):
+    """--resume replaces the study's folder as a whole, as --force does: it used to delete a
+    file the user had put there."""
+    out = tmp_path / "mc"
+    monkeypatch.setattr(executor, "executor", lambda workers, scheduler: InterruptedAfter(1))
+    assert main([*STUDY, "--workers", "2", "--chunk-runs", str(CHUNK_RUNS),
+                 "--out", str(out)]) == 130
+    capsys.readouterr()
+    monkeypatch.undo()  # the resumed study would run to its end here
+    (out / "notes.txt").write_text("mine")
+    before = sorted(p.relative_to(out).as_posix() for p in out.rglob("*"))
+    assert main([*STUDY, "--resume", "--out", str(out)]) == 2
+    assert capsys.readouterr().err == (
+        f"error: --resume {out}: holds notes.txt, which syntrack did not write (not in its "
+        "manifest.json); --force only replaces syntrack's own files: move it out or choose "
+        "another --out\n")
+    assert sorted(p.relative_to(out).as_posix() for p in out.rglob("*")) == before
+    assert (out / "notes.txt").read_text() == "mine"
 
 
 def test_resume_of_a_folder_without_shards_says_so(tmp_path, capsys):

@@ -38,10 +38,11 @@ TIMING = re.compile(r'\n  "timing": \{[^}]*\}')
 
 def outputs(folder) -> dict[str, bytes]:
     """Every file under `folder` by its relative path, each report.json without its timings
-    (which differ from run to run, and only they: there is exactly one timing block)."""
+    (which differ from run to run, and only they: there is exactly one timing block), less
+    the folder's manifest.json (the command line and the time it was written)."""
     files = {}
     for p in sorted(folder.rglob("*")):
-        if not p.is_file():
+        if not p.is_file() or p == folder / "manifest.json":
             continue
         name, data = p.relative_to(folder).as_posix(), p.read_bytes()
         if p.name == "report.json":

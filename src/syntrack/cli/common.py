@@ -81,7 +81,8 @@ def add_scenario_options(p: argparse.ArgumentParser) -> None:
 def add_output_options(p: argparse.ArgumentParser, default_out: str) -> None:
     p.add_argument("--out", type=Path, default=None, help=f"output folder (default {default_out})")
     p.add_argument("--force", action="store_true",
-                   help="replace an existing --out folder as a whole (refused without it)")
+                   help="replace an existing --out folder as a whole (refused without it), "
+                   "if it holds only files that its manifest.json says syntrack wrote")
     p.add_argument("--no-plots", action="store_true", help="write no figures")
     p.add_argument("--quiet", action="store_true", help="print nothing on success")
 
