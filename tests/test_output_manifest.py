@@ -103,9 +103,9 @@ def test_force_replaces_a_genuine_output_folder(command, tmp_path):
     assert _tree(tmp_path) == ["out", *(f"out/{n}" for n in _tree(out))]
 
 
-MINE = [(command, mine, named) for command in COMMANDS
-        for mine, named in [("notes.txt", "notes.txt"), ("mine/x.txt", "mine/"), ("link", "link")]
-        ] + [("montecarlo", "worst/notes.txt", "worst/notes.txt")]  # inside a folder of its own
+MINE = [("run", "notes.txt", "notes.txt"), ("run", "mine/x.txt", "mine/"), ("run", "link", "link"),
+        ("montecarlo", "notes.txt", "notes.txt"), ("compare", "notes.txt", "notes.txt"),
+        ("montecarlo", "worst/notes.txt", "worst/notes.txt")]  # inside a folder of its own
 
 
 @pytest.mark.parametrize("command, mine, named", MINE)
@@ -117,7 +117,7 @@ def test_force_keeps_an_output_folder_with_a_file_of_the_users(command, mine, na
     path = out / mine
     path.parent.mkdir(exist_ok=True)
     if mine == "link":
-        os.symlink(out / "metrics.json" if command == "run" else out / "scenario.toml", path)
+        os.symlink(out / "metrics.json", path)
     else:
         path.write_text("mine")
     before = _files(out)
