@@ -56,8 +56,10 @@ def main() -> int:
                 subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach",
                                 "--quiet", str(path), commit], check=True)
                 checkouts.append(path)
-            for path in checkouts:  # compile into each cache, untimed
-                study_s(path, 40, args.sets, Path(tmp) / "warm")
+            for i, path in enumerate(checkouts):  # compile into each cache, untimed
+                # a folder per checkout: --force refuses one an older syntrack wrote (no
+                # manifest.json)
+                study_s(path, 40, args.sets, Path(tmp) / f"warm{i}")
             best = [float("inf")] * len(checkouts)
             cpu = [float("inf")] * len(checkouts)
             for r in range(args.rounds):
