@@ -8,6 +8,7 @@ import signal
 from contextlib import contextmanager
 from pathlib import Path
 
+from syntrack import version as version  # the installed version (re-exported for the commands)
 from syntrack.errors import UserError
 from syntrack.outputs import check_out, default_out
 
@@ -60,25 +61,6 @@ def signals_ignored():
             signal.signal(s, handler)
 
 
-def version() -> str:
-    """The installed distribution's version; from pyproject.toml in a source checkout that is
-    not installed; else "unknown"."""
-    from importlib.metadata import PackageNotFoundError
-    from importlib.metadata import version as installed_version
-
-    try:
-        return installed_version("syntrack")
-    except PackageNotFoundError:
-        pass
-    try:
-        import tomllib
-
-        pyproject = Path(__file__).resolve().parents[3] / "pyproject.toml"
-        return str(tomllib.loads(pyproject.read_text())["project"]["version"])
-    except (OSError, KeyError, ValueError):
-        return "unknown"
-
-
 class Parser(argparse.ArgumentParser):
     """argparse with one-line errors (exit 2) instead of usage + message."""
 
@@ -99,7 +81,8 @@ def add_scenario_options(p: argparse.ArgumentParser) -> None:
 def add_output_options(p: argparse.ArgumentParser, default_out: str) -> None:
     p.add_argument("--out", type=Path, default=None, help=f"output folder (default {default_out})")
     p.add_argument("--force", action="store_true",
-                   help="replace an existing --out folder as a whole (refused without it)")
+                   help="replace an existing --out folder as a whole (refused without it), "
+                   "if it holds only files that its manifest.json says syntrack wrote")
     p.add_argument("--no-plots", action="store_true", help="write no figures")
     p.add_argument("--quiet", action="store_true", help="print nothing on success")
 
@@ -180,6 +163,12 @@ def load_scenario(args, extra: list[str] | tuple = ()):
     if args.no_disturbance:
         overrides += ["disturbance.torque_noise.enabled=false", "disturbance.slip.enabled=false"]
     return sc.load(args.scenario, [*overrides, *extra])
+
+
+def invoked(args) -> str | None:
+    """The command line as given (set by `cli.main`; None without it), for the manifest of the
+    folder the command writes (`outputs.StagedFolder`)."""
+    return getattr(args, "invoked", None)
 
 
 def checked_out(args, default_name: str) -> Path:
