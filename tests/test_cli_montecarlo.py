@@ -36,9 +36,9 @@ def test_an_interrupted_study_keeps_its_completed_chunks(sig, code, syntrack_cmd
     guard.start()
     try:
         seen = []
-        for line in proc.stderr:  # the estimate comes after the first chunk is written
+        for line in proc.stderr:  # the first progress line: the first chunk is written
             seen.append(line)
-            if line.startswith("first "):
+            if line.startswith("  ") and " runs (" in line:
                 proc.send_signal(sig)
                 break
         stdout, rest = proc.communicate(timeout=300)
@@ -115,8 +115,9 @@ def test_study_outputs_summary_and_progress_on_a_pipe(syntrack_cmd, cli_env, tmp
     assert p.returncode == 0, p.stderr
     err = p.stderr.splitlines()
     assert err[0] == "paper-eight: 40 runs x 4,800 steps = 192,000 robot-steps"
-    assert err[1].startswith(f"first {mc.FIRST_CHUNK_RUNS} runs in ") and " for all 40" in err[1]
-    assert "\r" not in p.stderr and len(err) == 2
+    assert err[1].startswith("paper-eight: about ") and " for all 40 runs (a probe of " in err[1]
+    assert err[2].startswith(f"  {mc.FIRST_CHUNK_RUNS} of 40 runs (80 %), ")
+    assert "\r" not in p.stderr and len(err) == 3
     recovery = next(line for line in p.stdout.splitlines() if "max_recovery_time_s" in line)
     assert recovery.split()[1:] == ["not", "recovered"] * 6
     assert "runs with a slip not recovered from: 40" in p.stdout
@@ -151,12 +152,13 @@ class _Stream(io.StringIO):
         return super().write(text)
 
 
-def test_progress_lines_at_most_every_interval_with_rate_and_eta():
+def test_progress_lines_after_the_first_chunk_then_at_most_every_interval():
     clock = _Clock()
     stream = _Stream(clock)
     progress = StudyProgress(10_000, 400, quiet=False, stream=stream, clock=clock,
                                   tty=False)
-    progress.start("s")
+    progress.announce("s")
+    progress.start()
     clock.t = 1.0
     progress.advance(100)  # the first chunk: 100 runs/s
     while progress.done < 10_000:
@@ -164,45 +166,23 @@ def test_progress_lines_at_most_every_interval_with_rate_and_eta():
         progress.advance(300)
     lines = stream.getvalue().splitlines()
     assert lines[0] == "s: 10,000 runs x 400 steps = 4,000,000 robot-steps"
-    assert lines[1] == "first 100 runs in 1 s: about 1.7 min for all 10,000"
+    assert lines[1] == "  100 of 10,000 runs (1 %), 100 runs/s, ETA 99 s"
     periodic = lines[2:]
     assert len(periodic) >= 2
     gaps = [b - a for a, b in zip(stream.times[1:], stream.times[2:], strict=False)]
     assert min(gaps) >= PROGRESS_INTERVAL_S
-    # 12 s after the estimate: 100 + 4 * 300 runs in 13 s
+    # 12 s after the first line: 100 + 4 * 300 runs in 13 s
     assert periodic[0] == "  1,300 of 10,000 runs (13 %), 100 runs/s, ETA 87 s"
 
 
-def test_an_estimate_over_an_hour_is_said_plainly():
-    clock = _Clock()
-    stream = _Stream(clock)
-    progress = StudyProgress(1_000_000, 20_000, quiet=False, stream=stream, clock=clock,
-                                  tty=False)
-    progress.start("s")
-    clock.t = 2.0
-    progress.advance(32)  # 16 runs/s: 17 h for the whole
-    estimate = stream.getvalue().splitlines()[1]
-    assert estimate.startswith("first 32 runs in 2 s: about 17.4 h for all 1,000,000; that is "
-                               "over an hour: use fewer runs (--runs 57,600 takes about an hour)")
-
-
-def test_quiet_prints_nothing():
+def test_quiet_prints_no_progress():
     stream = _Stream(_Clock())
     progress = StudyProgress(100, 400, quiet=True, stream=stream, tty=False)
-    progress.start("s", warm_up=lambda: pytest.fail("no warm-up needed without an estimate"))
+    progress.announce("s")
+    progress.start()
     progress.advance(32)
     progress.advance(68)
     assert stream.getvalue() == ""
-
-
-def test_the_robot_steps_line_comes_before_the_warm_up():
-    """A cold start compiles and simulates a whole run in the warm-up: the size of the study
-    is said first, so that it is not silent meanwhile."""
-    stream = _Stream(_Clock())
-    progress = StudyProgress(100, 400, quiet=False, stream=stream, tty=False)
-    seen = []
-    progress.start("s", warm_up=lambda: seen.append(stream.getvalue()))
-    assert seen == ["s: 100 runs x 400 steps = 40,000 robot-steps\n"]
 
 
 def _small_chunks(monkeypatch, first=4, later=4):

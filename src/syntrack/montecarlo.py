@@ -567,6 +567,32 @@ def run_study(setup: Setup, n_runs: int, master_seed: int, variations: list[Vari
             start = stop
 
 
+def probe_robots(setup: Setup, n_runs: int) -> int:
+    """Robots of the probe that times a study (syntrack.probe): in the compiled loop, two
+    blocks of SIMD lanes per thread, as its chunks of thousands of runs keep every core busy;
+    one where the runs are stepped one after another (a Python-stepped plant, the C library);
+    never more than the study."""
+    if setup.plant.kind not in COMPILED_PLANTS or setup.scenario.controller_impl != "numba":
+        return 1
+    from numba import get_num_threads
+
+    from syntrack.lanes import LANES
+
+    return min(n_runs, 2 * LANES * get_num_threads())
+
+
+def simulate_probe(setup: Setup, variations: list[Variation], master_seed: int, robots: int,
+                   steps: int) -> None:
+    """The first `steps` steps of run 0, as `robots` robots in one batch, metrics only,
+    thrown away: what probe.measure times. Run 0 is the one check_first_run accepted, so the
+    probe refuses nothing the study would not refuse as it does."""
+    s = setup.scenario
+    short = dataclasses.replace(setup, n_steps=steps, scenario=s.model_copy(update={
+        "duration_s": steps * s.dt_s,
+        "metrics": s.metrics.model_copy(update={"steady_from_s": 0.0})}))
+    _simulate_runs(short, variations, master_seed, [0] * robots, record=False)
+
+
 # --- sampled trajectories (--record-sample K) -----------------------------------------------
 
 SAMPLE_PERIOD_S = 0.05  # samples.csv keeps a row per run every this many seconds (20 Hz)

@@ -45,20 +45,22 @@ def resumed_chunk_runs(old: Path, spec: ch.StudySpec, chunk_runs: int | None) ->
     return int(found["chunk_runs"])
 
 
-def copy_shards(old: Path, new: Path, chunk_list: list[ch.Chunk], variations) -> int:
-    """Hard-link (or copy) the complete shards of `old`'s study into the folder `new`;
-    the number of runs they hold."""
+def complete_chunks(old: Path, chunk_list: list[ch.Chunk], variations) -> set[ch.Chunk]:
+    """The chunks of `chunk_list` with a complete shard in `old`'s study (an output folder)."""
+    return shards.complete(old / shards.SHARDS, chunk_list, variations)
+
+
+def copy_shards(old: Path, new: Path, done: set[ch.Chunk]) -> None:
+    """Hard-link (or copy) the shards of the chunks `done` (complete_chunks) of `old`'s study
+    into the folder `new`."""
     src, dst = old / shards.SHARDS, new / shards.SHARDS
     dst.mkdir(exist_ok=True)
-    runs = 0
-    for chunk in shards.complete(src, chunk_list, variations):
+    for chunk in done:
         a, b = shards.shard_path(src, chunk), shards.shard_path(dst, chunk)
         try:
             os.link(a, b)
         except OSError:
             shutil.copyfile(a, b)
-        runs += chunk.runs
-    return runs
 
 
 def run(spec: ch.StudySpec, folder: Path, executor, n_steps: int, *,

@@ -9,6 +9,7 @@ import shutil
 import sys
 from pathlib import Path
 
+from syntrack import probe
 from syntrack.campaign.executor import WorkerDied
 from syntrack.cli import run as run_command
 from syntrack.cli.common import (
@@ -49,6 +50,10 @@ def add_parsers(sub) -> None:
     mc.add_argument("--record-sample", type=positive_int, default=None, metavar="K",
                     help="keep K runs' trajectories (evenly spaced run indices, every 0.05 s) "
                     "in samples.csv, drawn as a fan in fan.png and by `syntrack animate`")
+    mc.add_argument("--allow-long", action="store_true",
+                    help="run a study estimated to take more than 24 h (refused without it). "
+                    "Before it starts, a short probe of its first steps is timed here and the "
+                    "estimate printed (with --quiet only when over an hour)")
     where = add_executor_options(mc, "the study, one Parquet shard per chunk in OUT/shards/,")
     where.add_argument("--chunk-runs", type=positive_int, default=None, metavar="K",
                        help="runs per task with --workers/--scheduler (default: about 2e7 "
@@ -89,45 +94,52 @@ def cmd_montecarlo(args) -> int:
     if args.chunk_runs is not None and not sharded:
         raise UserError("--chunk-runs: only with --workers, --scheduler or --resume (in this "
                         "process the chunks are sized by their time)")
+    mc.check_runs(args.runs, variations)
     if sharded:
         from syntrack.campaign import chunks, executor, study
 
-        mc.check_runs(args.runs, variations)
         runner = executor.executor(args.workers, args.scheduler)
         executor.require_extra(dask=not isinstance(runner, executor.InProcess))
         spec = chunks.StudySpec(scenario.model_dump(), label, tuple(variations), master_seed,
                                 args.runs)
+    resumed = 0
     if args.resume:
         out = _resumable(args, scenario, f"{scenario.name}-montecarlo")
         chunk_runs = study.resumed_chunk_runs(out, spec, args.chunk_runs)
+        done = study.complete_chunks(out, chunks.plan(args.runs, chunk_runs), variations)
+        resumed = sum(chunk.runs for chunk in done)
     else:
         out = checked_out(args, f"{scenario.name}-montecarlo")
         chunk_runs = args.chunk_runs
     mc.check_first_run(setup, variations, master_seed)  # before anything is printed
     setup.transcendentals_used()  # "poly" where the lanes would not run: refused now too
+    progress = StudyProgress(args.runs - resumed, setup.n_steps, quiet=args.quiet,
+                             planned_runs=args.runs)
+    if resumed and not args.quiet:
+        print(f"resuming {out}: {resumed:,} of {args.runs:,} runs done", file=sys.stderr)
+    progress.announce(scenario.name)
+    if progress.total > 0:  # timed before any folder is made: a refused study leaves none
+        robots = mc.probe_robots(setup, progress.total)
+        rate = probe.measure(lambda steps: mc.simulate_probe(setup, variations, master_seed,
+                                                             robots, steps),
+                             robots, setup.n_steps)
+        progress.estimate(scenario.name, rate, args.allow_long,
+                          "on this machine, not on the scheduler's workers"
+                          if args.scheduler is not None else "here")
     # a local cluster starts in the background from here (campaign.executor.Dask)
     with StagedFolder(out, args.force or args.resume) as stage, \
             entered(runner if sharded else None):
         rows_path = stage.path / "runs.csv"
-        progress = StudyProgress(args.runs, setup.n_steps, quiet=args.quiet)
-        # run 0 alone, untimed: loads the compiled loop and checks its sampled values
         warm_up = stage.path / ".warm-up.csv"
         try:
             (stage.path / "scenario.toml").write_text(scenario.to_toml())
             if sharded:
                 if args.resume:
-                    resumed = study.copy_shards(out, stage.path,
-                                                chunks.plan(args.runs, chunk_runs), variations)
-                    progress.total = args.runs - resumed  # what is left to do
-                    if not args.quiet:
-                        print(f"resuming {out}: {resumed:,} of {args.runs:,} runs done",
-                              file=sys.stderr)
-                # here too, even quiet, while the workers start: the worst run replays here
-                if args.quiet:
-                    mc.run_study(setup, 1, master_seed, variations, warm_up)
-            progress.start(scenario.name, warm_up=lambda: mc.run_study(
-                setup, 1, master_seed, variations, warm_up))
-            warm_up.unlink(missing_ok=True)
+                    study.copy_shards(out, stage.path, done)
+                # run 0 alone while the workers start: the worst run replays here
+                mc.run_study(setup, 1, master_seed, variations, warm_up)
+                warm_up.unlink()
+            progress.start()
             try:
                 if sharded:
                     study.run(spec, stage.path, runner, setup.n_steps, chunk_runs=chunk_runs,

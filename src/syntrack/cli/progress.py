@@ -6,8 +6,11 @@ import math
 import sys
 import time
 
+from syntrack.errors import UserError
+
 PROGRESS_INTERVAL_S = 10.0  # the least time between two progress lines when not on a terminal
-LONG_STUDY_S = 3600.0  # a study estimated to take longer is said to, plainly
+LONG_STUDY_S = 3600.0  # a study estimated to take longer is said to, plainly, even when quiet
+ALLOWED_STUDY_S = 86400.0  # a study estimated to take longer is refused without --allow-long
 
 
 def duration_text(seconds: float) -> str:
@@ -21,17 +24,22 @@ def duration_text(seconds: float) -> str:
 
 
 class StudyProgress:
-    """What a study prints on stderr while it runs (nothing with quiet).
+    """What a study prints on stderr while it runs (with quiet, only an estimate over
+    LONG_STUDY_S).
 
-    Before it starts: runs x steps = robot-steps. After the first (short) chunk: an estimate of
-    the whole, said plainly when over LONG_STUDY_S with the number of runs that fit in an
-    hour. Then a tqdm bar on a terminal, else a line (runs done, rate, ETA) at most every
-    PROGRESS_INTERVAL_S. `clock` and `tty` are for tests.
+    `announce`: runs x steps = robot-steps, before the probe (a cold start compiles then).
+    `estimate`: the whole study's time at a probe's rate (syntrack.probe.Rate), said plainly
+    when over LONG_STUDY_S with the number of runs that fit in an hour, and refused over
+    ALLOWED_STUDY_S unless allowed. `start`, then `advance` after each chunk: a tqdm bar on a
+    terminal, else a line (runs done, rate, ETA) after the first chunk and then at most every
+    PROGRESS_INTERVAL_S. `total_runs` is what is left to run (a resumed study's remaining
+    runs), `planned_runs` the study's (default: the same). `clock` and `tty` are for tests.
     """
 
     def __init__(self, total_runs: int, n_steps: int, quiet: bool, stream=None,
-                 clock=time.monotonic, tty: bool | None = None):
+                 clock=time.monotonic, tty: bool | None = None, planned_runs: int | None = None):
         self.total, self.n_steps, self.quiet = total_runs, n_steps, quiet
+        self.planned = total_runs if planned_runs is None else planned_runs
         self.stream = sys.stderr if stream is None else stream
         self.clock = clock
         self.tty = self.stream.isatty() if tty is None else tty
@@ -45,15 +53,45 @@ class StudyProgress:
         else:
             print(line, file=self.stream, flush=True)
 
-    def start(self, name: str, warm_up=None) -> None:
-        """Print the size of the study, then run `warm_up` untimed (it loads the compiled
-        loop, so that the first chunk times the simulation alone; not needed with quiet)."""
+    def _runs(self) -> str:
+        return (f"all {self.total:,} runs" if self.total == self.planned
+                else f"the {self.total:,} runs left")
+
+    def announce(self, name: str) -> None:
+        """The size of the study (nothing with quiet)."""
         if not self.quiet:
             self._say(f"{name}: {self.total:,} runs x {self.n_steps:,} steps = "
                       f"{self.total * self.n_steps:,} robot-steps")
-            if warm_up is not None:  # after the line: a cold start compiles for a while
-                warm_up()
+
+    def estimate(self, name: str, rate, allow_long: bool, where: str = "here") -> float:
+        """Say how long the study will take at the probe's `rate` (timed `where`); the
+        estimate [s]. Over ALLOWED_STUDY_S without allow_long: a one-line UserError instead,
+        naming the estimate and --allow-long."""
+        total_s = rate.seconds_for(self.total * self.n_steps)
+        about = (f"about {duration_text(total_s)} for {self._runs()} (a probe of {rate} "
+                 f"timed {where})")
+        if total_s > ALLOWED_STUDY_S and not allow_long:
+            raise UserError(f"{name}: {about}, more than {ALLOWED_STUDY_S / 3600:g} h: use "
+                            "fewer runs or shorter runs, or give --allow-long")
+        if self.quiet and total_s <= LONG_STUDY_S:
+            return total_s
+        line = f"{name}: {about}"
+        if total_s > LONG_STUDY_S:
+            line += "; that is over an hour: "
+            if self.total == self.planned:
+                fit = max(1, int(LONG_STUDY_S / rate.seconds_for(self.n_steps)))
+                line += f"use fewer runs (--runs {fit:,} takes about an hour), or "
+            line += "Ctrl-C keeps the completed runs"
+        self._say(line)
+        return total_s
+
+    def start(self) -> None:
+        """The study starts now: its clock, and the bar on a terminal."""
         self.started = self.last_line = self.clock()
+        if self.tty and not self.quiet:
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=self.total, unit="run", file=self.stream, dynamic_ncols=True)
 
     def advance(self, n_runs: int) -> None:
         """Called after each chunk with the number of runs it completed."""
@@ -61,31 +99,16 @@ class StudyProgress:
         self.done += n_runs
         if self.quiet:
             return
-        now = self.clock()
-        elapsed = now - self.started
-        rate = self.done / elapsed if elapsed > 0 else math.inf
-        remaining_s = (self.total - self.done) / rate
-        if first and self.done < self.total:
-            total_s = self.total / rate
-            line = (f"first {self.done:,} runs in {duration_text(elapsed)}: about "
-                    f"{duration_text(total_s)} for all {self.total:,}")
-            if total_s > LONG_STUDY_S:
-                fit = max(1, int(rate * LONG_STUDY_S))
-                line += (f"; that is over an hour: use fewer runs (--runs {fit:,} takes about "
-                         "an hour), or Ctrl-C keeps the completed runs")
-            self._say(line)
-            if self.tty:
-                from tqdm import tqdm
-
-                self.bar = tqdm(total=self.total, initial=self.done, unit="run",
-                                file=self.stream, dynamic_ncols=True)
-            self.last_line = now
-            return
         if self.bar is not None:
             self.bar.update(n_runs)
-        elif now - self.last_line >= PROGRESS_INTERVAL_S and self.done < self.total:
+            return
+        now = self.clock()
+        if self.done < self.total and (first or now - self.last_line >= PROGRESS_INTERVAL_S):
+            elapsed = now - self.started
+            rate = self.done / elapsed if elapsed > 0 else math.inf
             self._say(f"  {self.done:,} of {self.total:,} runs ({100 * self.done / self.total:.0f}"
-                      f" %), {rate:.4g} runs/s, ETA {duration_text(remaining_s)}")
+                      f" %), {rate:.4g} runs/s, ETA "
+                      f"{duration_text((self.total - self.done) / rate)}")
             self.last_line = now
 
     def close(self) -> float:
