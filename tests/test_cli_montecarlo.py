@@ -166,7 +166,7 @@ def test_progress_lines_after_the_first_chunk_then_at_most_every_interval():
         progress.advance(300)
     lines = stream.getvalue().splitlines()
     assert lines[0] == "s: 10,000 runs x 400 steps = 4,000,000 robot-steps"
-    assert lines[1] == "  100 of 10,000 runs (1 %), 100 runs/s, ETA 99 s"
+    assert lines[1] == "  100 of 10,000 runs (1 %), 100 runs/s, ETA 1.6 min"
     periodic = lines[2:]
     assert len(periodic) >= 2
     gaps = [b - a for a, b in zip(stream.times[1:], stream.times[2:], strict=False)]

@@ -55,11 +55,11 @@ def test_a_long_study_says_its_estimate_before_any_run(syntrack_cmd, cli_env, tm
         "--runs", "200", *LONG_RUNS, "--no-plots", "--out", str(tmp_path / "mc")])
     try:
         seen = []
-        for line in proc.stderr:
+        for line in proc.stderr:  # each line before the estimate comes before any run
             seen.append(line)
+            rows = _staged_rows(tmp_path)  # none yet, or its header alone
+            assert rows is None or rows.read_text().count("\n") <= 1, seen
             if PROBE_LINE.search(line):
-                rows = _staged_rows(tmp_path)  # none yet, or its header alone
-                assert rows is None or rows.read_text().count("\n") <= 1
                 break
         while proc.poll() is None and _staged_rows(tmp_path) is None:
             time.sleep(0.05)
@@ -78,11 +78,12 @@ def test_a_long_study_says_its_estimate_before_any_run(syntrack_cmd, cli_env, tm
 
 
 @pytest.mark.parametrize("quiet", [True, False], ids=["quiet", "not-quiet"])
-def test_a_study_over_a_day_is_refused_in_one_line(quiet, tmp_path, capsys):
-    out = tmp_path / "mc"
-    assert main(["montecarlo", "paper-eight", *DAYS, *(["--quiet"] if quiet else []),
-                 "--out", str(out)]) == 2
-    err = capsys.readouterr().err.splitlines()
+def test_a_study_over_a_day_is_refused_in_one_line(quiet, syntrack_cmd, cli_env, tmp_path):
+    p = subprocess.run([*syntrack_cmd, "montecarlo", "paper-eight", *DAYS,
+                        *(["--quiet"] if quiet else []), "--out", str(tmp_path / "mc")],
+                       capture_output=True, text=True, env=cli_env, timeout=300)
+    assert p.returncode == 2 and p.stdout == "", p.stderr
+    err = p.stderr.splitlines()
     assert len(err) == (1 if quiet else 2)  # not quiet: the study's size came first
     assert re.fullmatch(r"error: paper-eight: about [\d.]+ days for all 20,000,000 runs \(a "
                         r"probe of .*\), more than 24 h: use fewer runs or shorter runs, or "

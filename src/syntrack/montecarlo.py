@@ -337,7 +337,7 @@ def replay_overrides(setup: Setup, variations: list[Variation], values: list[flo
 
 # --- running a study -----------------------------------------------------------------------
 
-FIRST_CHUNK_RUNS = 32  # short, so that its time gives an early estimate of the whole
+FIRST_CHUNK_RUNS = 32  # short, so that the first progress comes early
 MIN_CHUNK_RUNS, MAX_CHUNK_RUNS = 64, 4096
 CHUNK_TARGET_S = 4.0  # later chunks are sized to take about this long
 RESULT_COLUMNS = (

@@ -91,3 +91,19 @@ def test_resume_of_a_folder_without_shards_says_so(tmp_path, capsys):
     assert main([*STUDY, "--runs", "8", "--resume", "--out", str(out)]) == 2
     assert "only a study run with --workers or --scheduler can be resumed" in (
         capsys.readouterr().err)
+
+
+def test_a_resumed_study_estimates_the_runs_left(tmp_path, monkeypatch, capsys):
+    out = tmp_path / "mc"
+    monkeypatch.setattr(executor, "executor", lambda workers, scheduler: InterruptedAfter(3))
+    assert main([*STUDY, "--workers", "2", "--chunk-runs", str(CHUNK_RUNS),
+                 "--out", str(out)]) == 130
+    monkeypatch.undo()
+    capsys.readouterr()
+    loud = [a for a in STUDY if a != "--quiet"]
+    assert main([*loud, "--resume", "--out", str(out)]) == 0
+    left = 1800 - 3 * CHUNK_RUNS
+    err = capsys.readouterr().err.splitlines()
+    assert err[:2] == [f"resuming {out}: 768 of 1,800 runs done",
+                       f"paper-eight: {left:,} runs x 400 steps = {left * 400:,} robot-steps"]
+    assert err[2].startswith("paper-eight: about ") and f" for the {left:,} runs left (a " in err[2]

@@ -29,7 +29,7 @@ from syntrack.cli.common import (
     signal_name,
     signals_ignored,
 )
-from syntrack.cli.progress import StudyProgress
+from syntrack.cli.progress import ALLOWED_STUDY_S, LONG_STUDY_S, StudyProgress
 from syntrack.errors import UserError
 from syntrack.outputs import StagedFolder
 
@@ -51,9 +51,10 @@ def add_parsers(sub) -> None:
                     help="keep K runs' trajectories (evenly spaced run indices, every 0.05 s) "
                     "in samples.csv, drawn as a fan in fan.png and by `syntrack animate`")
     mc.add_argument("--allow-long", action="store_true",
-                    help="run a study estimated to take more than 24 h (refused without it). "
-                    "Before it starts, a short probe of its first steps is timed here and the "
-                    "estimate printed (with --quiet only when over an hour)")
+                    help=f"run a study estimated to take more than {ALLOWED_STUDY_S / 3600:g} h "
+                    "(refused without it). Before it starts, a short probe of its first steps "
+                    "is timed here and the estimate printed (with --quiet only when over "
+                    f"{LONG_STUDY_S / 3600:g} h)")
     where = add_executor_options(mc, "the study, one Parquet shard per chunk in OUT/shards/,")
     where.add_argument("--chunk-runs", type=positive_int, default=None, metavar="K",
                        help="runs per task with --workers/--scheduler (default: about 2e7 "
@@ -79,7 +80,9 @@ def cmd_montecarlo(args) -> int:
     same way). A second
     Ctrl-C while that is saved is ignored. A signal that arrives as the complete folder is
     being renamed into place is raised once it is there: exit 130 or 143, saying that --out
-    is complete.
+    is complete. Before any folder is made, a probe of the study's first steps is timed
+    (syntrack.probe) and the estimate printed (StudyProgress.estimate): a study estimated
+    over ALLOWED_STUDY_S is refused there without --allow-long.
     """
     from syntrack import montecarlo as mc
     from syntrack.scenario import Setup
