@@ -186,4 +186,4 @@ def test_the_probe_times_neither_its_compile_nor_a_whole_study():
     assert rate.steps == calls[-1] and rate.seconds >= 0.25 and rate.seconds < 8 * 0.25
     assert rate.robot_steps_per_s == pytest.approx(8 / 1e-4)
     # a short run is probed whole, however fast
-    assert probe.measure(lambda steps: None, robots=3, max_steps=40).steps == 40
+    assert str(probe.measure(lambda steps: None, robots=1, max_steps=40)) == "1 robot x 40 steps"

@@ -37,7 +37,8 @@ class Rate:
         return robot_steps / self.robot_steps_per_s
 
     def __str__(self) -> str:
-        return f"{self.robots:,} robots x {self.steps:,} steps"
+        robots = "1 robot" if self.robots == 1 else f"{self.robots:,} robots"
+        return f"{robots} x {self.steps:,} steps"
 
 
 def measure(simulate: Callable[[int], object], robots: int, max_steps: int, *,
