@@ -337,7 +337,7 @@ def replay_overrides(setup: Setup, variations: list[Variation], values: list[flo
 
 # --- running a study -----------------------------------------------------------------------
 
-FIRST_CHUNK_RUNS = 32  # short, so that its time gives an early estimate of the whole
+FIRST_CHUNK_RUNS = 32  # short, so that the first progress comes early
 MIN_CHUNK_RUNS, MAX_CHUNK_RUNS = 64, 4096
 CHUNK_TARGET_S = 4.0  # later chunks are sized to take about this long
 RESULT_COLUMNS = (
@@ -565,6 +565,32 @@ def run_study(setup: Setup, n_runs: int, master_seed: int, variations: list[Vari
                 progress(stop - start)
             size = chunk_runs if chunk_runs is not None else _next_chunk(stop - start, elapsed)
             start = stop
+
+
+def probe_robots(setup: Setup, n_runs: int) -> int:
+    """Robots of the probe that times a study (syntrack.probe): in the compiled loop, two
+    blocks of SIMD lanes per thread, as its chunks of thousands of runs keep every core busy;
+    one where the runs are stepped one after another (a Python-stepped plant, the C library);
+    never more than the study."""
+    if setup.plant.kind not in COMPILED_PLANTS or setup.scenario.controller_impl != "numba":
+        return 1
+    from numba import get_num_threads
+
+    from syntrack.lanes import LANES
+
+    return min(n_runs, 2 * LANES * get_num_threads())
+
+
+def simulate_probe(setup: Setup, variations: list[Variation], master_seed: int, robots: int,
+                   steps: int) -> None:
+    """The first `steps` steps of run 0, as `robots` robots in one batch, metrics only,
+    thrown away: what probe.measure times. Run 0 is the one check_first_run accepted, so the
+    probe refuses nothing the study would not refuse as it does."""
+    s = setup.scenario
+    short = dataclasses.replace(setup, n_steps=steps, scenario=s.model_copy(update={
+        "duration_s": steps * s.dt_s,
+        "metrics": s.metrics.model_copy(update={"steady_from_s": 0.0})}))
+    _simulate_runs(short, variations, master_seed, [0] * robots, record=False)
 
 
 # --- sampled trajectories (--record-sample K) -----------------------------------------------
