@@ -25,6 +25,14 @@ SMALL = ["--gains", "k_x,T_v_s", "--runs-per-candidate", "4", "--generations", "
     (["--runs-per-candidate", "0"], "--runs-per-candidate"),
     (["--stat", "p99"], "--stat"),
     (["--vary", "controller.k_x=uniform:1,2", "--gains", "k_x"], "cannot also be varied"),
+    (["--check", "paper-ate"], "--check 'paper-ate': paper-ate: no such scenario file"),
+    (["--check", "paper-eight --set robot.mass_kg=-1"],
+     "--check 'paper-eight --set robot.mass_kg=-1': paper-eight: robot.mass_kg"),
+    (["--check", "paper-eight --seed 3"], "expected SCENARIO [--set KEY=VALUE ...], got "
+     "'--seed'"),
+    (["--check", "paper-eight --set controller.kind=cascade-pi"],
+     "its controller is cascade-pi, not the tuned cascade-synergetic"),
+    (["--check", "paper-eight", "--check", "paper-eight"], "given more than once"),
 ])
 def test_bad_input_exit_2_one_line(tmp_path, capsys, extra, words):
     code = main(["tune", *EIGHT, *extra, "--out", str(tmp_path / "t"), "--quiet"])

@@ -2,7 +2,8 @@
 catalogue, export), each adding its parsers; common.py holds what they share.
 
 Exit codes: 0 success, 1 a task given up by Dask (its workers died running it; one line),
-2 bad input (one line on stderr, no traceback), 3 a run that diverged,
+2 bad input (one line on stderr, no traceback), 3 a run that diverged, 4 a tune that
+finished with no gains meeting its constraints (`tune`: best-infeasible.toml, no tuned.toml),
 130 interrupted (SIGINT, Ctrl-C), 143 terminated (SIGTERM). Outputs go through
 `syntrack.outputs`: written beside `--out` and renamed into place when complete, so an
 interrupted or failed command leaves no folder that looks complete. The one exception is

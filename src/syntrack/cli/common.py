@@ -12,6 +12,7 @@ from syntrack.errors import UserError
 from syntrack.outputs import check_out, default_out
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_DIVERGED = 0, 1, 2, 3  # 1: not the user's mistake
+EXIT_INFEASIBLE = 4  # tune finished, but no gains met the constraints (tuning/verdict.py)
 EXIT_SIGINT, EXIT_SIGTERM = 128 + signal.SIGINT, 128 + signal.SIGTERM  # 130, 143
 
 

@@ -6,6 +6,7 @@ import shlex
 import sys
 
 from syntrack.cli.common import (
+    EXIT_INFEASIBLE,
     EXIT_OK,
     INTERRUPTS,
     add_executor_options,
@@ -60,8 +61,12 @@ def add_parsers(sub) -> None:
     p = sub.add_parser("tune", help="tune a controller's gains by CMA-ES over batches of runs",
                        description="Tune the scenario's controller gains with CMA-ES on a "
                        "statistic of a metric over runs with common random numbers; check "
-                       "initial against tuned on held-out runs; write tuned.toml, "
-                       "history.csv, candidates.csv, convergence.png, report.md, report.json.")
+                       "initial against tuned on held-out runs (and on each --check "
+                       "scenario); write tuned.toml, history.csv, candidates.csv, "
+                       "convergence.png, report.md, report.json. Exit 4 when no candidate "
+                       "meets the constraints: the best goes to best-infeasible.toml, not "
+                       "tuned.toml, and the first lines say which constraint it missed, by "
+                       "how much.")
     add_scenario_options(p)
     p.add_argument("--gains", default=None, metavar="A,B,...",
                    help="gains to tune (default: all of the controller's gains)")
@@ -70,6 +75,12 @@ def add_parsers(sub) -> None:
                    "registry's (repeatable; default: the registry's, an unbounded side start "
                    "x/÷ 30)")
     add_tuning_options(p)
+    p.add_argument("--check", dest="checks", action="append", default=[],
+                   metavar="'SCENARIO [--set KEY=VALUE ...]'",
+                   help="repeat the held-out runs on this scenario (a built-in name or a TOML "
+                   "file, with its own --set overrides, quoted as one argument; the tune's "
+                   "--set, --seed and --no-disturbance do not apply to it) for the initial and "
+                   "the tuned gains, side by side in the report; repeatable")
     add_executor_options(p, "each generation's candidates x runs, in slices,")
     add_output_options(p, "runs/NAME-tune")
     p.set_defaults(handler=cmd_tune)
@@ -82,7 +93,7 @@ def tune_request(args, gains: str | None = None, ranges: tuple = ()):
                        stat=args.stat, constraints=tuple(args.constraints),
                        varies=tuple(args.varies), runs_per_candidate=args.runs_per_candidate,
                        generations=args.generations, candidates=args.candidates,
-                       holdout=args.holdout)
+                       holdout=args.holdout, checks=tuple(getattr(args, "checks", ())))
 
 
 def command_line(args, name: str = "tune") -> str:
@@ -100,7 +111,8 @@ def command_line(args, name: str = "tune") -> str:
         if value is not None:
             words += [flag, value]
     for flag, values in (("--range", getattr(args, "ranges", [])),
-                         ("--constraint", args.constraints), ("--vary", args.varies)):
+                         ("--constraint", args.constraints), ("--vary", args.varies),
+                         ("--check", getattr(args, "checks", []))):
         for value in values:
             words += [flag, value]
     words += ["--runs-per-candidate", str(args.runs_per_candidate),
@@ -123,7 +135,7 @@ def progress_printer(quiet: bool, prefix: str = ""):
 
 
 def cmd_tune(args) -> int:
-    from syntrack.tuning import pipeline, report
+    from syntrack.tuning import pipeline, report, verdict
 
     scenario, label = load_scenario(args)
     prepared = pipeline.prepare(scenario, label, tune_request(args, args.gains, args.ranges))
@@ -142,12 +154,23 @@ def cmd_tune(args) -> int:
         print(f"syntrack tune: interrupted by {signal_name(s.interrupted)} after "
               f"{len(s.history)} generation(s); the best so far is in {out}", file=sys.stderr)
         return exit_code(s.interrupted)
-    if not args.quiet:
-        stat = prepared.objective.stat
-        print(f"{scenario.name}: {len(s.history)} generations ({s.stop_reason}) in "
-              f"{s.search_s:.1f} s -> {out}")
-        print("  tuned: " + ", ".join(f"{k} = {v:.4g}" for k, v in s.tuned.gains.items()))
-        print(f"  held out ({h.runs} runs): {stat} {prepared.objective.metric} "
-              f"{h.summaries['initial'][stat]:.4g} -> {h.summaries['tuned'][stat]:.4g}")
+    first = verdict.headline(tuned)
+    code = EXIT_OK if tuned.feasible else EXIT_INFEASIBLE
+    if args.quiet and code == EXIT_OK:
+        return code
+    for line in first:
+        print(line)
+    stat, metric = prepared.objective.stat, prepared.objective.metric
+    label = verdict.gains_label(tuned)
+    print(f"{scenario.name}: {len(s.history)} generations ({s.stop_reason}) in "
+          f"{s.search_s:.1f} s -> {out}")
+    print(f"  {label}: " + ", ".join(f"{k} = {v:.4g}" for k, v in s.tuned.gains.items()))
+    print(f"  held out ({h.runs} runs): {stat} {metric} "
+          f"{h.summaries['initial'][stat]:.4g} -> {h.summaries['tuned'][stat]:.4g}")
+    for text, c in tuned.checks.items():
+        i, t = c.summaries["initial"], c.summaries["tuned"]
+        print(f"  --check {text} ({c.runs} runs): {stat} {metric} {i[stat]:.4g} -> "
+              f"{t[stat]:.4g}, diverged {i['diverged']} -> {t['diverged']}")
+    if tuned.feasible:
         print(f"  {h.certificates['tuned'].sentence()}")
-    return EXIT_OK
+    return code

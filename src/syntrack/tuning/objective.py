@@ -70,6 +70,11 @@ class Constraint:
         """Per run (n,), whether it holds (NaN never does)."""
         return values <= self.bound if self.op == "<=" else values >= self.bound
 
+    def excess(self, values: np.ndarray) -> np.ndarray:
+        """Per run (n,), how far beyond the bound the metric is (<= 0 where it holds), in the
+        metric's unit."""
+        return values - self.bound if self.op == "<=" else self.bound - values
+
 
 def parse_constraint(text: str) -> Constraint:
     """`METRIC<=BOUND` or `METRIC>=BOUND`."""
@@ -102,6 +107,10 @@ class Score:
     value: float  # the objective's statistic over the runs that did not diverge (NaN: none)
     diverged_runs: int
     violating_runs: int  # runs (not diverged) that break a constraint
+    # per constraint of the objective: runs (not diverged) that break it, and its worst
+    # excess over those runs (Constraint.excess, the metric's unit; NaN: every run diverged)
+    violations: tuple[int, ...] = ()
+    worst_excess: tuple[float, ...] = ()
 
     @property
     def feasible(self) -> bool:
@@ -130,11 +139,17 @@ def score_runs(objective: Objective, columns: dict[str, np.ndarray], diverged: n
     """The Score of one candidate from its runs' metric columns (n,) and divergence (n,)."""
     ok = ~diverged
     violating = np.zeros(diverged.shape, dtype=bool)
+    violations, worst = [], []
     for c in objective.constraints:
-        violating |= ~c.holds(columns[c.metric])
+        broken = ~c.holds(columns[c.metric])
+        violating |= broken
+        violations.append(int((broken & ok).sum()))
+        excess = c.excess(columns[c.metric][ok])
+        worst.append(float(np.nanmax(excess)) if np.isfinite(excess).any() else math.nan)
     values = columns[objective.metric][ok]
     return Score(statistic(values[np.isfinite(values)], objective.stat),
-                 int(diverged.sum()), int((violating & ok).sum()))
+                 int(diverged.sum()), int((violating & ok).sum()), tuple(violations),
+                 tuple(worst))
 
 
 def ranks(scores: list[Score]) -> list[int]:

@@ -1,16 +1,18 @@
-"""A whole tune: the request checked up front, the search, the held-out check and the tuned
-scenario with its own nominal run (what `syntrack run tuned.toml` reproduces)."""
+"""A whole tune: the request checked up front, the search, the held-out check (and the same
+runs on each --check scenario, checks.py) and the tuned scenario with its own nominal run
+(what `syntrack run tuned.toml` reproduces)."""
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from syntrack.controllers import registry
 from syntrack.errors import UserError
 from syntrack.montecarlo import Variation, check_first_run, parse_variation
 from syntrack.results import RunMetrics
 from syntrack.scenario import Scenario, Setup, validate
+from syntrack.tuning.checks import Check, load_check, run_check
 from syntrack.tuning.generation import MAX_GENERATIONS
 from syntrack.tuning.objective import Objective, check_metric, check_stat, parse_constraint
 from syntrack.tuning.search import SearchResult, search
@@ -32,6 +34,7 @@ class TuneRequest:
     generations: int = 60
     candidates: int | None = None  # pycma's population size (None: its default)
     holdout: int = 1000
+    checks: tuple[str, ...] = ()  # --check: SCENARIO [--set KEY=VALUE ...] (checks.py)
 
 
 @dataclass(frozen=True)
@@ -43,6 +46,7 @@ class Prepared:
     objective: Objective
     variations: list[Variation]
     request: TuneRequest
+    checks: tuple[Check, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -52,6 +56,13 @@ class Tuned:
     held_out: HeldOut
     scenario: Scenario  # the input scenario with the tuned gains
     nominal: RunMetrics  # its own run (seed, nominal robot), as `syntrack run` makes it
+    checks: dict[str, HeldOut] = field(default_factory=dict)  # per --check text, in order
+
+    @property
+    def feasible(self) -> bool:
+        """Whether the chosen gains met every constraint, with no run diverged, on the final
+        choice's runs; if not, no gains are called tuned (tuned.toml is not written)."""
+        return self.search.tuned.score.feasible
 
 
 def _at_least(name: str, value, minimum: int) -> int:
@@ -86,7 +97,11 @@ def prepare(scenario: Scenario, label: str, request: TuneRequest) -> Prepared:
         if key.startswith("controller.") and key.split(".", 1)[1] in names:
             raise UserError(f"--vary {key}: a tuned gain cannot also be varied")
     check_first_run(setup, variations, scenario.seed)
-    return Prepared(scenario, label, setup, space, objective, variations, request)
+    for text in r.checks:
+        if r.checks.count(text) > 1:
+            raise UserError(f"--check {text!r}: given more than once")
+    checks = tuple(load_check(text, kind.name, r.varies, scenario.seed) for text in r.checks)
+    return Prepared(scenario, label, setup, space, objective, variations, request, checks)
 
 
 def tuned_scenario(scenario: Scenario, gains: dict[str, float], label: str) -> Scenario:
@@ -112,6 +127,8 @@ def tune(p: Prepared, progress: Callable[[dict], None] | None = None,
                     r.generations, r.runs_per_candidate, r.candidates, progress, interrupts)
     gains = {"initial": p.space.start_values(), "tuned": result.tuned.gains}
     check = held_out(setup, p.variations, p.objective, p.scenario.seed, r.holdout, gains)
+    checks = {c.text: run_check(c, p.objective, p.scenario.seed, r.holdout, gains, executor)
+              for c in p.checks}
     scenario = tuned_scenario(p.scenario, result.tuned.gains, p.label)
     nominal = Setup.of(scenario, p.label).simulate_batch(record=False).run_metrics(0)
-    return Tuned(p, result, check, scenario, nominal)
+    return Tuned(p, result, check, scenario, nominal, checks)

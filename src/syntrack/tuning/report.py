@@ -1,5 +1,6 @@
-"""A tune's outputs: tuned.toml, history.csv, candidates.csv, convergence.png, report.md and
-report.json (and scenario.toml, the input scenario, as in every syntrack output folder)."""
+"""A tune's outputs: tuned.toml (best-infeasible.toml when no gains met the constraints,
+verdict.py), history.csv, candidates.csv, convergence.png, report.md and report.json (and
+scenario.toml, the input scenario, as in every syntrack output folder)."""
 
 from __future__ import annotations
 
@@ -11,7 +12,8 @@ from pathlib import Path
 from syntrack.tuning.generation import SELECTION
 from syntrack.tuning.objective import STATS
 from syntrack.tuning.pipeline import Tuned
-from syntrack.tuning.validation import improvement_text
+from syntrack.tuning.validation import HeldOut, improvement_text
+from syntrack.tuning.verdict import gains_file, gains_label, headline
 
 HISTORY_COLUMNS = ("generation", "candidates_evaluated", "feasible", "best", "median", "sigma")
 
@@ -33,6 +35,9 @@ def report_dict(t: Tuned, command: str) -> dict:
     p, s, h = t.prepared, t.search, t.held_out
     return _clean({
         "command": command,
+        "feasible": t.feasible,
+        "gains_file": gains_file(t),
+        "headline": headline(t),
         "scenario": p.scenario.name,
         "controller": p.scenario.controller.kind,
         "seed": p.scenario.seed,
@@ -54,6 +59,11 @@ def report_dict(t: Tuned, command: str) -> dict:
                      "tuned": h.summaries["tuned"],
                      "improvement": {stat: h.improvement(stat) for stat in STATS}},
         "certificate": {name: c.to_dict() for name, c in h.certificates.items()},
+        "checks": [{"check": c.text, "scenario": c.scenario.name, "runs": t.checks[c.text].runs,
+                    **t.checks[c.text].summaries,
+                    "certificate": {name: x.to_dict()
+                                    for name, x in t.checks[c.text].certificates.items()}}
+                   for c in p.checks],
         "tuned_scenario_run": t.nominal.to_dict(),
         "timing": {"search_s": s.search_s, "simulate_s": s.simulate_s},
     })
@@ -63,10 +73,40 @@ def _cell(value: float) -> str:
     return "–" if not math.isfinite(value) else f"{value:.4g}"
 
 
+def _held_out_rows(h: HeldOut, label: str, first: str = "") -> list[str]:
+    rows = []
+    for name in ("initial", "tuned"):
+        row = h.summaries[name]
+        cells = [f"{_cell(row[st])} [{_cell(row[st + '_ci95'][0])}, "
+                 f"{_cell(row[st + '_ci95'][1])}]" for st in STATS]
+        rows.append(f"| {first}{name if name == 'initial' else label} | {row['diverged']} | "
+                    + " | ".join(cells) + " |")
+    return rows
+
+
+def _checks_markdown(t: Tuned) -> list[str]:
+    if not t.checks:
+        return []
+    metric, label = t.prepared.objective.metric, gains_label(t)
+    constraints = t.prepared.objective.constraints
+    lines = [f"## Checked on other scenarios: the same held-out runs, {metric}", "",
+             "| --check | gains | diverged | " + " | ".join(f"{st} [95 % CI]" for st in STATS)
+             + "".join(f" | breaks {c.text}" for c in constraints) + " |",
+             "|---|---|---:|" + "---:|" * (len(STATS) + len(constraints))]
+    for text, h in t.checks.items():
+        for name, row in zip(("initial", "tuned"), _held_out_rows(h, label), strict=True):
+            extra = "".join(f" {h.summaries[name][f'violating: {c.text}']} |"
+                            for c in constraints)
+            lines.append(f"| `{text}` " + row + extra)
+    return [*lines, ""]
+
+
 def report_markdown(t: Tuned, command: str) -> str:
     p, s, h = t.prepared, t.search, t.held_out
-    metric, stat = p.objective.metric, p.objective.stat
+    metric, stat, label = p.objective.metric, p.objective.stat, gains_label(t)
+    first = headline(t)
     lines = [f"# Tune of {p.scenario.name} ({p.scenario.controller.kind})", "",
+             *(["```text", *first, "```", ""] if first else []),
              "```sh", command, "```", "",
              f"Objective: {stat} of {metric} over {p.request.runs_per_candidate} runs per "
              f"candidate (common random numbers per generation)"
@@ -75,22 +115,17 @@ def report_markdown(t: Tuned, command: str) -> str:
              f"Varied: {', '.join(v.text for v in p.variations) or 'nothing'}.",
              f"{len(s.history)} generation(s), {len(s.evaluated)} candidates; stopped: "
              f"{s.stop_reason}.", "",
-             "| gain | unit | scale | range | initial | tuned |", "|---|---|---|---|---:|---:|"]
+             f"| gain | unit | scale | range | initial | {label} |", "|---|---|---|---|---:|---:|"]
     for g in p.space.gains:
         lines.append(f"| {g.name} | {g.unit} | {g.scale} | {g.low:.4g} .. {g.high:.4g} | "
                      f"{g.start:.4g} | {s.tuned.gains[g.name]:.4g} |")
     lines += ["", f"## Held out: {h.runs} fresh runs, {metric}", "",
               "| gains | diverged | " + " | ".join(f"{st} [95 % CI]" for st in STATS) + " |",
-              "|---|---:|" + "---:|" * len(STATS)]
-    for name in ("initial", "tuned"):
-        row = h.summaries[name]
-        cells = [f"{_cell(row[st])} [{_cell(row[st + '_ci95'][0])}, "
-                 f"{_cell(row[st + '_ci95'][1])}]" for st in STATS]
-        lines.append(f"| {name} | {row['diverged']} | " + " | ".join(cells) + " |")
+              "|---|---:|" + "---:|" * len(STATS), *_held_out_rows(h, label)]
     lines += ["", f"Improvement of the {stat}: {improvement_text(h, stat)} "
-              "(1 - tuned / initial).", "",
+              f"(1 - {label} / initial).", "", *_checks_markdown(t),
               "## Certificate", "",
-              f"- tuned: {h.certificates['tuned'].sentence()}.",
+              f"- {label}: {h.certificates['tuned'].sentence()}.",
               f"- initial: {h.certificates['initial'].sentence()}.", "",
               "Intervals: percentile bootstrap (1000 resamples) over the held-out runs that did "
               "not diverge.", ""]
@@ -151,7 +186,7 @@ def save_convergence(t: Tuned, path: Path) -> None:
 def write_all(t: Tuned, folder: Path, command: str, plots: bool = True) -> None:
     """Every output of a tune into `folder` (a staging folder)."""
     (folder / "scenario.toml").write_text(t.prepared.scenario.to_toml())
-    (folder / "tuned.toml").write_text(t.scenario.to_toml())
+    (folder / gains_file(t)).write_text(t.scenario.to_toml())
     write_history(t, folder / "history.csv")
     write_candidates(t, folder / "candidates.csv")
     (folder / "report.json").write_text(json.dumps(report_dict(t, command), indent=2) + "\n")
