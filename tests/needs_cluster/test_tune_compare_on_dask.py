@@ -17,6 +17,10 @@ BUDGET = ["--runs-per-candidate", "12", "--generations", "2", "--candidates", "4
 QUIET = ["--no-plots", "--quiet"]
 COMMANDS = {
     "tune": ["tune", *EIGHT, "--gains", "k_x,T_v_s", *BUDGET, *QUIET],
+    # the held-out runs repeated on another scenario (a heavier robot) are sliced there too
+    "tune --check": ["tune", *EIGHT, "--gains", "k_x,T_v_s", *BUDGET, "--check",
+                     "paper-eight --set duration_s=4 --set metrics.steady_from_s=2 "
+                     "--set robot.mass_kg=35", *QUIET],
     "compare": ["compare", *EIGHT, "--controllers",
                 "cascade-synergetic,cascade-pi,kinematic-ideal", "--runs", "33", *QUIET],
     # kinematic-ideal applies no torques: compare --tune leaves it out
@@ -28,6 +32,7 @@ TUNE_FILES = ["candidates.csv", "history.csv", "report.json", "report.md", "scen
               "tuned.toml"]
 FILES = {
     "tune": TUNE_FILES,
+    "tune --check": TUNE_FILES,
     "compare": ["comparison.csv", "comparison.md", "scenario.toml"],
     "compare --tune": sorted(["comparison.csv", "comparison.md", "scenario.toml",
                               *(f"{c}/{f}" for c in ("cascade-pi", "cascade-synergetic")
