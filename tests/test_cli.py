@@ -134,6 +134,8 @@ IMPLAUSIBLE = [  # (key, value, what the message says)
     ("disturbance.slip.period_s", "1e-300", "disturbance.slip.period_s: outside the plausible "
      "range 1e-6 .. 1e9 s"),
     ("dt_s", "1e-300", "dt_s: outside the plausible range 1e-9 .. 1e4 s"),
+    ("trajectory.amplitude_m", "1e308", "trajectory.amplitude_m: outside the plausible range "
+     "0.001 .. 1e6 m"),
 ]
 
 

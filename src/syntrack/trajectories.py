@@ -36,6 +36,11 @@ REF_X, REF_Y, REF_THETA, REF_V, REF_OMEGA, REF_DV, REF_DOMEGA = range(7)
 N_REF = 7
 SPEED_EPS_M_S = 1e-12
 CONSTANT = FINITE  # each value of an expression's [trajectory.constants]
+SIZE_M = POSITIVE.within(1e-3, 1e6, "m")
+RATE_RAD_S = POSITIVE.within(1e-6, 1e3, "rad/s")
+SIGNED_RATE_RAD_S = FINITE.within(-1e3, 1e3, "rad/s")
+POSITION_M = FINITE.within(-1e7, 1e7, "m")
+ANGLE_RAD = FINITE.within(-1e3, 1e3, "rad")
 
 
 @dataclass(frozen=True)
@@ -152,8 +157,8 @@ class Square(Reference):
     A square with corners (0, +-a), (+-a, 0); the reference stops at each corner (v_r = 0).
     """
 
-    amplitude_m: float = ruled(10.0, POSITIVE)
-    frequency_rad_s: float = ruled(0.2, POSITIVE)
+    amplitude_m: float = ruled(10.0, SIZE_M)
+    frequency_rad_s: float = ruled(0.2, RATE_RAD_S)
     kind: str = field(default="square", init=False, repr=False)
 
     def __post_init__(self):
@@ -172,8 +177,8 @@ class Square(Reference):
 class FigureEight(Reference):
     """The paper's figure-eight, eq. (27): x = a sin wt, y = a sin wt cos wt."""
 
-    amplitude_m: float = ruled(10.0, POSITIVE)
-    frequency_rad_s: float = ruled(0.2, POSITIVE)
+    amplitude_m: float = ruled(10.0, SIZE_M)
+    frequency_rad_s: float = ruled(0.2, RATE_RAD_S)
     kind: str = field(default="figure-eight", init=False, repr=False)
 
     def __post_init__(self):
@@ -192,11 +197,11 @@ class FigureEight(Reference):
 class Circle(Reference):
     """x = cx + r cos(w t + phi), y = cy + r sin(w t + phi): counter-clockwise for w > 0."""
 
-    radius_m: float = ruled(5.0, POSITIVE)
-    frequency_rad_s: float = ruled(0.2, FINITE)
-    center_x_m: float = ruled(0.0, FINITE)
-    center_y_m: float = ruled(0.0, FINITE)
-    phase_rad: float = ruled(0.0, FINITE)
+    radius_m: float = ruled(5.0, SIZE_M)
+    frequency_rad_s: float = ruled(0.2, SIGNED_RATE_RAD_S)
+    center_x_m: float = ruled(0.0, POSITION_M)
+    center_y_m: float = ruled(0.0, POSITION_M)
+    phase_rad: float = ruled(0.0, ANGLE_RAD)
     kind: str = field(default="circle", init=False, repr=False)
 
     def __post_init__(self):
@@ -218,10 +223,10 @@ class Circle(Reference):
 class Line(Reference):
     """A straight line at constant speed: p = p0 + speed t (cos heading, sin heading)."""
 
-    speed_m_s: float = ruled(1.0, FINITE)
-    heading_rad: float = ruled(0.0, FINITE)
-    start_x_m: float = ruled(0.0, FINITE)
-    start_y_m: float = ruled(0.0, FINITE)
+    speed_m_s: float = ruled(1.0, FINITE.within(-1e3, 1e3, "m/s"))
+    heading_rad: float = ruled(0.0, ANGLE_RAD)
+    start_x_m: float = ruled(0.0, POSITION_M)
+    start_y_m: float = ruled(0.0, POSITION_M)
     kind: str = field(default="line", init=False, repr=False)
 
     def __post_init__(self):
