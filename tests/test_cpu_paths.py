@@ -1,6 +1,7 @@
 """The same bits whatever the CPU (issue 22): nothing that reaches a result is computed by a
-numpy function whose kernel numpy picks by CPU, and the pinned golden cases come out
-byte-identical with numpy held to its baseline and numba compiled for a generic x86-64 CPU.
+numpy function whose kernel numpy picks by CPU (pycma's, in the tune's child process, are held
+to fixed kernels), and the pinned golden cases come out byte-identical with numpy held to its
+baseline and numba compiled for a generic x86-64 CPU.
 
 numpy's float64 transcendental ufuncs and its BLAS-backed products run a kernel chosen at import
 by the CPU (on AVX-512 SVML-based ones, whose last bits differ from AVX2's and glibc's), and
@@ -12,12 +13,23 @@ from __future__ import annotations
 
 import contextlib
 import io
+import os
+import subprocess
+import sys
 import traceback
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from golden import CASES, EXPECTED, MUJOCO_CASES, generic_cpu, hashes_elsewhere
+from golden import (
+    CASES,
+    EXPECTED,
+    MUJOCO_CASES,
+    generic_cpu,
+    hashes_elsewhere,
+    numpy_simd_groups,
+)
 from syntrack.cli import main
 from syntrack.jet import Jet
 from syntrack.trajectories import (
@@ -79,6 +91,8 @@ def test_references_use_no_cpu_dispatched_numpy_function(reference, dispatched_c
     ["run", "paper-square", "--set", "transcendentals=libm"],
     ["compare", "paper-eight", "--runs", "2"],
     ["montecarlo", "paper-eight", "--runs", "8", "--vary", "robot.mass_kg=uniform:-20%,+20%"],
+    ["tune", "paper-eight", "--generations", "2", "--candidates", "4", "--runs-per-candidate",
+     "2", "--holdout", "4"],
 ])
 def test_commands_compute_no_result_with_a_cpu_dispatched_numpy_function(
         command, dispatched_calls, tmp_path):
@@ -104,3 +118,29 @@ def test_default_paper_cases_are_the_same_with_glibc_sse2_builds():
     found = hashes_elsewhere(GLIBC_SSE2_BUILDS, *(a for case in PORTABLE_CASES
                                                   for a in ("--case", case)))
     assert found == {case: EXPECTED[case] for case in PORTABLE_CASES}
+
+
+def _other_openblas_kernels() -> str:
+    """OpenBLAS kernels this CPU runs besides Prescott (the ones the tune's pycma is held to)."""
+    flags = Path("/proc/cpuinfo").read_text() if Path("/proc/cpuinfo").exists() else ""
+    return "Haswell" if " avx2" in flags and " fma" in flags else "Nehalem"
+
+
+def test_a_tune_is_the_same_whatever_blas_kernels_and_numpy_dispatch_its_process_has(tmp_path):
+    """pycma's dot products and exp ran on the CPU's own OpenBLAS kernels and numpy loops, so a
+    tune's candidates, and then its path, depended on the CPU (the README's paper-square tune
+    ended at other gains with OPENBLAS_CORETYPE=Prescott); its child process now holds them
+    fixed, so the tune process's own settings change no bit."""
+    def tune(name, env):
+        out = tmp_path / name
+        done = subprocess.run(
+            [sys.executable, "-m", "syntrack", "tune", "paper-eight", "--generations", "3",
+             "--candidates", "4", "--runs-per-candidate", "2", "--holdout", "4", *SHORT,
+             "--out", str(out)],
+            env={**os.environ, **env}, capture_output=True, text=True, timeout=600)
+        assert done.returncode == 0, done.stderr[-2000:]
+        return {f: (out / f).read_bytes() for f in ("candidates.csv", "history.csv")}
+
+    assert tune("prescott", {"OPENBLAS_CORETYPE": "Prescott"}) == tune(
+        "other", {"OPENBLAS_CORETYPE": _other_openblas_kernels(),
+                  "NPY_DISABLE_CPU_FEATURES": numpy_simd_groups()})

@@ -29,14 +29,12 @@ import json
 import os
 import shlex
 import shutil
-import signal
-import threading
 from collections.abc import Iterator
-from contextlib import contextmanager
 from datetime import UTC, datetime
 from pathlib import Path, PurePosixPath
 
 from syntrack.errors import UserError
+from syntrack.held_signals import signals_held
 
 STAGING_MARK = ".partial-"
 MANIFEST = "manifest.json"  # at the top of every output folder: what syntrack wrote there
@@ -193,35 +191,6 @@ def check_out(out: Path, force: bool) -> Path:
     return out
 
 
-@contextmanager
-def _signals_held():
-    """Hold SIGINT and SIGTERM for a few renames, so they happen all or not at all.
-
-    Their Python handlers are swapped for one that notes the signal, and the first noted one
-    is passed to its own handler on leaving. (Blocking them with pthread_sigmask holds them in
-    this thread only: the kernel then hands a Ctrl-C to another thread, numba's workers, and
-    Python runs the handler in the main thread all the same, between two renames.) Outside
-    the main thread, where no signal handler runs, nothing is held.
-    """
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    noted: list[int] = []
-    previous = {s: signal.signal(s, lambda signum, frame: noted.append(signum))
-                for s in (signal.SIGINT, signal.SIGTERM)}
-    try:
-        yield
-    finally:
-        for s, handler in previous.items():
-            signal.signal(s, signal.SIG_DFL if handler is None else handler)
-        for s in noted[:1]:
-            handler = previous[s]
-            if callable(handler):
-                handler(s, None)  # default_int_handler raises KeyboardInterrupt, and so on
-            elif handler != signal.SIG_IGN:
-                signal.raise_signal(s)  # the default action
-
-
 def _remove(path: Path) -> None:
     if path.is_symlink() or path.is_file():
         path.unlink(missing_ok=True)
@@ -266,14 +235,14 @@ class StagedFolder:
         in the staging folder, and the UserError says where).
 
         The renames and the removal of the replaced folder happen with SIGINT and SIGTERM
-        held (see `_signals_held`); one that arrived meanwhile is raised after them, with
-        `published` True and `published_out` set on the exception.
+        held (`held_signals.signals_held`); one that arrived meanwhile is raised after them,
+        with `published` True and `published_out` set on the exception.
         """
         old = self.out.parent / f".{self.out.name}.replaced-{os.getpid()}"
         write_manifest(self.path, self.command)
         refusal = "is no longer a folder"
         try:
-            with _signals_held():
+            with signals_held():
                 if self.out.is_symlink() or self.out.exists():
                     if self.out.is_dir() and not self.out.is_symlink() and not any(
                             self.out.iterdir()):

@@ -2,9 +2,10 @@
 
 Each generation asks pycma for its candidates, simulates them on the generation's common runs
 (generation.py), and tells pycma their ranks (objective.ranks: feasible first), so no penalty
-constant enters. pycma's normal draws come from a private stream of the tune's seed
+constant enters. pycma runs in a child process whose numpy computes the same bits on every
+x86-64 CPU (cma_process.py), and its normal draws come from a private stream of the tune's seed
 (CMA_SPAWN_KEY), not from numpy's global generator, so the same seed gives the same candidates
-bit for bit whatever else the process does.
+bit for bit whatever else the process does and whichever CPU runs it.
 
 Stopping: after `generations`, on one of pycma's own stopping rules on the search distribution
 (its `stop()`, the rule recorded; see NO_F_RULES), or on Ctrl-C / SIGTERM (the generation under
@@ -19,7 +20,6 @@ from __future__ import annotations
 
 import math
 import time
-import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -27,6 +27,7 @@ import numpy as np
 
 from syntrack.montecarlo import Variation
 from syntrack.scenario import Setup
+from syntrack.tuning.cma_process import CMAProcess
 from syntrack.tuning.generation import SELECTION, draw_runs, simulate_candidates
 from syntrack.tuning.objective import Objective, Score, metric_columns, ranks, score_runs
 from syntrack.tuning.space import SearchSpace
@@ -95,17 +96,13 @@ def evaluate(setup: Setup, variations: list[Variation], objective: Objective, ma
                                                   strict=True))]
 
 
-def _cma(space: SearchSpace, master_seed: int, popsize: int | None, generations: int):
-    import cma
-
-    rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence(
-        master_seed, spawn_key=(CMA_SPAWN_KEY,))))
-    opts = {"bounds": [0.0, 1.0], "randn": lambda *shape: rng.standard_normal(shape),
-            "seed": math.nan, "maxiter": generations, "verbose": -9, "verb_log": 0,
+def _cma(space: SearchSpace, master_seed: int, popsize: int | None,
+         generations: int) -> CMAProcess:
+    opts = {"bounds": [0.0, 1.0], "maxiter": generations, "verbose": -9, "verb_log": 0,
             "verb_disp": 0, "tolx": TOLX, **NO_F_RULES}
     if popsize is not None:
         opts["popsize"] = popsize
-    return cma.CMAEvolutionStrategy(list(space.start_unit()), SIGMA0, opts)
+    return CMAProcess(list(space.start_unit()), SIGMA0, opts, master_seed, CMA_SPAWN_KEY)
 
 
 def popsize_default(n_gains: int) -> int:
@@ -121,9 +118,7 @@ def search(setup: Setup, space: SearchSpace, objective: Objective,
     generation; an exception in `interrupts` stops the search (recorded in `.interrupted`)."""
     result = SearchResult(space, objective)
     started = time.perf_counter()
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # pycma's notes on flat fitness and bounds
-        es = _cma(space, master_seed, popsize, generations)
+    with _cma(space, master_seed, popsize, generations) as es:
         try:
             for g in range(generations):
                 stop = es.stop()
@@ -146,7 +141,7 @@ def search(setup: Setup, space: SearchSpace, objective: Objective,
         except interrupts as exc:
             result.interrupted = exc
             result.stop_reason = "interrupted"
-        mean = space.values(es.result.xfavorite) if result.history else None
+        mean = space.values(es.xfavorite()) if result.history else None
     result.search_s = time.perf_counter() - started
     result.finalists = _final_choice(setup, variations, objective, master_seed, n_runs,
                                      result, mean)

@@ -19,6 +19,7 @@ import numpy as np
 
 from syntrack.controllers import registry
 from syntrack.errors import UserError
+from syntrack.fdlibm_exp import exp, log
 
 DEFAULT_SPAN = 30.0  # an unbounded side of a search range: start x/÷ 30 (log) or -/+ 30 x |start|
 _NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
@@ -38,16 +39,15 @@ class TunedGain:
 
     def to_unit(self, value: float) -> float:
         """The gain's value as a coordinate in [0, 1] of its range."""
-        if self.scale == "log":
-            return (math.log(value) - math.log(self.low)) / (math.log(self.high)
-                                                              - math.log(self.low))
+        if self.scale == "log":  # fdlibm's log and exp: the same bits on every CPU
+            return (log(value) - log(self.low)) / (log(self.high) - log(self.low))
         return (value - self.low) / (self.high - self.low)
 
     def from_unit(self, u: float) -> float:
         """The gain's value at coordinate u (clipped to [0, 1], so always in the range)."""
         u = min(1.0, max(0.0, float(u)))
         if self.scale == "log":
-            value = math.exp(math.log(self.low) + u * (math.log(self.high) - math.log(self.low)))
+            value = exp(log(self.low) + u * (log(self.high) - log(self.low)))
         else:
             value = self.low + u * (self.high - self.low)
         return float(min(self.high, max(self.low, value)))  # rounding stays inside
