@@ -132,7 +132,7 @@ def test_the_size_comes_before_the_probe_and_quiet_is_silent_under_an_hour(tmp_p
                  "--out", str(tmp_path / "b")]) == 0
     assert seen[1:] == [""] and capsys.readouterr().err == ""
     assert sorted(p.name for p in (tmp_path / "b").iterdir()) == [
-        "runs.csv", "scenario.toml", "summary.json", "worst"]
+        "manifest.json", "runs.csv", "scenario.toml", "summary.json", "worst"]
 
 
 def _estimate(total_s: float, quiet: bool, total=1000, planned=None, allow_long=False):
