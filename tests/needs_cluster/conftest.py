@@ -82,12 +82,15 @@ class LoopbackCluster:
         with Client(self.address, timeout=10) as client:
             return len(client.scheduler_info()["workers"])
 
-    def tasks_run(self) -> int:
-        """How many tasks the workers have run so far, all together."""
+    def tasks_run(self, client=None) -> int:
+        """How many tasks the workers have run so far, all together (asked through `client`,
+        a Client of the scheduler, or a new one)."""
         from distributed import Client
 
-        with Client(self.address, timeout=10) as client:
-            return sum(client.run(lambda dask_worker: dask_worker.state.executed_count).values())
+        if client is None:
+            with Client(self.address, timeout=10) as client:
+                return self.tasks_run(client)
+        return sum(client.run(lambda dask_worker: dask_worker.state.executed_count).values())
 
     def kill_a_busy_worker_during(self, command: list[str], env: dict) -> tuple[int, str, bool]:
         """Start `command`, SIGKILL the first worker seen processing one of its tasks, replace
@@ -110,6 +113,26 @@ class LoopbackCluster:
             running_at_kill = proc.poll() is None
         _, err = proc.communicate(timeout=120)
         self.workers[k] = self.start_worker()
+        return proc.returncode, err, running_at_kill
+
+    def kill_the_scheduler_when(self, ready, command: list[str], env: dict
+                                ) -> tuple[int, str, bool]:
+        """Start `command`, SIGKILL the scheduler as soon as `ready(client)` is true (`client`:
+        a Client of the scheduler, closed before the kill), wait for the command: (exit code,
+        stderr, whether it was still running when the scheduler died)."""
+        from distributed import Client
+
+        proc = subprocess.Popen(command, env=env, stdout=subprocess.DEVNULL,
+                                stderr=subprocess.PIPE, text=True)
+        with Client(self.address, timeout=10) as client:
+            deadline = time.monotonic() + 90
+            while not ready(client):
+                assert proc.poll() is None and time.monotonic() < deadline, proc.poll()
+                time.sleep(0.01)
+        self.scheduler.send_signal(signal.SIGKILL)
+        self.scheduler.wait()
+        running_at_kill = proc.poll() is None
+        _, err = proc.communicate(timeout=120)
         return proc.returncode, err, running_at_kill
 
     def _wait(self, ready, what: str) -> None:
@@ -141,6 +164,26 @@ class LoopbackCluster:
 def nothing_listening() -> str:
     """tcp://127.0.0.1:PORT of a port that nothing listens on."""
     return f"tcp://127.0.0.1:{free_port()}"
+
+
+@pytest.fixture
+def loopback_clusters():
+    """start(): a new LoopbackCluster of two workers, for a test that kills its scheduler; at
+    the end every process of each is stopped and each scheduler's port is closed."""
+    started = []
+
+    def start() -> LoopbackCluster:
+        started.append(LoopbackCluster(2))
+        return started[-1]
+
+    try:
+        yield start
+    finally:
+        for cluster in started:
+            cluster.stop()
+    for cluster in started:
+        assert all(p.poll() is not None for p in cluster.processes())
+        assert not port_open(cluster.port)
 
 
 @pytest.fixture(scope="module")

@@ -126,8 +126,9 @@ def simulate(executor, setups: list, changes: list[dict],
 
 class OnExecutor:
     """A Setup whose metrics-only batches run on an executor (`simulate`); everything else,
-    recorded batches included, is the Setup's own. `what` names the work in the error of a
-    slice given up (e.g. "the tune of paper-eight with seed 3")."""
+    recorded batches included, is the Setup's own, and so is every batch once the executor
+    has lost its scheduler (a tune's search stopped by that finishes here). `what` names the
+    work in the error of a slice given up (e.g. "the tune of paper-eight with seed 3")."""
 
     def __init__(self, setup, executor, what: str):
         self._setup, self._executor, self._what = setup, executor, what
@@ -136,7 +137,7 @@ class OnExecutor:
         return getattr(self._setup, name)
 
     def simulate_batch(self, record: bool = True, **changes):
-        if record:
-            return self._setup.simulate_batch(record=True, **changes)
+        if record or self._executor.lost:
+            return self._setup.simulate_batch(record=record, **changes)
         return simulate(self._executor, [self._setup], [changes],
                         lambda b, part: f"{self._what}: {part} of a batch")[0]

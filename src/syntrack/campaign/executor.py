@@ -3,8 +3,11 @@
 An executor is a context manager with `workers` (how many tasks run at once) and
 `run(task, items, *args, describe=str)`, which yields `(item, result)` as each task
 completes; an exception raised by a task is raised from `run` (the remaining tasks are
-cancelled when it is left). A task that Dask gives up on because every worker that ran it
-died (more than its `allowed-failures`) raises `WorkerDied`, naming the item by `describe`.
+cancelled when it is left). The cluster failing the work raises a `ClusterFailure` (one line,
+exit 1: not the user's mistake): `WorkerDied` for a task that Dask gives up on because every
+worker that ran it died (more than its `allowed-failures`), naming the item by `describe`;
+`SchedulerLost` once the client's connection to the scheduler is gone (the tasks not yet here
+are lost with it; `lost` is then true, and stays so).
 
 - `InProcess`: one task after another here; the compiled loop uses every core.
 - `Dask(workers=N)`: a LocalCluster of N single-threaded worker processes, each with
@@ -17,10 +20,12 @@ died (more than its `allowed-failures`) raises `WorkerDied`, naming the item by 
 
 from __future__ import annotations
 
+import logging
 import os
 import re
 import threading
 from collections.abc import Callable, Iterable, Iterator
+from contextlib import contextmanager
 
 from syntrack.errors import UserError
 
@@ -35,9 +40,14 @@ QUIET_LOCAL_CLUSTER = {"distributed.worker.profile.enabled": False,
                        "distributed.admin.tick.interval": "1s"}
 
 
-class WorkerDied(RuntimeError):
-    """A task given up: each worker that ran it died. Not a user's mistake (a run that crashes
-    its process, a worker out of memory or killed): the CLI prints the one line, exit 1."""
+class ClusterFailure(RuntimeError):
+    """The cluster could not finish the work. Not a user's mistake: the CLI prints the one
+    line, exit 1."""
+
+
+class WorkerDied(ClusterFailure):
+    """A task given up: each worker that ran it died (a run that crashes its process, a worker
+    out of memory or killed)."""
 
     def __init__(self, what: str, deaths: int):
         times = "once" if deaths == 1 else f"{deaths} times"
@@ -46,10 +56,22 @@ class WorkerDied(RuntimeError):
                          "memory; see the workers' logs)")
 
 
+class SchedulerLost(ClusterFailure):
+    """The client lost its scheduler (killed, stopped, or the network between them down): the
+    tasks not yet here are lost with it. `stop_reason` is what a tune's report says."""
+
+    stop_reason = "the scheduler was lost"
+
+    def __init__(self, which: str):
+        super().__init__(f"{which}: lost the connection to the scheduler (stopped, killed or "
+                         "unreachable)")
+
+
 class InProcess:
     """Runs the tasks one after another in this process, in order."""
 
     workers = 1
+    lost = False
 
     def __enter__(self) -> InProcess:
         return self
@@ -108,6 +130,7 @@ class Dask:
         self.n_local, self.scheduler = workers, scheduler
         self.cluster = self.client = None
         self.workers = workers or 1
+        self.lost = False
         self._depth = 0
         self._starting: threading.Thread | None = None
         self._started: dict = {}
@@ -170,7 +193,8 @@ class Dask:
             self.cluster = self._started.get("cluster")
             self.client = self._started.get("client")
         if self.client is not None:
-            self.client.close()
+            with _quiet_client_log(self.lost):  # its reconnection, cut short, logs an error
+                self.client.close()
         if self.cluster is not None:
             self.cluster.close()
         self.client = self.cluster = None
@@ -181,9 +205,11 @@ class Dask:
         """`args` go with each task (not scattered: data scattered to workers is lost with
         them, a task's own arguments are not). Each result is released on the cluster once
         it is here, so the cluster holds only the results not yet taken."""
-        from distributed import KilledWorker, as_completed
+        from distributed import CancelledError, KilledWorker, as_completed
 
         self._ready()
+        if self.lost or self.client.status != "running":
+            raise self._lost()
         futures = {self.client.submit(task, *args, item, pure=False): item for item in items}
         try:
             for future in as_completed(futures):
@@ -192,16 +218,52 @@ class Dask:
                     result = future.result()
                 except KilledWorker as exc:
                     raise WorkerDied(describe(item), exc.allowed_failures + 1) from None
+                except (CancelledError, OSError) as exc:
+                    if not self._connection_broke(future, exc):  # the task's own exception
+                        raise
+                    raise self._lost() from None
                 future.release()
                 del future
                 yield item, result
         finally:
-            self.client.cancel(list(futures))
+            if futures and self.client.status == "running":
+                self.client.cancel(list(futures))
+
+    def _connection_broke(self, future, exc: BaseException) -> bool:
+        """Whether a result failed because the client lost the scheduler: it cancels every
+        future then, or the result's transfer through the scheduler fails. Not: a task's own
+        exception, or a future cancelled by someone else while connected."""
+        if future.status == "error":
+            return False
+        if future.status == "cancelled":
+            return (self.client.status != "running"
+                    or getattr(exc, "reason", None) == "scheduler-connection-lost")
+        return isinstance(exc, OSError)
+
+    def _lost(self) -> SchedulerLost:
+        self.lost = True
+        if self.scheduler is not None:
+            return SchedulerLost(f"--scheduler {self.scheduler}")
+        return SchedulerLost(f"--workers {self.n_local}: the local cluster's scheduler "
+                             f"{self.client.scheduler.address}")
 
     def __str__(self) -> str:
         if self.scheduler is not None:
             return f"on {self.scheduler} ({self.workers} worker threads)"
         return f"on {self.n_local} local worker processes"
+
+
+@contextmanager
+def _quiet_client_log(quiet: bool):
+    """distributed's client logger off while a client that lost its scheduler closes: cutting
+    its reconnection short logs a traceback (asyncio.CancelledError) as an error."""
+    log = logging.getLogger("distributed.client")
+    disabled = log.disabled
+    log.disabled = disabled or quiet
+    try:
+        yield
+    finally:
+        log.disabled = disabled
 
 
 def executor(workers: int | None, scheduler: str | None):

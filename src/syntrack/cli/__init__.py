@@ -1,13 +1,15 @@
 """The `syntrack` command: one module per command (run, montecarlo, compare, tune, animate,
 catalogue, export), each adding its parsers; common.py holds what they share.
 
-Exit codes: 0 success, 1 a task given up by Dask (its workers died running it; one line),
+Exit codes: 0 success, 1 the cluster failed the work (a task given up by Dask because its
+workers died running it, or the scheduler lost; one line),
 2 bad input (one line on stderr, no traceback), 3 a run that diverged,
 130 interrupted (SIGINT, Ctrl-C), 143 terminated (SIGTERM). Outputs go through
 `syntrack.outputs`: written beside `--out` and renamed into place when complete, so an
 interrupted or failed command leaves no folder that looks complete. The one exception is
-`montecarlo`, which on an interruption, or a late run refused by a user error, keeps the runs
-completed so far (see `cli.montecarlo.cmd_montecarlo`). A signal that arrives while the
+`montecarlo`, which on an interruption, a late run refused by a user error or a cluster
+failure, keeps the runs completed so far (see `cli.montecarlo.cmd_montecarlo`), and `tune`,
+which keeps its best gains so far. A signal that arrives while the
 complete folder is renamed into place is raised once it is there, and the message says --out
 is complete.
 """
@@ -16,7 +18,7 @@ from __future__ import annotations
 
 import sys
 
-from syntrack.campaign.executor import WorkerDied
+from syntrack.campaign.executor import ClusterFailure
 from syntrack.cli import animate, catalogue, compare, export, montecarlo, run, tune
 from syntrack.cli.common import (
     EXIT_FAILED,
@@ -52,8 +54,8 @@ def main(argv: list[str] | None = None) -> int:
         except UserError as exc:
             print(f"error: {exc}", file=sys.stderr)
             return EXIT_USAGE
-        except WorkerDied as exc:
-            print(f"error: {exc}", file=sys.stderr)
+        except ClusterFailure as exc:
+            print(f"error: {exc}; nothing was written", file=sys.stderr)
             return EXIT_FAILED
         except INTERRUPTS as exc:
             published = getattr(exc, "published_out", None)  # see syntrack.outputs

@@ -9,7 +9,7 @@ import shutil
 import sys
 from pathlib import Path
 
-from syntrack.campaign.executor import WorkerDied
+from syntrack.campaign.executor import ClusterFailure, SchedulerLost
 from syntrack.cli import run as run_command
 from syntrack.cli.common import (
     EXIT_FAILED,
@@ -70,8 +70,9 @@ def cmd_montecarlo(args) -> int:
     the printed command). Stopped means interrupted (SIGINT or SIGTERM: exit 130 or 143,
     summary.json "interrupted") or a run that a user error refuses, such as a sampled value
     out of range (exit 2 with the one-line error, recorded in summary.json "error"), or a
-    chunk that Dask gave up on because the workers running it died (WorkerDied: exit 1, the
-    same way). A second
+    chunk that Dask gave up on because the workers running it died (WorkerDied), or a lost
+    scheduler (SchedulerLost: exit 1 the same way, and `--resume` on a running scheduler
+    continues the study). A second
     Ctrl-C while that is saved is ignored. A signal that arrives as the complete folder is
     being renamed into place is raised once it is there: exit 130 or 143, saying that --out
     is complete.
@@ -136,8 +137,8 @@ def cmd_montecarlo(args) -> int:
                 else:
                     mc.run_study(setup, args.runs, master_seed, variations, rows_path,
                                  progress=progress.advance)
-            except (UserError, WorkerDied) as exc:  # a late run refused or a task given up:
-                # keep the chunks completed before it
+            except (UserError, ClusterFailure) as exc:  # a late run refused, a task given up
+                # or the scheduler lost: keep the chunks completed before it
                 with signals_ignored():
                     progress.close()
                     if sharded:
@@ -232,7 +233,7 @@ def _keep_completed_runs(args, setup, variations, stage: StagedFolder, master_se
     """Put the completed runs in place after an interruption, a user error or a chunk given
     up (see cmd_montecarlo); the exit code. With no run completed, nothing is kept: an
     interruption says so, an error is raised again."""
-    error = isinstance(exc, UserError | WorkerDied)
+    error = isinstance(exc, UserError | ClusterFailure)
     if error:
         name, code = "error", EXIT_USAGE if isinstance(exc, UserError) else EXIT_FAILED
     else:
@@ -268,6 +269,8 @@ def _keep_completed_runs(args, setup, variations, stage: StagedFolder, master_se
     kept = (f"kept {summary['runs']:,} of {summary['runs_planned']:,} runs in {stage.out} "
             f"(runs.csv, summary.json with \"complete\": {json.dumps(summary['complete'])}; no "
             "worst/ or figures)")
+    if isinstance(exc, SchedulerLost):
+        kept += "; the same command with --resume continues it"
     if error:
         print(f"error: {exc}; {kept}", file=sys.stderr)
     else:

@@ -5,7 +5,9 @@ from __future__ import annotations
 import shlex
 import sys
 
+from syntrack.campaign.executor import SchedulerLost
 from syntrack.cli.common import (
+    EXIT_FAILED,
     EXIT_OK,
     INTERRUPTS,
     add_executor_options,
@@ -131,13 +133,20 @@ def cmd_tune(args) -> int:
     out = checked_out(args, f"{scenario.name}-tune")
     command = command_line(args)
     with StagedFolder(out, args.force) as stage, entered(runner):
-        tuned = pipeline.tune(prepared, progress_printer(args.quiet), INTERRUPTS, runner)
+        # a lost scheduler stops the search as Ctrl-C does; the rest then runs here
+        tuned = pipeline.tune(prepared, progress_printer(args.quiet),
+                              (*INTERRUPTS, SchedulerLost), runner)
         try:
             report.write_all(tuned, stage.path, command, plots=not args.no_plots)
         except OSError as exc:
             raise cannot_write(out, exc) from None
         stage.publish()
     s, h = tuned.search, tuned.held_out
+    if isinstance(s.interrupted, SchedulerLost):
+        print(f"error: {s.interrupted} after {len(s.history)} generation(s); the best so far "
+              f"is in {out} (its final choice and held-out runs ran in this process)",
+              file=sys.stderr)
+        return EXIT_FAILED
     if s.interrupted is not None:
         print(f"syntrack tune: interrupted by {signal_name(s.interrupted)} after "
               f"{len(s.history)} generation(s); the best so far is in {out}", file=sys.stderr)

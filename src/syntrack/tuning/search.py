@@ -118,7 +118,8 @@ def search(setup: Setup, space: SearchSpace, objective: Objective,
            popsize: int | None = None, progress: Callable[[dict], None] | None = None,
            interrupts: tuple = (KeyboardInterrupt,)) -> SearchResult:
     """Tune the gains of `space`; see the module docstring. `progress(row)` after each
-    generation; an exception in `interrupts` stops the search (recorded in `.interrupted`)."""
+    generation; an exception in `interrupts` stops the search (recorded in `.interrupted`; its
+    `stop_reason` attribute, if it has one, is the stop reason, else "interrupted")."""
     result = SearchResult(space, objective)
     started = time.perf_counter()
     with warnings.catch_warnings():
@@ -145,7 +146,7 @@ def search(setup: Setup, space: SearchSpace, objective: Objective,
                 result.stop_reason = f"--generations {generations} done"
         except interrupts as exc:
             result.interrupted = exc
-            result.stop_reason = "interrupted"
+            result.stop_reason = getattr(exc, "stop_reason", "interrupted")
         mean = space.values(es.result.xfavorite) if result.history else None
     result.search_s = time.perf_counter() - started
     result.finalists = _final_choice(setup, variations, objective, master_seed, n_runs,
