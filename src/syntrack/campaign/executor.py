@@ -193,7 +193,8 @@ class Dask:
             self.cluster = self._started.get("cluster")
             self.client = self._started.get("client")
         if self.client is not None:
-            with _quiet_client_log(self.lost):  # its reconnection, cut short, logs an error
+            # a client reconnecting to a lost scheduler logs an error as it is closed
+            with _quiet_client_log(self.client.status != "running"):
                 self.client.close()
         if self.cluster is not None:
             self.cluster.close()
@@ -241,11 +242,17 @@ class Dask:
         return isinstance(exc, OSError)
 
     def _lost(self) -> SchedulerLost:
-        self.lost = True
+        """The error; the client is closed now, so that it stops trying to reconnect (and
+        logging that it failed to, 30 s on)."""
         if self.scheduler is not None:
-            return SchedulerLost(f"--scheduler {self.scheduler}")
-        return SchedulerLost(f"--workers {self.n_local}: the local cluster's scheduler "
-                             f"{self.client.scheduler.address}")
+            error = SchedulerLost(f"--scheduler {self.scheduler}")
+        else:
+            error = SchedulerLost(f"--workers {self.n_local}: the local cluster's scheduler "
+                                  f"{self.client.scheduler.address}")
+        self.lost = True
+        with _quiet_client_log(True):
+            self.client.close()
+        return error
 
     def __str__(self) -> str:
         if self.scheduler is not None:
@@ -255,8 +262,8 @@ class Dask:
 
 @contextmanager
 def _quiet_client_log(quiet: bool):
-    """distributed's client logger off while a client that lost its scheduler closes: cutting
-    its reconnection short logs a traceback (asyncio.CancelledError) as an error."""
+    """distributed's client logger off while a client that lost its scheduler closes (`quiet`):
+    cutting its reconnection short logs a traceback (asyncio.CancelledError) as an error."""
     log = logging.getLogger("distributed.client")
     disabled = log.disabled
     log.disabled = disabled or quiet

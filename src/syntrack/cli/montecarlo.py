@@ -230,9 +230,9 @@ def _study_summary(args, setup, variations, rows_path: Path,
 
 def _keep_completed_runs(args, setup, variations, stage: StagedFolder, master_seed: int,
                          exc: BaseException) -> int:
-    """Put the completed runs in place after an interruption, a user error or a chunk given
-    up (see cmd_montecarlo); the exit code. With no run completed, nothing is kept: an
-    interruption says so, an error is raised again."""
+    """Put the completed runs in place after an interruption, a user error, a chunk given up
+    or a lost scheduler (see cmd_montecarlo); the exit code. With no run completed, nothing
+    is kept: an interruption says so, an error is raised again."""
     error = isinstance(exc, UserError | ClusterFailure)
     if error:
         name, code = "error", EXIT_USAGE if isinstance(exc, UserError) else EXIT_FAILED
