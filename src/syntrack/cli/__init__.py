@@ -6,12 +6,12 @@ workers died running it, or the scheduler lost; one line),
 2 bad input (one line on stderr, no traceback), 3 a run that diverged,
 130 interrupted (SIGINT, Ctrl-C), 143 terminated (SIGTERM). Outputs go through
 `syntrack.outputs`: written beside `--out` and renamed into place when complete, so an
-interrupted or failed command leaves no folder that looks complete. The one exception is
+interrupted or failed command leaves no folder that looks complete. The exceptions:
 `montecarlo`, which on an interruption, a late run refused by a user error or a cluster
-failure, keeps the runs completed so far (see `cli.montecarlo.cmd_montecarlo`), and `tune`,
-which keeps its best gains so far. A signal that arrives while the
-complete folder is renamed into place is raised once it is there, and the message says --out
-is complete.
+failure keeps the runs completed so far (see `cli.montecarlo.cmd_montecarlo`), and `tune`,
+which on an interruption or a lost scheduler writes everything for its best gains so far. A
+signal that arrives while the complete folder is renamed into place is raised once it is
+there, and the message says --out is complete.
 """
 
 from __future__ import annotations
