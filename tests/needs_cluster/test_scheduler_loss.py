@@ -60,7 +60,7 @@ def test_a_study_keeps_its_chunks_and_resumes_on_a_new_scheduler(loopback_cluste
 
 
 EIGHT = ["paper-eight", *SHORT, "--set", "robot.max_wheel_torque_Nm=10", "--seed", "2"]
-GENERATIONS = 20
+GENERATIONS = 20  # pycma does not stop this search before: it runs them all in this process
 SLICES_PER_GENERATION = 3  # 4 candidates x 12 runs, in slices of 16 robots
 TUNE = ["tune", *EIGHT, "--gains", "k_x,T_v_s", "--runs-per-candidate", "12", "--candidates",
         "4", "--holdout", "40", "--vary", "robot.mass_kg=uniform:-20%,+20%", "--no-plots",
