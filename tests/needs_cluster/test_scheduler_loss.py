@@ -65,8 +65,8 @@ SLICES_PER_GENERATION = 3  # 4 candidates x 12 runs, in slices of 16 robots
 TUNE = ["tune", *EIGHT, "--gains", "k_x,T_v_s", "--runs-per-candidate", "12", "--candidates",
         "4", "--holdout", "40", "--vary", "robot.mass_kg=uniform:-20%,+20%", "--no-plots",
         "--quiet"]
-TUNE_FILES = ["candidates.csv", "history.csv", "report.json", "report.md", "scenario.toml",
-              "tuned.toml"]
+TUNE_FILES = ["candidates.csv", "history.csv", "manifest.json", "report.json", "report.md",
+              "scenario.toml", "tuned.toml"]
 
 
 def test_a_tune_keeps_its_best_gains_so_far(loopback_clusters, tmp_path, syntrack_cmd,

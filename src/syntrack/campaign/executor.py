@@ -103,6 +103,10 @@ def _distributed():
     require_extra(dask=True)
     import distributed
 
+    # distributed logs its connections' comings and goings at INFO on stderr (a lost
+    # scheduler's "Batched Comm Closed", say); a command's stderr is its own one-line report
+    logging.getLogger("distributed").setLevel(max(logging.WARNING,
+                                                  logging.getLogger("distributed").level))
     return distributed
 
 
