@@ -2,7 +2,8 @@
 the scheduler, exit 1, no traceback, and the partial outputs that Ctrl-C leaves. A Monte
 Carlo study keeps its completed chunks ("complete": false) and `--resume` on a new scheduler
 completes it, runs.csv and summary.json the in-process study's bytes; a tune keeps its best
-gains so far (the rest of it runs in this process); a comparison writes nothing."""
+gains so far (the rest of it runs in this process), and loses nothing when the scheduler goes
+after its search; a comparison writes nothing."""
 
 import json
 import subprocess
@@ -96,6 +97,29 @@ def test_a_tune_keeps_its_best_gains_so_far(loopback_clusters, tmp_path, syntrac
     assert main([*TUNE, "--generations", str(generations), "--out", str(here)]) == 0
     for name in ("candidates.csv", "history.csv", "tuned.toml"):
         assert (out / name).read_bytes() == (here / name).read_bytes(), name
+
+
+def test_a_scheduler_lost_after_the_search_costs_the_tune_nothing(loopback_clusters, tmp_path,
+                                                                  syntrack_cmd, cli_env):
+    """Killed once both generations' tasks have run, during the final choice or the held-out
+    runs: those run in this process instead, the tune completes (exit 0, one note line), and
+    every file is what a tune in this process writes."""
+    out = tmp_path / "tune"
+    cluster = loopback_clusters()
+    code, err, running_at_kill = cluster.kill_the_scheduler_when(
+        lambda client: cluster.tasks_run(client) > 2 * SLICES_PER_GENERATION,
+        [*syntrack_cmd, *TUNE, "--generations", "2", "--scheduler", cluster.address,
+         "--out", str(out)], cli_env)
+    assert running_at_kill
+    assert code == 0, err
+    assert err == (f"note: --scheduler {cluster.address}: {LOST} after the search; its final "
+                   "choice, held-out runs and checks ran in this process (the same results)\n")
+    here = tmp_path / "here"
+    assert main([*TUNE, "--generations", "2", "--out", str(here)]) == 0
+    for name in ("candidates.csv", "history.csv", "tuned.toml"):
+        assert (out / name).read_bytes() == (here / name).read_bytes(), name
+    held_out = [json.loads((d / "report.json").read_text())["held_out"] for d in (out, here)]
+    assert held_out[0] == held_out[1]
 
 
 COMPARE = ["compare", *EIGHT, "--controllers", "cascade-synergetic,cascade-pi", "--no-plots",

@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from syntrack.campaign.chunks import TASK_ROBOT_STEPS, TASKS_PER_WORKER, setup_of
+from syntrack.campaign.executor import SchedulerLost
 
 MIN_SLICE_ROBOTS = 16  # a generation is small: a slice is at least this many robots
 # simulate_batch changes given per robot: a sequence of N (initial_state: an (N, 5) array)
@@ -128,10 +129,15 @@ class OnExecutor:
     """A Setup whose metrics-only batches run on an executor (`simulate`); everything else,
     recorded batches included, is the Setup's own, and so is every batch once the executor
     has lost its scheduler (a tune's search stopped by that finishes here). `what` names the
-    work in the error of a slice given up (e.g. "the tune of paper-eight with seed 3")."""
+    work in the error of a slice given up (e.g. "the tune of paper-eight with seed 3").
 
-    def __init__(self, setup, executor, what: str):
+    A scheduler lost under a batch raises SchedulerLost when `raise_lost` (a tune's search
+    stops on it, as on Ctrl-C); otherwise (the final choice, held-out runs and checks after
+    it) that batch runs here instead, the same bits, and so does every one after it."""
+
+    def __init__(self, setup, executor, what: str, raise_lost: bool = True):
         self._setup, self._executor, self._what = setup, executor, what
+        self._raise_lost = raise_lost
 
     def __getattr__(self, name: str):
         return getattr(self._setup, name)
@@ -139,5 +145,10 @@ class OnExecutor:
     def simulate_batch(self, record: bool = True, **changes):
         if record or self._executor.lost:
             return self._setup.simulate_batch(record=record, **changes)
-        return simulate(self._executor, [self._setup], [changes],
-                        lambda b, part: f"{self._what}: {part} of a batch")[0]
+        try:
+            return simulate(self._executor, [self._setup], [changes],
+                            lambda b, part: f"{self._what}: {part} of a batch")[0]
+        except SchedulerLost:
+            if self._raise_lost:
+                raise
+            return self._setup.simulate_batch(record=False, **changes)

@@ -134,7 +134,7 @@ class Dask:
         self.n_local, self.scheduler = workers, scheduler
         self.cluster = self.client = None
         self.workers = workers or 1
-        self.lost = False
+        self.lost, self.lost_error = False, None
         self._depth = 0
         self._starting: threading.Thread | None = None
         self._started: dict = {}
@@ -253,7 +253,7 @@ class Dask:
         else:
             error = SchedulerLost(f"--workers {self.n_local}: the local cluster's scheduler "
                                   f"{self.client.scheduler.address}")
-        self.lost = True
+        self.lost, self.lost_error = True, error
         with _quiet_client_log(True):
             self.client.close()
         return error

@@ -160,6 +160,9 @@ def cmd_tune(args) -> int:
               f"is in {out} (its final choice and held-out runs ran in this process)",
               file=sys.stderr)
         return EXIT_FAILED
+    if getattr(runner, "lost", False) and s.interrupted is None:
+        print(f"note: {runner.lost_error} after the search; its final choice, held-out runs "
+              "and checks ran in this process (the same results)", file=sys.stderr)
     if s.interrupted is not None:
         print(f"syntrack tune: interrupted by {signal_name(s.interrupted)} after "
               f"{len(s.history)} generation(s); the best so far is in {out}", file=sys.stderr)

@@ -75,5 +75,5 @@ def run_check(check: Check, objective: Objective, master_seed: int, n_runs: int,
     if executor is not None:
         from syntrack.campaign.batches import OnExecutor
 
-        setup = OnExecutor(setup, executor, f"--check {check.text}")
+        setup = OnExecutor(setup, executor, f"--check {check.text}", raise_lost=False)
     return held_out(setup, check.variations, objective, master_seed, n_runs, gain_sets)

@@ -117,16 +117,19 @@ def tune(p: Prepared, progress: Callable[[dict], None] | None = None,
     (entered) executor (campaign.executor), each generation's, the final choice's and the
     held-out batch are split into slices run there: the same results bit for bit."""
     r = p.request
-    setup = p.setup
+    searching = after = p.setup
     if executor is not None:
         from syntrack.campaign.batches import OnExecutor
 
-        setup = OnExecutor(p.setup, executor,
-                           f"the tune of {p.scenario.name} with seed {p.scenario.seed}")
-    result = search(setup, p.space, p.objective, p.variations, p.scenario.seed,
-                    r.generations, r.runs_per_candidate, r.candidates, progress, interrupts)
+        what = f"the tune of {p.scenario.name} with seed {p.scenario.seed}"
+        # a lost scheduler stops the search (an interrupt); after it, the rest runs here
+        searching = OnExecutor(p.setup, executor, what)
+        after = OnExecutor(p.setup, executor, what, raise_lost=False)
+    result = search(searching, p.space, p.objective, p.variations, p.scenario.seed,
+                    r.generations, r.runs_per_candidate, r.candidates, progress, interrupts,
+                    final_setup=after)
     gains = {"initial": p.space.start_values(), "tuned": result.tuned.gains}
-    check = held_out(setup, p.variations, p.objective, p.scenario.seed, r.holdout, gains)
+    check = held_out(after, p.variations, p.objective, p.scenario.seed, r.holdout, gains)
     checks = {c.text: run_check(c, p.objective, p.scenario.seed, r.holdout, gains, executor)
               for c in p.checks}
     scenario = tuned_scenario(p.scenario, result.tuned.gains, p.label)

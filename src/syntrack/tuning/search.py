@@ -113,10 +113,12 @@ def popsize_default(n_gains: int) -> int:
 def search(setup: Setup, space: SearchSpace, objective: Objective,
            variations: list[Variation], master_seed: int, generations: int, n_runs: int,
            popsize: int | None = None, progress: Callable[[dict], None] | None = None,
-           interrupts: tuple = (KeyboardInterrupt,)) -> SearchResult:
+           interrupts: tuple = (KeyboardInterrupt,), final_setup: Setup | None = None
+           ) -> SearchResult:
     """Tune the gains of `space`; see the module docstring. `progress(row)` after each
     generation; an exception in `interrupts` stops the search (recorded in `.interrupted`; its
-    `stop_reason` attribute, if it has one, is the stop reason, else "interrupted")."""
+    `stop_reason` attribute, if it has one, is the stop reason, else "interrupted"). The final
+    choice runs on `final_setup` (default `setup`)."""
     result = SearchResult(space, objective)
     started = time.perf_counter()
     with _cma(space, master_seed, popsize, generations) as es:
@@ -144,8 +146,8 @@ def search(setup: Setup, space: SearchSpace, objective: Objective,
             result.stop_reason = getattr(exc, "stop_reason", "interrupted")
         mean = space.values(es.xfavorite()) if result.history else None
     result.search_s = time.perf_counter() - started
-    result.finalists = _final_choice(setup, variations, objective, master_seed, n_runs,
-                                     result, mean)
+    result.finalists = _final_choice(final_setup or setup, variations, objective, master_seed,
+                                     n_runs, result, mean)
     result.tuned = min(result.finalists, key=lambda e: (e.rank, e.index))
     return result
 
