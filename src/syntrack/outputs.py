@@ -29,7 +29,7 @@ import json
 import os
 import shlex
 import shutil
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from datetime import UTC, datetime
 from pathlib import Path, PurePosixPath
 
@@ -204,13 +204,16 @@ class StagedFolder:
 
     Use as a context manager: leaving it without `publish()` (an error, an interruption)
     removes the staging folder and any parent folders it had to create. `out` must have
-    passed `check_out`.
+    passed `check_out`. `also_replaces(out)`, if given, lets `force` replace a folder that
+    `replace_refusal` refuses (a study of an older syntrack, resumed).
     """
 
-    def __init__(self, out: Path, force: bool, command: str | None = None):
+    def __init__(self, out: Path, force: bool, command: str | None = None,
+                 also_replaces: Callable[[Path], bool] | None = None):
         self.out = out
         self.force = force
         self.command = command
+        self.also_replaces = also_replaces
         self._was_there = out.is_dir() and not out.is_symlink() and any(out.iterdir())
         self.path = out.parent / f".{out.name}{STAGING_MARK}{os.getpid()}"
         self.published = False
@@ -248,7 +251,9 @@ class StagedFolder:
                             self.out.iterdir()):
                         self.out.rmdir()
                     elif self.force and self.out.is_dir() and not self.out.is_symlink() and (
-                            refusal := replace_refusal(self.out)) is None:
+                            (refusal := replace_refusal(self.out)) is None
+                            or (self.also_replaces is not None
+                                and self.also_replaces(self.out))):
                         _remove(old)
                         os.rename(self.out, old)
                         try:

@@ -72,6 +72,23 @@ def test_resume_runs_only_the_missing_chunks_and_equals_an_uninterrupted_study(
         [shards.shard_path(folder, c).name for c in plan] + [shards.MANIFEST])
 
 
+def test_resume_continues_a_study_written_before_manifests(tmp_path, monkeypatch, capsys):
+    """An interrupted study of an older syntrack (no manifest.json) is resumed, not refused
+    with a line that says to remove it, chunks and all."""
+    whole = tmp_path / "whole"
+    assert main([*STUDY, "--out", str(whole)]) == 0
+    out = tmp_path / "mc"
+    monkeypatch.setattr(executor, "executor", lambda workers, scheduler: InterruptedAfter(3))
+    assert main([*STUDY, "--workers", "2", "--chunk-runs", str(CHUNK_RUNS),
+                 "--out", str(out)]) == 130
+    monkeypatch.undo()
+    (out / "manifest.json").unlink()
+    capsys.readouterr()
+    assert main([*STUDY, "--resume", "--out", str(out)]) == 0, capsys.readouterr().err
+    assert (out / "runs.csv").read_bytes() == (whole / "runs.csv").read_bytes()
+    assert (out / "manifest.json").is_file()
+
+
 @pytest.mark.parametrize("change, names", [
     (["--runs", "1801"], "runs 1800"),
     (["--set", "robot.mass_kg=30"], "scenario.toml"),

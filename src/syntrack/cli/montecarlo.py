@@ -4,6 +4,7 @@ done."""
 from __future__ import annotations
 
 import json
+import re
 import shlex
 import shutil
 import sys
@@ -132,7 +133,8 @@ def cmd_montecarlo(args) -> int:
                           "on this machine, not on the scheduler's workers"
                           if args.scheduler is not None else "here")
     # a local cluster starts in the background from here (campaign.executor.Dask)
-    with StagedFolder(out, args.force or args.resume, invoked(args)) as stage, \
+    with StagedFolder(out, args.force or args.resume, invoked(args),
+                      _an_old_study if args.resume else None) as stage, \
             entered(runner if sharded else None):
         rows_path = stage.path / "runs.csv"
         warm_up = stage.path / ".warm-up.csv"
@@ -204,12 +206,27 @@ def _resumable(args, scenario, default_name: str) -> Path:
     if not (out / "scenario.toml").is_file():
         raise UserError(f"--resume: {out} is not a study's output folder (give its --out)")
     refusal = replace_refusal(out)
-    if refusal is not None:
+    if refusal is not None and not _an_old_study(out):
         raise UserError(f"--resume {out}: {refusal}")
     if (out / "scenario.toml").read_text() != scenario.to_toml():
         raise UserError(f"--resume {out}: its scenario.toml is not this command's scenario; "
                         "give the same scenario, --set and --seed")
     return out
+
+
+_OLD_STUDY_FILE = re.compile(r"scenario\.toml|runs\.csv|summary\.json|shards|shards/study\.json|"
+                             r"shards/runs-\d{10}-\d{10}\.parquet(\.partial)?")
+
+
+def _an_old_study(out: Path) -> bool:
+    """Whether `out` is an interrupted study written before manifests: no manifest, and only
+    the files such a study leaves (its chunks must not be lost to a `rm -r`)."""
+    from syntrack.outputs import MANIFEST
+
+    if (out / MANIFEST).exists() or not (out / "shards").is_dir():
+        return False
+    return all(_OLD_STUDY_FILE.fullmatch(p.relative_to(out).as_posix()) and not p.is_symlink()
+               for p in out.rglob("*"))
 
 
 def _write_samples(args, setup, variations, master_seed: int, sampled: list[int],
