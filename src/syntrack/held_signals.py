@@ -16,16 +16,17 @@ def signals_held():
     is passed to its own handler on leaving. (Blocking them with pthread_sigmask holds them in
     this thread only: the kernel then hands a Ctrl-C to another thread, numba's workers, and
     Python runs the handler in the main thread all the same, between two renames.) Outside
-    the main thread, where no signal handler runs, nothing is held.
+    the main thread, where no signal handler runs, nothing is held. Yields the list of the
+    signals noted so far (a step that may block can look at it and give up).
     """
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
     noted: list[int] = []
+    if threading.current_thread() is not threading.main_thread():
+        yield noted
+        return
     previous = {s: signal.signal(s, lambda signum, frame: noted.append(signum))
                 for s in (signal.SIGINT, signal.SIGTERM)}
     try:
-        yield
+        yield noted
     finally:
         for s, handler in previous.items():
             signal.signal(s, signal.SIG_DFL if handler is None else handler)

@@ -9,8 +9,9 @@ machine's own. The child runs pycma with OpenBLAS held to its Prescott (SSE3) ke
 thread and numpy's SIMD dispatch off (`portable_numpy_env`), so every CPU runs the same
 arithmetic; its scalar exp and log are glibc's (see README, "The same bits on every machine").
 
-`CMAProcess(x0, sigma0, options, seed, spawn_key)` starts it; `ask()`, `tell(xs, fitness)`,
-`stop()`, `sigma` and `xfavorite()` are pycma's. pycma's normal draws come from numpy's PCG64
+`CMAProcess(x0, sigma0, options, seed, spawn_key)` starts it (`numpy_env` in place of
+`portable_numpy_env()` for tests); `ask()`, `tell(xs, fitness)`, `stop()`, `sigma` and
+`xfavorite()` are pycma's. pycma's normal draws come from numpy's PCG64
 stream `SeedSequence(seed, spawn_key=(spawn_key,))`, made in the child. Messages are JSON lines
 (floats written by repr, so they round-trip exactly: `tell` gets back the very candidates
 `ask` gave). The child is in a session of its own, so a Ctrl-C meant for the tune does not stop
@@ -22,6 +23,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import select
 import subprocess
 import sys
 import tempfile
@@ -31,6 +33,8 @@ import numpy as np
 from syntrack.held_signals import signals_held
 
 OPENBLAS_KERNELS = "Prescott"  # SSE3: runs on every x86-64 CPU
+POLL_S = 0.5
+GIVE_UP_S = 5.0  # a reply still missing this long after a Ctrl-C: the child is stopped
 
 
 def portable_numpy_env() -> dict[str, str]:
@@ -56,24 +60,31 @@ class CMAProcess:
     """A pycma CMAEvolutionStrategy in a child process (see the module docstring)."""
 
     def __init__(self, x0: list[float], sigma0: float, options: dict, seed: int,
-                 spawn_key: int):
+                 spawn_key: int, numpy_env: dict[str, str] | None = None):
         self._stderr = tempfile.TemporaryFile()
+        # -P: a cma.py or numpy/ in the current folder must not stand in for the real ones
         self._child = subprocess.Popen(
-            [sys.executable, "-m", "syntrack.tuning.cma_process"],
+            [sys.executable, "-P", "-m", "syntrack.tuning.cma_process"],
             stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self._stderr,
-            env={**os.environ, **portable_numpy_env()}, start_new_session=True, text=True)
+            env={**os.environ, **(portable_numpy_env() if numpy_env is None else numpy_env)},
+            start_new_session=True, text=True)
         self.sigma = float(sigma0)
-        self._call({"x0": [float(v) for v in x0], "sigma0": float(sigma0),
-                    "options": options, "seed": int(seed), "spawn_key": int(spawn_key)})
+        try:
+            self._call({"x0": [float(v) for v in x0], "sigma0": float(sigma0),
+                        "options": options, "seed": int(seed), "spawn_key": int(spawn_key)})
+        except BaseException:
+            self.close()
+            raise
 
     def _call(self, message: dict) -> dict:
         # a Ctrl-C between a message and its reply would leave the reply unread, to be taken
-        # for the next one's: signals wait for the reply (a few milliseconds)
-        with signals_held():
+        # for the next one's: signals wait for the reply (a few milliseconds), unless it does
+        # not come within GIVE_UP_S of one, when the child is stopped
+        with signals_held() as noted:
             try:
                 self._child.stdin.write(json.dumps(message) + "\n")
                 self._child.stdin.flush()
-                line = self._child.stdout.readline()
+                line = self._reply(noted)
             except (BrokenPipeError, OSError):
                 line = ""
         if not line:
@@ -83,6 +94,17 @@ class CMAProcess:
             raise CMAProcessError(f"pycma's process ended (exit {self._child.returncode}): "
                                   f"{said[-2000:]}")
         return json.loads(line)
+
+    def _reply(self, noted: list[int]) -> str:
+        """The child's next line; "" if it ended, or was stopped because a signal noted in
+        `noted` waited GIVE_UP_S for it."""
+        waited_s = 0.0
+        while not select.select([self._child.stdout], [], [], POLL_S)[0]:
+            waited_s = waited_s + POLL_S if noted else 0.0
+            if waited_s >= GIVE_UP_S:
+                self._child.kill()
+                return ""
+        return self._child.stdout.readline()
 
     def ask(self) -> list[np.ndarray]:
         """The generation's candidates, each shape (n,)."""
@@ -103,8 +125,12 @@ class CMAProcess:
         return np.array(self._call({"op": "xfavorite"})["x"], dtype=float)
 
     def close(self) -> None:
+        if not self._child.stdin.closed:
+            try:
+                self._child.stdin.close()
+            except OSError:  # BrokenPipeError: the child is gone
+                pass
         if self._child.poll() is None:
-            self._child.stdin.close()
             try:
                 self._child.wait(timeout=10)
             except subprocess.TimeoutExpired:

@@ -27,7 +27,7 @@ import numpy as np
 
 from syntrack.montecarlo import Variation
 from syntrack.scenario import Setup
-from syntrack.tuning.cma_process import CMAProcess
+from syntrack.tuning.cma_process import CMAProcess, CMAProcessError
 from syntrack.tuning.generation import SELECTION, draw_runs, simulate_candidates
 from syntrack.tuning.objective import Objective, Score, metric_columns, ranks, score_runs
 from syntrack.tuning.space import SearchSpace
@@ -144,7 +144,10 @@ def search(setup: Setup, space: SearchSpace, objective: Objective,
         except interrupts as exc:
             result.interrupted = exc
             result.stop_reason = getattr(exc, "stop_reason", "interrupted")
-        mean = space.values(es.xfavorite()) if result.history else None
+        try:
+            mean = space.values(es.xfavorite()) if result.history else None
+        except CMAProcessError:  # stopped under a Ctrl-C that its reply kept waiting
+            mean = None
     result.search_s = time.perf_counter() - started
     result.finalists = _final_choice(final_setup or setup, variations, objective, master_seed,
                                      n_runs, result, mean)
