@@ -96,6 +96,7 @@ def test_force_replaces_a_genuine_output_folder(command, tmp_path):
     assert main([*COMMANDS[command], "--out", str(out)]) == 0
     assert "manifest.json" in _tree(out)
     (out / "scenario.toml").unlink()  # a listed file that is missing is no reason to refuse
+    (out / "manifest.json.tmp").write_text("{")  # nor what an interrupted manifest write left
     assert main([*COMMANDS[command], "--seed", "4", "--force", "--out", str(out)]) == 0
     assert "seed = 4" in (out / "scenario.toml").read_text()
     listed = {f["path"] for f in json.loads((out / "manifest.json").read_text())["files"]}

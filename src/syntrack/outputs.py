@@ -125,7 +125,9 @@ def replace_refusal(folder: Path) -> str | None:
         if entry.is_dir(follow_symlinks=False):
             ours = rel in folders  # a folder under a foreign one: that one came first
         else:
-            ours = rel == MANIFEST or (rel in listed and entry.is_file(follow_symlinks=False))
+            # MANIFEST's own temporary name: what an interrupted `adopt` leaves
+            ours = rel in (MANIFEST, MANIFEST + ".tmp") or (
+                rel in listed and entry.is_file(follow_symlinks=False))
         if not ours:
             return (f"holds {rel}{'/' if entry.is_dir(follow_symlinks=False) else ''}, which "
                     f"syntrack did not write (not in its {MANIFEST}); --force only replaces "
