@@ -143,12 +143,13 @@ def load_folder(path: Path) -> Source:
                     "comparison.csv or runs.csv in it)")
 
 
-def simulated(scenario, label: str) -> Source:
-    """A scenario, simulated now."""
+def simulated(scenario, label: str, default_out: Path | None = None) -> Source:
+    """A scenario, simulated now (`default_out`: its movie's path less the extension; default
+    runs/NAME, the CLI's is `cli.common.out_name`'s)."""
     from syntrack.scenario import Setup
 
     return from_result(scenario, Setup.of(scenario, label).simulate(), "scenario",
-                       Path("runs") / scenario.name)
+                       default_out or Path("runs") / scenario.name)
 
 
 def from_result(scenario, result, kind: str, default_out: Path) -> Source:

@@ -9,8 +9,10 @@ from pathlib import Path
 
 from syntrack.cli.common import (
     EXIT_OK,
+    OUT_RULE,
     integer_at_least,
     load_scenario,
+    out_of,
     positive_float,
     seed_arg,
 )
@@ -66,7 +68,8 @@ def add_parsers(sub) -> None:
     p.add_argument("source", help="a run, compare or montecarlo folder, or a built-in scenario "
                    "name or TOML file")
     p.add_argument("--out", type=Path, default=None, help="the video file (default: "
-                   "FOLDER/animation.mp4 for a folder, runs/NAME.mp4 for a scenario)")
+                   "FOLDER/animation.mp4 for a folder; for a scenario "
+                   + OUT_RULE.format(suffix=".mp4").replace("%", "%%") + ")")
     add_movie_options(p)
     p.add_argument("--grid", action="store_true",
                    help="compare folders: one panel per controller instead of one plane")
@@ -100,8 +103,10 @@ def cmd_animate(args) -> int:
     else:
         sources.check_not_a_missing_folder(args.source)
         args.scenario = args.source
-        source = sources.simulated(*load_scenario(args))
-    out = args.out if args.out is not None else source.default_out.with_suffix(f".{fmt}")
+        scenario, label = load_scenario(args)
+        source = sources.simulated(scenario, label, out_of(args, scenario))
+    default = source.default_out
+    out = args.out if args.out is not None else default.with_name(f"{default.name}.{fmt}")
     check_target(out, args.force)
     if note and not args.quiet:
         print(f"syntrack animate: {note}", file=sys.stderr)

@@ -4,6 +4,7 @@ groups and types, loading the scenario named on the command line, and the --out 
 from __future__ import annotations
 
 import argparse
+import hashlib
 import signal
 from contextlib import contextmanager
 from pathlib import Path
@@ -79,8 +80,16 @@ def add_scenario_options(p: argparse.ArgumentParser) -> None:
                    help="switch off the torque noise and the slips")
 
 
-def add_output_options(p: argparse.ArgumentParser, default_out: str) -> None:
-    p.add_argument("--out", type=Path, default=None, help=f"output folder (default {default_out})")
+OUT_RULE = ("runs/NAME{suffix}, where NAME is the scenario's name followed by -no-disturbance, "
+            "-seed-N and, for a --set of any key but name, -HASH (the first 8 hex digits of "
+            "the sha256 of the resolved scenario.toml it writes), in that order")
+
+
+def add_output_options(p: argparse.ArgumentParser, suffix: str = "") -> None:
+    """--out (its default: OUT_RULE with the command's suffix, e.g. -tune), --force,
+    --no-plots, --quiet."""
+    p.add_argument("--out", type=Path, default=None, help="output folder (default "
+                   + OUT_RULE.format(suffix=suffix).replace("%", "%%") + ")")
     p.add_argument("--force", action="store_true",
                    help="replace an existing --out folder as a whole (refused without it), "
                    "if it holds only files that its manifest.json says syntrack wrote")
@@ -172,9 +181,32 @@ def invoked(args) -> str | None:
     return getattr(args, "invoked", None)
 
 
-def checked_out(args, default_name: str) -> Path:
-    """--out (or runs/NAME), refused before any work if it cannot take the results."""
-    return check_out(default_out(args.out, default_name), args.force)
+def scenario_sha256(scenario) -> str:
+    """The sha256 (hex) of the scenario as the output folder's scenario.toml holds it."""
+    return hashlib.sha256(scenario.to_toml().encode()).hexdigest()
+
+
+def out_name(args, scenario, suffix: str = "") -> str:
+    """The default output folder's name (OUT_RULE): the same command gives the same name, and
+    a command that changes the scenario (--no-disturbance, --seed, --set) another one."""
+    parts = [scenario.name]
+    if args.no_disturbance:
+        parts.append("no-disturbance")
+    if args.seed is not None:
+        parts.append(f"seed-{args.seed}")
+    if any(o.partition("=")[0].strip() != "name" for o in args.overrides):
+        parts.append(scenario_sha256(scenario)[:8])
+    return "-".join(parts) + suffix
+
+
+def out_of(args, scenario, suffix: str = "") -> Path:
+    """--out, or runs/ out_name(...) when it is not given."""
+    return default_out(args.out, out_name(args, scenario, suffix))
+
+
+def checked_out(args, scenario, suffix: str = "") -> Path:
+    """out_of(...), refused before any work if it cannot take the results."""
+    return check_out(out_of(args, scenario, suffix), args.force)
 
 
 def cannot_write(out: Path, exc: OSError) -> UserError:

@@ -57,7 +57,7 @@ def add_parsers(sub) -> None:
     add_tuning_options(cmp.add_argument_group("with --tune"))
     add_executor_options(cmp, "each controller's runs (with --tune: each generation), in "
                          "slices,")
-    add_output_options(cmp, "runs/NAME-compare")
+    add_output_options(cmp, "-compare (with --tune: -compare-tuned)")
     cmp.set_defaults(handler=cmd_compare)
 
 
@@ -93,7 +93,7 @@ def cmd_compare(args) -> int:
     scenario, label = load_scenario(args)
     names = names or compare.default_controllers(scenario)
     runner = executor_of(args)
-    out = checked_out(args, f"{scenario.name}-compare")
+    out = checked_out(args, scenario, "-compare")
     with StagedFolder(out, args.force, invoked(args)) as stage, entered(runner):
         started = time.perf_counter()
         comparison = compare.run_comparison(scenario, label, names, args.runs, runner)
@@ -127,7 +127,7 @@ def cmd_compare_tuned(args, names: list[str] | None) -> int:
     if not names:
         raise UserError("compare --tune: no controller that applies torques to tune")
     runner = executor_of(args)
-    out = checked_out(args, f"{scenario.name}-compare-tuned")
+    out = checked_out(args, scenario, "-compare-tuned")
     command = command_line(args, "compare") + " --tune"
     progress = _named_progress(args.quiet)
     with StagedFolder(out, args.force, invoked(args)) as stage, entered(runner):

@@ -27,6 +27,7 @@ from syntrack.cli.common import (
     exit_code,
     invoked,
     load_scenario,
+    out_of,
     positive_int,
     signal_name,
     signals_ignored,
@@ -64,7 +65,7 @@ def add_parsers(sub) -> None:
     where.add_argument("--resume", action="store_true",
                        help="continue the interrupted study in --out (same scenario and "
                        "options): only its chunks without a complete shard are run")
-    add_output_options(mc, "runs/NAME-montecarlo")
+    add_output_options(mc, "-montecarlo")
     mc.set_defaults(handler=cmd_montecarlo)
 
 
@@ -110,12 +111,12 @@ def cmd_montecarlo(args) -> int:
                                 args.runs)
     resumed = 0
     if args.resume:
-        out = _resumable(args, scenario, f"{scenario.name}-montecarlo")
+        out = _resumable(args, scenario)
         chunk_runs = study.resumed_chunk_runs(out, spec, args.chunk_runs)
         done = study.complete_chunks(out, chunks.plan(args.runs, chunk_runs), variations)
         resumed = sum(chunk.runs for chunk in done)
     else:
-        out = checked_out(args, f"{scenario.name}-montecarlo")
+        out = checked_out(args, scenario, "-montecarlo")
         chunk_runs = args.chunk_runs
     mc.check_first_run(setup, variations, master_seed)  # before anything is printed
     setup.transcendentals_used()  # "poly" where the lanes would not run: refused now too
@@ -197,12 +198,12 @@ def cmd_montecarlo(args) -> int:
     return EXIT_OK
 
 
-def _resumable(args, scenario, default_name: str) -> Path:
+def _resumable(args, scenario) -> Path:
     """--out of --resume: an interrupted study's folder, of this scenario, that --force could
     replace (the resumed study replaces it as a whole)."""
-    from syntrack.outputs import default_out, replace_refusal
+    from syntrack.outputs import replace_refusal
 
-    out = default_out(args.out, default_name)
+    out = out_of(args, scenario, "-montecarlo")
     if not (out / "scenario.toml").is_file():
         raise UserError(f"--resume: {out} is not a study's output folder (give its --out)")
     refusal = replace_refusal(out)

@@ -27,7 +27,7 @@ def add_parsers(sub) -> None:
                          description="Simulate one scenario and write scenario.toml (resolved), "
                          "metrics.json, timeseries.csv and figures into --out.")
     add_scenario_options(run)
-    add_output_options(run, "runs/NAME")
+    add_output_options(run)
     run.add_argument("--animate", nargs="?", const="auto", choices=("auto", "mp4", "gif"),
                      default=None, help="also write animation.mp4 (or .gif: without ffmpeg, or "
                      "--animate gif) into --out, as `syntrack animate` does with its defaults")
@@ -80,7 +80,7 @@ def _run(args, resume_collector) -> int:
 
     scenario, label = load_scenario(args)
     setup = Setup.of(scenario, label)
-    out = checked_out(args, scenario.name)
+    out = checked_out(args, scenario)
     movie_format = None
     if args.animate is not None:  # refused before the run if it cannot be written
         from syntrack.animation.writer import resolve_format

@@ -85,7 +85,7 @@ def add_parsers(sub) -> None:
                    "--set, --seed and --no-disturbance do not apply to it) for the initial and "
                    "the tuned gains, side by side in the report; repeatable")
     add_executor_options(p, "each generation's candidates x runs, in slices,")
-    add_output_options(p, "runs/NAME-tune")
+    add_output_options(p, "-tune")
     p.set_defaults(handler=cmd_tune)
 
 
@@ -143,7 +143,7 @@ def cmd_tune(args) -> int:
     scenario, label = load_scenario(args)
     prepared = pipeline.prepare(scenario, label, tune_request(args, args.gains, args.ranges))
     runner = executor_of(args)
-    out = checked_out(args, f"{scenario.name}-tune")
+    out = checked_out(args, scenario, "-tune")
     command = command_line(args)
     with StagedFolder(out, args.force, invoked(args)) as stage, entered(runner):
         # a lost scheduler stops the search as Ctrl-C does; the rest then runs here
