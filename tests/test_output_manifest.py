@@ -73,9 +73,11 @@ def test_the_name_rule_is_the_same_for_the_python_api():
 def test_the_default_output_folder_is_a_child_of_runs(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     assert main(["run", "paper-eight", "--set", "name=mine.v2", *QUIET]) == 0
+    (folder,) = (tmp_path / "runs").iterdir()  # QUIET's --set adds -HASH (test_default_out)
+    assert folder.name.startswith("mine.v2-")
     assert _tree(tmp_path / "runs") == [
-        "mine.v2", *(f"mine.v2/{n}" for n in
-                     ("manifest.json", "metrics.json", "scenario.toml", "timeseries.csv"))]
+        folder.name, *(f"{folder.name}/{n}" for n in
+                       ("manifest.json", "metrics.json", "scenario.toml", "timeseries.csv"))]
 
 
 def test_an_output_folder_has_a_manifest_of_what_wrote_it_and_its_files(tmp_path):
