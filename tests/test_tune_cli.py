@@ -81,7 +81,7 @@ def test_ctrl_c_still_writes_the_best_so_far(tmp_path, capsys, monkeypatch):
     out = tmp_path / "tune"
     code = main(["tune", *EIGHT, *SMALL, "--out", str(out), "--quiet", "--no-plots"])
     assert code == 130
-    assert "interrupted by SIGINT after 1 generation(s)" in capsys.readouterr().err
+    assert "interrupted by SIGINT after 1 generation;" in capsys.readouterr().err
     report = json.loads((out / "report.json").read_text())
     assert report["generations_run"] == 1 and report["stop_reason"] == "interrupted"
     assert (out / "tuned.toml").is_file()

@@ -18,6 +18,7 @@ import numpy as np
 
 from syntrack.censoring import NOT_RECOVERED
 from syntrack.controllers import registry
+from syntrack.counts import counted
 from syntrack.errors import UserError
 from syntrack.metrics import METRIC_NAMES, WINDOWS
 from syntrack.montecarlo import run_seed
@@ -177,7 +178,7 @@ def markdown(comparison: Comparison, title: str) -> str:
     table = comparison.table()
     keys = [f"{w}.{m}" for w in WINDOWS for m in METRIC_NAMES] + ["max_recovery_time_s"]
     lines = [f"# {title}", "",
-             f"{len(comparison.seeds)} run(s) per controller, seeds "
+             f"{counted(len(comparison.seeds), 'run')} per controller, seeds "
              f"{comparison.seeds[:3]}{' ...' if len(comparison.seeds) > 3 else ''}; "
              "mean ± std over the runs that did not diverge.", "",
              "| controller | diverged | unrecovered slips | " + " | ".join(keys) + " |",
@@ -271,9 +272,10 @@ def tuned_markdown(comparison: TunedComparison, title: str) -> str:
     r, metric = first.prepared.request, first.prepared.objective.metric
     lines = [f"# {title}, each controller tuned", "",
              f"Each controller's gains tuned by `syntrack tune`: {r.stat} of {metric}, "
-             f"{r.generations} generation(s) at most x {r.runs_per_candidate} runs per "
-             f"candidate, the same seeds; then initial and tuned gains on the same "
-             f"{first.held_out.runs} held-out runs (the certified bound: in at least 95 % of "
+             f"{counted(r.generations, 'generation')} at most x "
+             f"{counted(r.runs_per_candidate, 'run')} per candidate, the same seeds; then "
+             f"initial and tuned gains on the same {counted(first.held_out.runs, 'held-out run')}"
+             " (the certified bound: in at least 95 % of "
              "runs at 99 % confidence, Clopper-Pearson).", "",
              "| controller | initial p95 | tuned mean | tuned p50 | tuned p95 | tuned max | "
              "certified bound | diverged (tuned) | tuned gains |",

@@ -23,6 +23,7 @@ import pathlib
 import numpy as np
 
 from syntrack.censoring import censored_percentile
+from syntrack.counts import counted
 from syntrack.results import RunResult
 
 DPI = 110
@@ -339,7 +340,8 @@ def save_distribution_figures(runs, out_dir: pathlib.Path, title: str = "") -> l
                 else:
                     ax.axvline(level, color="k", linestyle=style, linewidth=1, label=f"p{q}")
             if censored.any():
-                ax.text(0.98, 0.95, f"{int(censored.sum())} runs not recovered (not shown)",
+                ax.text(0.98, 0.95,
+                        f"{counted(int(censored.sum()), 'run')} not recovered (not shown)",
                         ha="right", va="top", fontsize=8, transform=ax.transAxes,
                         bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.8})
             ax.legend(fontsize=8, loc="center right")
@@ -350,7 +352,8 @@ def save_distribution_figures(runs, out_dir: pathlib.Path, title: str = "") -> l
         ax.set_ylabel("runs")
         ax.grid(True, alpha=0.3)
     heading = f"{title}: " if title else ""
-    fig.suptitle(f"{heading}{len(ok)} runs plotted, {n_div} diverged".replace("$", r"\$"))
+    fig.suptitle(f"{heading}{counted(len(ok), 'run')} plotted, {n_div} diverged"
+                 .replace("$", r"\$"))
     out_dir = pathlib.Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     path = out_dir / "distributions.png"

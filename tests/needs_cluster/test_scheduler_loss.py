@@ -90,8 +90,8 @@ def test_a_tune_keeps_its_best_gains_so_far(loopback_clusters, tmp_path, syntrac
     assert 1 <= generations < GENERATIONS
     assert report["stop_reason"] == "the scheduler was lost"
     assert err == (f"error: --scheduler {cluster.address}: {LOST} after {generations} "
-                   f"generation(s); the best so far is in {out} (its final choice and held-out "
-                   "runs ran in this process)\n")
+                   f"generation{'' if generations == 1 else 's'}; the best so far is in {out} "
+                   "(its final choice and held-out runs ran in this process)\n")
     assert sorted(p.name for p in out.iterdir()) == TUNE_FILES
     here = tmp_path / "here"
     assert main([*TUNE, "--generations", str(generations), "--out", str(here)]) == 0

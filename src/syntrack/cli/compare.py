@@ -19,6 +19,7 @@ from syntrack.cli.common import (
     positive_int,
 )
 from syntrack.cli.tune import TUNING_DESTS, add_tuning_options, command_line, progress_printer
+from syntrack.counts import counted
 from syntrack.errors import UserError
 from syntrack.outputs import StagedFolder
 
@@ -110,7 +111,8 @@ def cmd_compare(args) -> int:
             raise cannot_write(out, exc) from None
         stage.publish()
     if not args.quiet:
-        print(f"{title}: {len(names)} controllers x {args.runs} run(s) in {elapsed:.1f} s "
+        print(f"{title}: {counted(len(names), 'controller')} x {counted(args.runs, 'run')} in "
+              f"{elapsed:.1f} s "
               f"-> {out}")
         print("\n".join(compare.summary_lines(comparison)))
     return EXIT_OK
@@ -147,7 +149,7 @@ def cmd_compare_tuned(args, names: list[str] | None) -> int:
             raise cannot_write(out, exc) from None
         stage.publish()
     if not args.quiet:
-        print(f"{title}: {len(names)} controllers tuned in {elapsed:.1f} s -> {out}")
+        print(f"{title}: {counted(len(names), 'controller')} tuned in {elapsed:.1f} s -> {out}")
         for row in comparison.table():
             print(f"  {row['controller']:<24} held-out p95 {row['initial.p95']:.4g} -> "
                   f"{row['tuned.p95']:.4g} (certified {row['tuned.certified_bound']})")

@@ -33,6 +33,7 @@ from syntrack.cli.common import (
     signals_ignored,
 )
 from syntrack.cli.progress import ALLOWED_STUDY_S, LONG_STUDY_S, StudyProgress
+from syntrack.counts import counted
 from syntrack.errors import UserError
 from syntrack.outputs import StagedFolder
 
@@ -123,7 +124,8 @@ def cmd_montecarlo(args) -> int:
     progress = StudyProgress(args.runs - resumed, setup.n_steps, quiet=args.quiet,
                              planned_runs=args.runs)
     if resumed and not args.quiet:
-        print(f"resuming {out}: {resumed:,} of {args.runs:,} runs done", file=sys.stderr)
+        print(f"resuming {out}: {resumed:,} of {counted(args.runs, 'run', fmt=',')} done",
+              file=sys.stderr)
     progress.announce(scenario.name)
     if progress.total > 0:  # timed before any folder is made: a refused study leaves none
         robots = mc.probe_robots(setup, progress.total)
@@ -173,7 +175,7 @@ def cmd_montecarlo(args) -> int:
                                   plots=not args.no_plots)
             if sampled is not None:
                 _write_samples(args, setup, variations, master_seed, sampled, worst_result,
-                               stage.path, title=f"{scenario.name}: {args.runs} runs")
+                               stage.path, title=f"{scenario.name}: {counted(args.runs, 'run')}")
             if not args.no_plots:
                 from syntrack.plotting import DISTRIBUTION_METRICS, save_distribution_figures
 
@@ -181,7 +183,7 @@ def cmd_montecarlo(args) -> int:
                 shown = [*(column for column, _ in DISTRIBUTION_METRICS), "unrecovered_slips",
                          "diverged"]
                 save_distribution_figures(mc.read_rows(rows_path, shown), stage.path,
-                                          title=f"{scenario.name}: {args.runs} runs")
+                                          title=f"{scenario.name}: {counted(args.runs, 'run')}")
             stage.publish()
         except OSError as exc:
             raise cannot_write(out, exc) from None
@@ -304,7 +306,8 @@ def _keep_completed_runs(args, setup, variations, stage: StagedFolder, master_se
         stage.publish()
     except OSError as err:
         raise cannot_write(stage.out, err) from None
-    kept = (f"kept {summary['runs']:,} of {summary['runs_planned']:,} runs in {stage.out} "
+    kept = (f"kept {summary['runs']:,} of {counted(summary['runs_planned'], 'run', fmt=',')} in "
+            f"{stage.out} "
             f"(runs.csv, summary.json with \"complete\": {json.dumps(summary['complete'])}; no "
             "worst/ or figures)")
     if isinstance(exc, SchedulerLost):
@@ -322,7 +325,7 @@ def _cell(value) -> str:
 
 def _print_summary(summary: dict, elapsed: float, out: Path) -> None:
     m = summary["metrics"]
-    print(f"{summary['runs']} runs in {elapsed:.1f} s -> {out}")
+    print(f"{counted(summary['runs'], 'run')} in {elapsed:.1f} s -> {out}")
     print(f"  {'metric':<38} {'mean':>10} {'std':>10} {'p5':>10} {'p50':>10} {'p95':>10} "
           f"{'max':>10}")
     for name in ("steady.rmse_position_m", "steady.max_position_error_m",

@@ -6,6 +6,7 @@ import math
 import sys
 import time
 
+from syntrack.counts import counted
 from syntrack.errors import UserError
 
 PROGRESS_INTERVAL_S = 10.0  # the least time between two progress lines when not on a terminal
@@ -54,13 +55,13 @@ class StudyProgress:
             print(line, file=self.stream, flush=True)
 
     def _runs(self) -> str:
-        return (f"all {self.total:,} runs" if self.total == self.planned
-                else f"the {self.total:,} runs left")
+        runs = counted(self.total, "run", fmt=",")
+        return f"all {runs}" if self.total == self.planned else f"the {runs} left"
 
     def announce(self, name: str) -> None:
         """The size of the study (nothing with quiet)."""
         if not self.quiet:
-            self._say(f"{name}: {self.total:,} runs x {self.n_steps:,} steps = "
+            self._say(f"{name}: {counted(self.total, 'run', fmt=',')} x {self.n_steps:,} steps = "
                       f"{self.total * self.n_steps:,} robot-steps")
 
     def estimate(self, name: str, rate, allow_long: bool, where: str = "here") -> float:
@@ -106,8 +107,8 @@ class StudyProgress:
         if self.done < self.total and (first or now - self.last_line >= PROGRESS_INTERVAL_S):
             elapsed = now - self.started
             rate = self.done / elapsed if elapsed > 0 else math.inf
-            self._say(f"  {self.done:,} of {self.total:,} runs ({100 * self.done / self.total:.0f}"
-                      f" %), {rate:.4g} runs/s, ETA "
+            self._say(f"  {self.done:,} of {counted(self.total, 'run', fmt=',')} "
+                      f"({100 * self.done / self.total:.0f} %), {rate:.4g} runs/s, ETA "
                       f"{duration_text((self.total - self.done) / rate)}")
             self.last_line = now
 

@@ -25,6 +25,8 @@ from syntrack.cli.common import (
     positive_int,
     signal_name,
 )
+from syntrack.cli.progress import duration_text
+from syntrack.counts import counted
 from syntrack.outputs import StagedFolder
 
 STATS = ("mean", "p50", "p95", "max")  # tuning.objective.STATS (not imported at start-up)
@@ -126,15 +128,55 @@ def command_line(args, name: str = "tune") -> str:
 
 
 def progress_printer(quiet: bool, prefix: str = ""):
+    """One line a generation on stderr, numbered from 0 as history.csv and convergence.png."""
     if quiet:
         return None
 
     def show(row: dict) -> None:
-        print(f"{prefix}generation {row['generation'] + 1}: best {row['best']:.4g}, median "
+        print(f"{prefix}generation {row['generation']}: best {row['best']:.4g}, median "
               f"{row['median']:.4g}, sigma {row['sigma']:.3g} ({row['feasible']} feasible)",
               file=sys.stderr, flush=True)
 
     return show
+
+
+def header_lines(prepared) -> list[str]:
+    """What the tune will do, before it starts: the gains and their ranges, the objective,
+    the constraints, the batch of each generation, the hold-out."""
+    from syntrack.tuning.search import popsize_default
+
+    p, r = prepared, prepared.request
+    n_candidates = r.candidates or popsize_default(len(p.space.gains))
+    constraints = ", ".join(c.text for c in p.objective.constraints) or "none"
+    lines = [f"syntrack tune {p.scenario.name}: {p.space.kind}, "
+             f"{counted(len(p.space.gains), 'gain')} in their search ranges"]
+    lines += [f"  {g.name} in [{g.low:.4g}, {g.high:.4g}]{' ' + g.unit if g.unit else ''} "
+              f"({g.scale} scale), from {g.start:.4g}" for g in p.space.gains]
+    lines += [f"  objective: {p.objective.stat} of {p.objective.metric} over a candidate's runs;"
+              f" constraints: {constraints}",
+              f"  {counted(n_candidates, 'candidate')} x {counted(r.runs_per_candidate, 'run')} "
+              f"per generation, at most {counted(r.generations, 'generation')} (numbered from 0,"
+              " as in history.csv)"]
+    lines += [f"  varied per run: {v}" for v in r.varies]
+    checks = f", and on each of {counted(len(p.checks), '--check scenario')}" if p.checks else ""
+    lines.append(f"  then held out: {counted(r.holdout, 'fresh run')} (seed {p.scenario.seed}) "
+                 f"for the initial and the tuned gains{checks}")
+    return lines
+
+
+def holdout_announcer(quiet: bool, holdout: int):
+    """holding_out(estimate_s) of pipeline.tune: one line on stderr as the held-out runs
+    start, with how long they should take at the search's rate."""
+    if quiet:
+        return None
+
+    def holding_out(estimate_s: float | None) -> None:
+        about = ("" if estimate_s is None else
+                 f", about {duration_text(estimate_s)} at the search's rate")
+        print(f"held-out runs: {counted(holdout, 'run')} for each gain set{about}",
+              file=sys.stderr, flush=True)
+
+    return holding_out
 
 
 def cmd_tune(args) -> int:
@@ -145,10 +187,13 @@ def cmd_tune(args) -> int:
     runner = executor_of(args)
     out = checked_out(args, scenario, "-tune")
     command = command_line(args)
+    if not args.quiet:
+        print("\n".join(header_lines(prepared)), file=sys.stderr, flush=True)
     with StagedFolder(out, args.force, invoked(args)) as stage, entered(runner):
         # a lost scheduler stops the search as Ctrl-C does; the rest then runs here
         tuned = pipeline.tune(prepared, progress_printer(args.quiet),
-                              (*INTERRUPTS, SchedulerLost), runner)
+                              (*INTERRUPTS, SchedulerLost), runner,
+                              holdout_announcer(args.quiet, args.holdout))
         try:
             report.write_all(tuned, stage.path, command, plots=not args.no_plots)
         except OSError as exc:
@@ -156,8 +201,8 @@ def cmd_tune(args) -> int:
         stage.publish()
     s, h = tuned.search, tuned.held_out
     if isinstance(s.interrupted, SchedulerLost):
-        print(f"error: {s.interrupted} after {len(s.history)} generation(s); the best so far "
-              f"is in {out} (its final choice and held-out runs ran in this process)",
+        print(f"error: {s.interrupted} after {counted(len(s.history), 'generation')}; the best "
+              f"so far is in {out} (its final choice and held-out runs ran in this process)",
               file=sys.stderr)
         return EXIT_FAILED
     if getattr(runner, "lost", False) and s.interrupted is None:
@@ -165,7 +210,8 @@ def cmd_tune(args) -> int:
               "and checks ran in this process (the same results)", file=sys.stderr)
     if s.interrupted is not None:
         print(f"syntrack tune: interrupted by {signal_name(s.interrupted)} after "
-              f"{len(s.history)} generation(s); the best so far is in {out}", file=sys.stderr)
+              f"{counted(len(s.history), 'generation')}; the best so far is in {out}",
+              file=sys.stderr)
         return exit_code(s.interrupted)
     first = verdict.headline(tuned)
     code = EXIT_OK if tuned.feasible else EXIT_INFEASIBLE
@@ -175,14 +221,14 @@ def cmd_tune(args) -> int:
         print(line)
     stat, metric = prepared.objective.stat, prepared.objective.metric
     label = verdict.gains_label(tuned)
-    print(f"{scenario.name}: {len(s.history)} generations ({s.stop_reason}) in "
+    print(f"{scenario.name}: {counted(len(s.history), 'generation')} ({s.stop_reason}) in "
           f"{s.search_s:.1f} s -> {out}")
     print(f"  {label}: " + ", ".join(f"{k} = {v:.4g}" for k, v in s.tuned.gains.items()))
-    print(f"  held out ({h.runs} runs): {stat} {metric} "
+    print(f"  held out ({counted(h.runs, 'run')}): {stat} {metric} "
           f"{h.summaries['initial'][stat]:.4g} -> {h.summaries['tuned'][stat]:.4g}")
     for text, c in tuned.checks.items():
         i, t = c.summaries["initial"], c.summaries["tuned"]
-        print(f"  --check {text} ({c.runs} runs): {stat} {metric} {i[stat]:.4g} -> "
+        print(f"  --check {text} ({counted(c.runs, 'run')}): {stat} {metric} {i[stat]:.4g} -> "
               f"{t[stat]:.4g}, diverged {i['diverged']} -> {t['diverged']}")
     if tuned.feasible:
         print(f"  {h.certificates['tuned'].sentence()}")

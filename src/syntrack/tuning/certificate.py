@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from syntrack.counts import counted
 from syntrack.tuning.objective import statistic
 
 BOOTSTRAP_SPAWN_KEY = 3  # the bootstrap's stream of the tune's seed (see pcg64.SPAWN_KEYS)
@@ -108,7 +109,8 @@ def certificate(metric: str, values: np.ndarray, diverged: np.ndarray, coverage:
             return Certificate(metric, coverage, confidence, n, bound, r, low)
     need = math.ceil(math.log(1.0 - confidence) / math.log(coverage))
     return Certificate(metric, coverage, confidence, n, None, None, None,
-                       f"{n} held-out runs are too few for {100 * coverage:g} % at "
+                       f"{counted(n, 'held-out run')} {'is' if n == 1 else 'are'} too few "
+                       f"for {100 * coverage:g} % at "
                        f"{100 * confidence:g} % confidence (at least {need} are needed)")
 
 

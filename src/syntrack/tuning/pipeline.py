@@ -111,11 +111,24 @@ def tuned_scenario(scenario: Scenario, gains: dict[str, float], label: str) -> S
     return validate(raw, label)
 
 
+def holdout_estimate_s(p: Prepared, result: SearchResult) -> float | None:
+    """Seconds the held-out runs of both gain sets (and of each --check) should take at the
+    search's measured rate of run steps per second; None before a generation was measured."""
+    if not result.evaluated or not result.simulate_s > 0:
+        return None
+    steps_per_s = (len(result.evaluated) * p.request.runs_per_candidate * p.setup.n_steps
+                   / result.simulate_s)
+    steps = 2 * p.request.holdout * (p.setup.n_steps + sum(c.setup.n_steps for c in p.checks))
+    return steps / steps_per_s
+
+
 def tune(p: Prepared, progress: Callable[[dict], None] | None = None,
-         interrupts: tuple = (KeyboardInterrupt,), executor=None) -> Tuned:
+         interrupts: tuple = (KeyboardInterrupt,), executor=None,
+         holding_out: Callable[[float | None], None] | None = None) -> Tuned:
     """Search, choose, check on the held-out runs, and run the tuned scenario once. With an
     (entered) executor (campaign.executor), each generation's, the final choice's and the
-    held-out batch are split into slices run there: the same results bit for bit."""
+    held-out batch are split into slices run there: the same results bit for bit.
+    `holding_out(holdout_estimate_s(...))` as the held-out runs start."""
     r = p.request
     searching = after = p.setup
     if executor is not None:
@@ -129,6 +142,8 @@ def tune(p: Prepared, progress: Callable[[dict], None] | None = None,
                     r.generations, r.runs_per_candidate, r.candidates, progress, interrupts,
                     final_setup=after)
     gains = {"initial": p.space.start_values(), "tuned": result.tuned.gains}
+    if holding_out is not None:
+        holding_out(holdout_estimate_s(p, result))
     check = held_out(after, p.variations, p.objective, p.scenario.seed, r.holdout, gains)
     checks = {c.text: run_check(c, p.objective, p.scenario.seed, r.holdout, gains, executor)
               for c in p.checks}

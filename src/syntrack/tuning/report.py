@@ -9,6 +9,7 @@ import json
 import math
 from pathlib import Path
 
+from syntrack.counts import counted
 from syntrack.tuning.generation import SELECTION
 from syntrack.tuning.objective import STATS
 from syntrack.tuning.pipeline import Tuned
@@ -108,18 +109,19 @@ def report_markdown(t: Tuned, command: str) -> str:
     lines = [f"# Tune of {p.scenario.name} ({p.scenario.controller.kind})", "",
              *(["```text", *first, "```", ""] if first else []),
              "```sh", command, "```", "",
-             f"Objective: {stat} of {metric} over {p.request.runs_per_candidate} runs per "
-             f"candidate (common random numbers per generation)"
+             f"Objective: {stat} of {metric} over {counted(p.request.runs_per_candidate, 'run')} "
+             f"per candidate (common random numbers per generation)"
              + (f"; constraints: {', '.join(c.text for c in p.objective.constraints)}"
                 if p.objective.constraints else "") + ".",
              f"Varied: {', '.join(v.text for v in p.variations) or 'nothing'}.",
-             f"{len(s.history)} generation(s), {len(s.evaluated)} candidates; stopped: "
+             f"{counted(len(s.history), 'generation')}, {counted(len(s.evaluated), 'candidate')}; "
+             f"stopped: "
              f"{s.stop_reason}.", "",
              f"| gain | unit | scale | range | initial | {label} |", "|---|---|---|---|---:|---:|"]
     for g in p.space.gains:
         lines.append(f"| {g.name} | {g.unit} | {g.scale} | {g.low:.4g} .. {g.high:.4g} | "
                      f"{g.start:.4g} | {s.tuned.gains[g.name]:.4g} |")
-    lines += ["", f"## Held out: {h.runs} fresh runs, {metric}", "",
+    lines += ["", f"## Held out: {counted(h.runs, 'fresh run')}, {metric}", "",
               "| gains | diverged | " + " | ".join(f"{st} [95 % CI]" for st in STATS) + " |",
               "|---|---:|" + "---:|" * len(STATS), *_held_out_rows(h, label)]
     lines += ["", f"Improvement of the {stat}: {improvement_text(h, stat)} "

@@ -9,6 +9,7 @@ candidates met it, and by how much the best missed (Constraint.excess, the metri
 
 from __future__ import annotations
 
+from syntrack.counts import counted
 from syntrack.tuning.pipeline import Tuned
 from syntrack.tuning.validation import HeldOut
 
@@ -38,15 +39,15 @@ def infeasible_lines(t: Tuned) -> list[str]:
         if best.violations[i] == 0:
             continue
         met = sum(e.score.diverged_runs == 0 and e.score.violations[i] == 0 for e in everyone)
-        who = "no candidate" if met == 0 else f"{met} of {len(everyone)} candidates"
+        who = "no candidate" if met == 0 else f"{met} of {counted(len(everyone), 'candidate')}"
         worst = c.bound + best.worst_excess[i] if c.op == "<=" else (
             c.bound - best.worst_excess[i])
         lines.append(f"  {c.text}: met by {who}; the best missed it by {best.worst_excess[i]:.4g}"
                      f" ({c.metric} {worst:.4g} in its worst run), breaking it in "
-                     f"{best.violations[i]} of {n} final-choice runs")
+                     f"{best.violations[i]} of {counted(n, 'final-choice run')}")
     if best.diverged_runs:
-        lines.append(f"  the best candidate diverged in {best.diverged_runs} of {n} "
-                     "final-choice runs")
+        lines.append(f"  the best candidate diverged in {best.diverged_runs} of "
+                     f"{counted(n, 'final-choice run')}")
     return lines
 
 
@@ -58,7 +59,7 @@ def _run_warnings(where: str, h: HeldOut, t: Tuned, compare: bool) -> list[str]:
     out = []
     if tuned["diverged"]:
         out.append(f"warning: {where}: the {label} gains diverged in {tuned['diverged']} of "
-                   f"{h.runs} runs (the initial gains in {initial['diverged']})")
+                   f"{counted(h.runs, 'run')} (the initial gains in {initial['diverged']})")
     elif compare and tuned[stat] > initial[stat]:
         out.append(f"warning: {where}: the {label} gains do worse there: {stat} {metric} "
                    f"{initial[stat]:.4g} (initial) -> {tuned[stat]:.4g}")
@@ -66,7 +67,7 @@ def _run_warnings(where: str, h: HeldOut, t: Tuned, compare: bool) -> list[str]:
         key = f"violating: {c.text}"
         if tuned[key] > (initial[key] if compare else 0):
             out.append(f"warning: {where}: the {label} gains break {c.text} in {tuned[key]} "
-                       f"of {h.runs} runs (the initial gains in {initial[key]})")
+                       f"of {counted(h.runs, 'run')} (the initial gains in {initial[key]})")
     return out
 
 
