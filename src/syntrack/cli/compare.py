@@ -58,7 +58,8 @@ def add_parsers(sub) -> None:
     add_tuning_options(cmp.add_argument_group("with --tune"))
     add_executor_options(cmp, "each controller's runs (with --tune: each generation), in "
                          "slices,")
-    add_output_options(cmp, "-compare (with --tune: -compare-tuned)")
+    add_output_options(cmp, "-compare (with --tune: -compare-tuned; --max-wheel-torque "
+                       "counts as a --set)")
     cmp.set_defaults(handler=cmd_compare)
 
 
