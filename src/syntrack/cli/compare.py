@@ -18,6 +18,7 @@ from syntrack.cli.common import (
     positive_float,
     positive_int,
 )
+from syntrack.cli.compiling import compile_notice
 from syntrack.cli.tune import TUNING_DESTS, add_tuning_options, command_line, progress_printer
 from syntrack.errors import UserError
 from syntrack.outputs import StagedFolder
@@ -75,6 +76,11 @@ def _write_table(folder, scenario, rows: list[dict], markdown: str) -> None:
 
 
 def cmd_compare(args) -> int:
+    with compile_notice("compare", args.quiet):  # a cold cache compiles: said first
+        return _compare(args)
+
+
+def _compare(args) -> int:
     from syntrack import compare
 
     names = compare.parse_controllers(args.controllers)

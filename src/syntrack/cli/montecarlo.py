@@ -31,6 +31,7 @@ from syntrack.cli.common import (
     signal_name,
     signals_ignored,
 )
+from syntrack.cli.compiling import compile_notice
 from syntrack.cli.progress import ALLOWED_STUDY_S, LONG_STUDY_S, StudyProgress
 from syntrack.errors import UserError
 from syntrack.outputs import StagedFolder
@@ -87,6 +88,11 @@ def cmd_montecarlo(args) -> int:
     (syntrack.probe) and the estimate printed (StudyProgress.estimate): a study estimated
     over ALLOWED_STUDY_S is refused there without --allow-long.
     """
+    with compile_notice("montecarlo", args.quiet):  # a cold cache compiles: said first
+        return _montecarlo(args)
+
+
+def _montecarlo(args) -> int:
     from syntrack import montecarlo as mc
     from syntrack.scenario import Setup
 

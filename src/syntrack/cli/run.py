@@ -19,6 +19,7 @@ from syntrack.cli.common import (
     invoked,
     load_scenario,
 )
+from syntrack.cli.compiling import compile_notice
 from syntrack.outputs import StagedFolder
 
 
@@ -71,11 +72,11 @@ def collector_paused():
 
 
 def cmd_run(args) -> int:
-    with collector_paused() as resume_collector:
-        return _run(args, resume_collector)
+    with collector_paused() as resume_collector, compile_notice("run", args.quiet) as compiled:
+        return _run(args, resume_collector, compiled)
 
 
-def _run(args, resume_collector) -> int:
+def _run(args, resume_collector, compiled) -> int:
     from syntrack.scenario import Setup
 
     scenario, label = load_scenario(args)
@@ -90,9 +91,10 @@ def _run(args, resume_collector) -> int:
         if note and not args.quiet:
             print(f"syntrack run --animate: {note}", file=sys.stderr)
     with StagedFolder(out, args.force, invoked(args)) as stage:
-        started = time.perf_counter()
+        started, compiled_before_s = time.perf_counter(), compiled.seconds
         result = setup.simulate()
-        elapsed = time.perf_counter() - started
+        compile_s = compiled.seconds - compiled_before_s  # a cold cache's: not the simulation's
+        elapsed = time.perf_counter() - started - compile_s
         try:
             write_run(result, scenario, stage.path, plots=not args.no_plots)
             if movie_format is not None:
@@ -117,8 +119,9 @@ def _run(args, resume_collector) -> int:
         rec_text = "-" if rec is None else f"{rec:.3f} s"
         if m.recovery_times_s and rec is None:
             rec_text = f"{sum(r is None for r in m.recovery_times_s)} slip(s) not recovered"
-        print(f"{scenario.name}: {scenario.duration_s:g} s simulated in {elapsed * 1e3:.0f} ms "
-              f"-> {out}")
+        compiled_text = f" (and {compile_s:.1f} s compiling, once)" if compile_s > 0 else ""
+        print(f"{scenario.name}: {scenario.duration_s:g} s simulated in {elapsed * 1e3:.0f} ms"
+              f"{compiled_text} -> {out}")
         print(f"  position RMSE   whole {w['rmse_position_m']:.4g} m   steady (t >= "
               f"{scenario.metrics.steady_from_s:g} s) {s['rmse_position_m']:.4g} m")
         print(f"  max position error (steady) {s['max_position_error_m']:.4g} m   heading RMSE "

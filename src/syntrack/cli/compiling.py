@@ -1,0 +1,99 @@
+"""Saying so when numba compiles: a cold cache (a new machine, or any change to syntrack's
+sources, see syntrack.numba_cache_folder) costs a compile of seconds before the first run.
+
+`compile_notice` listens to numba's "numba:compile" events, which numba broadcasts only when a
+dispatcher has no machine code for a signature, in memory or in the disk cache: never on a
+warm cache. At the first one it prints one line on stderr (not with quiet: it is progress)
+with the time the last compile of the same command took on this machine, remembered beside
+the cache folders (COMPILE_SECONDS_FILE), or COMPILE_ESTIMATE_S before any. It measures the
+seconds spent compiling, so that a command can report its simulated time without them.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import time
+from contextlib import contextmanager
+
+# `syntrack run paper-eight --no-plots`, cold, on a shared 2-core machine: 12 to 17 s measured
+COMPILE_ESTIMATE_S = 15.0
+COMPILE_SECONDS_FILE = "compile-seconds.json"  # {command: seconds}, in $NUMBA_CACHE_DIR's parent
+
+
+class CompileWatch:
+    """numba's compiles while it is installed: `seconds` spent compiling (nested compiles
+    counted once), and the notice printed at the first."""
+
+    def __init__(self, command: str, quiet: bool, stream, clock=time.perf_counter):
+        self.command, self.quiet, self.stream, self.clock = command, quiet, stream, clock
+        self.seconds = 0.0
+        self._depth, self._started = 0, 0.0
+
+    def on_start(self, event) -> None:
+        if self._depth == 0:
+            if self.seconds == 0.0 and not self.quiet:
+                print(f"syntrack {self.command}: compiling the simulator for this machine, "
+                      f"once: about {estimate_s(self.command):.0f} s", file=self.stream,
+                      flush=True)
+            self._started = self.clock()
+        self._depth += 1
+
+    def on_end(self, event) -> None:
+        self._depth -= 1
+        if self._depth == 0:
+            self.seconds += self.clock() - self._started
+
+    def notify(self, event) -> None:  # what numba.core.event.broadcast calls
+        (self.on_start if event.is_start else self.on_end)(event)
+
+
+def _seconds_file() -> str:
+    return os.path.join(os.path.dirname(os.environ["NUMBA_CACHE_DIR"]), COMPILE_SECONDS_FILE)
+
+
+def _remembered() -> dict:
+    try:
+        with open(_seconds_file()) as f:
+            seen = json.load(f)
+        return seen if isinstance(seen, dict) else {}
+    except (OSError, ValueError, KeyError):
+        return {}
+
+
+def estimate_s(command: str) -> float:
+    """The last compile of `command` measured here [s], else COMPILE_ESTIMATE_S."""
+    seconds = _remembered().get(command)
+    return float(seconds) if isinstance(seconds, (int, float)) and seconds > 0 \
+        else COMPILE_ESTIMATE_S
+
+
+def remember_s(command: str, seconds: float) -> None:
+    """Keep `seconds` as the next estimate for `command`; silently not where the folder is
+    not writable (the estimate then stays COMPILE_ESTIMATE_S)."""
+    path = _seconds_file()
+    try:
+        os.makedirs(os.path.dirname(path), exist_ok=True)
+        tmp = f"{path}.{os.getpid()}.tmp"
+        with open(tmp, "w") as f:
+            json.dump({**_remembered(), command: round(seconds, 1)}, f)
+        os.replace(tmp, path)
+    except (OSError, KeyError):
+        pass
+
+
+@contextmanager
+def compile_notice(command: str, quiet: bool, stream=None):
+    """Inside: numba's compiles announced (see the module) and timed; yields the CompileWatch.
+    The time of a compile that happened is remembered for the next estimate."""
+    from numba.core import event
+
+    event.Listener.register(CompileWatch)  # a virtual subclass: numba is imported only here
+    watch = CompileWatch(command, quiet, sys.stderr if stream is None else stream)
+    with event.install_listener("numba:compile", watch):
+        try:
+            yield watch
+        finally:
+            if watch.seconds > 0:
+                remember_s(command, watch.seconds)
