@@ -20,7 +20,9 @@ within 1 GiB; and `syntrack animate` of a 100 s run at 4x, 25 fps, 720p (bench/a
 target <= 30 s for the MP4). Prints a markdown table with the machine's description and writes it to
 bench/results/latest.md. Timings are wall-clock, best of several repeats. A single run as a user
 runs it (bench/whole_process.py): `import syntrack`, `syntrack run paper-eight` with and
-without figures and the python-control script of the same loop, each a new process.
+without figures and the python-control script of the same loop, each a new process. A
+newcomer's first commands (bench/cold_start.py): `syntrack run paper-eight` and a 100-run
+Monte Carlo after it, new processes, on an empty numba cache and again warm.
 """
 
 from __future__ import annotations
@@ -40,6 +42,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from animation import animation_lines  # noqa: E402
 from campaign import distributed_lines  # noqa: E402
+from cold_start import cold_start_lines  # noqa: E402
 from continuous import python_control_run, solve_ivp_run  # noqa: E402
 from floor import floor_rate  # noqa: E402
 from plain_c import plain_c_lines  # noqa: E402
@@ -237,6 +240,7 @@ def main() -> None:
               f"({best_rate / floor:.0%} of libm's).", c_note, ""]
     process_lines, process_ok = whole_process_lines(2 if args.quick else 5, CONTINUOUS_RTOL)
     lines += [*process_lines, ""]
+    lines += [*cold_start_lines(1)[0], ""]  # bench/cold_start.py: empty caches, then warm
     memory_ok = True
     if not args.quick:
         wall, peak = monte_carlo(10000)
