@@ -12,6 +12,7 @@ from syntrack import montecarlo as mc
 from syntrack import scenario as sc
 from syntrack.cli import main
 from syntrack.cli import run as cli_run
+from syntrack.cli.compiling import NOTICE
 from syntrack.cli.progress import PROGRESS_INTERVAL_S, StudyProgress
 
 # 2 s runs (400 steps), the steady window inside them, no slip before the end
@@ -116,7 +117,7 @@ def test_study_outputs_summary_and_progress_on_a_pipe(syntrack_cmd, cli_env, tmp
          "duration_s=24", "--set", "metrics.recovery_threshold_m=1e-6", "--out", str(out)],
         capture_output=True, text=True, env=cli_env, timeout=300)
     assert p.returncode == 0, p.stderr
-    err = p.stderr.splitlines()
+    err = [line for line in p.stderr.splitlines() if NOTICE not in line]  # a cold cache's
     assert err[0] == "paper-eight: 40 runs x 4,800 steps = 192,000 robot-steps"
     assert err[1].startswith("paper-eight: about ") and " for all 40 runs (a probe of " in err[1]
     assert err[2].startswith(f"  {mc.FIRST_CHUNK_RUNS} of 40 runs (80 %), ")

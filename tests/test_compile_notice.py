@@ -7,9 +7,14 @@ import re
 import subprocess
 import sys
 
-from syntrack.cli.compiling import COMPILE_ESTIMATE_S, CompileWatch, estimate_s, remember_s
+from syntrack.cli.compiling import (
+    COMPILE_ESTIMATE_S,
+    NOTICE,
+    CompileWatch,
+    estimate_s,
+    remember_s,
+)
 
-NOTICE = "compiling the simulator for this machine, once: about"
 RESULT = re.compile(r"paper-square: 2 s simulated in (\d+) ms( \(and ([\d.]+) s compiling, "
                     r"once\))? -> ")
 

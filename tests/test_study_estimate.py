@@ -15,6 +15,7 @@ from syntrack import montecarlo as mc
 from syntrack import probe
 from syntrack.cli import main
 from syntrack.cli import montecarlo as cli_montecarlo
+from syntrack.cli.compiling import NOTICE
 from syntrack.cli.progress import StudyProgress
 from syntrack.errors import UserError
 from syntrack.probe import Rate
@@ -24,6 +25,11 @@ PROBE_LINE = re.compile(r"about .* \(a probe of ([\d,]+) robots x ([\d,]+) steps
 # study of them that takes days even at 1e9 robot-steps/s
 LONG_RUNS = ["--set", "duration_s=40000"]
 DAYS = ["--runs", "20000000", *LONG_RUNS]
+
+
+def _study_lines(lines: list[str]) -> list[str]:
+    """The lines of stderr a study prints, without the compile notice of a cold cache."""
+    return [line for line in lines if NOTICE not in line]
 
 
 def _number(text: str) -> int:
@@ -69,7 +75,8 @@ def test_a_long_study_says_its_estimate_before_any_run(syntrack_cmd, cli_env, tm
         guard.cancel()
         proc.kill()
     err = "".join(seen) + rest
-    assert seen[0] == f"paper-eight: 200 runs x {n_steps:,} steps = {200 * n_steps:,} robot-steps\n"
+    assert _study_lines(seen)[0] == (f"paper-eight: 200 runs x {n_steps:,} steps = "
+                                     f"{200 * n_steps:,} robot-steps\n")
     robots, steps = (_number(g) for g in PROBE_LINE.search(seen[-1]).groups())
     assert robots * steps < mc.FIRST_CHUNK_RUNS * n_steps  # less than the first chunk
     assert proc.returncode == 143, err
@@ -83,7 +90,7 @@ def test_a_study_over_a_day_is_refused_in_one_line(quiet, syntrack_cmd, cli_env,
                         *(["--quiet"] if quiet else []), "--out", str(tmp_path / "mc")],
                        capture_output=True, text=True, env=cli_env, timeout=300)
     assert p.returncode == 2 and p.stdout == "", p.stderr
-    err = p.stderr.splitlines()
+    err = _study_lines(p.stderr.splitlines())
     assert len(err) == (1 if quiet else 2)  # not quiet: the study's size came first
     assert re.fullmatch(r"error: paper-eight: about [\d.]+ days for all 20,000,000 runs \(a "
                         r"probe of .*\), more than 24 h: use fewer runs or shorter runs, or "
@@ -119,7 +126,7 @@ def test_the_size_comes_before_the_probe_and_quiet_is_silent_under_an_hour(tmp_p
     real, seen = probe.measure, []
 
     def measure(*args, **kwargs):
-        seen.append(capsys.readouterr().err)
+        seen.append("".join(_study_lines(capsys.readouterr().err.splitlines(True))))
         return real(*args, **kwargs)
 
     monkeypatch.setattr(cli_montecarlo.probe, "measure", measure)

@@ -20,6 +20,7 @@ from contextlib import contextmanager
 # `syntrack run paper-eight --no-plots`, cold, on a shared 2-core machine: 12 to 17 s measured
 COMPILE_ESTIMATE_S = 15.0
 COMPILE_SECONDS_FILE = "compile-seconds.json"  # {command: seconds}, in $NUMBA_CACHE_DIR's parent
+NOTICE = "compiling the simulator for this machine, once: about"  # the line, before its N s
 
 
 class CompileWatch:
@@ -34,9 +35,8 @@ class CompileWatch:
     def on_start(self, event) -> None:
         if self._depth == 0:
             if self.seconds == 0.0 and not self.quiet:
-                print(f"syntrack {self.command}: compiling the simulator for this machine, "
-                      f"once: about {estimate_s(self.command):.0f} s", file=self.stream,
-                      flush=True)
+                print(f"syntrack {self.command}: {NOTICE} {estimate_s(self.command):.0f} s",
+                      file=self.stream, flush=True)
             self._started = self.clock()
         self._depth += 1
 
