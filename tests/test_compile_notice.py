@@ -50,22 +50,29 @@ def test_a_cold_run_says_it_compiles_first_and_times_the_simulation_alone(tmp_pa
 
 
 class _Event:
-    def __init__(self, is_start: bool):
+    def __init__(self, is_start: bool, function=None):
         self.is_start, self.is_end = is_start, not is_start
+        self.data = {"dispatcher": function}
 
 
-def test_the_watch_says_it_once_and_counts_nested_compiles_once():
-    ticks = iter([10.0, 13.0, 20.0, 21.5])
+def test_the_watch_says_it_once_at_the_loop_and_counts_nested_compiles_once():
+    from syntrack.fdlibm import atan2
+    from syntrack.lanes import simulate_lanes
+
+    ticks = iter([0.0, 1.0, 10.0, 13.0, 20.0, 21.5])
     stream = io.StringIO()
     watch = CompileWatch("run", quiet=False, stream=stream, clock=lambda: next(ticks))
+    watch.notify(_Event(True, atan2))  # a kernel before the loop: timed, not announced
+    watch.notify(_Event(False, atan2))
+    assert stream.getvalue() == ""
     for is_start in (True, True, False, False, True, False):  # a compile inside a compile
-        watch.notify(_Event(is_start))
-    assert watch.seconds == 3.0 + 1.5
+        watch.notify(_Event(is_start, simulate_lanes))
+    assert watch.seconds == 1.0 + 3.0 + 1.5
     assert stream.getvalue().count(NOTICE) == 1
     quiet_stream = io.StringIO()
     quiet = CompileWatch("run", quiet=True, stream=quiet_stream, clock=lambda: 0.0)
-    quiet.notify(_Event(True))
-    quiet.notify(_Event(False))
+    quiet.notify(_Event(True, simulate_lanes))
+    quiet.notify(_Event(False, simulate_lanes))
     assert quiet_stream.getvalue() == ""
 
 

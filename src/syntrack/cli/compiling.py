@@ -3,10 +3,13 @@ sources, see syntrack.numba_cache_folder) costs a compile of seconds before the 
 
 `compile_notice` listens to numba's "numba:compile" events, which numba broadcasts only when a
 dispatcher has no machine code for a signature, in memory or in the disk cache: never on a
-warm cache. At the first one it prints one line on stderr (not with quiet: it is progress)
-with the time the last compile of the same command took on this machine, remembered beside
-the cache folders (COMPILE_SECONDS_FILE), or COMPILE_ESTIMATE_S before any. It measures the
-seconds spent compiling, so that a command can report its simulated time without them.
+warm cache. It measures the seconds spent compiling, so that a command can report its
+simulated time without them. When one of SIMULATOR_LOOPS starts compiling it prints one line
+on stderr (not with quiet: it is progress) with the time the last compile of the same command
+took on this machine, remembered beside the cache folders (COMPILE_SECONDS_FILE), or
+COMPILE_ESTIMATE_S before any. Smaller kernels compiled before them (a second or so, some
+while the input is still being checked) are timed but not announced: a refused input still
+gets its one line alone.
 """
 
 from __future__ import annotations
@@ -20,23 +23,26 @@ from contextlib import contextmanager
 # `syntrack run paper-eight --no-plots`, cold, on a shared 2-core machine: 12 to 17 s measured
 COMPILE_ESTIMATE_S = 15.0
 COMPILE_SECONDS_FILE = "compile-seconds.json"  # {command: seconds}, in $NUMBA_CACHE_DIR's parent
+# the compiled loops whose compile (seconds each, cold) a command waits for: "module.name"
+SIMULATOR_LOOPS = frozenset({"syntrack.lanes.simulate_lanes", "syntrack.simulate.simulate_packed"})
 NOTICE = "compiling the simulator for this machine, once: about"  # the line, before its N s
 
 
 class CompileWatch:
     """numba's compiles while it is installed: `seconds` spent compiling (nested compiles
-    counted once), and the notice printed at the first."""
+    counted once), and the notice printed at the first of SIMULATOR_LOOPS (`announced`)."""
 
     def __init__(self, command: str, quiet: bool, stream, clock=time.perf_counter):
         self.command, self.quiet, self.stream, self.clock = command, quiet, stream, clock
-        self.seconds = 0.0
+        self.seconds, self.announced = 0.0, False
         self._depth, self._started = 0, 0.0
 
     def on_start(self, event) -> None:
         if self._depth == 0:
-            if self.seconds == 0.0 and not self.quiet:
+            if not (self.announced or self.quiet) and _name(event) in SIMULATOR_LOOPS:
                 print(f"syntrack {self.command}: {NOTICE} {estimate_s(self.command):.0f} s",
                       file=self.stream, flush=True)
+                self.announced = True
             self._started = self.clock()
         self._depth += 1
 
@@ -47,6 +53,12 @@ class CompileWatch:
 
     def notify(self, event) -> None:  # what numba.core.event.broadcast calls
         (self.on_start if event.is_start else self.on_end)(event)
+
+
+def _name(event) -> str:
+    """"module.qualname" of the function an event's dispatcher compiles."""
+    function = getattr(event.data.get("dispatcher"), "py_func", None)
+    return f"{function.__module__}.{function.__qualname__}" if function is not None else ""
 
 
 def _seconds_file() -> str:
