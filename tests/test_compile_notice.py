@@ -1,6 +1,7 @@
 """A cold numba cache is said before it compiles (one line on stderr, not with --quiet), and
 `syntrack run` reports its simulated time without the compile, the compile apart."""
 
+import importlib
 import io
 import os
 import re
@@ -10,6 +11,7 @@ import sys
 from syntrack.cli.compiling import (
     COMPILE_ESTIMATE_S,
     NOTICE,
+    SIMULATOR_LOOPS,
     CompileWatch,
     estimate_s,
     remember_s,
@@ -84,3 +86,11 @@ def test_the_estimate_is_the_last_compile_measured_here(tmp_path, monkeypatch):
     assert (estimate_s("montecarlo"), estimate_s("run")) == (7.2, 11.0)
     (tmp_path / "compile-seconds.json").write_text("not json")
     assert estimate_s("run") == COMPILE_ESTIMATE_S
+
+
+def test_each_simulator_loop_named_is_a_numba_dispatcher():
+    from numba.core.dispatcher import Dispatcher
+
+    for name in SIMULATOR_LOOPS:
+        module, function = name.rsplit(".", 1)
+        assert isinstance(getattr(importlib.import_module(module), function), Dispatcher), name

@@ -20,10 +20,12 @@ import sys
 import time
 from contextlib import contextmanager
 
-# `syntrack run paper-eight --no-plots`, cold, on a shared 2-core machine: 12 to 17 s measured
-COMPILE_ESTIMATE_S = 15.0
+# `syntrack run paper-eight --no-plots`'s compiles, cold, on a shared 2-core machine: 18 to 22 s
+# measured (bench/compile_breakdown.py: the lane loop 13 to 15 s, timeseries.csv's writer 4 to 6)
+COMPILE_ESTIMATE_S = 20.0
 COMPILE_SECONDS_FILE = "compile-seconds.json"  # {command: seconds}, in $NUMBA_CACHE_DIR's parent
 # the compiled loops whose compile (seconds each, cold) a command waits for: "module.name"
+# (tests/test_compile_notice.py checks that each names a numba dispatcher)
 SIMULATOR_LOOPS = frozenset({"syntrack.lanes.simulate_lanes", "syntrack.simulate.simulate_packed"})
 NOTICE = "compiling the simulator for this machine, once: about"  # the line, before its N s
 
