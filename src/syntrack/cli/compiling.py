@@ -1,0 +1,113 @@
+"""Saying so when numba compiles: a cold cache (a new machine, or any change to syntrack's
+sources, see syntrack.numba_cache_folder) costs a compile of seconds before the first run.
+
+`compile_notice` listens to numba's "numba:compile" events, which numba broadcasts only when a
+dispatcher has no machine code for a signature, in memory or in the disk cache: never on a
+warm cache. It measures the seconds spent compiling, so that a command can report its
+simulated time without them. When one of SIMULATOR_LOOPS starts compiling it prints one line
+on stderr (not with quiet: it is progress) with the time the last compile of the same command
+took on this machine, remembered beside the cache folders (COMPILE_SECONDS_FILE), or
+COMPILE_ESTIMATE_S before any. Smaller kernels compiled before them (a second or so, some
+while the input is still being checked) are timed but not announced: a refused input still
+gets its one line alone.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import time
+from contextlib import contextmanager
+
+# `syntrack run paper-eight --no-plots`'s compiles, cold, on a shared 2-core machine: 18 to 22 s
+# measured (bench/compile_breakdown.py: the lane loop 13 to 15 s, timeseries.csv's writer 4 to 6)
+COMPILE_ESTIMATE_S = 20.0
+COMPILE_SECONDS_FILE = "compile-seconds.json"  # {command: seconds}, in $NUMBA_CACHE_DIR's parent
+# the compiled loops whose compile (seconds each, cold) a command waits for: "module.name"
+# (tests/test_compile_notice.py checks that each names a numba dispatcher)
+SIMULATOR_LOOPS = frozenset({"syntrack.lanes.simulate_lanes", "syntrack.simulate.simulate_packed"})
+NOTICE = "compiling the simulator for this machine, once: about"  # the line, before its N s
+
+
+class CompileWatch:
+    """numba's compiles while it is installed: `seconds` spent compiling (nested compiles
+    counted once), and the notice printed at the first of SIMULATOR_LOOPS (`announced`)."""
+
+    def __init__(self, command: str, quiet: bool, stream, clock=time.perf_counter):
+        self.command, self.quiet, self.stream, self.clock = command, quiet, stream, clock
+        self.seconds, self.announced = 0.0, False
+        self._depth, self._started = 0, 0.0
+
+    def on_start(self, event) -> None:
+        if self._depth == 0:
+            if not (self.announced or self.quiet) and _name(event) in SIMULATOR_LOOPS:
+                print(f"syntrack {self.command}: {NOTICE} {estimate_s(self.command):.0f} s",
+                      file=self.stream, flush=True)
+                self.announced = True
+            self._started = self.clock()
+        self._depth += 1
+
+    def on_end(self, event) -> None:
+        self._depth -= 1
+        if self._depth == 0:
+            self.seconds += self.clock() - self._started
+
+    def notify(self, event) -> None:  # what numba.core.event.broadcast calls
+        (self.on_start if event.is_start else self.on_end)(event)
+
+
+def _name(event) -> str:
+    """"module.qualname" of the function an event's dispatcher compiles."""
+    function = getattr(event.data.get("dispatcher"), "py_func", None)
+    return f"{function.__module__}.{function.__qualname__}" if function is not None else ""
+
+
+def _seconds_file() -> str:
+    return os.path.join(os.path.dirname(os.environ["NUMBA_CACHE_DIR"]), COMPILE_SECONDS_FILE)
+
+
+def _remembered() -> dict:
+    try:
+        with open(_seconds_file()) as f:
+            seen = json.load(f)
+        return seen if isinstance(seen, dict) else {}
+    except (OSError, ValueError, KeyError):
+        return {}
+
+
+def estimate_s(command: str) -> float:
+    """The last compile of `command` measured here [s], else COMPILE_ESTIMATE_S."""
+    seconds = _remembered().get(command)
+    return float(seconds) if isinstance(seconds, (int, float)) and seconds > 0 \
+        else COMPILE_ESTIMATE_S
+
+
+def remember_s(command: str, seconds: float) -> None:
+    """Keep `seconds` as the next estimate for `command`; silently not where the folder is
+    not writable (the estimate then stays COMPILE_ESTIMATE_S)."""
+    path = _seconds_file()
+    try:
+        os.makedirs(os.path.dirname(path), exist_ok=True)
+        tmp = f"{path}.{os.getpid()}.tmp"
+        with open(tmp, "w") as f:
+            json.dump({**_remembered(), command: round(seconds, 1)}, f)
+        os.replace(tmp, path)
+    except (OSError, KeyError):
+        pass
+
+
+@contextmanager
+def compile_notice(command: str, quiet: bool, stream=None):
+    """Inside: numba's compiles announced (see the module) and timed; yields the CompileWatch.
+    The time of a compile that happened is remembered for the next estimate."""
+    from numba.core import event
+
+    event.Listener.register(CompileWatch)  # a virtual subclass: numba is imported only here
+    watch = CompileWatch(command, quiet, sys.stderr if stream is None else stream)
+    with event.install_listener("numba:compile", watch):
+        try:
+            yield watch
+        finally:
+            if watch.seconds > 0:
+                remember_s(command, watch.seconds)
