@@ -1,9 +1,9 @@
 """Without --out, a command that changes the scenario (--no-disturbance, --seed, --set) writes
-into a folder of its own under runs/, and the same command into the same one (issue 23)."""
+into a folder of its own under runs/, and the same command into the same one (the --resume of
+a sharded study's default folder is in tests/needs_cluster/test_resume.py)."""
 
 import hashlib
 
-from syntrack.campaign import executor
 from syntrack.cli import main
 
 QUIET = ["--no-plots", "--quiet"]
@@ -59,30 +59,3 @@ def test_compare_folders_follow_the_rule_too(tmp_path, monkeypatch):
     assert main(["compare", tiny, "--controllers", "cascade-pi", *QUIET]) == 0
     assert main(["compare", tiny, "--controllers", "cascade-pi", "--seed", "2", *QUIET]) == 0
     assert _folders(tmp_path) == ["tiny-compare", "tiny-seed-2-compare"]
-
-
-class InterruptedAfter(executor.InProcess):
-    """In this process, then a Ctrl-C once `n` chunks are done."""
-
-    def __init__(self, n: int):
-        self.n = n
-
-    def run(self, task, items, *args, describe=str):
-        for k, done in enumerate(super().run(task, items, *args, describe=describe)):
-            if k == self.n:
-                raise KeyboardInterrupt
-            yield done
-
-
-def test_montecarlo_resume_finds_the_interrupted_studys_default_folder(tmp_path, monkeypatch):
-    tiny = _tiny(tmp_path, monkeypatch)
-    study = ["montecarlo", tiny, "--runs", "4", "--seed", "5", *QUIET]
-    monkeypatch.setattr(executor, "executor", lambda workers, scheduler: InterruptedAfter(1))
-    assert main([*study, "--workers", "2", "--chunk-runs", "2"]) == 130
-    monkeypatch.undo()
-    monkeypatch.chdir(tmp_path)
-    assert _folders(tmp_path) == ["tiny-seed-5-montecarlo"]
-    assert main([*study, "--resume"]) == 0
-    assert _folders(tmp_path) == ["tiny-seed-5-montecarlo"]
-    assert (tmp_path / "runs/tiny-seed-5-montecarlo/summary.json").read_text().count(
-        '"complete": true') == 1

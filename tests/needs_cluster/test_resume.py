@@ -9,6 +9,7 @@ from syntrack import montecarlo as mc
 from syntrack import scenario as sc
 from syntrack.campaign import chunks, executor, shards
 from syntrack.cli import main
+from test_default_out import _folders, _tiny
 
 SHORT = ["--set", "duration_s=2", "--set", "metrics.steady_from_s=1"]
 STUDY = ["montecarlo", "paper-eight", "--runs", "1800", "--seed", "5",
@@ -150,3 +151,17 @@ def test_a_resumed_study_estimates_the_runs_left(tmp_path, monkeypatch, capsys):
     assert err[:2] == [f"resuming {out}: 768 of 1,800 runs done",
                        f"paper-eight: {left:,} runs x 400 steps = {left * 400:,} robot-steps"]
     assert err[2].startswith("paper-eight: about ") and f" for the {left:,} runs left (a " in err[2]
+
+
+def test_montecarlo_resume_finds_the_interrupted_studys_default_folder(tmp_path, monkeypatch):
+    tiny = _tiny(tmp_path, monkeypatch)  # tests/test_default_out.py's
+    study = ["montecarlo", tiny, "--runs", "4", "--seed", "5", "--no-plots", "--quiet"]
+    monkeypatch.setattr(executor, "executor", lambda workers, scheduler: InterruptedAfter(1))
+    assert main([*study, "--workers", "2", "--chunk-runs", "2"]) == 130
+    monkeypatch.undo()
+    monkeypatch.chdir(tmp_path)
+    assert _folders(tmp_path) == ["tiny-seed-5-montecarlo"]
+    assert main([*study, "--resume"]) == 0
+    assert _folders(tmp_path) == ["tiny-seed-5-montecarlo"]
+    assert (tmp_path / "runs/tiny-seed-5-montecarlo/summary.json").read_text().count(
+        '"complete": true') == 1
