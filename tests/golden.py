@@ -23,6 +23,7 @@ import tempfile
 from pathlib import Path
 
 from syntrack.cli import main
+from syntrack.tuning.cma_process import numpy_simd_groups
 
 # (command arguments after `syntrack`, without --out) -> the files whose hashes are pinned
 CASES = {
@@ -57,12 +58,10 @@ def hashes(case: str) -> dict[str, str]:
                 for name in CASES[case]}
 
 
-def numpy_simd_groups() -> str:
-    """The SIMD groups numpy dispatches to above its baseline (X86_V3 = AVX2, X86_V4 and
-    AVX512_* = AVX-512 on x86-64), as NPY_DISABLE_CPU_FEATURES takes them."""
-    from numpy._core._multiarray_umath import __cpu_dispatch__
-
-    return " ".join(__cpu_dispatch__)
+def other_openblas_kernels() -> str:
+    """OpenBLAS kernels this CPU runs besides Prescott (those the tune's pycma is held to)."""
+    flags = Path("/proc/cpuinfo").read_text() if Path("/proc/cpuinfo").exists() else ""
+    return "Haswell" if " avx2" in flags and " fma" in flags else "Nehalem"
 
 
 def generic_cpu(numba_cache: Path) -> dict[str, str]:

@@ -1,11 +1,11 @@
 """pycma in its child process (tuning/cma_process.py): its numpy held to fixed kernels, so its
 candidates do not depend on the CPU's BLAS kernels, and it answers exactly what pycma would."""
 
-from pathlib import Path
 
 import numpy as np
 import pytest
 
+from golden import other_openblas_kernels
 from syntrack.tuning.cma_process import CMAProcess, CMAProcessError
 
 OPTIONS = {"bounds": [0.0, 1.0], "maxiter": 10, "verbose": -9, "verb_log": 0, "verb_disp": 0,
@@ -23,17 +23,12 @@ def _candidates(numpy_env=None, generations: int = 4) -> np.ndarray:
         return np.concatenate(asked)
 
 
-def _other_kernels() -> str:
-    flags = Path("/proc/cpuinfo").read_text() if Path("/proc/cpuinfo").exists() else ""
-    return "Haswell" if " avx2" in flags and " fma" in flags else "Nehalem"
-
-
 def test_the_child_is_held_to_the_same_kernels_whatever_this_process_has():
     """The positive control first: with OpenBLAS free to pick its kernels, two kernel sets give
     other candidates (their last bits); the child's own environment gives one answer, the
     Prescott kernels' with numpy's dispatch off."""
     prescott = _candidates({"OPENBLAS_CORETYPE": "Prescott"})
-    other = _candidates({"OPENBLAS_CORETYPE": _other_kernels()})
+    other = _candidates({"OPENBLAS_CORETYPE": other_openblas_kernels()})
     if np.array_equal(prescott, other):
         pytest.skip("this CPU's other OpenBLAS kernels give the same bits here")
     assert np.array_equal(_candidates(), prescott)

@@ -17,7 +17,6 @@ import os
 import subprocess
 import sys
 import traceback
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -29,6 +28,7 @@ from golden import (
     generic_cpu,
     hashes_elsewhere,
     numpy_simd_groups,
+    other_openblas_kernels,
 )
 from syntrack.cli import main
 from syntrack.jet import Jet
@@ -120,12 +120,6 @@ def test_default_paper_cases_are_the_same_with_glibc_sse2_builds():
     assert found == {case: EXPECTED[case] for case in PORTABLE_CASES}
 
 
-def _other_openblas_kernels() -> str:
-    """OpenBLAS kernels this CPU runs besides Prescott (the ones the tune's pycma is held to)."""
-    flags = Path("/proc/cpuinfo").read_text() if Path("/proc/cpuinfo").exists() else ""
-    return "Haswell" if " avx2" in flags and " fma" in flags else "Nehalem"
-
-
 def test_a_tune_is_the_same_whatever_blas_kernels_and_numpy_dispatch_its_process_has(tmp_path):
     """pycma's dot products and exp ran on the CPU's own OpenBLAS kernels and numpy loops, so a
     tune's candidates, and then its path, depended on the CPU (the README's paper-square tune
@@ -142,5 +136,5 @@ def test_a_tune_is_the_same_whatever_blas_kernels_and_numpy_dispatch_its_process
         return {f: (out / f).read_bytes() for f in ("candidates.csv", "history.csv")}
 
     assert tune("prescott", {"OPENBLAS_CORETYPE": "Prescott"}) == tune(
-        "other", {"OPENBLAS_CORETYPE": _other_openblas_kernels(),
+        "other", {"OPENBLAS_CORETYPE": other_openblas_kernels(),
                   "NPY_DISABLE_CPU_FEATURES": numpy_simd_groups()})

@@ -567,20 +567,6 @@ def run_study(setup: Setup, n_runs: int, master_seed: int, variations: list[Vari
             start = stop
 
 
-def probe_robots(setup: Setup, n_runs: int) -> int:
-    """Robots of the probe that times a study (syntrack.probe): in the compiled loop, two
-    blocks of SIMD lanes per thread, as its chunks of thousands of runs keep every core busy;
-    one where the runs are stepped one after another (a Python-stepped plant, the C library);
-    never more than the study."""
-    if setup.plant.kind not in COMPILED_PLANTS or setup.scenario.controller_impl != "numba":
-        return 1
-    from numba import get_num_threads
-
-    from syntrack.lanes import LANES
-
-    return min(n_runs, 2 * LANES * get_num_threads())
-
-
 def simulate_probe(setup: Setup, variations: list[Variation], master_seed: int, robots: int,
                    steps: int) -> None:
     """The first `steps` steps of run 0, as `robots` robots in one batch, metrics only,

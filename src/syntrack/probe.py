@@ -55,3 +55,20 @@ def measure(simulate: Callable[[int], object], robots: int, max_steps: int, *,
             return Rate(robots, steps, seconds)
         growth = MAX_GROWTH if seconds <= 0 else min(MAX_GROWTH, 1.25 * probe_s / seconds)
         steps = min(max_steps, max(2 * steps, math.ceil(steps * growth)))
+
+
+def probe_robots(setup, n_runs: int) -> int:
+    """Robots of the probe that times a study of `n_runs` runs of `setup` (a scenario.Setup),
+    for `measure`: in the compiled loop, two
+    blocks of SIMD lanes per thread, as its chunks of thousands of runs keep every core busy;
+    one where the runs are stepped one after another (a Python-stepped plant, the C library);
+    never more than the study."""
+    from syntrack.models import COMPILED_PLANTS
+
+    if setup.plant.kind not in COMPILED_PLANTS or setup.scenario.controller_impl != "numba":
+        return 1
+    from numba import get_num_threads
+
+    from syntrack.lanes import LANES
+
+    return min(n_runs, 2 * LANES * get_num_threads())

@@ -134,7 +134,7 @@ def _montecarlo(args) -> int:
               file=sys.stderr)
     progress.announce(scenario.name)
     if progress.total > 0:  # timed before any folder is made: a refused study leaves none
-        robots = mc.probe_robots(setup, progress.total)
+        robots = probe.probe_robots(setup, progress.total)
         rate = probe.measure(lambda steps: mc.simulate_probe(setup, variations, master_seed,
                                                              robots, steps),
                              robots, setup.n_steps)

@@ -37,14 +37,21 @@ POLL_S = 0.5
 GIVE_UP_S = 5.0  # a reply still missing this long after a Ctrl-C: the child is stopped
 
 
+def numpy_simd_groups() -> str:
+    """The SIMD groups numpy dispatches to above its baseline (X86_V3 = AVX2, X86_V4 and
+    AVX512_* = AVX-512 on x86-64), as NPY_DISABLE_CPU_FEATURES takes them; "" where this
+    numpy's layout does not say."""
+    try:
+        from numpy._core._multiarray_umath import __cpu_dispatch__
+    except ImportError:
+        return ""
+    return " ".join(__cpu_dispatch__)
+
+
 def portable_numpy_env() -> dict[str, str]:
     """Environment variables that hold a new process's numpy to the same arithmetic on every
     x86-64 CPU: its SIMD dispatch off and OpenBLAS's kernels fixed, on one thread."""
-    try:
-        from numpy._core._multiarray_umath import __cpu_dispatch__
-        groups = " ".join(__cpu_dispatch__)
-    except ImportError:  # another numpy layout: its dispatch names are not known here
-        groups = ""
+    groups = numpy_simd_groups()
     env = {"OPENBLAS_CORETYPE": OPENBLAS_KERNELS, "OPENBLAS_NUM_THREADS": "1",
            "OMP_NUM_THREADS": "1"}
     if groups:
