@@ -5,6 +5,8 @@ A comparison's slice given up: the line names the controller and its runs, nothi
 
 import json
 import os
+import time
+from pathlib import Path
 
 from syntrack import montecarlo as mc
 from syntrack.campaign import batches, chunks
@@ -15,9 +17,19 @@ REAL_RUN_SLICE = batches.run_slice
 DEADLY_START = 64
 
 
+WAIT_FOR = "SYNTRACK_TEST_KILL_AFTER_SHARD_IN"  # the folder whose chunk-0 shard the kill awaits
+
+
 def deadly_run_chunk(spec, chunk):
-    """run_chunk, but the chunk starting at DEADLY_START kills its worker's process."""
+    """run_chunk, but the chunk starting at DEADLY_START kills its worker's process, once the
+    study has written chunk 0's shard (its result is then in: the worker's death counts against
+    the deadly chunk alone, whatever the worker's threads ran side by side)."""
     if chunk.start == DEADLY_START:
+        folder = Path(os.environ[WAIT_FOR])
+        deadline = time.monotonic() + 60.0
+        while not any(folder.glob(".mc*/shards/runs-0000000000-*.parquet")) and \
+                time.monotonic() < deadline:
+            time.sleep(0.05)
         os._exit(3)
     return REAL_RUN_CHUNK(spec, chunk)
 
@@ -27,6 +39,7 @@ def test_a_chunk_that_kills_its_workers_fails_in_one_line_exit_1(tmp_path, capsy
     import dask  # here, not at the top: without the extra the module is collected and skipped
 
     monkeypatch.setattr(chunks, "run_chunk", deadly_run_chunk)
+    monkeypatch.setenv(WAIT_FOR, str(tmp_path))  # the worker processes inherit it
     out = tmp_path / "mc"
     # one task at a time on the worker: the chunk before the deadly one is not on the worker
     # when it dies (Dask counts a death against every task the worker held)
