@@ -6,13 +6,13 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test test-core bench lint docs-check docs-check-fast embedded clean
+.PHONY: demo test test-core bench lint docs docs-check docs-check-fast embedded clean
 
 $(STAMP): pyproject.toml requirements.lock
 	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info >= (3, 11) else 1)' \
 	  || { echo "syntrack needs Python 3.11 or newer (PYTHON=$(PYTHON))"; exit 1; }
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --quiet --disable-pip-version-check -c requirements.lock -e '.[dev,mujoco,video,cluster]'
+	$(PY) -m pip install --quiet --disable-pip-version-check -c requirements.lock -e '.[dev,mujoco,video,cluster,docs]'
 	@touch $(STAMP)
 
 demo: $(STAMP)
@@ -43,13 +43,21 @@ bench: $(STAMP)
 lint: $(STAMP)
 	$(VENV)/bin/ruff check src tests bench scripts
 
-# Re-run the commands behind every table of numbers in README.md and docs/*.md and compare
-# (scripts/docs_check.py); -fast leaves out the slow tables (the MuJoCo runs).
+# The documentation site (mkdocs.yml) into site/: every warning is an error (--strict). The
+# controllers, the scenario schema and each command's --help are generated from the code as it
+# builds (scripts/docs_pages.py, the site's hook).
+docs: $(STAMP)
+	NO_MKDOCS_2_WARNING=1 $(VENV)/bin/mkdocs build --strict --site-dir site
+
+# Re-run the commands behind every table of numbers in README.md and docs/ and compare
+# (scripts/docs_check.py), and check README.md's length and its links into docs/; -fast leaves
+# out the slow tables (the MuJoCo runs).
+DOCS := README.md docs/*.md docs/commands/*.md
 docs-check: $(STAMP)
-	$(PY) scripts/docs_check.py README.md docs/*.md
+	$(PY) scripts/docs_check.py $(DOCS)
 
 docs-check-fast: $(STAMP)
-	$(PY) scripts/docs_check.py --fast README.md docs/*.md
+	$(PY) scripts/docs_check.py --fast $(DOCS)
 
 # The C library on its embedded targets (docs/deploy.md): the Cortex-M4F size and stack report
 # and the float golden-vector test on 32-bit ARM Linux under qemu-arm. Needs Debian's
@@ -59,4 +67,4 @@ embedded:
 	$(MAKE) -C c cortex-m4f qemu-arm
 
 clean:
-	rm -rf runs .pytest_cache c/build
+	rm -rf runs site .pytest_cache c/build

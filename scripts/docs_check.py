@@ -1,6 +1,6 @@
 """Check every table of numbers in the docs against the commands that produce it.
 
-    .venv/bin/python scripts/docs_check.py [--fast] [--keep DIR] README.md docs/*.md
+    .venv/bin/python scripts/docs_check.py [--fast] [--keep DIR] README.md docs/*.md docs/*/*.md
 
 Each checked table has, just above it, a marker comment that names the commands and, per cell,
 where the number comes from. The marker holds a table of its own, one row per row of the
@@ -29,8 +29,12 @@ environment's `bin/` first on PATH; `{out}` is a scratch folder (kept with --kee
 Sources are in SI units; a number shown in mm, µm or ms is converted. Tolerances (`tol:`):
 `digits` (the default: the value rounded to the digits shown must be the number shown, i.e.
 within half a unit of its last digit), `rel X` or `abs X`. Every row and every cell must have a
-source, so a table cannot grow a number nobody checks. Exit status 0 when everything agrees,
-1 when a number differs or a command fails, 2 for a malformed marker.
+source, so a table cannot grow a number nobody checks.
+
+A file named README.md is checked as the front page too (`readme_problems`): at most
+README_MAX_LINES lines (the rest belongs in docs/, the site), and every relative link in it
+names a file or folder that exists. Exit status 0 when everything agrees, 1 when a number
+differs, a command fails or the README breaks those rules, 2 for a malformed marker.
 """
 
 from __future__ import annotations
@@ -50,6 +54,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+README_MAX_LINES = 200
+LINK = re.compile(r"!?\[[^\]]*\]\(([^)\s]+)\)")  # [text](target), ![alt](target)
 MARKER_START = "<!-- docs-check"
 MARKER_END = "-->"
 NUMBER = re.compile(r"(?<![\w.])([-−+]?(?:\d{1,3}(?:,\d{3})+|\d+)(?:\.\d+)?(?:[eE][-+−]?\d+)?)"
@@ -303,6 +309,25 @@ def compare(check: Check, out: Path, cache: dict) -> tuple[int, list[str]]:
     return n, errors
 
 
+def readme_problems(path: Path) -> list[str]:
+    """What breaks the front page's rules: too many lines, a relative link to nothing."""
+    text = path.read_text()
+    problems = []
+    n_lines = len(text.splitlines())
+    if n_lines > README_MAX_LINES:
+        problems.append(f"{path}: {n_lines} lines, more than {README_MAX_LINES}: move a section "
+                        "into docs/")
+    for m in LINK.finditer(text):
+        target = m.group(1)
+        if re.match(r"[a-z][a-z0-9+.-]*:", target) or target.startswith("#"):
+            continue  # a URL, or an anchor of the page itself
+        file = target.split("#", 1)[0]
+        if not (path.parent / file).exists():
+            line = text.count("\n", 0, m.start()) + 1
+            problems.append(f"{path}:{line}: the link {target!r} names no file")
+    return problems
+
+
 def environment() -> dict:
     env = dict(os.environ)
     env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "")
@@ -314,7 +339,8 @@ def check_files(paths: list[Path], out: Path, fast: bool = False) -> tuple[int, 
     checks = [c for p in paths for c in parse(p)]
     done: set[str] = set()
     env = environment()
-    total, errors = 0, []
+    total = 0
+    errors = [p for path in paths if path.name == "README.md" for p in readme_problems(path)]
     for check in checks:
         label = f"{check.path}:{check.line}"
         if fast and check.slow:

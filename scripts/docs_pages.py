@@ -218,7 +218,7 @@ def _tables(model, path: str, out: list[str], seen: set) -> None:
     if path == "controller" and kind is not None:  # the gains' units are the registry's
         units = {g.name: g.unit for g in registry.get(kind.default).gains}
         intro = "Gains and laws: [controllers](controllers.md)."
-    leaves, subs = [], []
+    leaves, subs, kinds = [], [], []
     for name, field in model.model_fields.items():
         ann = field.annotation
         args = typing.get_args(ann)
@@ -226,6 +226,9 @@ def _tables(model, path: str, out: list[str], seen: set) -> None:
             subs.append((name, ann))
         elif args and all(isinstance(a, type) and issubclass(a, BaseModel) for a in args):
             subs += [(name, a) for a in args]
+            kinds.append((name, field.default.kind, [n for a in args for n in
+                                                      typing.get_args(a.model_fields["kind"]
+                                                                      .annotation)]))
         elif name != "kind":
             leaves.append(_leaf_row(name, field, units))
     title = f"`[{path}]`" if path else "top level"
@@ -246,6 +249,13 @@ def _tables(model, path: str, out: list[str], seen: set) -> None:
             out += [intro, ""]
         out += _table(("key", "type", "unit", "default", "rule"), leaves)
     for name, sub in subs:
+        for union, default, names in kinds:  # a table whose keys depend on its `kind`
+            if union == name and sub is subs[[n for n, _ in subs].index(name)][1]:
+                out += ["", f"### `[{name}]`", "", f"Its other keys depend on `kind`: the "
+                        f"sections `[{name}]` with `kind = ...` below.", ""]
+                out += _table(("key", "type", "unit", "default", "rule"), [
+                    ("`kind`", "string", "", value_text(default),
+                     "one of " + ", ".join(f"`{n}`" for n in names))])
         _tables(sub, f"{path}.{name}" if path else name, out, seen)
 
 

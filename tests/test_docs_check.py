@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md"))]
 
 _spec = importlib.util.spec_from_file_location("docs_check", ROOT / "scripts" / "docs_check.py")
 docs_check = sys.modules.setdefault("docs_check", importlib.util.module_from_spec(_spec))
