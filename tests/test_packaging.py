@@ -226,7 +226,7 @@ def test_a_clean_session_passes_in_ci(guarded, monkeypatch):
     assert guarded.runpytest("-q").ret == pytest.ExitCode.OK
 
 
-@pytest.mark.parametrize("target", ["test", "test-core", "lint", "docs-check"])
+@pytest.mark.parametrize("target", ["test", "test-core", "lint", "docs", "docs-check"])
 def test_ci_script_runs_the_checks(target):
     """.ci/run calls each stage literally, with the pip cache bypassed and skips forbidden."""
     text = (ROOT / ".ci" / "run").read_text()
