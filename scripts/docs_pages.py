@@ -122,10 +122,6 @@ def _runs_in_lanes(kind) -> bool:
                                np.zeros(1, dtype=bool))[0])
 
 
-def _range_text(gain) -> str:
-    return rule_text(gain.rule)
-
-
 def controllers() -> str:
     """Every registered controller kind: a summary table, then each kind's gains and settings."""
     import dataclasses
@@ -144,7 +140,7 @@ def controllers() -> str:
             " Fixed: " + ", ".join(f"`{n} = {value_text(v)}`" for n, v in k.fixed.items())
             + "." if k.fixed else ""), ""]
         out += _table(("gain", "unit", "default", "valid values", "tuning scale"),
-                      [(f"`{g.name}`", g.unit, value_text(g.default), _range_text(g), g.scale)
+                      [(f"`{g.name}`", g.unit, value_text(g.default), rule_text(g.rule), g.scale)
                        for g in k.gains])
         gains = {g.name for g in k.gains}
         fields = {f.name: f for f in dataclasses.fields(k.cls)}
