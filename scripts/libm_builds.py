@@ -7,8 +7,8 @@ an SSE2 build (older CPUs). This evaluates each function (through Python's `math
 glibc) on the same 10^6 arguments in two new interpreters, one as this CPU runs it and one with
 the FMA build switched off (GLIBC_TUNABLES=glibc.cpu.hwcaps=-AVX2,-FMA), and counts the
 arguments whose results differ: why syntrack's results where the compiled loop calls libm are
-promised bit for bit only across CPUs with AVX2 and FMA (README, "The same bits on every
-machine"). On a CPU without FMA, or outside glibc, both runs use the same build and nothing
+promised bit for bit only across CPUs with AVX2 and FMA (docs/reproducibility.md).
+On a CPU without FMA, or outside glibc, both runs use the same build and nothing
 differs.
 """
 

@@ -34,7 +34,7 @@ SHORT = ["duration_s=20.0", "metrics.steady_from_s=10.0"]
 SHORTER = ["duration_s=5.0", "metrics.steady_from_s=2.5"]  # for `syntrack run`: one slip, at 4 s
 
 # The loader's documented refusals of combinations that would silently do nothing
-# (README, docs/realism.md): (the combination, the two keys its message must name).
+# (docs/realism.md): (the combination, the two keys its message must name).
 DOCUMENTED_REFUSALS = [
     (lambda s: s["kind"] not in KINEMATIC_KINDS and s["plant"] == "kinematic",
      ("controller.kind", "plant")),  # a torque controller's torques are never applied

@@ -194,7 +194,8 @@ _RunSpec = _table("_RunSpec", "A scenario's name and its run options.",
 
 
 class Scenario(_RunSpec):
-    """A whole scenario; see the README for the file format."""
+    """A whole scenario; the file format is in docs/scenario-files.md, every key in
+    docs/scenario-schema.md."""
 
     plant: Literal["dynamic", "kinematic", "mujoco"] = "dynamic"
     robot: RobotSpec = RobotSpec()

@@ -7,7 +7,7 @@ the search's path, depended on the machine: the README's paper-square tune ended
 (6.13, 0.578, ...) with OpenBLAS's Prescott kernels and at others (5.62, 0.711, ...) with this
 machine's own. The child runs pycma with OpenBLAS held to its Prescott (SSE3) kernels on one
 thread and numpy's SIMD dispatch off (`portable_numpy_env`), so every CPU runs the same
-arithmetic; its scalar exp and log are glibc's (see README, "The same bits on every machine").
+arithmetic; its scalar exp and log are glibc's (see docs/reproducibility.md).
 
 `CMAProcess(x0, sigma0, options, seed, spawn_key)` starts it (`numpy_env` in place of
 `portable_numpy_env()` for tests); `ask()`, `tell(xs, fitness)`, `stop()`, `sigma` and
