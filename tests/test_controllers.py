@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 import sympy as sp
 
+from syntrack.angles import wrap_angle
 from syntrack.controllers import CascadeSynergetic, KinematicController, control_step
 from syntrack.controllers.cascade import (
     CTRL_CASCADE_SYNERGETIC,
@@ -21,7 +22,6 @@ from syntrack.controllers.kinematic import (
     kinematic_law_rates,
     lyapunov,
     pose_error,
-    wrap_angle,
 )
 from syntrack.controllers.synergetic import synergetic_torques
 from syntrack.disturbances import Slips

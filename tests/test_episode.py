@@ -13,14 +13,14 @@ import pytest
 
 from syntrack.controllers import CascadeSynergetic
 from syntrack.disturbances import Slips, TorqueNoise
+from syntrack.divergence import DivergenceCause, divergence_cause
 from syntrack.episode import is_stepped
 from syntrack.errors import UserError
 from syntrack.models import INTEGRATORS, PLANT_DYNAMIC, DynamicPlant, step_dynamic_travel
 from syntrack.mujoco_plant import MuJoCoPlant
-from syntrack.results import DivergenceCause
 from syntrack.robot import RobotParams
 from syntrack.sensors import Sensors
-from syntrack.simulate import _divergence_cause, simulate, simulate_batch
+from syntrack.simulate import simulate, simulate_batch
 from syntrack.trajectories import FigureEight, Square
 
 
@@ -65,7 +65,7 @@ class _DynamicEpisode:
             return int(DivergenceCause.TIPPED_OVER)
         if self.steps == self.plant.nan_at_step:
             self.x = math.nan
-        return _divergence_cause(self.x, self.y, self.theta, self.v, self.omega)
+        return divergence_cause(self.x, self.y, self.theta, self.v, self.omega)
 
 
 @dataclass(frozen=True)

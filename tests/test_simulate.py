@@ -11,10 +11,11 @@ import pytest
 
 from syntrack.controllers import CascadePI, CascadeSynergetic, KinematicController
 from syntrack.disturbances import Slips, TorqueNoise
+from syntrack.divergence import DIVERGENCE_CAUSES, DivergenceCause
 from syntrack.errors import UserError
 from syntrack.metrics import N_ACC, accumulate_series, window_metrics
 from syntrack.models import DynamicPlant, KinematicPlant
-from syntrack.results import DIVERGENCE_CAUSES, LOG_SIGNALS, SIGNALS, DivergenceCause
+from syntrack.results import LOG_SIGNALS, SIGNALS
 from syntrack.robot import RobotParams
 from syntrack.sensors import Sensors
 from syntrack.simulate import simulate, simulate_batch
@@ -403,7 +404,7 @@ def test_no_op_or_hopeless_options_are_refused(kw, message):
 def test_divergence_causes_are_one_int_enum():
     """The codes the kernels return are DivergenceCause's; every code has one message, and the
     integer table callers index (DIVERGENCE_CAUSES) is derived from it."""
-    from syntrack import simulate as sim
+    from syntrack import divergence
 
     assert DIVERGENCE_CAUSES == {int(c): c.message for c in DivergenceCause}
     assert list(DivergenceCause) == [DivergenceCause(i) for i in range(len(DivergenceCause))]
@@ -412,8 +413,8 @@ def test_divergence_causes_are_one_int_enum():
     assert len({c.message for c in DivergenceCause}) == len(DivergenceCause)
     for name in ("NONE", "NON_FINITE_STATE", "SPEED", "TURN_RATE", "POSITION",
                  "NON_FINITE_CONTROL"):
-        assert getattr(sim, f"CAUSE_{name}") == DivergenceCause[name]
-    assert sim.RUNNING not in DIVERGENCE_CAUSES
+        assert getattr(divergence, f"CAUSE_{name}") == DivergenceCause[name]
+    assert divergence.RUNNING not in DIVERGENCE_CAUSES
 
 
 def test_a_compiled_plant_kind_without_a_branch_is_refused():

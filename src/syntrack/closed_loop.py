@@ -18,8 +18,8 @@ import numpy as np
 from numba import njit
 
 from syntrack.actuators import A_MAX_WHEEL_SPEED, A_MOTOR, actuate, clip_torque
+from syntrack.angles import wrap_angle
 from syntrack.controllers.dispatch import control_step
-from syntrack.controllers.kinematic import wrap_angle
 from syntrack.disturbances import draw_torque_noise
 from syntrack.metrics import accumulate
 from syntrack.models import wheel_torques

@@ -26,13 +26,9 @@ import numpy as np
 
 from syntrack.closed_loop import control_period
 from syntrack.controllers.layout import N_CTRL_STATE
+from syntrack.divergence import CAUSE_NON_FINITE_CONTROL, CAUSE_NON_FINITE_STATE, CAUSE_NONE
 from syntrack.metrics import track_recovery
-from syntrack.results import DivergenceCause
 from syntrack.sensors import N_ESTIMATOR_STATE, SEN_DELAY
-
-CAUSE_NONE = int(DivergenceCause.NONE)
-CAUSE_NON_FINITE_STATE = int(DivergenceCause.NON_FINITE_STATE)
-CAUSE_NON_FINITE_CONTROL = int(DivergenceCause.NON_FINITE_CONTROL)
 
 
 class PlantEpisode(Protocol):

@@ -51,6 +51,7 @@ from syntrack.disturbances import (
     D_TORQUE_MEAN,
     uniform_around,
 )
+from syntrack.divergence import CAUSE_NON_FINITE_CONTROL, CAUSE_NONE, RUNNING, divergence_cause
 from syntrack.metrics import N_ACC, accumulate_of
 from syntrack.models import (
     INTEGRATOR_RK4,
@@ -91,7 +92,6 @@ from syntrack.results import (
     N_LOG,
 )
 from syntrack.robot import P_HALF_TRACK, P_MAX_WHEEL_TORQUE
-from syntrack.simulate import CAUSE_NON_FINITE_CONTROL, CAUSE_NONE, RUNNING, _divergence_cause
 
 # robots per block, the stride of the work array's rows; the lane loop runs over the block's
 # robots (fewer in the last block), a trip count LLVM does not know, so that it vectorises
@@ -385,7 +385,7 @@ def _advance_block(i0, n, ref, k_first, pp, cp, dp, rng, state, counters, slip_s
                 w[W_RUNNING * L + j] = 0.0
                 n_running -= 1
                 continue
-            code = _divergence_cause(w[W_X * L + j], w[W_Y * L + j], w[W_THETA * L + j],
+            code = divergence_cause(w[W_X * L + j], w[W_Y * L + j], w[W_THETA * L + j],
                               w[W_V * L + j], w[W_OMEGA * L + j])
             if code != CAUSE_NONE:
                 n_valid[i], cause[i], diverged_at_s[i] = k + 1, code, (k + 1) * dt_s

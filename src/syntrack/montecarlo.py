@@ -53,11 +53,12 @@ from syntrack.censoring import stats as _stats
 from syntrack.constraints import RULE, ruled_fields
 from syntrack.csv_text import TextColumn, table_csv_bytes
 from syntrack.disturbances import D_FORCE_MEAN, D_HALF_WIDTH, D_TORQUE_MEAN, TorqueNoise
+from syntrack.divergence import DIVERGENCE_CAUSES
 from syntrack.errors import UserError
 from syntrack.metrics import METRIC_NAMES, WINDOWS, window_metric_table
 from syntrack.models import COMPILED_PLANTS
 from syntrack.pcg64 import SAMPLING_SPAWN_KEY
-from syntrack.results import DIVERGENCE_CAUSES, BatchResult
+from syntrack.results import BatchResult
 from syntrack.robot import P_CHASSIS_MASS, RobotParams, pack_columns
 from syntrack.scenario import SHAPING_BOUNDS, RobotSpec, Scenario, Setup
 from syntrack.seed_sequence import first_doubles, generate_states, int_words, pcg64_states

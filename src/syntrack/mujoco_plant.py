@@ -35,9 +35,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from syntrack.constraints import NON_NEGATIVE, POSITIVE, Number, check_fields, ruled
+from syntrack.divergence import DivergenceCause
 from syntrack.errors import UserError
 from syntrack.models import PLANT_MUJOCO
-from syntrack.results import DivergenceCause
 from syntrack.robot import RobotParams
 
 CASTER_RADIUS_M = 0.03

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from enum import IntEnum
 from typing import NamedTuple
 
 import numpy as np
 
+from syntrack.divergence import DivergenceCause
 from syntrack.metrics import WINDOWS, window_metrics
 from syntrack.trajectories import (
     REF_DOMEGA,
@@ -67,70 +67,10 @@ SIGNALS = ("t_s", *LOG_SIGNALS[:5], *REFERENCE_SIGNALS, *LOG_SIGNALS[5:])
 """Every signal of a recorded run, in column order of `to_pandas()` and timeseries.csv."""
 
 
-class DivergenceCause(IntEnum):
-    """Why a run stopped early: the `cause` codes of a BatchResult (0: it did not).
-
-    The compiled kernels use the plain integers (numba reads them as global constants);
-    `message` is what metrics.json and the CLI say.
-    """
-
-    NONE = 0
-    NON_FINITE_STATE = 1
-    SPEED = 2
-    TURN_RATE = 3
-    POSITION = 4
-    NON_FINITE_CONTROL = 5
-    TIPPED_OVER = 6  # the MuJoCo plant
-    LOST_CONTACT = 7  # the MuJoCo plant
-    # MuJoCo's warnings, in mujoco_plant.MUJOCO_WARNINGS's order
-    MUJOCO_BAD_QPOS = 8
-    MUJOCO_BAD_QVEL = 9
-    MUJOCO_BAD_CTRL = 10
-    MUJOCO_INERTIA = 11
-    MUJOCO_CONTACT_FULL = 12
-    MUJOCO_CONSTRAINT_FULL = 13
-    MUJOCO_BAD_QACC = 14
-    MUJOCO_UNKNOWN_WARNING = 15
-
-    @property
-    def message(self) -> str | None:
-        return _CAUSE_MESSAGES[self]
-
-
-_CAUSE_MESSAGES = {
-    DivergenceCause.NONE: None,
-    DivergenceCause.NON_FINITE_STATE: "the state became non-finite",
-    DivergenceCause.SPEED: "|v| exceeded 1e3 m/s",
-    DivergenceCause.TURN_RATE: "|omega| exceeded 1e4 rad/s",
-    DivergenceCause.POSITION: "the position left the 1e7 m box",
-    DivergenceCause.NON_FINITE_CONTROL: "the controller's output became non-finite",
-    DivergenceCause.TIPPED_OVER:
-        "the robot tipped over (chassis more than 45 degrees from upright)",
-    DivergenceCause.LOST_CONTACT:
-        "a driven wheel lost contact with the ground for more than 0.2 s",
-    DivergenceCause.MUJOCO_BAD_QPOS:
-        "MuJoCo warned of a bad qpos (a position became non-finite or above 1e10)",
-    DivergenceCause.MUJOCO_BAD_QVEL:
-        "MuJoCo warned of a bad qvel (a velocity became non-finite or above 1e10)",
-    DivergenceCause.MUJOCO_BAD_CTRL:
-        "MuJoCo warned of a bad ctrl (a wheel torque became non-finite or above 1e10 N m)",
-    DivergenceCause.MUJOCO_INERTIA:
-        "MuJoCo warned that the mass matrix became singular (bad inertia)",
-    DivergenceCause.MUJOCO_CONTACT_FULL: "MuJoCo warned that its contact buffer is full",
-    DivergenceCause.MUJOCO_CONSTRAINT_FULL: "MuJoCo warned that its constraint buffer is full",
-    DivergenceCause.MUJOCO_BAD_QACC:
-        "MuJoCo warned of a bad qacc (an acceleration became non-finite or above 1e10)",
-    DivergenceCause.MUJOCO_UNKNOWN_WARNING:
-        "MuJoCo raised a warning of a kind syntrack does not know",
-}
-DIVERGENCE_CAUSES = {int(c): c.message for c in DivergenceCause}
-"""code -> message, for every DivergenceCause (kept for callers that index by integer)."""
-
-
 class RunOutcome(NamedTuple):
     """What the drivers write for N robots (the arrays a BatchResult is made of): log (N,
     n_samples, N_LOG) when recorded, else (1, 1, N_LOG) unused; acc (N, 2, N_ACC); recovery_s
-    (N, n_slips); n_valid, cause (DivergenceCause codes, simulate.RUNNING while running) (N,)
+    (N, n_slips); n_valid, cause (DivergenceCause codes, divergence.RUNNING while running) (N,)
     int64; diverged_at_s (N,)."""
 
     log: np.ndarray

@@ -20,8 +20,8 @@ from dataclasses import dataclass, fields
 import numpy as np
 from numba import njit
 
+from syntrack.angles import TWO_PI, wrap_angle
 from syntrack.constraints import FRACTION, NON_NEGATIVE, Number, OneOf, check_fields, ruled
-from syntrack.controllers.kinematic import TWO_PI, wrap_angle
 from syntrack.errors import UserError
 from syntrack.pcg64 import pcg64_next_double
 

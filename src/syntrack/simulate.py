@@ -10,7 +10,7 @@ Per control step k (t_k = k dt, k = 0 .. n_steps):
   3. the plant advances one step (RK4 or explicit Euler) with torques and noise held, and the
      wheels turn by the distance travelled and the heading change.
 A robot whose state turns non-finite or absurd is stopped and flagged with the time and cause
-(results.DivergenceCause).
+(divergence.DivergenceCause).
 
 The plant seam: compiled plants (models.COMPILED_PLANTS, stepped by models.step_compiled_plant)
 run in this compiled batch loop; plants stepped from Python (a `start_episode` method: MuJoCo,
@@ -38,17 +38,27 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit, prange
 
+from syntrack import lanes
 from syntrack.actuators import A_MAX_WHEEL_SPEED, A_MOTOR, Actuator
 from syntrack.closed_loop import LoopParams, LoopSettings, control_period_at
 from syntrack.constraints import NON_NEGATIVE, POSITIVE, Number, OneOf
 from syntrack.controllers.layout import N_CTRL_STATE
 from syntrack.disturbances import Slips, TorqueNoise
+from syntrack.divergence import (
+    CAUSE_NON_FINITE_CONTROL,
+    CAUSE_NONE,
+    MAX_POSITION_M,
+    MAX_SPEED_M_S,
+    MAX_TURN_RATE_RAD_S,
+    RUNNING,
+    divergence_cause,
+)
 from syntrack.episode import is_stepped, run_episodes
 from syntrack.errors import UserError
 from syntrack.metrics import N_ACC, track_recovery
 from syntrack.models import COMPILED_PLANTS, INTEGRATORS, PLANT_KINEMATIC, step_compiled_plant
 from syntrack.pcg64 import N_STREAMS, SPAWN_KEYS
-from syntrack.results import N_LOG, SIGNALS, BatchResult, DivergenceCause, RunOutcome, RunResult
+from syntrack.results import N_LOG, SIGNALS, BatchResult, RunOutcome, RunResult
 from syntrack.robot import P_HALF_TRACK, P_WHEEL_RADIUS
 from syntrack.seed_sequence import pcg64_states
 from syntrack.sensors import N_ESTIMATOR_STATE, SEN_DELAY, SEN_ESTIMATE, Sensors
@@ -62,9 +72,6 @@ from syntrack.trajectories import (
 )
 
 N_RUN_STATE = 7  # what simulate_one carries between windows: x, y, theta, v, omega, wheels
-MAX_SPEED_M_S = 1e3
-MAX_TURN_RATE_RAD_S = 1e4
-MAX_POSITION_M = 1e7
 MAX_STEPS = 1e12  # about two days of one robot at this loop's speed
 # A start heading beyond this is a mistake: it only loses precision (measured on paper-eight:
 # the rounding of theta spoils the tracking from 1e14 rad, and the run diverges from 1e17 rad)
@@ -94,30 +101,6 @@ INITIAL_STATE = {  # (x, y, theta, v, omega): a start that would count as diverg
     "v_m_s": Number(ge=-MAX_SPEED_M_S, le=MAX_SPEED_M_S, note=_DIVERGES),
     "omega_rad_s": Number(ge=-MAX_TURN_RATE_RAD_S, le=MAX_TURN_RATE_RAD_S, note=_DIVERGES),
 }
-
-
-# DivergenceCause codes as plain integers: numba reads them as compile-time constants.
-CAUSE_NONE = int(DivergenceCause.NONE)
-CAUSE_NON_FINITE_STATE = int(DivergenceCause.NON_FINITE_STATE)
-CAUSE_SPEED = int(DivergenceCause.SPEED)
-CAUSE_TURN_RATE = int(DivergenceCause.TURN_RATE)
-CAUSE_POSITION = int(DivergenceCause.POSITION)
-CAUSE_NON_FINITE_CONTROL = int(DivergenceCause.NON_FINITE_CONTROL)
-RUNNING = -1  # the cause of a robot still running at the end of a window (not a divergence)
-
-
-@njit(cache=True, error_model="numpy")
-def _divergence_cause(x, y, theta, v, omega):
-    if not (np.isfinite(x) and np.isfinite(y) and np.isfinite(theta)
-            and np.isfinite(v) and np.isfinite(omega)):
-        return CAUSE_NON_FINITE_STATE
-    if abs(v) > MAX_SPEED_M_S:
-        return CAUSE_SPEED
-    if abs(omega) > MAX_TURN_RATE_RAD_S:
-        return CAUSE_TURN_RATE
-    if abs(x) > MAX_POSITION_M or abs(y) > MAX_POSITION_M:
-        return CAUSE_POSITION
-    return CAUSE_NONE
 
 
 @njit(cache=True, error_model="numpy")
@@ -177,7 +160,7 @@ def simulate_one(ref, k_first, plant_kind, pp, ctrl_kind, cp, dp, sp, ap, rng, s
             turn = l_half * (theta - theta_before)
             wheel_r += (travel + turn) * inv_r
             wheel_l += (travel - turn) * inv_r
-        code = _divergence_cause(x, y, theta, v, omega)
+        code = divergence_cause(x, y, theta, v, omega)
         if code != CAUSE_NONE:
             n_valid, cause, diverged_at_s = k + 1, code, (k + 1) * dt_s
             break
@@ -527,8 +510,6 @@ def simulate_batch(
         dp=dp if noise_rows is None else np.ascontiguousarray(noise_rows), sp=sensor_rows,
         ap=_rows(batches["actuator"], n, lambda a: a.pack()),
     )
-    from syntrack import lanes  # imported here: lanes imports this module
-
     outside_loop = stepped or controller_impl != "numba"
     stages = robot_stages(params.sp, params.ap)
     if transcendentals == "auto" and not outside_loop:
@@ -655,8 +636,6 @@ def transcendentals_used(asked: str, controller, plant, *, integrator: str = "rk
     """What a run of these components computes its sines, cosines and hypot with, "libm" or
     "poly", decided before it runs (as simulate_batch decides it); "poly" where the SIMD
     lanes would not run is refused."""
-    from syntrack import lanes  # imported here: lanes imports this module
-
     TRANSCENDENTALS.check("transcendentals", asked)
     actuator = Actuator() if actuator is None else actuator
     sensors = Sensors() if sensors is None else sensors
@@ -676,7 +655,6 @@ def _simulate_windows(reference, plant_kind, ctrl_kind, params, rng, s_init, set
     evaluated only for it, so that memory does not grow with the duration when nothing is
     recorded; or lanes.simulate_lanes, for the batches it covers (lanes_run). Returns the
     whole reference table when recorded, else an empty one."""
-    from syntrack import lanes  # imported here: lanes imports this module
     n = s_init.shape[0]
     dt_s, n_steps, record = settings.dt_s, int(settings.n_steps), settings.record
     state = np.zeros((n, N_RUN_STATE))

@@ -7,7 +7,7 @@ import pytest
 
 from syntrack import montecarlo as mc
 from syntrack import scenario as sc
-from syntrack.campaign import chunks, executor, shards
+from syntrack.campaign import chunks, executor, shards, study
 from syntrack.cli import main
 from test_default_out import _folders, _tiny
 
@@ -63,8 +63,8 @@ def test_resume_runs_only_the_missing_chunks_and_equals_an_uninterrupted_study(
     assert shards.complete(folder, plan, variations) == set(plan[:3])
 
     ran = []
-    real = chunks.run_chunk
-    monkeypatch.setattr(chunks, "run_chunk", lambda spec, c: ran.append(c) or real(spec, c))
+    real = study.run_chunk
+    monkeypatch.setattr(study, "run_chunk", lambda spec, c: ran.append(c) or real(spec, c))
     assert main([*STUDY, "--resume", "--out", str(out)]) == 0
     assert ran == plan[3:]
     assert (out / "runs.csv").read_bytes() == (whole / "runs.csv").read_bytes()

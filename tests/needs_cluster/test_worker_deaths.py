@@ -9,10 +9,10 @@ import time
 from pathlib import Path
 
 from syntrack import montecarlo as mc
-from syntrack.campaign import batches, chunks
+from syntrack.campaign import batches, study
 from syntrack.cli import main
 
-REAL_RUN_CHUNK = chunks.run_chunk
+REAL_RUN_CHUNK = study.run_chunk
 REAL_RUN_SLICE = batches.run_slice
 DEADLY_START = 64
 
@@ -38,7 +38,7 @@ def test_a_chunk_that_kills_its_workers_fails_in_one_line_exit_1(tmp_path, capsy
                                                                   monkeypatch):
     import dask  # here, not at the top: without the extra the module is collected and skipped
 
-    monkeypatch.setattr(chunks, "run_chunk", deadly_run_chunk)
+    monkeypatch.setattr(study, "run_chunk", deadly_run_chunk)
     monkeypatch.setenv(WAIT_FOR, str(tmp_path))  # the worker processes inherit it
     out = tmp_path / "mc"
     # one task at a time on the worker: the chunk before the deadly one is not on the worker

@@ -5,6 +5,7 @@ import pytest
 
 from syntrack import scenario as sc
 from syntrack.cli import main
+from syntrack.divergence import DIVERGENCE_CAUSES
 from syntrack.models import DynamicPlant, dynamic_accelerations
 from syntrack.mujoco_plant import (
     CAUSE_MUJOCO_WARNING,
@@ -14,7 +15,6 @@ from syntrack.mujoco_plant import (
     _Reader,
     _Warnings,
 )
-from syntrack.results import DIVERGENCE_CAUSES
 from syntrack.robot import RobotParams
 
 

@@ -6,7 +6,7 @@ components and initial state), never on the other robots of its batch, so the sl
 results concatenated in robot order are the whole batch's, bit for bit.
 
 A task is one slice: `run_slice(specs, part)` rebuilds the batch's Setup in the worker from
-plain data (once per process and scenario, as `chunks.run_chunk` does) and simulates the
+plain data (once per process and scenario, as `study.run_chunk` does) and simulates the
 slice's robots with their own `simulate_batch` changes (seed=[...], controller=[...], ...).
 """
 

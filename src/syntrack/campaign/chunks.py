@@ -1,4 +1,4 @@
-"""A study as chunks of runs: what one task simulates, and the task itself.
+"""A study as chunks of runs: what one task simulates (the task is `study.run_chunk`).
 
 A chunk is the run indices start..stop-1 of a study. Its rows depend only on the study
 (scenario, variations, master seed) and the run indices (`montecarlo.run_seed(S, i)`), never
@@ -85,18 +85,3 @@ def chunk_failed(spec: StudySpec, chunk: Chunk, exc: BaseException | None = None
     """The one line that says a chunk failed: its runs, the study's seed, its error."""
     where = f"{chunk} of the study with seed {spec.master_seed}"
     return where if exc is None else f"{where}: {exc}"
-
-
-def run_chunk(spec: StudySpec, chunk: Chunk) -> bytes:
-    """The task: simulate the chunk's runs together in the compiled batch loop and return
-    its rows as a Parquet shard (bytes, see `shards.encode`). A user error (a sampled value
-    refused) is raised again naming the chunk's runs and the study's seed."""
-    from syntrack import montecarlo as mc
-    from syntrack.campaign import shards
-
-    try:
-        rows = mc.chunk_values(setup_of(spec.scenario, spec.label), list(spec.variations),
-                               spec.master_seed, chunk.start, chunk.stop)
-    except UserError as exc:
-        raise UserError(chunk_failed(spec, chunk, exc)) from None
-    return shards.encode(rows, list(spec.variations))

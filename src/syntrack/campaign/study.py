@@ -63,6 +63,20 @@ def copy_shards(old: Path, new: Path, done: set[ch.Chunk]) -> None:
             shutil.copyfile(a, b)
 
 
+def run_chunk(spec: ch.StudySpec, chunk: ch.Chunk) -> bytes:
+    """The task: simulate the chunk's runs together in the compiled batch loop and return
+    its rows as a Parquet shard (bytes, see `shards.encode`). A user error (a sampled value
+    refused) is raised again naming the chunk's runs and the study's seed."""
+    from syntrack import montecarlo as mc
+
+    try:
+        rows = mc.chunk_values(ch.setup_of(spec.scenario, spec.label), list(spec.variations),
+                               spec.master_seed, chunk.start, chunk.stop)
+    except UserError as exc:
+        raise UserError(ch.chunk_failed(spec, chunk, exc)) from None
+    return shards.encode(rows, list(spec.variations))
+
+
 def run(spec: ch.StudySpec, folder: Path, executor, n_steps: int, *,
         chunk_runs: int | None = None, progress: Callable[[int], None] | None = None) -> int:
     """Simulate the chunks of the study without a complete shard in folder/shards, on the
@@ -80,7 +94,7 @@ def run(spec: ch.StudySpec, folder: Path, executor, n_steps: int, *,
         chunk_list = ch.plan(spec.n_runs, chunk_runs)
         done = shards.complete(target, chunk_list, variations)  # resumed: not progress
         todo = [c for c in chunk_list if c not in done]
-        for chunk, data in executor.run(ch.run_chunk, todo, spec,
+        for chunk, data in executor.run(run_chunk, todo, spec,
                                         describe=lambda c: ch.chunk_failed(spec, c)):
             shards.write(target, chunk, data)
             if progress is not None:

@@ -1,7 +1,8 @@
 """Tracking controllers: the kinematic law (19), the paper's synergetic cascade, baselines,
 and the synergetic extensions (integral macro-variables, bounded attractor).
 
-Each kind is registered in its module (`syntrack.controllers.registry`).
+Each kind is registered in its module (`syntrack.controllers.registry`); importing them all
+here (dispatch.py imports every kind's kernel) is what fills the registry.
 """
 
 from syntrack.controllers.baselines import CascadeComputedTorque, CascadePI, CascadeSMC

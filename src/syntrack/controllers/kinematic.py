@@ -7,16 +7,8 @@ import math
 
 from numba import njit
 
+from syntrack.angles import wrap_angle
 from syntrack.poly_trig import sincos
-
-TWO_PI = 2.0 * math.pi
-
-
-@njit(cache=True, error_model="numpy")
-def wrap_angle(a):
-    """a wrapped to (-pi, pi]."""
-    w = a - TWO_PI * math.floor((a + math.pi) / TWO_PI)  # in [-pi, pi)
-    return math.pi if w == -math.pi else w
 
 
 @njit(cache=True, error_model="numpy")

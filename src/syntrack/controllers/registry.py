@@ -8,7 +8,10 @@ so the default and the valid range stay declared once, next to the field.
 
 The scenario schema and its list of kinds, `compare`'s set, the CLI help and the test suite
 read the registry. Adding a controller: its module (class, kernel, `register(...)`), a branch in
-dispatch.py (which imports the module, and so registers it) and its tests.
+dispatch.py (which imports the module, and so registers it) and its tests. The registry imports
+no controller: the package's __init__.py imports dispatch.py and every controller module, and
+Python runs it before any module of the package, so every kind is registered before a caller
+can reach this module.
 """
 
 from __future__ import annotations
@@ -138,15 +141,9 @@ def unregister(name: str) -> None:
         _KINDS.pop(n, None)
 
 
-def _loaded() -> dict[str, ControllerKind]:
-    import syntrack.controllers.dispatch  # noqa: F401  (imports, so registers, every kind)
-
-    return _KINDS
-
-
 def kinds() -> list[ControllerKind]:
     """Every registered kind once: torque controllers by code, then the others."""
-    seen = list(dict.fromkeys(_loaded().values()))
+    seen = list(dict.fromkeys(_KINDS.values()))
     return sorted(seen, key=lambda k: (not k.produces_torque, k.code, seen.index(k)))
 
 
@@ -156,7 +153,7 @@ def names() -> list[str]:
 
 
 def get(name: str) -> ControllerKind:
-    return _loaded()[name]
+    return _KINDS[name]
 
 
 def codes() -> dict[int, type]:

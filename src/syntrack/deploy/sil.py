@@ -19,10 +19,11 @@ from contextlib import contextmanager
 from numba import njit
 
 from syntrack.actuators import A_MAX_WHEEL_SPEED, A_MOTOR, actuate, clip_torque
-from syntrack.controllers.kinematic import wrap_angle
+from syntrack.angles import wrap_angle
 from syntrack.deploy.binding import SYN_OK, CController
 from syntrack.deploy.config import packed_fields
 from syntrack.disturbances import draw_torque_noise
+from syntrack.divergence import divergence_cause  # the compiled loop's own checks
 from syntrack.episode import is_stepped, run_episode
 from syntrack.metrics import accumulate
 from syntrack.models import step_compiled_plant
@@ -56,7 +57,6 @@ from syntrack.results import (
 )
 from syntrack.robot import P_HALF_TRACK, P_MAX_WHEEL_TORQUE, P_WHEEL_RADIUS
 from syntrack.sensors import SEN_DELAY, SEN_ESTIMATE, delayed, sense
-from syntrack.simulate import _divergence_cause  # the compiled loop's own checks
 
 IMPLS = {"c-double": "double", "c-float": "float"}  # controller_impl -> the C build
 
@@ -188,7 +188,7 @@ class CompiledPlantEpisode:
         turn = self._l * (theta_new - theta)
         self._s = [x, y, theta_new, v, omega, wr + (travel + turn) * self._inv_r,
                    wl + (travel - turn) * self._inv_r]
-        return int(_divergence_cause(x, y, theta_new, v, omega))
+        return int(divergence_cause(x, y, theta_new, v, omega))
 
 
 @contextmanager
