@@ -50,7 +50,7 @@ DOCUMENTED_REFUSALS = [
 
 def raw_of(source: str) -> dict:
     """The source's own TOML table (before defaults)."""
-    return sc._read_source(source)[0]
+    return sc.read_source(source)[0]
 
 
 def plant_of(source: str) -> str:

@@ -1,4 +1,5 @@
-"""The import graph of src/syntrack: no cycles, and the plant side never imports the controllers.
+"""The import graph of src/syntrack: no cycles, the plant side never imports the controllers, and
+no module takes another's private names.
 
 Every `import` and `from ... import` of every module counts, at module level or inside a
 function (a lazy import is still a dependency), relative imports resolved. `from pkg import
@@ -152,3 +153,14 @@ def test_the_plant_side_never_imports_the_controllers():
                     chain.append(via[chain[-1]])
                 problems.append(" -> ".join(reversed(chain)))
     assert not problems, "the plant side imports the controllers:\n" + "\n".join(problems)
+
+
+def test_no_module_imports_another_modules_private_names():
+    taken = []
+    for module, path in module_files().items():
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.ImportFrom) and (node.level or (node.module or "").startswith(
+                    PACKAGE)):
+                taken += [f"{module}: {a.name} from {node.module}" for a in node.names
+                          if a.name.startswith("_") and not a.name.startswith("__")]
+    assert not taken, "private names imported:\n" + "\n".join(taken)

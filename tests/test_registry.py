@@ -178,12 +178,12 @@ def test_worked_example_pd_is_registered_and_fails_loudly_without_a_branch(pd_ki
     assert [g.unit for g in pd_kind.gains][3:] == ["N s", "N m s"]
     # the schema table comes from the class (a module imported by dispatch.py is in the
     # built-in schema; registered late, here, the test extends the union itself)
-    spec = sc._controller_spec(pd_kind)
+    spec = sc.controller_spec(pd_kind)
     union = Annotated[typing.Union[(*sc.CONTROLLER_SPECS.values(), spec)],  # noqa: UP007
                       Field(discriminator="kind")]
     schema = create_model("PDScenario", __base__=sc.Scenario,
                           controller=(union, sc.SynergeticSpec()))
-    raw, label = sc._read_source("paper-eight")
+    raw, label = sc.read_source("paper-eight")
     raw = sc.apply_overrides(raw, ["controller.kind=cascade-pd", "controller.Kp_v_N_s=30.0"])
     with pytest.raises(Exception, match="Kp_v_N_s"):  # its rules apply to a file's values
         schema.model_validate({**raw, "controller": {"kind": "cascade-pd", "Kp_v_N_s": -1.0}})

@@ -176,8 +176,9 @@ def test_missing_file_and_syntax_error(tmp_path):
 
 
 def test_scenario_package_one_concern_per_module_none_over_300_lines():
-    """schema, loading, components (issue 10 §2): small modules, imports one way (components
-    needs no schema at run time; the schema does not read files)."""
+    """schema, loading, components, parts (issue 10 §2, issue 24): small modules, imports one
+    way: parts <- schema <- components <- loading (the schema builds no Setup and reads no
+    files; what the schema and Setup share is in parts)."""
     import ast
     from pathlib import Path
 
@@ -187,11 +188,12 @@ def test_scenario_package_one_concern_per_module_none_over_300_lines():
         text = path.read_text()
         assert len(text.splitlines()) <= 300, path.name
         tree = ast.parse(text)
-        imports[path.stem] = {n.module for n in ast.walk(tree)
-                              if isinstance(n, ast.ImportFrom) and n.col_offset == 0}
-    assert {"schema", "loading", "components"} <= set(imports)
-    assert "syntrack.scenario.schema" not in imports["components"]
-    assert "syntrack.scenario.loading" not in imports["schema"] | imports["components"]
+        imports[path.stem] = {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
+    assert {"schema", "loading", "components", "parts"} <= set(imports)
+    order = ["parts", "schema", "components", "loading"]
+    for i, name in enumerate(order):
+        above = {f"syntrack.scenario.{m}" for m in order[i + 1:]}
+        assert not imports[name] & above, name
     assert sc.Setup.__module__ == "syntrack.scenario.components"
 
 

@@ -6,31 +6,23 @@ and the problem. `Setup` turns a valid scenario into the components the simulato
 
 One module per concern: `schema` (the tables, generated from the components' ruled fields and
 the controller registry), `loading` (files, built-in names, `--set` overrides, one-line
-errors) and `components` (`Setup`: every component built by field name).
+errors), `components` (`Setup`: every component built by field name) and `parts` (what the
+tables stand for, which the schema and `Setup` share).
 """
 
-from syntrack.scenario.components import (
-    REFERENCES,
-    Setup,
-    _actuator,
-    _believed_robot,
-    _controller,
-    _plant,
-    _reference,
-)
+from syntrack.scenario.components import Setup
 from syntrack.scenario.loading import (
     BUILTIN_PACKAGE,
     DEFAULT_KINDS,
     UNION_KINDS,
-    _describe,
-    _model_at,
-    _read_source,
     apply_overrides,
     builtin_scenarios,
     load,
     parse_override,
+    read_source,
     validate,
 )
+from syntrack.scenario.parts import REFERENCES
 from syntrack.scenario.schema import (
     CONTROLLER_KINDS,
     CONTROLLER_SPECS,
@@ -63,10 +55,7 @@ from syntrack.scenario.schema import (
     SynergeticSpec,
     TorqueNoiseSpec,
     TrajectorySpec,
-    _annotation,
-    _controller_spec,
-    _fields,
-    _table,
+    controller_spec,
 )
 
 __all__ = [
@@ -76,8 +65,6 @@ __all__ = [
     "ExpressionSpec", "FigureEightSpec", "InitialSpec", "KinematicSpec", "LineSpec",
     "MetricsSpec", "MuJoCoSpec", "PISpec", "RobotOverrides", "RobotSpec", "SMCSpec", "Scenario",
     "SensorSpec", "Setup", "ShapingSpec", "SlipSpec", "SquareSpec", "SynergeticFDSpec",
-    "SynergeticSpec", "TorqueNoiseSpec", "TrajectorySpec", "_actuator", "_annotation",
-    "_believed_robot", "_controller", "_controller_spec", "_describe", "_fields", "_model_at",
-    "_plant", "_read_source", "_reference", "_table", "apply_overrides", "builtin_scenarios",
-    "load", "parse_override", "validate",
+    "SynergeticSpec", "TorqueNoiseSpec", "TrajectorySpec", "apply_overrides",
+    "builtin_scenarios", "controller_spec", "load", "parse_override", "read_source", "validate",
 ]

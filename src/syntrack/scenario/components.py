@@ -5,13 +5,10 @@ and the disturbances, and runs the checks across them.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
-from types import SimpleNamespace
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
-from syntrack.actuators import Actuator, DCMotor
-from syntrack.constraints import ruled_fields
+from syntrack.actuators import Actuator
 from syntrack.controllers import registry
 from syntrack.controllers.shaping import Shaping
 from syntrack.disturbances import Slips, TorqueNoise
@@ -20,16 +17,10 @@ from syntrack.models import DynamicPlant, KinematicPlant
 from syntrack.mujoco_plant import MuJoCoPlant
 from syntrack.results import BatchResult, RunResult
 from syntrack.robot import RobotParams
+from syntrack.scenario.parts import METRICS_OPTIONS, REFERENCES, RUN_OPTIONS, actuator_of, by_name
+from syntrack.scenario.schema import Scenario
 from syntrack.sensors import Sensors
 from syntrack.simulate import (
-    CONTROLLER_IMPL,
-    DT_S,
-    DURATION_S,
-    INTEGRATOR,
-    RECOVERY_THRESHOLD_M,
-    SEED,
-    STEADY_FROM_S,
-    TRANSCENDENTALS,
     check_memory,
     check_metrics,
     refuse_no_ops,
@@ -37,30 +28,7 @@ from syntrack.simulate import (
     step_count,
     transcendentals_used,
 )
-from syntrack.trajectories import (
-    Circle,
-    ExpressionReference,
-    FigureEight,
-    Line,
-    Reference,
-    Square,
-)
-
-if TYPE_CHECKING:
-    from syntrack.scenario.schema import Scenario
-
-REFERENCES = {cls.kind: cls for cls in  # [trajectory] kinds
-              (Square, FigureEight, Circle, Line, ExpressionReference)}
-# simulate_batch's options that a scenario sets, by name, with simulate's rules: the top-level
-# keys, and the [metrics] table (the schema generates both from these)
-RUN_OPTIONS = {"duration_s": DURATION_S, "dt_s": DT_S, "integrator": INTEGRATOR, "seed": SEED,
-               "controller_impl": CONTROLLER_IMPL, "transcendentals": TRANSCENDENTALS}
-METRICS_OPTIONS = {"steady_from_s": STEADY_FROM_S, "recovery_threshold_m": RECOVERY_THRESHOLD_M}
-
-
-def _by_name(component, table) -> dict:
-    """The values of a component's ruled fields, read from a schema table by field name."""
-    return {f.name: getattr(table, f.name) for f in ruled_fields(component)}
+from syntrack.trajectories import Reference
 
 
 def _reference(spec) -> Reference:
@@ -81,37 +49,12 @@ def _controller(spec, robot: RobotParams, shaping: Shaping):
     return kind.build(**values, shaping=shaping)
 
 
-def _believed_robot(s: Scenario) -> RobotParams:
-    """The robot the controller believes in: [robot] with its [controller.model] overrides."""
-    robot = RobotParams(**s.robot.model_dump())
-    model = getattr(s.controller, "model", None)
-    if model is None:
-        return robot
-    return robot.replace(**{k: v for k, v in model.model_dump().items() if v is not None})
-
-
-def _actuator(s: Scenario) -> SimpleNamespace:
-    """The [actuator] table as objects: actuator, stall torque [N m] and wheel-speed bound
-    [rad/s] (inf where none)."""
-    a = s.actuator
-    motor = None
-    if a.motor:
-        motor = DCMotor(**_by_name(DCMotor, a))
-    return SimpleNamespace(
-        actuator=Actuator(motor, a.max_wheel_speed_rad_s),
-        stall_torque_Nm=motor.stall_torque_Nm if motor else math.inf,
-        # what bounds the wheel's speed: its limit, or the motor's free speed if lower
-        max_wheel_speed_rad_s=min(a.max_wheel_speed_rad_s,
-                                  motor.free_speed_rad_s if motor else math.inf),
-    )
-
-
 def _plant(s: Scenario, robot: RobotParams):
     if s.plant == "dynamic":
         return DynamicPlant(robot)
     if s.plant == "kinematic":
         return KinematicPlant(robot)
-    return MuJoCoPlant(robot, **_by_name(MuJoCoPlant, s.mujoco))
+    return MuJoCoPlant(robot, **by_name(MuJoCoPlant, s.mujoco))
 
 
 @dataclass(frozen=True)
@@ -140,7 +83,7 @@ class Setup:
             shaping.check_step(s.dt_s)
             controller = _controller(s.controller, robot, shaping)
             plant = _plant(s, robot)
-            actuator = _actuator(s).actuator
+            actuator = actuator_of(s.actuator).actuator
             sensors = Sensors(**s.sensor.model_dump())
             sensors.pack(s.dt_s, robot.wheel_radius_m, robot.half_track_m)  # checks the period
             reference = _reference(s.trajectory)

@@ -35,7 +35,7 @@ def builtin_scenarios() -> dict[str, str]:
     return out
 
 
-def _read_source(source: str) -> tuple[dict, str]:
+def read_source(source: str) -> tuple[dict, str]:
     """Raw TOML table and a label for messages, from a built-in name or a file path."""
     builtin = resources.files(BUILTIN_PACKAGE) / f"{source}.toml"
     if "/" not in source and not source.endswith(".toml") and builtin.is_file():
@@ -168,6 +168,6 @@ def validate(raw: dict, label: str) -> Scenario:
 
 def load(source: str, overrides: list[str] | None = None) -> tuple[Scenario, str]:
     """Load a built-in name or a TOML file, apply --set overrides, validate everything."""
-    raw, label = _read_source(source)
+    raw, label = read_source(source)
     raw = apply_overrides(raw, overrides or [])
     return validate(raw, label), label

@@ -22,12 +22,12 @@ from syntrack.disturbances import Slips, TorqueNoise
 from syntrack.errors import UserError
 from syntrack.mujoco_plant import MuJoCoPlant
 from syntrack.robot import RobotParams
-from syntrack.scenario.components import (
+from syntrack.scenario.parts import (
     METRICS_OPTIONS,
     REFERENCES,
     RUN_OPTIONS,
-    _actuator,
-    _believed_robot,
+    actuator_of,
+    believed_robot,
 )
 from syntrack.sensors import Sensors
 from syntrack.simulate import INITIAL_STATE, simulate_batch
@@ -96,7 +96,7 @@ def _spec_name(kind: registry.ControllerKind) -> str:
     return "".join(part.title() for part in kind.name.split("-")) + "Spec"
 
 
-def _controller_spec(kind: registry.ControllerKind) -> type[BaseModel]:
+def controller_spec(kind: registry.ControllerKind) -> type[BaseModel]:
     """The [controller] table of a registered kind: its class's ruled fields (less those the
     kind fixes), and [controller.model] for a torque controller."""
     return _table(_spec_name(kind), kind.doc, _fields(kind.cls, exclude=tuple(kind.fixed)),
@@ -104,7 +104,7 @@ def _controller_spec(kind: registry.ControllerKind) -> type[BaseModel]:
                   kind=_kind(*kind.names))
 
 
-CONTROLLER_SPECS = {kind.name: _controller_spec(kind) for kind in registry.kinds()}
+CONTROLLER_SPECS = {kind.name: controller_spec(kind) for kind in registry.kinds()}
 CONTROLLER_KINDS = {name: CONTROLLER_SPECS[kind.name]
                     for kind in registry.kinds() for name in kind.names}
 ControllerSpec = Annotated[typing.Union[tuple(CONTROLLER_SPECS.values())],  # noqa: UP007
@@ -216,9 +216,10 @@ class Scenario(_RunSpec):
             missing = {k for k, v in self.shaping.model_dump().items() if v is None}
             if missing:
                 try:
-                    act = _actuator(self)
+                    act = actuator_of(self.actuator)
                     limits = Shaping.limits_from_robot(
-                        _believed_robot(self), act.max_wheel_speed_rad_s, act.stall_torque_Nm)
+                        believed_robot(self.robot, self.controller), act.max_wheel_speed_rad_s,
+                        act.stall_torque_Nm)
                 except UserError:
                     return self  # the robot itself is invalid: Setup.of says why
                 shaping = self.shaping.model_copy(update={k: limits[k] for k in missing})
