@@ -113,7 +113,8 @@ def _compare(args) -> int:
             if not args.no_plots:
                 from syntrack.plotting import save_comparison_figures
 
-                save_comparison_figures(comparison.examples, stage.path, title=title)
+                save_comparison_figures(comparison.examples, stage.path, title=title,
+                                        steady_from_s=scenario.metrics.steady_from_s)
         except OSError as exc:
             raise cannot_write(out, exc) from None
         stage.publish()

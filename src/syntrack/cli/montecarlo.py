@@ -189,7 +189,7 @@ def _montecarlo(args) -> int:
                 shown = [*(column for column, _ in DISTRIBUTION_METRICS), "unrecovered_slips",
                          "diverged"]
                 save_distribution_figures(mc.read_rows(rows_path, shown), stage.path,
-                                          title=f"{scenario.name}: {counted(args.runs, 'run')}")
+                                          title=scenario.name)  # it counts the runs
             stage.publish()
         except OSError as exc:
             raise cannot_write(out, exc) from None

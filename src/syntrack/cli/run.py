@@ -45,9 +45,9 @@ def write_run(result, scenario, out: Path, plots: bool) -> list[Path]:
     written[1].write_text(json.dumps(metrics, indent=2) + "\n")
     result.write_csv(written[2])
     if plots:
-        from syntrack.plotting import save_figures
+        from syntrack.plotting import save_figures, wheels_of
 
-        written += save_figures(result, out, title=scenario.name)
+        written += save_figures(result, out, title=scenario.name, wheels=wheels_of(scenario))
     return written
 
 

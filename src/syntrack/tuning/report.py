@@ -162,27 +162,20 @@ def write_candidates(t: Tuned, path: Path) -> None:
 
 
 def save_convergence(t: Tuned, path: Path) -> None:
-    import matplotlib
+    """convergence.png: the search's history, the initial gains' score on the final choice's
+    runs and the held-out result (`syntrack.plotting.convergence`)."""
+    from syntrack.plotting.convergence import ConvergenceData, save_convergence_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    hist = t.search.history
-    fig, (ax, ax2) = plt.subplots(2, 1, figsize=(7, 5.5), sharex=True)
-    g = [r["generation"] for r in hist]
-    ax.plot(g, [r["best"] for r in hist], "o-", label="best of the generation")
-    ax.plot(g, [r["median"] for r in hist], ".-", label="median (feasible)")
-    ax.set_ylabel(t.prepared.objective.label)
-    ax.legend()
-    ax.grid(alpha=0.3)
-    ax2.semilogy(g, [r["sigma"] for r in hist], ".-")
-    ax2.set_ylabel("CMA-ES step size σ")
-    ax2.set_xlabel("generation")
-    ax2.grid(alpha=0.3)
-    fig.suptitle(f"{t.prepared.scenario.name}: tune of {t.prepared.scenario.controller.kind}")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    p, h = t.prepared, t.held_out
+    start = p.space.start_values()
+    initial = next((e.score.value for e in t.search.finalists if e.gains == start), math.nan)
+    stat = p.objective.stat
+    save_convergence_figure(ConvergenceData(
+        history=t.search.history, objective_label=p.objective.label,
+        title=f"{p.scenario.name}: tune of {p.scenario.controller.kind}",
+        initial_score=initial, held_out_runs=h.runs,
+        held_out_initial=h.summaries["initial"][stat], held_out_tuned=h.summaries["tuned"][stat],
+        tuned_label=gains_label(t)), path)
 
 
 def write_all(t: Tuned, folder: Path, command: str, plots: bool = True) -> None:
