@@ -4,14 +4,19 @@ The figure is built once: the static parts (reference path, axes, the strip char
 Monte Carlo fan's paths) are drawn into a background, and each frame restores that background
 and redraws only the moving artists, updated in place (blitting on matplotlib's Agg canvas):
 
-- per robot, drawn to scale from the scenario's half track b and wheel radius r: a body
-  (2.6 b long, 1.6 b wide, centred on the axle midpoint (x, y)), two wheels (2r long) at +-b
-  on the axle, a caster ahead, a heading tick, a fading trail (the last `trail_s` seconds),
-  the reference point it is chasing with the error segment to it, and each slip that has
-  happened as a dotted jump from where it was to where it landed, with a cross;
+- the plane, its axes x [m] and y [m], filling its part of the frame (its limits widened to
+  the frame's aspect, so no band is left empty);
+- per robot (robot_artist.py), drawn to scale from the scenario's half track b and wheel
+  radius r: a body (2.6 b long, 1.6 b wide, centred on the axle midpoint (x, y)), two wheels
+  (2r long) at +-b on the axle, a caster ahead, a heading tick, a fading trail (the last
+  `trail_s` seconds), the reference point it is chasing with the error segment to it, and each
+  slip that has happened as a dotted jump from where it was to where it landed, with a cross.
+  A robot too small to show its heading (body shorter than MIN_BODY_FRACTION of the plane) is
+  drawn magnified, and the plane says by how much;
 - text: the time, and per robot its position error and wheel torques;
 - torque bars, one per wheel and robot, red where that wheel's actuator is at a limit
   (torque, voltage or wheel speed: the run's saturation flags), with the torque limit marked;
+  a bar whose torque goes beyond the bars' scale ends in a black triangle at the edge;
 - a strip chart of the position error over the animated span, with a cursor at the time.
 
 A compare source puts every controller on one plane in its own colour, or with `grid` each in
@@ -27,158 +32,26 @@ from collections.abc import Iterable, Iterator
 
 import numpy as np
 
+from syntrack.animation.robot_artist import (
+    BODY_LENGTH,
+    CASTER_COLOR,
+    ERROR_COLOR,
+    SLIP_COLOR,
+    WHEEL_COLOR,
+    Robot,
+    robot_outline,
+)
 from syntrack.animation.sources import Source, Track, sample_index
+from syntrack.animation.text_fields import Fields
 
 INCHES_HIGH = 7.2
 TRACK_COLORS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2",
                 "#17becf", "#bcbd22", "#7f7f7f")
 REFERENCE_COLOR = "#595959"
-WHEEL_COLOR = "#262626"
-CASTER_COLOR = "#808080"
-ERROR_COLOR = "#ff7f0e"
-SLIP_COLOR = "#d62728"
 LIMIT_COLOR = "#ff0000"
 FAN_COLOR = "#a0a0a0"
-TRAIL_POINTS = 160  # a trail is drawn through at most this many samples
-TRAIL_CHUNKS = 8  # in this many lines, each fainter than the next
-
-
-def robot_outline(half_track_m: float, wheel_radius_m: float) -> dict[str, np.ndarray]:
-    """The robot's parts in its own frame (x forward, y left) [m]: body, wheels (4 corners
-    each), caster (centre and radius), heading tick (2 points)."""
-    b, r = half_track_m, wheel_radius_m
-    half_l, half_w = 1.3 * b, 0.8 * b
-    w = 0.35 * r  # wheel width
-    box = np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]])
-    return {
-        "body": box * [half_l, half_w],
-        "right_wheel": box * [r, w / 2] + [0.0, -b],
-        "left_wheel": box * [r, w / 2] + [0.0, b],
-        "caster": np.array([[half_l - 0.4 * r, 0.0], [0.25 * r, 0.0]]),
-        "heading": np.array([[half_l, 0.0], [half_l + b, 0.0]]),
-    }
-
-
-def _posed(points: np.ndarray, x: float, y: float, theta: float) -> np.ndarray:
-    c, s = math.cos(theta), math.sin(theta)
-    return points @ np.array([[c, s], [-s, c]]) + [x, y]
-
-
-class _Robot:
-    """The moving artists of one track on one plane axis."""
-
-    def __init__(self, ax, track: Track, color: str, outline: dict, trail_s: float):
-        from matplotlib.lines import Line2D
-        from matplotlib.patches import Circle, Polygon
-
-        self.track, self.outline, self.trail_s = track, outline, trail_s
-        dt = float(np.median(np.diff(track.t_s))) if len(track.t_s) > 1 else 1.0
-        self.stride = max(1, round(trail_s / dt / TRAIL_POINTS))
-        # the first sample after each slip (the jump lies between it and the one before)
-        self.slip_index = np.searchsorted(track.t_s, track.slip_times_s - dt / 2)
-        self.trail = [Line2D([], [], color=color, lw=1.6, alpha=(k + 1) / TRAIL_CHUNKS,
-                             animated=True, zorder=3, solid_capstyle="butt")
-                      for k in range(TRAIL_CHUNKS)]
-        self.error = Line2D([], [], color=ERROR_COLOR, lw=1.2, animated=True, zorder=4)
-        self.ref_point = Line2D([], [], marker="o", ms=6, mfc="none", mec="black", mew=1.3,
-                                ls="none", animated=True, zorder=6)
-        self.body = Polygon(outline["body"], closed=True, fc=color, ec="none", animated=True,
-                            zorder=5)
-        self.wheels = [Polygon(outline[k], closed=True, fc=WHEEL_COLOR, ec="none",
-                               animated=True, zorder=5) for k in ("right_wheel", "left_wheel")]
-        caster_xy, caster_r = outline["caster"]
-        self.caster = Circle(caster_xy, caster_r[0], fc=CASTER_COLOR, ec="none", animated=True,
-                             zorder=5)
-        self.heading = Line2D([], [], color="black", lw=1.2, animated=True, zorder=5)
-        self.slips = []
-        n = len(track.t_s)
-        for k in self.slip_index:
-            if not 1 <= k < n:
-                continue
-            jump = Line2D([track.x_m[k - 1], track.x_m[k]], [track.y_m[k - 1], track.y_m[k]],
-                          color=SLIP_COLOR, lw=1.0, ls=":", animated=True, zorder=4)
-            cross = Line2D([track.x_m[k]], [track.y_m[k]], color=SLIP_COLOR, marker="x", ms=7,
-                           mew=1.6, ls="none", animated=True, zorder=4)
-            self.slips.append((float(track.t_s[k]), jump, cross))
-        for artist in (*self.trail, self.error, self.ref_point,
-                       *[a for _, j, c in self.slips for a in (j, c)], self.heading):
-            ax.add_line(artist)
-        for patch in (self.body, *self.wheels, self.caster):
-            ax.add_patch(patch)
-
-    @property
-    def artists(self) -> list:
-        slips = [a for _, jump, cross in self.slips for a in (jump, cross)]
-        return [*slips, *self.trail, self.error, self.ref_point, self.body, *self.wheels,
-                self.caster, self.heading]
-
-    def update(self, i: int) -> None:
-        tr = self.track
-        x, y, th = float(tr.x_m[i]), float(tr.y_m[i]), float(tr.theta_rad[i])
-        xr, yr = float(tr.x_ref_m[i]), float(tr.y_ref_m[i])
-        self.body.set_xy(_posed(self.outline["body"], x, y, th))
-        for wheel, key in zip(self.wheels, ("right_wheel", "left_wheel"), strict=True):
-            wheel.set_xy(_posed(self.outline[key], x, y, th))
-        self.caster.set_center(_posed(self.outline["caster"][:1], x, y, th)[0])
-        self.heading.set_data(*_posed(self.outline["heading"], x, y, th).T)
-        self.ref_point.set_data([xr], [yr])
-        self.error.set_data([x, xr], [y, yr])
-        t = tr.t_s[i]
-        for t_slip, jump, cross in self.slips:
-            jump.set_visible(t >= t_slip)
-            cross.set_visible(t >= t_slip)
-        self._update_trail(i)
-
-    def _update_trail(self, i: int) -> None:
-        """The last trail_s seconds as TRAIL_CHUNKS lines, older ones fainter; broken at each
-        slip (a line across it would draw the jump as motion)."""
-        tr = self.track
-        first = int(sample_index(tr.t_s, tr.t_s[i] - self.trail_s))
-        idx = np.arange(i, first - 1, -self.stride)[::-1]
-        bounds = np.linspace(0, idx.size - 1, TRAIL_CHUNKS + 1).round().astype(int)
-        for k, line in enumerate(self.trail):
-            part = idx[bounds[k]:bounds[k + 1] + 1]
-            x, y = tr.x_m[part], tr.y_m[part]
-            crossed = (np.searchsorted(self.slip_index, part[1:], side="right")
-                       - np.searchsorted(self.slip_index, part[:-1], side="right")) > 0
-            if crossed.any():  # NaN between the samples either side of a slip
-                at = np.flatnonzero(crossed) + 1
-                x, y = np.insert(x, at, np.nan), np.insert(y, at, np.nan)
-            line.set_data(x, y)
-
-
-class _Fields:
-    """A line of monospace text whose words are drawn once (into the background) and whose
-    numbers, the `{...}` fields of `template`, are animated Text artists of their own: glyphs
-    are what costs most to draw."""
-
-    def __init__(self, fig, x: float, y: float, size: float, color: str, template: str):
-        import string
-
-        words, specs, columns, column = [], [], [], 0
-        for literal, _, spec, _ in string.Formatter().parse(template):
-            words.append(literal)
-            column += len(literal)
-            if spec is None:
-                continue
-            width = len(format(0.0, spec))
-            specs.append(spec)
-            columns.append(column)
-            words.append(" " * width)
-            column += width
-        line = "".join(words)
-        static = fig.text(x, y, line.replace(" ", "\N{NO-BREAK SPACE}"), fontsize=size,
-                          family="monospace", va="top", color=color)
-        # the advance of one character as drawn (hinting rounds it), as a figure fraction
-        extent = static.get_window_extent(fig.canvas.get_renderer())
-        char = extent.width / len(line) / (fig.get_figwidth() * fig.dpi)
-        self.formats = ["{:" + spec + "}" for spec in specs]
-        self.artists = [fig.text(x + c * char, y, "", fontsize=size, family="monospace",
-                                 va="top", color=color, animated=True) for c in columns]
-
-    def set(self, *values: float) -> None:
-        for artist, fmt, value in zip(self.artists, self.formats, values, strict=True):
-            artist.set_text(fmt.format(float(value)))
+CLIP_COLOR = "#000000"
+MIN_BODY_FRACTION = 0.045  # a robot's body is drawn at least this fraction of the plane long
 
 
 def _rgb(color) -> tuple[float, float, float]:
@@ -205,12 +78,14 @@ class Scene:
         start, stop = span_s if span_s is not None else (0.0, source.end_s)
         tracks = source.tracks
         self.colors = [TRACK_COLORS[k % len(TRACK_COLORS)] for k in range(len(tracks))]
-        outline = robot_outline(source.half_track_m, source.wheel_radius_m)
+        self.magnified = self._magnification(tracks)
+        outline = robot_outline(source.half_track_m * self.magnified,
+                                source.wheel_radius_m * self.magnified)
         self.planes = self._planes(grid and len(tracks) > 1, len(tracks))
-        self.robots: list[_Robot] = []
+        self.robots: list[Robot] = []
         for k, track in enumerate(tracks):
             ax = self.planes[k if len(self.planes) > 1 else 0]
-            self.robots.append(_Robot(ax, track, self.colors[k], outline, trail_s))
+            self.robots.append(Robot(ax, track, self.colors[k], outline, trail_s))
         for k, ax in enumerate(self.planes):
             shown = [tracks[k]] if len(self.planes) > 1 else tracks
             self._plane_background(ax, shown, outline)
@@ -225,7 +100,8 @@ class Scene:
         if self.fan_dots is not None:
             self.animated.insert(0, self.fan_dots)
         self.animated += [a for f in self.texts for a in f.artists]
-        self.animated += [*[b for pair in self.bars for b in pair], self.cursor]
+        self.animated += [*[b for pair in self.bars for b in pair], *self.clip_marks,
+                          self.cursor]
         self.canvas.draw()
         if self.canvas.get_width_height() != (width, height):
             raise ValueError(f"the canvas is {self.canvas.get_width_height()}, not {size_px}")
@@ -240,8 +116,29 @@ class Scene:
 
     # --- layout -----------------------------------------------------------------------------
 
+    def _extent(self, tracks: list[Track]) -> tuple[float, float, float, float]:
+        """(low x, high x, low y, high y) [m] of the reference, the tracks and the fan."""
+        ref = tracks[0]
+        xs = [ref.x_ref_m, *[t.x_m for t in tracks]]
+        ys = [ref.y_ref_m, *[t.y_m for t in tracks]]
+        if self.source.fan is not None:
+            xs.append(self.source.fan.x_m.ravel())
+            ys.append(self.source.fan.y_m.ravel())
+        x, y = np.concatenate(xs), np.concatenate(ys)
+        return float(np.nanmin(x)), float(np.nanmax(x)), float(np.nanmin(y)), float(np.nanmax(y))
+
+    def _magnification(self, tracks: list[Track]) -> float:
+        """How many times its size a robot is drawn: 1, or more where its body would be
+        shorter than MIN_BODY_FRACTION of the plane's larger side (its heading unreadable)."""
+        lo_x, hi_x, lo_y, hi_y = self._extent(tracks)
+        body_m = BODY_LENGTH * self.source.half_track_m
+        wanted_m = MIN_BODY_FRACTION * max(hi_x - lo_x, hi_y - lo_y)
+        if not body_m < wanted_m:
+            return 1.0
+        return float(np.ceil(wanted_m / body_m * 2) / 2)  # in halves: x1.5, x2, x2.5, ...
+
     def _planes(self, grid: bool, n: int) -> list:
-        left, right, bottom, top = 0.04, 0.63, 0.06, 0.92
+        left, right, bottom, top = 0.05, 0.63, 0.07, 0.93
         if not grid:
             return [self._plane_axis([left, bottom, right - left, top - bottom])]
         cols = math.ceil(math.sqrt(n))
@@ -252,25 +149,25 @@ class Scene:
 
     def _plane_axis(self, rect):
         ax = self.fig.add_axes(rect)
-        ax.set_aspect("equal", adjustable="box")
+        ax.set_aspect("equal", adjustable="datalim")  # the limits widen, the box stays
         ax.tick_params(labelsize=7, length=2, pad=1)
+        ax.set_xlabel("x [m]", fontsize=7, labelpad=1)
+        ax.set_ylabel("y [m]", fontsize=7, labelpad=1)
         return ax
 
     def _plane_background(self, ax, tracks: list[Track], outline: dict) -> None:
         ref = tracks[0]
         ax.plot(ref.x_ref_m, ref.y_ref_m, color=REFERENCE_COLOR, ls="--", lw=1.0, zorder=1)
-        xs = [ref.x_ref_m, *[t.x_m for t in tracks]]
-        ys = [ref.y_ref_m, *[t.y_m for t in tracks]]
-        if self.source.fan is not None:
-            xs.append(self.source.fan.x_m.ravel())
-            ys.append(self.source.fan.y_m.ravel())
-        x, y = np.concatenate(xs), np.concatenate(ys)
+        lo_x, hi_x, lo_y, hi_y = self._extent(tracks)
         reach = float(np.abs(outline["heading"]).max()) * 1.5
-        lo_x, hi_x = np.nanmin(x) - reach, np.nanmax(x) + reach
-        lo_y, hi_y = np.nanmin(y) - reach, np.nanmax(y) + reach
+        lo_x, hi_x, lo_y, hi_y = lo_x - reach, hi_x + reach, lo_y - reach, hi_y + reach
         pad = 0.03 * max(hi_x - lo_x, hi_y - lo_y)
         ax.set_xlim(lo_x - pad, hi_x + pad)
         ax.set_ylim(lo_y - pad, hi_y + pad)
+        ax.grid(True, color="#e6e6e6", lw=0.6, zorder=0)
+        if self.magnified > 1:
+            ax.text(0.99, 0.01, f"robot drawn x{self.magnified:g} its size", fontsize=7,
+                    ha="right", va="bottom", transform=ax.transAxes, color="#404040")
 
     def _fan(self, ax):
         from matplotlib.collections import LineCollection
@@ -291,17 +188,19 @@ class Scene:
         once into the background, only the numbers redrawn each frame."""
         few = len(self.robots) <= 3
         size, step = (9, 0.075) if few else (7, 0.052)
-        fields = [_Fields(self.fig, 0.67, 0.93, 10, "black", "t = {:7.2f} s" + (
+        fields = [Fields(self.fig, 0.67, 0.93, 10, "black", "t = {:7.2f} s" + (
             f"   ({self.speed:g}x)" if self.speed is not None else ""))]
         for k, robot in enumerate(self.robots):
             y = 0.88 - k * step
             self.fig.text(0.67, y, robot.track.label, fontsize=size, family="monospace",
                           va="top", color=self.colors[k])
-            fields.append(_Fields(self.fig, 0.67, y - step * 0.42, size, self.colors[k],
+            fields.append(Fields(self.fig, 0.67, y - step * 0.42, size, self.colors[k],
                                   "  error {:6.3f} m  R {:7.2f}  L {:7.2f} N m"))
         return fields
 
     def _torque_bars(self, start: float, stop: float) -> list:
+        from matplotlib.lines import Line2D
+
         n = len(self.robots)
         step = 0.075 if n <= 3 else 0.052  # as in _texts
         top = 0.88 - n * step - 0.03
@@ -322,6 +221,7 @@ class Scene:
                                               r.track.tau_left_Nm[span]]))
                 peak = max(peak, float(np.percentile(both, 99)))
             scale = 1.1 * peak if peak > 0 else 1.0
+        self.bar_scale_Nm = scale
         ax.set_xlim(-scale, scale)
         ax.set_ylim(-0.6, 2 * n - 0.4)
         ax.axvline(0.0, color="black", lw=0.6)
@@ -335,6 +235,14 @@ class Scene:
         ax.set_xlabel("wheel torque [N m]" + ("" if math.isfinite(limit) else ", no limit")
                       + ("" if n <= 3 else "; per robot R above L"), fontsize=7, labelpad=1)
         rects = list(bars)
+        # beyond the scale: a triangle pointing out at the edge, over the bar's end
+        self.clip_marks = [Line2D([], [], marker=">", ms=9, color=CLIP_COLOR, ls="none",
+                                  clip_on=False, animated=True, zorder=5) for _ in rects]
+        for mark in self.clip_marks:
+            ax.add_line(mark)
+        if not math.isfinite(limit):
+            ax.text(1.0, 1.01, "▶ beyond the scale", transform=ax.transAxes, ha="right",
+                    va="bottom", fontsize=7)
         return [(rects[2 * k], rects[2 * k + 1]) for k in range(n)]
 
     def _strip_chart(self, start: float, stop: float):
@@ -375,10 +283,17 @@ class Scene:
             robot.update(i)
             tr = robot.track
             self.texts[k + 1].set(tr.position_error_m[i], tr.tau_right_Nm[i], tr.tau_left_Nm[i])
-            for bar, tau, saturated in zip(
-                    self.bars[k], (tr.tau_right_Nm[i], tr.tau_left_Nm[i]),
+            for bar, mark, tau, saturated in zip(
+                    self.bars[k], self.clip_marks[2 * k:2 * k + 2],
+                    (tr.tau_right_Nm[i], tr.tau_left_Nm[i]),
                     (tr.saturated_right[i], tr.saturated_left[i]), strict=True):
                 bar.set_width(float(tau))
+                clipped = abs(tau) > self.bar_scale_Nm
+                mark.set_visible(clipped)
+                if clipped:
+                    side = math.copysign(self.bar_scale_Nm, tau)
+                    mark.set_data([side], [bar.get_y() + bar.get_height() / 2])
+                    mark.set_marker(">" if tau > 0 else "<")
                 at_limit = bool(saturated) or abs(tau) >= limit * (1 - 1e-9)
                 bar.set_facecolor(LIMIT_COLOR if at_limit else self.colors[k])
         if self.fan_dots is not None:

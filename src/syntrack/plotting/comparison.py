@@ -27,15 +27,16 @@ from syntrack.plotting.style import (
 )
 
 ZOOM_MIN_HALF_M = 0.25  # the zoom window is at least 0.5 m wide
-ZOOM_BEFORE_S, ZOOM_AFTER_S = 1.5, 2.5  # the zoom shows this span around the widest spread
+ZOOM_SPREADS = 4.0  # and this many times the widest spread of the paths around their mean
+ZOOM_BEFORE_S, ZOOM_AFTER_S = 1.0, 2.0  # the zoom draws this span around it: one pass
 
 
 def zoom_window(checked: dict, steady_from_s: float) -> tuple[float, float, float, float,
                                                               float] | None:
-    """(x, y, half width [m], from, to [s]): a square holding every path over the span
-    around the time at t >= steady_from_s where the controllers' paths are farthest apart
-    (the largest distance of one from the mean of all); None with fewer than two paths or
-    no such samples."""
+    """(x, y, half width [m], from, to [s]): a square around the mean position at the time
+    at t >= steady_from_s where the controllers' paths are farthest apart (the largest
+    distance of one from the mean of all), ZOOM_SPREADS times that distance, and the span
+    of time around it to draw; None with fewer than two paths or no such samples."""
     if len(checked) < 2:
         return None
     n = min(sig["t_s"].shape[0] for sig in checked.values())
@@ -50,10 +51,9 @@ def zoom_window(checked: dict, steady_from_s: float) -> tuple[float, float, floa
     spread = np.hypot(xs - xs.mean(axis=0), ys - ys.mean(axis=0)).max(axis=0)
     k = int(np.flatnonzero(steady)[np.argmax(spread[steady])])
     span = (t >= t[k] - ZOOM_BEFORE_S) & (t <= t[k] + ZOOM_AFTER_S)
-    x, y = xs[:, span], ys[:, span]
-    half = max(ZOOM_MIN_HALF_M, 0.55 * max(float(np.ptp(x)), float(np.ptp(y))))
-    return (0.5 * float(x.max() + x.min()), 0.5 * float(y.max() + y.min()), half,
-            float(t[span][0]), float(t[span][-1]))
+    half = max(ZOOM_MIN_HALF_M, ZOOM_SPREADS * float(spread[k]))
+    return (float(xs[:, k].mean()), float(ys[:, k].mean()), half, float(t[span][0]),
+            float(t[span][-1]))
 
 
 def _paths(ax, checked: dict, first: dict, span: slice = slice(None)) -> list:
@@ -72,11 +72,19 @@ def save_comparison_figures(results: dict, out_dir: pathlib.Path, title: str = "
     """Overlaid figures of one run per controller (`results`: name -> RunResult), written into
     out_dir: comparison_trajectory.png and comparison_errors.png (see the module docstring).
     steady_from_s [s]: where the zoom looks from (default: a fifth of the longest run)."""
-    from matplotlib.patches import Rectangle
-
     checked = {name: checked_signals(r) for name, r in results.items()}
     out_dir = pathlib.Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
+    paths = [out_dir / "comparison_trajectory.png", out_dir / "comparison_errors.png"]
+    trajectory_figure(checked, title, steady_from_s).savefig(paths[0], **PNG)
+    errors_figure(results, checked, title).savefig(paths[1], **PNG)
+    return paths
+
+
+def trajectory_figure(checked: dict, title: str = "", steady_from_s: float | None = None):
+    """The Figure of comparison_trajectory.png (checked: name -> `checked_signals`)."""
+    from matplotlib.patches import Rectangle
+
     heading = f"{plain(title)}\n" if title else ""
     if steady_from_s is None:
         ends = [float(sig["t_s"][-1]) for sig in checked.values() if sig["t_s"].shape[0]]
@@ -104,8 +112,8 @@ def save_comparison_figures(results: dict, out_dir: pathlib.Path, title: str = "
         zoom.tick_params(labelsize=8)
         zoom.set_xlabel("x [m]", fontsize=9, labelpad=1)
         zoom.set_ylabel("y [m]", fontsize=9, labelpad=1)
-        zoom.set_title(f"zoom: t = {t0:.4g} to {t1:.4g} s, where the paths differ most "
-                       f"(t ≥ {steady_from_s:g} s)", loc="left", fontsize=9)
+        zoom.set_title(f"zoom: t = {t0:.4g}–{t1:.4g} s, where the paths differ most",
+                       loc="left", fontsize=9)
         ax.add_patch(Rectangle((cx - half, cy - half), 2 * half, 2 * half, fill=False,
                                edgecolor="black", linewidth=1.2, zorder=20))
         ax.annotate("zoom", (cx + half, cy + half), xytext=(3, 3), textcoords="offset points",
@@ -113,9 +121,12 @@ def save_comparison_figures(results: dict, out_dir: pathlib.Path, title: str = "
     fig.legend(handles, [h.get_label() for h in handles], loc="upper left",
                bbox_to_anchor=(0.62, 0.3 if window is not None else 0.88), ncols=2,
                fontsize=8.5, frameon=False, handlelength=3.0)
-    paths = [out_dir / "comparison_trajectory.png"]
-    fig.savefig(paths[0], **PNG)
+    return fig
 
+
+def errors_figure(results: dict, checked: dict, title: str = ""):
+    """The Figure of comparison_errors.png."""
+    heading = f"{plain(title)}\n" if title else ""
     fig = new_figure(11, 7)
     fig.subplots_adjust(**{**MARGINS, "right": 0.74})
     ax_pos, ax_th = fig.subplots(2, 1, sharex=True)
@@ -134,6 +145,4 @@ def save_comparison_figures(results: dict, out_dir: pathlib.Path, title: str = "
                bbox_to_anchor=(0.755, 0.9), fontsize=8.5, frameon=False, handlelength=3.0)
     ax_pos.set_title(f"{heading}Tracking errors, one run per controller", loc="left",
                      fontsize=11)
-    paths.append(out_dir / "comparison_errors.png")
-    fig.savefig(paths[1], **PNG)
-    return paths
+    return fig

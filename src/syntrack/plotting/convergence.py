@@ -66,6 +66,12 @@ def _curves(ax, g, best, median, so_far, initial) -> None:
 
 def save_convergence_figure(data: ConvergenceData, path: Path) -> Path:
     """Write convergence.png (see the module docstring) to `path`; returns it."""
+    convergence_figure(data).savefig(path, **PNG)
+    return path
+
+
+def convergence_figure(data: ConvergenceData):
+    """The Figure of convergence.png."""
     from matplotlib.ticker import MaxNLocator
 
     hist = data.history
@@ -89,8 +95,7 @@ def save_convergence_figure(data: ConvergenceData, path: Path) -> Path:
     ax.legend(fontsize=8, loc="upper right", framealpha=0.85)
     ax.tick_params(labelbottom=False)
 
-    for x, value, color, name in ((0, held[0], INITIAL_COLOR, "initial"),
-                                  (1, held[1], TUNED_COLOR, data.tuned_label)):
+    for x, value, color in ((0, held[0], INITIAL_COLOR), (1, held[1], TUNED_COLOR)):
         if math.isfinite(value):
             ax_held.plot([x], [value], "s" if x == 0 else "*", color=color,
                          markersize=9 if x == 0 else 13)
@@ -125,5 +130,4 @@ def save_convergence_figure(data: ConvergenceData, path: Path) -> Path:
     if len(g):
         ax.set_xlim(g[0] - 0.5, g[-1] + 0.5)
     fig.suptitle(plain(data.title), fontsize=11, x=0.02, y=0.975, horizontalalignment="left")
-    fig.savefig(path, **PNG)
-    return path
+    return fig

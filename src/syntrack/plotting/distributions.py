@@ -82,8 +82,4 @@ def save_distribution_figures(runs, out_dir: pathlib.Path, title: str = "") -> l
     head = plain(title)
     fig.suptitle(f"{head}: {what}" if head else what, fontsize=11, x=0.02, y=0.975,
                  horizontalalignment="left")
-    out_dir = pathlib.Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    path = out_dir / "distributions.png"
-    fig.savefig(path, **PNG)
-    return [path]
+    return fig
