@@ -176,3 +176,172 @@ def test_distribution_figure_marks_unrecovered_runs(tmp_path):
     })
     (path,) = save_distribution_figures(runs, tmp_path, title="censored")
     assert path.stat().st_size > 0
+
+
+# --- what each figure promises a reader ------------------------------------------------------
+
+def _axes_fraction(ax, artist) -> tuple[float, float, float, float]:
+    """artist's window extent in ax's axes fractions (x0, y0, x1, y1)."""
+    fig = ax.figure
+    box = artist.get_window_extent(fig.canvas.get_renderer())
+    return tuple(ax.transAxes.inverted().transform([[box.x0, box.y0], [box.x1, box.y1]]).ravel())
+
+
+def _drawn(fig):
+    fig.canvas.draw()
+    return fig
+
+
+def test_run_writes_pose_and_the_panels_it_promises(result, tmp_path):
+    from syntrack.plotting.motion import Wheels, pose, velocities_torques
+    from syntrack.plotting.signals import checked_signals
+    from syntrack.plotting.style import new_figure
+
+    paths = save_figures(result, tmp_path, wheels=Wheels(0.0975, 0.164))
+    assert [p.name for p in paths] == ["trajectory.png", "pose.png", "errors.png",
+                                       "velocities_torques.png", "lyapunov.png"]
+    s = checked_signals(result)
+    idx = np.zeros(0, dtype=np.int64)
+    fig = new_figure(8, 8)
+    velocities_torques(fig, s, idx, "h", Wheels(0.0975, 0.164))
+    assert [ax.get_ylabel() for ax in fig.axes] == [
+        "v [m/s]", r"$\omega$ [rad/s]", "wheel speed [rad/s]", "wheel torque [N m]"]
+    fig = new_figure(8, 8)
+    pose(fig, s, idx, "h")
+    assert [ax.get_ylabel() for ax in fig.axes] == ["x [m]", "y [m]", r"heading $\theta$ [rad]"]
+    labels = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert labels == ["robot", "reference"]
+
+
+def test_velocities_scale_shows_the_run_and_marks_the_clipped_start(result):
+    from syntrack.plotting.motion import Wheels, velocities_torques
+    from syntrack.plotting.scale import STARTUP_S
+    from syntrack.plotting.signals import checked_signals
+    from syntrack.plotting.style import new_figure
+
+    s = checked_signals(result)
+    t = s["t_s"]
+    late = t >= STARTUP_S
+    # the start asks for omega_c and torques far beyond the rest of the run
+    assert s["omega_cmd_rad_s"].min() < 3 * s["omega_cmd_rad_s"][late].min()
+    fig = new_figure(8, 8)
+    velocities_torques(fig, s, np.zeros(0, dtype=np.int64), "", Wheels(0.0975, 0.164))
+    ax_v, ax_w, ax_ws, ax_tau = fig.axes
+    low, high = ax_w.get_ylim()
+    assert low > s["omega_cmd_rad_s"].min()  # the spike is off scale...
+    assert low <= s["omega_cmd_rad_s"][late].min() and high >= s["omega_cmd_rad_s"][late].max()
+    off = [x.get_text() for x in ax_w.texts if "off scale" in x.get_text()]
+    assert len(off) == 1 and "-55" in off[0]  # ...and marked, with its value
+    triangles = [ln for ln in ax_w.lines if ln.get_marker() in ("^", "v")]
+    assert triangles
+    torque = np.r_[s["tau_right_Nm"], s["tau_left_Nm"]]
+    assert ax_tau.get_ylim()[1] < torque.max()
+    assert any("off scale" in x.get_text() for x in ax_tau.texts)
+    legend = [x.get_text() for x in fig.legends[0].get_texts()]
+    assert any("start-up" in x for x in legend)
+
+
+def test_a_run_without_a_start_up_spike_is_not_clipped():
+    from syntrack.plotting.scale import run_limits
+
+    t = np.linspace(0.0, 10.0, 1001)
+    low, high, clipped = run_limits(t, [np.sin(t)])
+    assert not clipped and low < -1 and high > 1
+    spiky = np.sin(t)
+    spiky[3] = 40.0
+    low, high, clipped = run_limits(t, [spiky])
+    assert clipped and high < 2.0 and low < -1
+
+
+def test_wheel_speeds_and_their_limit():
+    from syntrack.plotting.motion import Wheels, wheel_speeds_rad_s
+
+    w = Wheels(wheel_radius_m=0.1, half_track_m=0.2, max_wheel_speed_rad_s=30.0)
+    right, left = wheel_speeds_rad_s(np.array([1.0, 0.0]), np.array([0.0, 1.0]), w)
+    np.testing.assert_allclose(right, [10.0, 2.0])
+    np.testing.assert_allclose(left, [10.0, -2.0])
+
+
+def test_wheel_speed_limit_is_drawn(result):
+    from syntrack.plotting.motion import Wheels, velocities_torques
+    from syntrack.plotting.signals import checked_signals
+    from syntrack.plotting.style import new_figure
+
+    fig = new_figure(8, 8)
+    velocities_torques(fig, checked_signals(result), np.zeros(0, dtype=np.int64), "",
+                       Wheels(0.0975, 0.164, max_wheel_speed_rad_s=40.0))
+    ax_ws = fig.axes[2]
+    levels = sorted(float(ln.get_ydata()[0]) for ln in ax_ws.lines if ln.get_linestyle() == ":")
+    assert levels == [-40.0, 40.0]
+    assert "40" in ax_ws.get_legend().get_title().get_text()
+
+
+def test_comparison_legend_outside_distinct_styles_and_a_zoom(result):
+    from syntrack.plotting.comparison import trajectory_figure
+    from syntrack.plotting.signals import checked_signals
+
+    checked = {}
+    for k in range(8):  # eight controllers, one shifted path each
+        s = dict(checked_signals(result))
+        s["x_m"] = s["x_m"] + 0.01 * k * (s["t_s"] > 12.5)
+        checked[f"controller-{k}"] = s
+    fig = _drawn(trajectory_figure(checked, "t", steady_from_s=5.0))
+    plane, zoom = fig.axes
+    lines = [ln for ln in plane.lines if ln.get_label().startswith("controller-")]
+    styles = {(ln.get_color(), ln.get_linestyle()) for ln in lines}
+    assert len(lines) == 8 and len({ln.get_color() for ln in lines}) == 8 and len(styles) == 8
+    legend = fig.legends[0]
+    for ax in (plane, zoom):
+        x0, y0, x1, y1 = _axes_fraction(ax, legend)
+        assert x1 <= 0 or x0 >= 1 or y1 <= 0 or y0 >= 1  # off every axes
+    zx0, zx1 = zoom.get_xlim()
+    assert zx1 - zx0 < 0.2 * np.ptp(checked["controller-0"]["x_m"])
+    assert "zoom" in zoom.get_title(loc="left")
+
+
+def test_distribution_legend_off_the_bars_and_title_said_once():
+    import pandas as pd
+
+    from syntrack.plotting.distributions import distribution_figure
+
+    n = 200
+    rng = np.random.default_rng(0)
+    runs = pd.DataFrame({
+        "diverged": [False] * n,
+        "steady.rmse_position_m": rng.normal(0.139, 1e-4, n),
+        "steady.max_position_error_m": rng.normal(0.7, 1e-3, n),
+        "whole.max_abs_wheel_torque_Nm": rng.normal(162.0, 0.01, n),
+        "max_recovery_time_s": rng.normal(1.92, 0.004, n),
+        "unrecovered_slips": [0] * n,
+    })
+    fig = _drawn(distribution_figure(runs, "paper-eight"))
+    assert fig.get_suptitle() == "paper-eight: 200 runs, none diverged, all plotted"
+    for ax in fig.axes:
+        assert ax.get_legend() is None
+        x0, y0, x1, y1 = _axes_fraction(ax, fig.legends[0])
+        assert y0 >= 1 or x1 <= 0 or x0 >= 1 or y1 <= 0
+        assert ax.xaxis.get_offset_text().get_text() == ""  # no "+1.62e2" beside the ticks
+        p50, p95 = ax.get_title(loc="right").split("   ")
+        assert p50.split()[1] != p95.split()[1]  # written precisely enough to differ
+
+
+def test_convergence_shows_initial_held_out_and_resolves_the_tail():
+    from syntrack.plotting.convergence import ConvergenceData, convergence_figure
+
+    best = [0.103, 0.0994, 0.1096, 0.1088, 0.103, 0.0996, 0.1, 0.0997, 0.1, 0.0996,
+            0.09915, 0.0994, 0.0993, 0.09908, 0.0991, 0.09905, 0.09903, 0.09904, 0.09903,
+            0.0991]
+    hist = [{"generation": g, "best": b, "median": b * 1.2, "sigma": 0.3 / (1 + g)}
+            for g, b in enumerate(best)]
+    data = ConvergenceData(hist, "p95 steady.rmse_position_m", "eight: tune", 0.1391, 100,
+                           0.1392, 0.09906)
+    fig = _drawn(convergence_figure(data))
+    ax, ax_held, ax_tail, ax_sigma = fig.axes
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert any(x.startswith("initial gains") and "0.1391" in x for x in labels)
+    low, high = ax.get_ylim()
+    assert low < 0.09906 and high > 0.1392  # the held-out values on the shared scale
+    assert {t.get_text() for t in ax_held.texts} == {"0.1392", "0.09906"}
+    tail_low, tail_high = ax_tail.get_ylim()
+    assert tail_high - tail_low < 0.05 * (high - low)  # the tail resolved
+    assert tail_low < min(best[10:]) and tail_high > max(best[10:])

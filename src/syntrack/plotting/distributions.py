@@ -30,6 +30,16 @@ def save_distribution_figures(runs, out_dir: pathlib.Path, title: str = "") -> l
     the histograms; the title is `title` (the scenario's name) followed by the count of runs
     and of diverged runs. Metrics with no finite value show "no data".
     """
+    fig = distribution_figure(runs, title)
+    out_dir = pathlib.Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    path = out_dir / "distributions.png"
+    fig.savefig(path, **PNG)
+    return [path]
+
+
+def distribution_figure(runs, title: str = ""):
+    """The Figure of distributions.png (see save_distribution_figures)."""
     from matplotlib.lines import Line2D
     from matplotlib.ticker import MaxNLocator, ScalarFormatter
 
