@@ -15,6 +15,7 @@ import pytest
 
 from syntrack import cli, compare
 from syntrack.cli import main
+from syntrack.plotting import FIGURE_NAMES
 from syntrack.results import SIGNALS
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -42,7 +43,7 @@ def test_run_builtin_writes_everything(syntrack_cmd, cli_env, tmp_path):
     assert list(ts.columns) == list(SIGNALS) and len(ts) == 20001
     assert np.isfinite(ts.to_numpy()).all()
     pngs = sorted(p.name for p in out.glob("*.png"))
-    assert len(pngs) == 4
+    assert pngs == sorted(FIGURE_NAMES)
     assert all((out / n).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for n in pngs)
 
 
@@ -222,7 +223,7 @@ def test_existing_out_refused_as_a_process_without_traceback(syntrack_cmd, cli_e
 def test_force_replaces_the_folder_as_a_whole(tmp_path):
     out = tmp_path / "out"
     assert main(["run", "paper-eight", *SHORT, "--quiet", "--out", str(out)]) == 0
-    assert len(list(out.glob("*.png"))) == 4
+    assert len(list(out.glob("*.png"))) == len(FIGURE_NAMES)
     assert main(["run", "paper-eight", *SHORT, "--no-plots", "--quiet", "--out", str(out)]) == 2
     assert main(["run", "paper-eight", *SHORT, "--no-plots", "--quiet", "--force",
                  "--out", str(out)]) == 0

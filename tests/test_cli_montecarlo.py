@@ -14,6 +14,7 @@ from syntrack.cli import main
 from syntrack.cli import run as cli_run
 from syntrack.cli.compiling import NOTICE
 from syntrack.cli.progress import PROGRESS_INTERVAL_S, StudyProgress
+from syntrack.plotting import FIGURE_NAMES
 
 # 2 s runs (400 steps), the steady window inside them, no slip before the end
 SHORT = ["--set", "duration_s=2", "--set", "metrics.steady_from_s=1"]
@@ -132,7 +133,8 @@ def test_study_outputs_summary_and_progress_on_a_pipe(syntrack_cmd, cli_env, tmp
     runs = mc.read_rows(out / "runs.csv")
     worst = json.loads((out / "worst" / "metrics.json").read_text())
     assert worst["steady"]["rmse_position_m"] == runs["steady.rmse_position_m"].max()
-    assert (out / "distributions.png").exists() and len(list((out / "worst").glob("*.png"))) == 4
+    assert (out / "distributions.png").exists()
+    assert len(list((out / "worst").glob("*.png"))) == len(FIGURE_NAMES)
     assert [p.name for p in tmp_path.iterdir()] == ["mc"]  # nothing beside it
 
 

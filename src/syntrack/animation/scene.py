@@ -149,7 +149,7 @@ class Scene:
 
     def _plane_axis(self, rect):
         ax = self.fig.add_axes(rect)
-        ax.set_aspect("equal", adjustable="datalim")  # the limits widen, the box stays
+        ax.set_aspect("equal", adjustable="box")  # the limits fit the box (_plane_background)
         ax.tick_params(labelsize=7, length=2, pad=1)
         ax.set_xlabel("x [m]", fontsize=7, labelpad=1)
         ax.set_ylabel("y [m]", fontsize=7, labelpad=1)
@@ -162,8 +162,18 @@ class Scene:
         reach = float(np.abs(outline["heading"]).max()) * 1.5
         lo_x, hi_x, lo_y, hi_y = lo_x - reach, hi_x + reach, lo_y - reach, hi_y + reach
         pad = 0.03 * max(hi_x - lo_x, hi_y - lo_y)
-        ax.set_xlim(lo_x - pad, hi_x + pad)
-        ax.set_ylim(lo_y - pad, hi_y + pad)
+        lo_x, hi_x, lo_y, hi_y = lo_x - pad, hi_x + pad, lo_y - pad, hi_y + pad
+        # widen the shorter side to the box's aspect: the plane fills its part of the frame
+        box = ax.get_position(original=True)  # not as the aspect would shrink it now
+        box_aspect = (box.height * self.size_px[1]) / (box.width * self.size_px[0])
+        if (hi_y - lo_y) < box_aspect * (hi_x - lo_x):
+            grow = 0.5 * (box_aspect * (hi_x - lo_x) - (hi_y - lo_y))
+            lo_y, hi_y = lo_y - grow, hi_y + grow
+        else:
+            grow = 0.5 * ((hi_y - lo_y) / box_aspect - (hi_x - lo_x))
+            lo_x, hi_x = lo_x - grow, hi_x + grow
+        ax.set_xlim(lo_x, hi_x)
+        ax.set_ylim(lo_y, hi_y)
         ax.grid(True, color="#e6e6e6", lw=0.6, zorder=0)
         if self.magnified > 1:
             ax.text(0.99, 0.01, f"robot drawn x{self.magnified:g} its size", fontsize=7,
