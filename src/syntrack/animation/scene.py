@@ -144,8 +144,14 @@ class Scene:
         cols = math.ceil(math.sqrt(n))
         rows = math.ceil(n / cols)
         w, h = (right - left) / cols, (top - bottom) / rows
-        return [self._plane_axis([left + (k % cols) * w + 0.005, top - (k // cols + 1) * h
-                                  + 0.005, w - 0.01, h - 0.035]) for k in range(n)]
+        planes = [self._plane_axis([left + (k % cols) * w + 0.005, top - (k // cols + 1) * h
+                                    + 0.005, w - 0.01, h - 0.035]) for k in range(n)]
+        for k, ax in enumerate(planes):  # the axes' names on the outer panels only
+            if k + cols < n:
+                ax.set_xlabel("")
+            if k % cols:
+                ax.set_ylabel("")
+        return planes
 
     def _plane_axis(self, rect):
         ax = self.fig.add_axes(rect)
@@ -175,7 +181,7 @@ class Scene:
         ax.set_xlim(lo_x, hi_x)
         ax.set_ylim(lo_y, hi_y)
         ax.grid(True, color="#e6e6e6", lw=0.6, zorder=0)
-        if self.magnified > 1:
+        if self.magnified > 1 and ax is self.planes[0]:
             ax.text(0.99, 0.01, f"robot drawn x{self.magnified:g} its size", fontsize=7,
                     ha="right", va="bottom", transform=ax.transAxes, color="#404040")
 
@@ -214,7 +220,8 @@ class Scene:
         n = len(self.robots)
         step = 0.075 if n <= 3 else 0.052  # as in _texts
         top = 0.88 - n * step - 0.03
-        ax = self.fig.add_axes([0.70, 0.40, 0.27, max(0.1, top - 0.40)])
+        bottom = max(0.37, min(0.40, top - 0.1))  # under the text, over the strip chart
+        ax = self.fig.add_axes([0.70, bottom, 0.27, max(0.06, top - bottom)])
         limit = self.source.max_wheel_torque_Nm
         if math.isfinite(limit):
             scale = 1.15 * limit

@@ -90,8 +90,8 @@ def save_figures(result: RunResult, out_dir: pathlib.Path, title: str = "",
 
 
 def _trajectory(fig, s, slip_idx, head) -> None:
-    fig.set_size_inches(8.0, 6.6)
-    fig.subplots_adjust(left=0.1, right=0.97, bottom=0.2, top=0.89)
+    fig.set_size_inches(8.0, 6.4)
+    fig.subplots_adjust(left=0.1, right=0.97, bottom=0.17, top=0.89)
     ax = fig.add_subplot()
     ax.plot(s["x_m"], s["y_m"], color=ROBOT_COLOR, linewidth=1.6, label="robot", zorder=2)
     ax.plot(s["x_ref_m"], s["y_ref_m"], label="reference", zorder=3, **REF_STYLE)
