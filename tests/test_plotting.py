@@ -208,20 +208,21 @@ def test_run_writes_pose_and_the_panels_it_promises(result, tmp_path):
         "v [m/s]", r"$\omega$ [rad/s]", "wheel speed [rad/s]", "wheel torque [N m]"]
     fig = new_figure(8, 8)
     pose(fig, s, idx, "h")
-    assert [ax.get_ylabel() for ax in fig.axes] == ["x [m]", "y [m]", r"heading $\theta$ [rad]"]
+    assert [ax.get_ylabel() for ax in fig.axes] == ["x [m]", "y [m]", "heading θ [rad]"]
     labels = [t.get_text() for t in fig.legends[0].get_texts()]
     assert labels == ["robot", "reference"]
 
 
 def test_velocities_scale_shows_the_run_and_marks_the_clipped_start(result):
     from syntrack.plotting.motion import Wheels, velocities_torques
-    from syntrack.plotting.scale import STARTUP_S
+    from syntrack.plotting.scale import STARTUP_S, startup_end_s
     from syntrack.plotting.signals import checked_signals
     from syntrack.plotting.style import new_figure
 
     s = checked_signals(result)
     t = s["t_s"]
-    late = t >= STARTUP_S
+    assert startup_end_s(t, s["e_x_m"], s["e_y_m"]) == pytest.approx(STARTUP_S, abs=0.1)
+    late = t >= startup_end_s(t, s["e_x_m"], s["e_y_m"])
     # the start asks for omega_c and torques far beyond the rest of the run
     assert s["omega_cmd_rad_s"].min() < 3 * s["omega_cmd_rad_s"][late].min()
     fig = new_figure(8, 8)
@@ -239,6 +240,17 @@ def test_velocities_scale_shows_the_run_and_marks_the_clipped_start(result):
     assert any("off scale" in x.get_text() for x in ax_tau.texts)
     legend = [x.get_text() for x in fig.legends[0].get_texts()]
     assert any("start-up" in x for x in legend)
+
+
+def test_start_up_lasts_until_the_error_is_down():
+    from syntrack.plotting.scale import STARTUP_S, startup_end_s
+
+    t = np.linspace(0.0, 100.0, 10001)
+    error = 2.0 * np.exp(-t / 1.0)  # down to a tenth at ln 10 = 2.3 s
+    assert startup_end_s(t, error, 0 * t) == pytest.approx(np.log(10.0), abs=0.01)
+    assert startup_end_s(t, 2.0 * np.exp(-t / 0.1), 0 * t) == STARTUP_S  # at least 1 s
+    assert startup_end_s(t, 2.0 + 0 * t, 0 * t) == 25.0  # never settles: a quarter of the run
+    assert startup_end_s(t, 0 * t, 0 * t) == STARTUP_S  # starts on the reference
 
 
 def test_a_run_without_a_start_up_spike_is_not_clipped():
@@ -271,9 +283,10 @@ def test_wheel_speed_limit_is_drawn(result):
     velocities_torques(fig, checked_signals(result), np.zeros(0, dtype=np.int64), "",
                        Wheels(0.0975, 0.164, max_wheel_speed_rad_s=40.0))
     ax_ws = fig.axes[2]
-    levels = sorted(float(ln.get_ydata()[0]) for ln in ax_ws.lines if ln.get_linestyle() == ":")
+    levels = sorted(float(ln.get_ydata()[0]) for ln in ax_ws.lines
+                    if ln.get_linestyle() == ":" and len(ln.get_ydata()))
     assert levels == [-40.0, 40.0]
-    assert "40" in ax_ws.get_legend().get_title().get_text()
+    assert any("±40" in x.get_text() for x in ax_ws.get_legend().get_texts())
 
 
 def test_comparison_legend_outside_distinct_styles_and_a_zoom(result):

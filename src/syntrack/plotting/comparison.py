@@ -23,6 +23,7 @@ from syntrack.plotting.style import (
     REF_STYLE,
     new_figure,
     plain,
+    plain_log_ticks,
     series_style,
 )
 
@@ -136,6 +137,7 @@ def errors_figure(results: dict, checked: dict, title: str = ""):
         handles += ax_pos.semilogy(r.t_s, err, linewidth=1.0, label=plain(name),
                                    **series_style(k))
         ax_th.plot(r.t_s, checked[name]["e_theta_rad"], linewidth=1.0, **series_style(k))
+    plain_log_ticks(ax_pos.yaxis)
     ax_pos.set_ylabel("position error [m]")
     ax_th.set_ylabel(r"$e_\theta$ [rad]")
     ax_th.set_xlabel("t [s]")

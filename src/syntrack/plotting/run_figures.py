@@ -32,6 +32,7 @@ from syntrack.plotting.style import (
     SLIP_ENTRY,
     figure_legend,
     new_figure,
+    plain_log_ticks,
     slip_lines,
     suptitle,
 )
@@ -137,8 +138,6 @@ def _errors(fig, s, slip_idx, head) -> None:
 
 
 def _lyapunov(fig, s, slip_idx, head) -> None:
-    from matplotlib.ticker import NullLocator
-
     fig.set_size_inches(8.0, 4.5)
     fig.subplots_adjust(left=0.1, right=0.97, bottom=0.13, top=0.83)
     t = s["t_s"]
@@ -146,9 +145,9 @@ def _lyapunov(fig, s, slip_idx, head) -> None:
     slip_lines(ax, t, slip_idx)
     ax.plot(t, np.maximum(s["lyapunov"], LYAPUNOV_FLOOR), color=ROBOT_COLOR, linewidth=1.2)
     ax.set_yscale("log")
-    ax.yaxis.set_minor_locator(NullLocator())  # minor ticks over many decades: slow and noisy
+    plain_log_ticks(ax.yaxis)
     ax.set_xlabel("t [s]")
-    ax.set_ylabel(r"V [m$^2$]")
+    ax.set_ylabel("V [m²]")
     ax.grid(True, which="major", alpha=0.4)
     entries = [(r"$V = \frac{1}{2}(e_x^2 + e_y^2) + k_\theta (1 - \cos e_\theta)$",
                 {"color": ROBOT_COLOR, "linewidth": 1.2})]

@@ -3,7 +3,7 @@ the reference asks for a moment for speeds and torques many times those of the r
 run, e.g. omega_c = -55 rad/s and 162 N m on paper-eight, where the rest stays within 14 rad/s
 and 43 N m) would otherwise squash the whole run into a flat line.
 
-`run_limits` fits the y-limits to the samples after the first STARTUP_S seconds; a side is
+`run_limits` fits the y-limits to the samples after the start-up (`startup_end_s`); a side is
 clipped only where the start goes beyond it by more than CLIP_BEYOND of the range, else it
 covers everything. `mark_off_scale` then marks each off-scale stretch with a triangle at the
 edge of the axes, at the time of its peak, and the peak's value written beside it.
@@ -11,24 +11,41 @@ edge of the axes, at the time of its peak, and the peak's value written beside i
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-STARTUP_S = 1.0  # the start-up transient lies within this (paper-eight, paper-square: < 0.9 s)
+STARTUP_S = 1.0  # the start-up lasts at least this (paper-eight, paper-square: < 0.9 s)
+STARTUP_ERROR_FRACTION = 0.1  # and until the position error is down to this of its start
+STARTUP_AT_MOST = 0.25  # but at most this fraction of the run
 CLIP_BEYOND = 0.25  # a side is clipped when the start exceeds it by this fraction of the range
 PAD = 0.06  # space above and below the data, as a fraction of the range
 OFF_SCALE_COLOR = "0.2"
 STARTUP_COLOR = "0.85"
 
 
-def run_limits(t_s: np.ndarray, series: list[np.ndarray]) -> tuple[float, float, bool]:
+def startup_end_s(t_s: np.ndarray, e_x_m: np.ndarray, e_y_m: np.ndarray) -> float:
+    """When the start-up ends [s]: STARTUP_S, or later if the position error |(e_x, e_y)|
+    [m] takes longer to come down to STARTUP_ERROR_FRACTION of its start (a torque or wheel-
+    speed limit stretches the transient), but no later than STARTUP_AT_MOST of the run."""
+    if t_s.shape[0] == 0:
+        return STARTUP_S
+    error = np.hypot(e_x_m, e_y_m)
+    down = np.flatnonzero(error <= STARTUP_ERROR_FRACTION * error[0])
+    settled = float(t_s[down[0]]) if down.size else math.inf
+    return max(STARTUP_S, min(settled, STARTUP_AT_MOST * float(t_s[-1])))
+
+
+def run_limits(t_s: np.ndarray, series: list[np.ndarray], startup_s: float = STARTUP_S
+               ) -> tuple[float, float, bool]:
     """(low, high, clipped): y-limits for `series` (each of shape t_s.shape) against t_s [s],
-    fitted to the samples at t >= STARTUP_S; clipped is True where a sample lies outside.
-    Without samples after STARTUP_S (or none at all), the limits cover everything."""
+    fitted to the samples at t >= startup_s; clipped is True where a sample lies outside.
+    Without samples after startup_s (or none at all), the limits cover everything."""
     values = np.concatenate([np.asarray(s, float) for s in series]) if series else np.zeros(0)
     if values.size == 0:
         return -1.0, 1.0, False
     lo, hi = float(values.min()), float(values.max())
-    late = np.concatenate([np.asarray(s, float)[t_s >= STARTUP_S] for s in series])
+    late = np.concatenate([np.asarray(s, float)[t_s >= startup_s] for s in series])
     if late.size:
         late_lo, late_hi = float(late.min()), float(late.max())
         span = max(late_hi - late_lo, 1e-12 * max(1.0, abs(late_hi)))
@@ -75,6 +92,6 @@ def mark_off_scale(ax, t_s: np.ndarray, named: list[tuple[str, np.ndarray, str]]
     return marks
 
 
-def shade_startup(ax) -> None:
-    """A faint band over [0, STARTUP_S], the span the y-limits were not fitted to."""
-    ax.axvspan(0.0, STARTUP_S, color=STARTUP_COLOR, zorder=0, lw=0)
+def shade_startup(ax, startup_s: float) -> None:
+    """A faint band over [0, startup_s], the span the y-limits were not fitted to."""
+    ax.axvspan(0.0, startup_s, color=STARTUP_COLOR, zorder=0, lw=0)

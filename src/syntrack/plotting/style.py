@@ -7,6 +7,8 @@ layout: much faster, and the figures are the same bits every time.
 
 from __future__ import annotations
 
+import math
+
 DPI = 110
 # zlib level 1 instead of Pillow's default 6: paper-eight's four figures written 13-30 % faster
 # (side by side, loaded machine), files 13 % larger
@@ -80,3 +82,26 @@ def slip_lines(ax, t_s, slip_idx) -> None:
                            transform=ax.get_xaxis_transform(), zorder=1),
             autolim=False,
         )
+
+
+_SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
+
+
+def power_of_ten(value: float, _pos=None) -> str:
+    """A log axis' tick label as plain text, 10 with a superscript exponent (10⁻⁵): the
+    mathtext default costs some 10 ms a label to lay out."""
+    if not value > 0:
+        return ""
+    exponent = round(math.log10(value))
+    if abs(value / 10.0**exponent - 1.0) > 1e-9:
+        return f"{value:.3g}"
+    return "10" + str(exponent).translate(_SUPERSCRIPT)
+
+
+def plain_log_ticks(axis) -> None:
+    """Major ticks of a log-scale `axis` (ax.yaxis) labelled by `power_of_ten`, no minor ticks
+    (over many decades: slow and noisy)."""
+    from matplotlib.ticker import FuncFormatter, NullLocator
+
+    axis.set_major_formatter(FuncFormatter(power_of_ten))
+    axis.set_minor_locator(NullLocator())
