@@ -232,7 +232,7 @@ def main() -> None:
         lines.append(f"| {name} | {t * 1e3:,.0f} ms | {N_STEPS / t:,.0f} | "
                      f"**{t / t_warm:,.0f}x** | {rmse:.3e} m | {diff:.1e} "
                      f"({'agrees' if ok else 'DIFFERS'}: rtol {rtol:g}) |")
-    lines += ["", f"`syntrack run paper-square` again (4 figures, 20 001-row CSV): "
+    lines += ["", f"`syntrack run paper-square` again (5 figures, 20 001-row CSV): "
               f"{cli_run_s(3):.2f} s wall.",
               f"Import of syntrack in a new process: {import_s * 1e3:.0f} ms. "
               f"The best batch (transcendentals = auto: poly in the lanes) runs at "

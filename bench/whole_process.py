@@ -4,7 +4,7 @@ Measured one after the other in each round (so a busy machine slows them alike),
 rounds:
   - `import syntrack` in a new interpreter;
   - `syntrack run paper-eight --no-plots --quiet` (files only) and `syntrack run paper-eight
-    --quiet` (its four figures too), each into a fresh folder, the compile cache warm;
+    --quiet` (its five figures too), each into a fresh folder, the compile cache warm;
   - the python-control script of the same loop: a file, run by a new interpreter, that
     imports numpy and python-control only, integrates the closed loop of bench/continuous.py
     (its `figure_eight` and `closed_loop_rhs`, copied into the script by `inspect`, with the
@@ -159,7 +159,7 @@ def whole_process_lines(rounds: int, rtol: float) -> tuple[list[str], bool]:
         f"| numba floor: import numpy+numba, call one cached trivial njit function | "
         f"{best['floor']:.2f} s | |",
         f"| `syntrack run paper-eight --no-plots --quiet` | {best['files']:.2f} s | <= 0.6 s |",
-        f"| `syntrack run paper-eight --quiet` (4 figures) | {best['figures']:.2f} s "
+        f"| `syntrack run paper-eight --quiet` (5 figures) | {best['figures']:.2f} s "
         "| <= 1.5 s |",
         f"| python-control script of the same loop (clean), a file run by a new interpreter, "
         f"writing its CSV | {best['script']:.2f} s | |",

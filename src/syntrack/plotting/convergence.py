@@ -72,7 +72,7 @@ def save_convergence_figure(data: ConvergenceData, path: Path) -> Path:
 
 def convergence_figure(data: ConvergenceData):
     """The Figure of convergence.png."""
-    from matplotlib.ticker import MaxNLocator
+    from matplotlib.ticker import FuncFormatter, MaxNLocator
 
     hist = data.history
     g = np.array([r["generation"] for r in hist], dtype=float)
@@ -115,7 +115,7 @@ def convergence_figure(data: ConvergenceData):
     tail_limits = _limits([*best[tail], *so_far[tail]])
     if tail_limits is not None:
         ax_tail.set_ylim(*tail_limits)  # the median may leave it: the best is what converges
-    ax_tail.set_ylabel("tail (zoom)")
+    ax_tail.set_ylabel("the same, zoomed")
     ax_tail.set_title(f"tail: generations {int(g[half]) if len(g) else 0} on, y-range fitted "
                       "to the best", loc="left", fontsize=9)
     if half < len(g):
@@ -123,6 +123,9 @@ def convergence_figure(data: ConvergenceData):
     ax_tail.xaxis.set_major_locator(MaxNLocator(integer=True))
 
     ax_sigma.semilogy(g, [r["sigma"] for r in hist], ".-", color=ROBOT_COLOR)
+    decimal = FuncFormatter(lambda v, _: f"{v:.2g}")  # 0.4, not 4 x 10^-1 in mathtext
+    ax_sigma.yaxis.set_major_formatter(decimal)
+    ax_sigma.yaxis.set_minor_formatter(decimal)
     ax_sigma.set_ylabel("step size σ")
     ax_sigma.set_xlabel("generation")
     ax_sigma.grid(True, alpha=0.3)

@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 
 DPI = 110
-# zlib level 1 instead of Pillow's default 6: paper-eight's four figures written 13-30 % faster
+# zlib level 1 instead of Pillow's default 6: paper-eight's figures written 13-30 % faster
 # (side by side, loaded machine), files 13 % larger
 PNG = {"dpi": DPI, "pil_kwargs": {"compress_level": 1}}
 LYAPUNOV_FLOOR = 1e-12  # V (and an error) drawn as max(V, floor): exact zeros stay on a log axis
