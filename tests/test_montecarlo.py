@@ -13,6 +13,7 @@ from syntrack import montecarlo as mc
 from syntrack import scenario as sc
 from syntrack.cli import main
 from syntrack.errors import UserError
+from syntrack.plotting import FIGURE_NAMES
 
 SHORT = ["duration_s=24", "metrics.steady_from_s=10"]
 
@@ -331,7 +332,7 @@ def test_cli_writes_study_outputs(syntrack_cmd, cli_env, tmp_path):
     worst_metrics = json.loads((out / "worst" / "metrics.json").read_text())
     assert worst_metrics["steady"]["rmse_position_m"] == runs["steady.rmse_position_m"].max()
     assert (out / "worst" / "timeseries.csv").exists() and (out / "distributions.png").exists()
-    assert len(list((out / "worst").glob("*.png"))) == 4
+    assert len(list((out / "worst").glob("*.png"))) == len(FIGURE_NAMES)
 
 
 def test_errors_of_a_study_name_the_run(tmp_path):

@@ -14,6 +14,7 @@ from syntrack.mujoco_plant import (
     _Reader,
     _Warnings,
 )
+from syntrack.plotting import FIGURE_NAMES
 from syntrack.results import DIVERGENCE_CAUSES
 from syntrack.robot import RobotParams
 
@@ -209,7 +210,7 @@ def test_mujoco_without_limits_or_shaping_is_flagged_not_silent(mujoco):
 def test_mujoco_cli_run_and_compare(tmp_path, capsys, mujoco):
     assert main(["run", "mujoco-square", "--set", "duration_s=10", "--set",
                  "metrics.steady_from_s=5", "--out", str(tmp_path / "run")]) == 0
-    assert len(list((tmp_path / "run").glob("*.png"))) == 4
+    assert len(list((tmp_path / "run").glob("*.png"))) == len(FIGURE_NAMES)
     assert main(["compare", "mujoco-square", "--controllers", "cascade-synergetic,cascade-pi",
                  "--set", "duration_s=10", "--set", "metrics.steady_from_s=5", "--no-plots",
                  "--out", str(tmp_path / "cmp")]) == 0
