@@ -39,6 +39,15 @@ class ConvergenceData:
     tuned_label: str = "tuned"
 
 
+def _decimal(value: float, _pos=None) -> str:
+    """A log axis' tick at 1, 2 or 5 times a power of ten as a decimal (0.2); others unlabelled,
+    so that minor ticks do not crowd."""
+    if not value > 0:
+        return ""
+    mantissa = value / 10.0 ** math.floor(math.log10(value) + 1e-9)
+    return f"{value:.2g}" if min(abs(mantissa - m) for m in (1, 2, 5)) < 1e-6 else ""
+
+
 def _finite(values) -> np.ndarray:
     a = np.asarray(values, dtype=float)
     return a[np.isfinite(a)]
@@ -123,7 +132,7 @@ def convergence_figure(data: ConvergenceData):
     ax_tail.xaxis.set_major_locator(MaxNLocator(integer=True))
 
     ax_sigma.semilogy(g, [r["sigma"] for r in hist], ".-", color=ROBOT_COLOR)
-    decimal = FuncFormatter(lambda v, _: f"{v:.2g}")  # 0.4, not 4 x 10^-1 in mathtext
+    decimal = FuncFormatter(_decimal)  # 0.2, not 2 x 10^-1 in mathtext
     ax_sigma.yaxis.set_major_formatter(decimal)
     ax_sigma.yaxis.set_minor_formatter(decimal)
     ax_sigma.set_ylabel("step size σ")
