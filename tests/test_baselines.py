@@ -261,3 +261,10 @@ def test_compare_reports_recovery_times_some_runs_never_reached_as_not_recovered
     assert math.isnan(b["max_recovery_time_s.mean"]) and b["unrecovered_runs"] == 1
     line_b = next(x for x in compare.markdown(comp, "t").splitlines() if x.startswith("| b "))
     assert line_b.endswith("| not recovered |")
+
+
+def test_comparison_title_says_the_torque_limit_or_none():
+    paper, _ = sc.load("paper-eight")
+    assert compare.title(paper) == "paper-eight, no torque limit"
+    limited, _ = sc.load("paper-eight", ["robot.max_wheel_torque_Nm=10"])
+    assert compare.title(limited) == "paper-eight, wheel-torque limit 10 N m"

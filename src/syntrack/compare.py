@@ -70,6 +70,13 @@ def parse_controllers(text: str | None) -> list[str] | None:
     return names
 
 
+def title(scenario: Scenario) -> str:
+    """The comparison's title: the scenario's name and its wheel-torque limit (or none)."""
+    limit_Nm = scenario.robot.max_wheel_torque_Nm
+    limit = f"wheel-torque limit {limit_Nm:g} N m" if math.isfinite(limit_Nm) else "no torque limit"
+    return f"{scenario.name}, {limit}"
+
+
 def scenario_for(scenario: Scenario, name: str, label: str) -> Scenario:
     """The scenario with controller `name` (common gains and model kept) and its plant: the
     kinematic plant, without torque noise, for `kinematic-ideal`, else the scenario's (dynamic

@@ -224,9 +224,8 @@ def _compare_source(folder: Path) -> Source:
         setup = Setup.of(compare.scenario_for(scenario, name, label), label)
         result = setup.simulate_batch(record=True, seed=run_seed(scenario.seed, 0)).run(0)
         tracks.append(Track.of(name, result.signals, result.slip_times_s))
-    limit = scenario.robot.max_wheel_torque_Nm
-    title = f"{scenario.name}, wheel-torque limit {limit:g} N m"
-    return _source("compare", scenario, tracks, folder / "animation", title=title)
+    return _source("compare", scenario, tracks, folder / "animation",
+                   title=compare.title(scenario))
 
 
 def _montecarlo_source(folder: Path) -> Source:

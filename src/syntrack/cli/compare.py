@@ -64,10 +64,6 @@ def add_parsers(sub) -> None:
     cmp.set_defaults(handler=cmd_compare)
 
 
-def _title(scenario) -> str:
-    return f"{scenario.name}, wheel-torque limit {scenario.robot.max_wheel_torque_Nm:g} N m"
-
-
 def _write_table(folder, scenario, rows: list[dict], markdown: str) -> None:
     """scenario.toml, comparison.csv (one row per controller) and comparison.md."""
     import pandas as pd
@@ -106,7 +102,7 @@ def _compare(args) -> int:
         started = time.perf_counter()
         comparison = compare.run_comparison(scenario, label, names, args.runs, runner)
         elapsed = time.perf_counter() - started
-        title = _title(scenario)
+        title = compare.title(scenario)
         try:
             _write_table(stage.path, scenario, comparison.table(),
                          compare.markdown(comparison, title))
@@ -145,7 +141,7 @@ def cmd_compare_tuned(args, names: list[str] | None) -> int:
         comparison = compare.run_tuned_comparison(scenario, label, names, tune_request(args),
                                                   progress, executor=runner)
         elapsed = time.perf_counter() - started
-        title = _title(scenario)
+        title = compare.title(scenario)
         try:
             _write_table(stage.path, scenario, comparison.table(),
                          compare.tuned_markdown(comparison, title))
