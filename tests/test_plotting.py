@@ -11,7 +11,8 @@ import pytest
 from syntrack.controllers import CascadeSynergetic
 from syntrack.disturbances import Slips, TorqueNoise
 from syntrack.models import DynamicPlant
-from syntrack.plotting import DPI, FIGURE_NAMES, _heading, save_figures
+from syntrack.plotting import DPI, FIGURE_NAMES, save_figures
+from syntrack.plotting.signals import heading as figure_heading
 from syntrack.results import SIGNALS, RunMetrics, RunResult
 from syntrack.simulate import simulate
 from syntrack.trajectories import FigureEight
@@ -103,7 +104,7 @@ def _diverged(result: RunResult, n: int) -> RunResult:
 
 def test_diverged_run_is_labelled_and_plotted(result, tmp_path):
     run = _diverged(result, 1000)
-    heading = _heading(run, "eight", len(run.t_s))
+    heading = figure_heading(run, "eight", len(run.t_s))
     assert heading.startswith("eight")
     assert "DIVERGED at t = 5 s" in heading and "|omega| exceeded 1e4 rad/s" in heading
     paths = save_figures(run, tmp_path)
@@ -116,13 +117,13 @@ def test_run_without_samples_still_plots(tmp_path):
                          divergence_cause="the controller's output became non-finite")
     run = RunResult(signals={k: np.zeros(0) for k in SIGNALS}, metrics=metrics, dt_s=0.005,
                     duration_s=1.0, slip_times_s=np.array([0.5]))
-    assert "no samples" in _heading(run, "", 0)
+    assert "no samples" in figure_heading(run, "", 0)
     paths = save_figures(run, tmp_path)
     assert all(p.read_bytes()[:8] == PNG_SIGNATURE for p in paths)
 
 
 def test_dollar_signs_in_title_are_plain_text(result, tmp_path):
-    assert _heading(result, "cost $a$ run", 10) == r"cost \$a\$ run"
+    assert figure_heading(result, "cost $a$ run", 10) == r"cost \$a\$ run"
     paths = save_figures(result, tmp_path, title="cost $a_{$ run")  # unbalanced mathtext
     assert all(p.read_bytes()[:8] == PNG_SIGNATURE for p in paths)
 

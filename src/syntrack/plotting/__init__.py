@@ -12,9 +12,8 @@ from syntrack.plotting.comparison import save_comparison_figures
 from syntrack.plotting.distributions import DISTRIBUTION_METRICS, save_distribution_figures
 from syntrack.plotting.motion import Wheels, wheel_speeds_rad_s, wheels_of
 from syntrack.plotting.run_figures import FIGURE_NAMES, save_figures
-from syntrack.plotting.signals import heading as _heading
 from syntrack.plotting.style import DPI, LYAPUNOV_FLOOR
 
 __all__ = ["DISTRIBUTION_METRICS", "DPI", "FIGURE_NAMES", "LYAPUNOV_FLOOR", "Wheels",
-           "_heading", "save_comparison_figures", "save_distribution_figures", "save_figures",
+           "save_comparison_figures", "save_distribution_figures", "save_figures",
            "wheel_speeds_rad_s", "wheels_of"]

@@ -54,11 +54,11 @@ class Wheels:
 def wheels_of(scenario) -> Wheels:
     """The plant's `Wheels` of a `syntrack.scenario.Scenario` (the wheel-speed limit: the
     actuator's, or the motor's free speed if lower)."""
-    from syntrack.scenario import _actuator
+    from syntrack.scenario.parts import actuator_of
 
     r = scenario.robot
     return Wheels(r.wheel_radius_m, r.half_track_m,
-                  _actuator(scenario).max_wheel_speed_rad_s, r.max_wheel_torque_Nm)
+                  actuator_of(scenario.actuator).max_wheel_speed_rad_s, r.max_wheel_torque_Nm)
 
 
 def wheel_speeds_rad_s(v_m_s: np.ndarray, omega_rad_s: np.ndarray, wheels: Wheels
