@@ -186,7 +186,7 @@ def _store_block(i0, n, w, rw, rng, state, acc):
         rng[i, STREAM_TORQUE_NOISE, 1] = rw[R_LO * L + j]
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", forceinline=True)
 def _lane_period(x, y, theta, v, omega, gains, c_model, model, limit, noisy, noise, stream,
                  dt_s, ref, poly):
     """One control period and plant step of one lane, in the scalar loop's order: scalars in,
@@ -229,7 +229,7 @@ def _lane_period(x, y, theta, v, omega, gains, c_model, model, limit, noisy, noi
             lyap, tau_r, tau_l, tau_r_cmd, tau_l_cmd, sat_r, sat_l, d1, d2, e_pos)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", forceinline=True)
 def _accumulated(keep, old, t_s, step_s, e_pos, e_theta, tau_r, tau_l, tau_r_cmd, tau_l_cmd,
                  saturated):
     """metrics.accumulate_of on a window's N_ACC values `old` where `keep`, else `old`."""

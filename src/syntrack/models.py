@@ -131,7 +131,7 @@ def dynamic_rates(p, s0, s1, s2, s3, s4, tau_v, tau_omega, d1_N, d2_Nm):
     return dx, dy, dth, dv, dw
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", forceinline=True)
 def _dynamic_rates_of(mcd, r, l_over_r, m_v, m_w, s2, s3, s4, tau_v, tau_omega, d1_N, d2_Nm,
                       poly):
     sin_th, cos_th = sincos(s2, poly)
@@ -152,7 +152,7 @@ def step_dynamic_travel(p, s0, s1, s2, s3, s4, tau_v, tau_omega, d1_N, d2_Nm, dt
                                   tau_omega, d1_N, d2_Nm, dt_s, integrator, False)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", forceinline=True)
 def step_dynamic_travel_of(mcd, r, l_over_r, m_v, m_w, s0, s1, s2, s3, s4, tau_v, tau_omega,
                            d1_N, d2_Nm, dt_s, integrator, poly):
     """step_dynamic_travel on the model_terms; poly: the sines and cosines by
@@ -215,7 +215,7 @@ def step_kinematic(s0, s1, s2, v_m_s, omega_rad_s, dt_s, integrator):
     )
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", forceinline=True)
 def step_compiled_plant(plant_kind, pp, x, y, theta, v, omega, tau_right_Nm, tau_left_Nm, d1_N,
                         d2_Nm, v_cmd_m_s, omega_cmd_rad_s, dt_s, integrator):
     """One step of a compiled plant (the compiled side of the plant seam; plants stepped from

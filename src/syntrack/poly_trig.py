@@ -14,8 +14,10 @@ the rounding of x itself. sin(+-0) = +-0, nan and +-inf give nan.
 (no overflow guard: the loop's positions are bounded by its divergence checks).
 
 `sincos(x, poly)` and `hypot(dx, dy, poly)` pick libm (poly False: bit-identical to
-math.sin, math.cos, math.hypot) or these kernels; poly is a compile-time constant where they
-are inlined (inline="always"), so the unused branch is left out of the machine code.
+math.sin, math.cos, math.hypot) or these kernels; they are inlined into their callers by LLVM
+(forceinline=True: its always-inline pass, cheaper to compile than numba's inline="always",
+which copies and types the body again at each call site), where poly is a constant, so the
+unused branch is left out of the machine code.
 """
 
 from __future__ import annotations
@@ -44,7 +46,7 @@ _C6 = -1.13596475577881948265e-11
 POLY_EXACT_RANGE_RAD = 2.0**20 * math.pi / 2  # where the reduction is exact to 1 ulp
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", forceinline=True)
 def sincos_poly(x):
     """(sin x, cos x) by polynomials, no library call (see the module's error bounds)."""
     fn = (x * _INV_PIO2 + _TO_INT) - _TO_INT
@@ -74,13 +76,13 @@ def sincos_poly(x):
     return sin_sign * (c if odd else s), cos_sign * (s if odd else c)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", forceinline=True)
 def hypot_poly(dx, dy):
     """sqrt(dx^2 + dy^2): math.hypot's value to within 1 ulp, with no library call."""
     return math.sqrt(dx * dx + dy * dy)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", forceinline=True)
 def sincos(x, poly):
     """(sin x, cos x): libm's (poly False) or sincos_poly's (poly True)."""
     if poly:
@@ -88,7 +90,7 @@ def sincos(x, poly):
     return math.sin(x), math.cos(x)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", forceinline=True)
 def hypot(dx, dy, poly):
     """math.hypot (poly False) or hypot_poly (poly True)."""
     if poly:

@@ -101,7 +101,7 @@ def kinematic_law_rates_cs(e_x, e_y, cos_e_theta, sin_e_theta, v_r, omega_r, dv_
     return dv_c, domega_c
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", forceinline=True)
 def outer_loop(x, y, theta, x_r, y_r, theta_r, v_r, omega_r, k_x, k_y, k_theta, poly):
     """The outer loop at one sample: (e_x, e_y, e_theta, cos e_theta, sin e_theta, v_c,
     omega_c, V) by pose_error (12), kinematic_law (19) and lyapunov (17); poly: the sines and
