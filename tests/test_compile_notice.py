@@ -59,7 +59,7 @@ class _Event:
 
 def test_the_watch_says_it_once_at_the_loop_and_counts_nested_compiles_once():
     from syntrack.fdlibm import atan2
-    from syntrack.lanes import simulate_lanes
+    from syntrack.lanes import advance_block
 
     ticks = iter([0.0, 1.0, 10.0, 13.0, 20.0, 21.5])
     stream = io.StringIO()
@@ -68,13 +68,13 @@ def test_the_watch_says_it_once_at_the_loop_and_counts_nested_compiles_once():
     watch.notify(_Event(False, atan2))
     assert stream.getvalue() == ""
     for is_start in (True, True, False, False, True, False):  # a compile inside a compile
-        watch.notify(_Event(is_start, simulate_lanes))
+        watch.notify(_Event(is_start, advance_block))
     assert watch.seconds == 1.0 + 3.0 + 1.5
     assert stream.getvalue().count(NOTICE) == 1
     quiet_stream = io.StringIO()
     quiet = CompileWatch("run", quiet=True, stream=quiet_stream, clock=lambda: 0.0)
-    quiet.notify(_Event(True, simulate_lanes))
-    quiet.notify(_Event(False, simulate_lanes))
+    quiet.notify(_Event(True, advance_block))
+    quiet.notify(_Event(False, advance_block))
     assert quiet_stream.getvalue() == ""
 
 

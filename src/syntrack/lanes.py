@@ -3,13 +3,13 @@
 The paper's loop (dynamic plant, RK4, the cascade-synergetic controller with analytic
 v_c', omega_c' and no shaping, the true state seen, no delay, the torque limit alone; torque
 noise and slips as configured) for a batch, with the block's state in structure-of-arrays
-layout: one flat work array of rows of LANES doubles (W_* rows), so that the inner loop over
-the block's lanes is straight-line arithmetic on contiguous rows, which LLVM packs into
-ymm/zmm registers. The laws are the scalar kernels the scalar loop runs
-(kinematic.outer_loop, kinematic_law_rates_cs, synergetic_accelerations,
-models.inverse_dynamics_of, models.step_dynamic_travel_of, metrics.accumulate_of,
-pcg64.pcg64_step), inlined into the lane loop; what is per robot and branchy (a slip's
-recovery, a divergence, the log) is done lane by lane after it.
+layout (lane_block.py): one flat work array of rows of LANES doubles, so that the inner loop
+over the block's lanes is straight-line arithmetic on contiguous rows, which LLVM packs into
+ymm/zmm registers; the blocks run on numba's number of threads. The laws are the scalar
+kernels the scalar loop runs (kinematic.outer_loop, kinematic_law_rates_cs,
+synergetic_accelerations, models.inverse_dynamics_of, models.step_dynamic_travel_of,
+metrics.accumulate_of, pcg64.pcg64_step), inlined into the lane loop; what is per robot and
+branchy (a slip's recovery, a divergence, the log) is done lane by lane after it.
 
 Transcendentals: "libm" calls math.sin/cos/hypot per lane, in the scalar loop's order, so a
 robot's results are bit for bit the scalar loop's (tests/test_lanes.py); "poly" uses
@@ -24,20 +24,15 @@ its metrics, until the block ends.
 from __future__ import annotations
 
 import math
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
-from numba import njit, prange
+from numba import get_num_threads, njit
 
 from syntrack.actuators import clip_torque
 from syntrack.controllers.kinematic import kinematic_law_rates_cs, outer_loop
 from syntrack.controllers.layout import (
     C_DERIVATIVE,
-    C_G0,
-    C_G1,
-    C_K_THETA,
-    C_K_X,
-    C_K_Y,
-    C_MODEL,
     C_SHAPE,
     CTRL_CASCADE_SYNERGETIC,
     DERIVATIVE_ANALYTIC,
@@ -45,22 +40,57 @@ from syntrack.controllers.layout import (
 from syntrack.controllers.shaping import SH_ENABLED
 from syntrack.controllers.synergetic import synergetic_accelerations
 from syntrack.disturbances import (
-    D_ENABLED,
-    D_FORCE_MEAN,
-    D_HALF_WIDTH,
-    D_TORQUE_MEAN,
     uniform_around,
+)
+from syntrack.lane_block import (
+    LANES,
+    N_W,
+    R_HI,
+    R_INC_HI,
+    R_INC_LO,
+    R_LO,
+    W_ACC,
+    W_C_M_V,
+    W_C_M_W,
+    W_C_MCD,
+    W_C_R,
+    W_C_R_OVER_L,
+    W_E_POS,
+    W_FORCE_MEAN,
+    W_HALF_WIDTH,
+    W_K_THETA,
+    W_K_X,
+    W_K_Y,
+    W_L_OVER_R,
+    W_LIMIT,
+    W_LOG,
+    W_M_V,
+    W_M_W,
+    W_MCD,
+    W_NOISE_ON,
+    W_OK,
+    W_OMEGA,
+    W_R,
+    W_RUNNING,
+    W_T_OMEGA,
+    W_T_V,
+    W_THETA,
+    W_TORQUE_MEAN,
+    W_V,
+    W_X,
+    W_Y,
+    load_block,
+    store_block,
 )
 from syntrack.metrics import N_ACC, accumulate_of
 from syntrack.models import (
     INTEGRATOR_RK4,
     PLANT_DYNAMIC,
     inverse_dynamics_of,
-    model_terms,
     step_dynamic_travel_of,
     wheel_torques,
 )
-from syntrack.pcg64 import STREAM_TORQUE_NOISE, pcg64_step, uint64_to_unit
+from syntrack.pcg64 import pcg64_step, uint64_to_unit
 from syntrack.poly_trig import hypot
 from syntrack.results import (
     LOG_D1,
@@ -90,28 +120,9 @@ from syntrack.results import (
     LOG_Y_EST,
     N_LOG,
 )
-from syntrack.robot import P_HALF_TRACK, P_MAX_WHEEL_TORQUE
-from syntrack.simulate import CAUSE_NON_FINITE_CONTROL, CAUSE_NONE, RUNNING, _divergence_cause
+from syntrack.simulate import CAUSE_NON_FINITE_CONTROL, CAUSE_NONE, _divergence_cause
 
-# robots per block, the stride of the work array's rows; the lane loop runs over the block's
-# robots (fewer in the last block), a trip count LLVM does not know, so that it vectorises
-# with a run-time alias check (a known count under 16 would forbid that check, and with it
-# the vectorisation: measured in the machine code)
-LANES = 32
 TRANSCENDENTALS = ("libm", "poly")
-
-# Rows of a block's work array (each LANES doubles): state, parameters, per-step results.
-(W_X, W_Y, W_THETA, W_V, W_OMEGA,
- W_K_X, W_K_Y, W_K_THETA, W_T_V, W_T_OMEGA,
- W_MCD, W_R, W_L_OVER_R, W_M_V, W_M_W,  # the plant's model terms
- W_C_MCD, W_C_R, W_C_R_OVER_L, W_C_M_V, W_C_M_W,  # the controller's model
- W_LIMIT, W_NOISE_ON, W_FORCE_MEAN, W_TORQUE_MEAN, W_HALF_WIDTH,
- W_RUNNING, W_OK, W_CODE, W_E_POS) = range(29)
-W_ACC = 29  # 2 windows x N_ACC rows
-W_LOG = W_ACC + 2 * N_ACC  # N_LOG rows, written when the log is kept
-N_W = W_LOG + N_LOG
-# rows of a block's PCG64 torque-noise streams (uint64)
-R_HI, R_LO, R_INC_HI, R_INC_LO = range(4)
 
 
 def covered_robots(plant_kind: int, ctrl_kind: int, integrator: int, cp: np.ndarray,
@@ -131,59 +142,6 @@ def covers(plant_kind: int, ctrl_kind: int, integrator: int, cp: np.ndarray,
     none uses a stage: uses_stages, any of simulate.robot_stages)."""
     return not uses_stages and bool(covered_robots(
         plant_kind, ctrl_kind, integrator, cp, np.zeros(cp.shape[0], dtype=bool)).all())
-
-
-@njit(cache=True, error_model="numpy")
-def _load_block(i0, n, pp, cp, dp, rng, state, acc, cause, w, rw):
-    """Fill the work arrays of the block of robots i0 .. min(n, i0 + LANES) - 1."""
-    L = LANES
-    for j in range(min(L, n - i0)):
-        i = i0 + j
-        w[W_X * L + j] = state[i, 0]
-        w[W_Y * L + j] = state[i, 1]
-        w[W_THETA * L + j] = state[i, 2]
-        w[W_V * L + j] = state[i, 3]
-        w[W_OMEGA * L + j] = state[i, 4]
-        w[W_K_X * L + j] = cp[i, C_K_X]
-        w[W_K_Y * L + j] = cp[i, C_K_Y]
-        w[W_K_THETA * L + j] = cp[i, C_K_THETA]
-        w[W_T_V * L + j] = cp[i, C_G0]
-        w[W_T_OMEGA * L + j] = cp[i, C_G1]
-        mcd, r, l_over_r, m_v, m_w = model_terms(pp[i])
-        w[W_MCD * L + j], w[W_R * L + j], w[W_L_OVER_R * L + j] = mcd, r, l_over_r
-        w[W_M_V * L + j], w[W_M_W * L + j] = m_v, m_w
-        model = cp[i, C_MODEL:C_SHAPE]
-        mcd, r, l_over_r, m_v, m_w = model_terms(model)
-        w[W_C_MCD * L + j], w[W_C_R * L + j] = mcd, r
-        w[W_C_R_OVER_L * L + j] = r / model[P_HALF_TRACK]
-        w[W_C_M_V * L + j], w[W_C_M_W * L + j] = m_v, m_w
-        w[W_LIMIT * L + j] = pp[i, P_MAX_WHEEL_TORQUE]
-        w[W_NOISE_ON * L + j] = 1.0 if dp[i, D_ENABLED] != 0.0 else 0.0
-        w[W_FORCE_MEAN * L + j] = dp[i, D_FORCE_MEAN]
-        w[W_TORQUE_MEAN * L + j] = dp[i, D_TORQUE_MEAN]
-        w[W_HALF_WIDTH * L + j] = dp[i, D_HALF_WIDTH]
-        w[W_RUNNING * L + j] = 1.0 if cause[i] == RUNNING else 0.0
-        for a in range(2 * N_ACC):
-            w[(W_ACC + a) * L + j] = acc[i, a // N_ACC, a % N_ACC]
-        st = rng[i, STREAM_TORQUE_NOISE]
-        rw[R_HI * L + j], rw[R_LO * L + j] = st[0], st[1]
-        rw[R_INC_HI * L + j], rw[R_INC_LO * L + j] = st[2], st[3]
-
-
-@njit(cache=True, error_model="numpy")
-def _store_block(i0, n, w, rw, rng, state, acc):
-    L = LANES
-    for j in range(min(L, n - i0)):
-        i = i0 + j
-        state[i, 0] = w[W_X * L + j]
-        state[i, 1] = w[W_Y * L + j]
-        state[i, 2] = w[W_THETA * L + j]
-        state[i, 3] = w[W_V * L + j]
-        state[i, 4] = w[W_OMEGA * L + j]
-        for a in range(2 * N_ACC):
-            acc[i, a // N_ACC, a % N_ACC] = w[(W_ACC + a) * L + j]
-        rng[i, STREAM_TORQUE_NOISE, 0] = rw[R_HI * L + j]
-        rng[i, STREAM_TORQUE_NOISE, 1] = rw[R_LO * L + j]
 
 
 @njit(cache=True, error_model="numpy", forceinline=True)
@@ -245,10 +203,11 @@ def _accumulated(keep, old, t_s, step_s, e_pos, e_theta, tau_r, tau_l, tau_r_cmd
 
 
 @njit(cache=True, error_model="numpy")
-def _lanes_period(w, rw, nl, t_s, dt_s, draw, steady, step_s, ref_k, poly_flag, log):
+def _lanes_period(w, rw, nl, t_s, dt_s, draw, steady, step_s, ref_k, poly_flag):
     """One control period and plant step of the block's nl lanes: the SIMD loop, a function of
-    its own so that nothing but it is in the loop LLVM vectorises. poly_flag, log: None or
-    not, compile-time (see _advance_block)."""
+    its own so that nothing but it is in the loop LLVM vectorises. poly_flag: None or not,
+    compile-time (see advance_block). The log rows are written whether recorded or not: a
+    store a row, cheaper than a second specialisation of the loop to compile."""
     L = LANES
     poly = poly_flag is not None
     for j in range(nl):  # the SIMD loop
@@ -289,32 +248,32 @@ def _lanes_period(w, rw, nl, t_s, dt_s, draw, steady, step_s, ref_k, poly_flag, 
          w[st + 6 * L], w[st + 7 * L], w[st + 8 * L], w[st + 9 * L],
          w[st + 10 * L]) = _accumulated(live & steady, old, t_s, step_s, e_pos, e_theta, tau_r,
                                         tau_l, tau_r_cmd, tau_l_cmd, saturated)
-        if log is not None:
-            w[(W_LOG + LOG_X) * L + j] = x
-            w[(W_LOG + LOG_Y) * L + j] = y
-            w[(W_LOG + LOG_THETA) * L + j] = theta
-            w[(W_LOG + LOG_V) * L + j] = v
-            w[(W_LOG + LOG_OMEGA) * L + j] = omega
-            w[(W_LOG + LOG_EX) * L + j] = e_x
-            w[(W_LOG + LOG_EY) * L + j] = e_y
-            w[(W_LOG + LOG_ETHETA) * L + j] = e_theta
-            w[(W_LOG + LOG_VC) * L + j] = v_c
-            w[(W_LOG + LOG_OMEGAC) * L + j] = omega_c
-            w[(W_LOG + LOG_TAU_R) * L + j] = tau_r
-            w[(W_LOG + LOG_TAU_L) * L + j] = tau_l
-            w[(W_LOG + LOG_TAU_R_CMD) * L + j] = tau_r_cmd
-            w[(W_LOG + LOG_TAU_L_CMD) * L + j] = tau_l_cmd
-            w[(W_LOG + LOG_D1) * L + j] = d1
-            w[(W_LOG + LOG_D2) * L + j] = d2
-            w[(W_LOG + LOG_V_LYAP) * L + j] = lyap
-            w[(W_LOG + LOG_E_POS) * L + j] = e_pos
-            w[(W_LOG + LOG_VOLT_R) * L + j] = 0.0
-            w[(W_LOG + LOG_VOLT_L) * L + j] = 0.0
-            w[(W_LOG + LOG_SAT_R) * L + j] = sat_r
-            w[(W_LOG + LOG_SAT_L) * L + j] = sat_l
-            w[(W_LOG + LOG_X_EST) * L + j] = x
-            w[(W_LOG + LOG_Y_EST) * L + j] = y
-            w[(W_LOG + LOG_THETA_EST) * L + j] = theta
+        # the step's log row (see the docstring)
+        w[(W_LOG + LOG_X) * L + j] = x
+        w[(W_LOG + LOG_Y) * L + j] = y
+        w[(W_LOG + LOG_THETA) * L + j] = theta
+        w[(W_LOG + LOG_V) * L + j] = v
+        w[(W_LOG + LOG_OMEGA) * L + j] = omega
+        w[(W_LOG + LOG_EX) * L + j] = e_x
+        w[(W_LOG + LOG_EY) * L + j] = e_y
+        w[(W_LOG + LOG_ETHETA) * L + j] = e_theta
+        w[(W_LOG + LOG_VC) * L + j] = v_c
+        w[(W_LOG + LOG_OMEGAC) * L + j] = omega_c
+        w[(W_LOG + LOG_TAU_R) * L + j] = tau_r
+        w[(W_LOG + LOG_TAU_L) * L + j] = tau_l
+        w[(W_LOG + LOG_TAU_R_CMD) * L + j] = tau_r_cmd
+        w[(W_LOG + LOG_TAU_L_CMD) * L + j] = tau_l_cmd
+        w[(W_LOG + LOG_D1) * L + j] = d1
+        w[(W_LOG + LOG_D2) * L + j] = d2
+        w[(W_LOG + LOG_V_LYAP) * L + j] = lyap
+        w[(W_LOG + LOG_E_POS) * L + j] = e_pos
+        w[(W_LOG + LOG_VOLT_R) * L + j] = 0.0
+        w[(W_LOG + LOG_VOLT_L) * L + j] = 0.0
+        w[(W_LOG + LOG_SAT_R) * L + j] = sat_r
+        w[(W_LOG + LOG_SAT_L) * L + j] = sat_l
+        w[(W_LOG + LOG_X_EST) * L + j] = x
+        w[(W_LOG + LOG_Y_EST) * L + j] = y
+        w[(W_LOG + LOG_THETA_EST) * L + j] = theta
         w[W_OK * L + j] = 1.0 if ok else 0.0
         w[W_E_POS * L + j] = e_pos
         w[W_X * L + j] = nx
@@ -326,18 +285,20 @@ def _lanes_period(w, rw, nl, t_s, dt_s, draw, steady, step_s, ref_k, poly_flag, 
         rw[R_LO * L + j] = new_lo
 
 
-@njit(cache=True, error_model="numpy")
-def _advance_block(i0, n, ref, k_first, pp, cp, dp, rng, state, counters, slip_steps,
-                   slip_dx_m, slip_dy_m, dt_s, n_steps, steady_step, recovery_threshold_m,
-                   log, acc, recovery_s, n_valid, cause, diverged_at_s, poly_flag):
+@njit(cache=True, nogil=True, error_model="numpy")
+def advance_block(i0, n, ref, k_first, pp, cp, dp, rng, state, counters, slip_steps,
+                  slip_dx_m, slip_dy_m, dt_s, n_steps, steady_step, recovery_threshold_m,
+                  record, log, acc, recovery_s, n_valid, cause, diverged_at_s, poly_flag):
     """Advance the block of robots i0 .. i0 + LANES - 1 over the window (the contract of
-    simulate.simulate_one for each of them). poly_flag: None (libm) or True (poly); log:
-    None when not recorded (both compile-time: separate specialisations)."""
+    simulate.simulate_one for each of them). poly_flag: None (libm) or True (poly), a
+    compile-time choice (separate specialisations); record: whether log (n, n_steps + 1,
+    N_LOG) gets the steps' rows, a run-time one (so that a recorded run and a batch of
+    metrics share one machine code)."""
     L = LANES
     nl = min(L, n - i0)  # the block's robots
     w = np.zeros(N_W * L)
     rw = np.zeros(4 * L, dtype=np.uint64)
-    _load_block(i0, n, pp, cp, dp, rng, state, acc, cause, w, rw)
+    load_block(i0, n, pp, cp, dp, rng, state, acc, cause, w, rw)
     next_slip = counters[i0, 0]  # the same for every robot of a batch (shared slip steps)
     pending = np.full(L, -1, dtype=np.int64)
     for j in range(nl):
@@ -361,8 +322,7 @@ def _advance_block(i0, n, ref, k_first, pp, cp, dp, rng, state, counters, slip_s
         step_s = 0.0 if last else dt_s
         ref_k = (ref[row, 0], ref[row, 1], ref[row, 2], ref[row, 3], ref[row, 4], ref[row, 5],
                  ref[row, 6])
-        _lanes_period(w, rw, nl, k * dt_s, dt_s, not last, steady, step_s, ref_k, poly_flag,
-                      log)
+        _lanes_period(w, rw, nl, k * dt_s, dt_s, not last, steady, step_s, ref_k, poly_flag)
         for j in range(nl):  # lane by lane: the outcome of the step
             if w[W_RUNNING * L + j] == 0.0:
                 continue
@@ -373,7 +333,7 @@ def _advance_block(i0, n, ref, k_first, pp, cp, dp, rng, state, counters, slip_s
                 w[W_RUNNING * L + j] = 0.0
                 n_running -= 1
                 continue
-            if log is not None:
+            if record:
                 for s in range(N_LOG):
                     log[i, k, s] = w[(W_LOG + s) * L + j]
             p = pending[j]
@@ -392,27 +352,31 @@ def _advance_block(i0, n, ref, k_first, pp, cp, dp, rng, state, counters, slip_s
                 w[W_RUNNING * L + j] = 0.0
                 n_running -= 1
         k += 1
-    _store_block(i0, n, w, rw, rng, state, acc)
+    store_block(i0, n, w, rw, rng, state, acc)
     for j in range(nl):
         counters[i0 + j, 0] = next_slip
         counters[i0 + j, 1] = pending[j]
 
 
-@njit(cache=True, parallel=True, error_model="numpy")
-def simulate_lanes(ref, k_first, params, memory, settings, outcome, poly_flag, log):
-    """simulate.simulate_packed's contract, in blocks of LANES robots (blocks in parallel):
-    one window for the batches `covers` accepts. log: outcome.log, or None when not recorded."""
-    pp, cp, dp = params.pp, params.cp, params.dp
-    rng, state, counters = memory.rng, memory.state, memory.counters
-    acc, recovery_s = outcome.acc, outcome.recovery_s
-    n_valid, cause, diverged_at_s = outcome.n_valid, outcome.cause, outcome.diverged_at_s
-    slip_steps, slip_dx_m, slip_dy_m = settings.slip_steps, settings.slip_dx_m, settings.slip_dy_m
-    dt_s, n_steps = settings.dt_s, settings.n_steps
-    steady_step, recovery_threshold_m = settings.steady_step, settings.recovery_threshold_m
-    n = state.shape[0]
-    n_blocks = (n + LANES - 1) // LANES
-    for b in prange(n_blocks):
-        _advance_block(b * LANES, n, ref, k_first, pp, cp, dp, rng, state, counters,
-                       slip_steps, slip_dx_m, slip_dy_m, dt_s, n_steps, steady_step,
-                       recovery_threshold_m, log, acc, recovery_s, n_valid, cause,
-                       diverged_at_s, poly_flag)
+def simulate_lanes(ref, k_first, params, memory, settings, outcome, poly_flag) -> None:
+    """simulate.simulate_packed's contract, in blocks of LANES robots: one window for the
+    batches `covers` accepts, each block advance_block's call, the blocks on
+    numba.get_num_threads() threads (advance_block runs without the GIL). Threads of Python,
+    not a numba prange: a parallel loop would be compiled again, with the lane loop in it,
+    for some seconds of a cold start."""
+    n = memory.state.shape[0]
+    rest = (n, ref, k_first, params.pp, params.cp, params.dp, memory.rng, memory.state,
+            memory.counters, settings.slip_steps, settings.slip_dx_m, settings.slip_dy_m,
+            settings.dt_s, settings.n_steps, settings.steady_step,
+            settings.recovery_threshold_m, settings.record, outcome.log, outcome.acc,
+            outcome.recovery_s, outcome.n_valid, outcome.cause, outcome.diverged_at_s,
+            poly_flag)
+    firsts = range(0, n, LANES)
+    threads = min(len(firsts), get_num_threads())
+    if threads <= 1:
+        for i0 in firsts:
+            advance_block(i0, *rest)
+        return
+    with ThreadPoolExecutor(threads) as pool:
+        for _ in pool.map(lambda i0: advance_block(i0, *rest), firsts):
+            pass

@@ -701,7 +701,7 @@ def _simulate_windows(reference, plant_kind, ctrl_kind, params, rng, s_init, set
         theta_r = float(ref[-1, REF_THETA])
         if in_lanes:
             lanes.simulate_lanes(ref, np.int64(first), params, memory, settings, outcome,
-                                 poly_flag, outcome.log if record else None)
+                                 poly_flag)
         else:
             simulate_packed(ref, np.int64(first), plant_kind, ctrl_kind, params, memory,
                             settings, outcome, stages)
