@@ -11,6 +11,7 @@ import sys
 from syntrack.cli.compiling import (
     COMPILE_ESTIMATE_S,
     NOTICE,
+    SIDE_COMPILE,
     SIMULATOR_LOOPS,
     CompileWatch,
     estimate_s,
@@ -94,3 +95,45 @@ def test_each_simulator_loop_named_is_a_numba_dispatcher():
     for name in SIMULATOR_LOOPS:
         module, function = name.rsplit(".", 1)
         assert isinstance(getattr(importlib.import_module(module), function), Dispatcher), name
+
+
+def test_the_side_compile_starts_at_the_loop_and_is_waited_for(tmp_path):
+    from syntrack.fdlibm import atan2
+    from syntrack.lanes import advance_block
+
+    marker = tmp_path / "side"
+    beside = (sys.executable, "-c", "import pathlib, time; time.sleep(0.5); "
+              f"pathlib.Path({str(marker)!r}).write_text('done')")
+    watch = CompileWatch("run", quiet=True, stream=io.StringIO(), beside=beside)
+    watch.notify(_Event(True, atan2))
+    watch.notify(_Event(False, atan2))
+    assert watch.side is None  # a kernel before the loop starts nothing
+    watch.notify(_Event(True, advance_block))
+    watch.notify(_Event(False, advance_block))
+    assert watch.side is not None
+    watch.wait_beside()
+    assert watch.side.returncode == 0 and marker.read_text() == "done"
+
+
+def test_the_side_compile_leaves_what_the_writers_of_run_and_montecarlo_call_cached(tmp_path):
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "numba")}
+    subprocess.run(SIDE_COMPILE, env=env, check=True)
+    probe = """
+import numpy as np
+from numba.core import event
+from syntrack.csv_text import TextColumn, float_columns_csv, table_csv_bytes
+compiled = []
+class Seen(event.Listener):
+    def on_start(self, ev):
+        compiled.append(ev.data["dispatcher"].py_func.__qualname__)
+    def on_end(self, ev):
+        pass
+with event.install_listener("numba:compile", Seen()):
+    float_columns_csv({f"c{i}": np.linspace(0.0, 1.0, 3000) for i in range(33)})
+    table_csv_bytes([np.arange(5.0), np.arange(5), np.arange(5) > 2,
+                     TextColumn(np.zeros(5, dtype=np.int64), ("diverged, speed",))])
+print(compiled)
+"""
+    done = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True,
+                          text=True, check=True)
+    assert done.stdout.strip() == "[]"  # nothing left to compile

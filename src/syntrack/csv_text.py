@@ -134,3 +134,13 @@ def table_csv_bytes(columns: list) -> bytes:
                       np.frombuffer(b"".join(cells), dtype=np.uint8), starts.astype(np.int64),
                       0, n, len(kinds) == 1, out)
     return out[:used].tobytes()
+
+
+def compile_writers() -> None:
+    """Call each compiled writer once, on a one-row table, so that numba compiles it into its
+    disk cache (or finds it there): what a second process runs while `syntrack run` compiles
+    the simulator (cli/compiling.py). Every table gives the writers these argument types."""
+    for _ in float_columns_csv_bytes({"a": np.zeros(1), "b": np.full(1, np.nan)}):
+        pass
+    table_csv_bytes([np.zeros(1), np.zeros(1, dtype=np.int64),
+                     TextColumn(np.zeros(1, dtype=np.int64), ("a",))])

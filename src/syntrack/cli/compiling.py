@@ -10,12 +10,19 @@ took on this machine, remembered beside the cache folders (COMPILE_SECONDS_FILE)
 COMPILE_ESTIMATE_S before any. Smaller kernels compiled before them (a second or so, some
 while the input is still being checked) are timed but not announced: a refused input still
 gets its one line alone.
+
+With `beside` (what `syntrack run` gives: SIDE_COMPILE), the same moment starts a second
+process that compiles the CSV writers (csv_text.compile_writers, seconds of their own) on
+another core into the same disk cache while this one compiles the loop; `CompileWatch.
+wait_beside` waits for it before the first write, which then loads them from the cache. If
+it fails, the write compiles them itself: the bytes are the same either way.
 """
 
 from __future__ import annotations
 
 import json
 import os
+import subprocess
 import sys
 import time
 from contextlib import contextmanager
@@ -28,25 +35,51 @@ COMPILE_SECONDS_FILE = "compile-seconds.json"  # {command: seconds}, in $NUMBA_C
 # (tests/test_compile_notice.py checks that each names a numba dispatcher)
 SIMULATOR_LOOPS = frozenset({"syntrack.lanes.advance_block", "syntrack.simulate.simulate_packed"})
 NOTICE = "compiling the simulator for this machine, once: about"  # the line, before its N s
+SIDE_COMPILE = (sys.executable, "-c",
+                "from syntrack.csv_text import compile_writers; compile_writers()")
+SIDE_TIMEOUT_S = 300.0  # a side compile still running after this is stopped (then: see above)
 
 
 class CompileWatch:
     """numba's compiles while it is installed: `seconds` spent compiling (nested compiles
-    counted once), and the notice printed at the first of SIMULATOR_LOOPS (`announced`)."""
+    counted once, and the wait for the side compile), the notice printed at the first of
+    SIMULATOR_LOOPS (`announced`), and there the process `beside` (argv) started."""
 
-    def __init__(self, command: str, quiet: bool, stream, clock=time.perf_counter):
+    def __init__(self, command: str, quiet: bool, stream, clock=time.perf_counter,
+                 beside: tuple[str, ...] | None = None):
         self.command, self.quiet, self.stream, self.clock = command, quiet, stream, clock
         self.seconds, self.announced = 0.0, False
         self._depth, self._started = 0, 0.0
+        self.beside, self.side = beside, None  # side: the process beside, once started
 
     def on_start(self, event) -> None:
         if self._depth == 0:
-            if not (self.announced or self.quiet) and _name(event) in SIMULATOR_LOOPS:
+            loop = _name(event) in SIMULATOR_LOOPS
+            if loop and self.beside is not None and self.side is None:
+                self.side = _start(self.beside)
+            if not (self.announced or self.quiet) and loop:
                 print(f"syntrack {self.command}: {NOTICE} {estimate_s(self.command):.0f} s",
                       file=self.stream, flush=True)
                 self.announced = True
             self._started = self.clock()
         self._depth += 1
+
+    def wait_beside(self) -> None:
+        """Wait for the side compile, if one was started (its seconds count as compiling)."""
+        if self.side is None or self.side.poll() is not None:
+            return
+        started = self.clock()
+        try:
+            self.side.wait(timeout=SIDE_TIMEOUT_S)
+        except subprocess.TimeoutExpired:
+            self.stop_beside()
+        self.seconds += self.clock() - started
+
+    def stop_beside(self) -> None:
+        """Stop the side compile if it still runs (this command ends without waiting)."""
+        if self.side is not None and self.side.poll() is None:
+            self.side.kill()
+            self.side.wait()
 
     def on_end(self, event) -> None:
         self._depth -= 1
@@ -55,6 +88,14 @@ class CompileWatch:
 
     def notify(self, event) -> None:  # what numba.core.event.broadcast calls
         (self.on_start if event.is_start else self.on_end)(event)
+
+
+def _start(argv: tuple[str, ...]) -> subprocess.Popen | None:
+    try:
+        return subprocess.Popen(argv, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                                stderr=subprocess.DEVNULL)
+    except OSError:  # no second process: the writers compile in this one
+        return None
 
 
 def _name(event) -> str:
@@ -98,16 +139,20 @@ def remember_s(command: str, seconds: float) -> None:
 
 
 @contextmanager
-def compile_notice(command: str, quiet: bool, stream=None):
-    """Inside: numba's compiles announced (see the module) and timed; yields the CompileWatch.
-    The time of a compile that happened is remembered for the next estimate."""
+def compile_notice(command: str, quiet: bool, stream=None,
+                   beside: tuple[str, ...] | None = None):
+    """Inside: numba's compiles announced (see the module) and timed, `beside` started at the
+    loop's compile; yields the CompileWatch. The time of a compile that happened is remembered
+    for the next estimate."""
     from numba.core import event
 
     event.Listener.register(CompileWatch)  # a virtual subclass: numba is imported only here
-    watch = CompileWatch(command, quiet, sys.stderr if stream is None else stream)
+    watch = CompileWatch(command, quiet, sys.stderr if stream is None else stream,
+                         beside=beside)
     with event.install_listener("numba:compile", watch):
         try:
             yield watch
         finally:
+            watch.stop_beside()
             if watch.seconds > 0:
                 remember_s(command, watch.seconds)

@@ -19,7 +19,7 @@ from syntrack.cli.common import (
     invoked,
     load_scenario,
 )
-from syntrack.cli.compiling import compile_notice
+from syntrack.cli.compiling import SIDE_COMPILE, compile_notice
 from syntrack.outputs import StagedFolder
 
 
@@ -72,7 +72,8 @@ def collector_paused():
 
 
 def cmd_run(args) -> int:
-    with collector_paused() as resume_collector, compile_notice("run", args.quiet) as compiled:
+    with (collector_paused() as resume_collector,
+          compile_notice("run", args.quiet, beside=SIDE_COMPILE) as compiled):
         return _run(args, resume_collector, compiled)
 
 
@@ -95,6 +96,7 @@ def _run(args, resume_collector, compiled) -> int:
         result = setup.simulate()
         compile_s = compiled.seconds - compiled_before_s  # a cold cache's: not the simulation's
         elapsed = time.perf_counter() - started - compile_s
+        compiled.wait_beside()  # the CSV writers, compiled beside the loop on a cold cache
         try:
             write_run(result, scenario, stage.path, plots=not args.no_plots)
             if movie_format is not None:
