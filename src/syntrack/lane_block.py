@@ -1,12 +1,12 @@
 """A block of the SIMD lane loop's robots (lanes.py) in structure-of-arrays layout: one flat
 work array of rows of LANES doubles (W_* rows: state, parameters, per-step results) and one of
 the PCG64 torque-noise streams (R_* rows, uint64), filled from the batch's per-robot arrays
-before the block's window and written back after it.
+before the window (load_blocks) and written back after it (store_blocks).
 """
 
 from __future__ import annotations
 
-from numba import njit
+import numpy as np
 
 from syntrack.controllers.layout import C_G0, C_G1, C_K_THETA, C_K_X, C_K_Y, C_MODEL, C_SHAPE
 from syntrack.disturbances import (
@@ -16,10 +16,17 @@ from syntrack.disturbances import (
     D_TORQUE_MEAN,
 )
 from syntrack.metrics import N_ACC
-from syntrack.models import model_terms
 from syntrack.pcg64 import STREAM_TORQUE_NOISE
 from syntrack.results import N_LOG
-from syntrack.robot import P_HALF_TRACK, P_MAX_WHEEL_TORQUE
+from syntrack.robot import (
+    P_ANGULAR_INERTIA,
+    P_CHASSIS_MASS,
+    P_COM_OFFSET,
+    P_HALF_TRACK,
+    P_LINEAR_INERTIA,
+    P_MAX_WHEEL_TORQUE,
+    P_WHEEL_RADIUS,
+)
 from syntrack.simulate import RUNNING
 
 # robots per block, the stride of the work array's rows; the lane loop runs over the block's
@@ -42,56 +49,57 @@ N_W = W_LOG + N_LOG
 R_HI, R_LO, R_INC_HI, R_INC_LO = range(4)
 
 
+def load_blocks(pp: np.ndarray, cp: np.ndarray, dp: np.ndarray, rng: np.ndarray,
+                state: np.ndarray, acc: np.ndarray, cause: np.ndarray) -> tuple[np.ndarray,
+                                                                               np.ndarray]:
+    """The work arrays of the batch's blocks of LANES robots (the last padded with zeros):
+    w (n_blocks, N_W * LANES) float64 and rw (n_blocks, 4 * LANES) uint64, each block's rows
+    contiguous. Arguments: the batch's per-robot arrays (simulate.RunMemory, LoopParams,
+    results.RunOutcome), leading axis N. Done by numpy, not compiled: the same values (the
+    model terms are models.model_terms' single products and quotients) without the compile."""
+    n = state.shape[0]
+    blocks = -(-n // LANES)
+    w = np.zeros((N_W, blocks * LANES))
+    rw = np.zeros((4, blocks * LANES), dtype=np.uint64)
+    for row, column in ((W_X, 0), (W_Y, 1), (W_THETA, 2), (W_V, 3), (W_OMEGA, 4)):
+        w[row, :n] = state[:, column]
+    for row, column in ((W_K_X, C_K_X), (W_K_Y, C_K_Y), (W_K_THETA, C_K_THETA), (W_T_V, C_G0),
+                        (W_T_OMEGA, C_G1)):
+        w[row, :n] = cp[:, column]
+    model = cp[:, C_MODEL:C_SHAPE]  # the controller's, in RobotParams.pack's layout
+    for rows, p in (((W_MCD, W_R, W_M_V, W_M_W), pp), ((W_C_MCD, W_C_R, W_C_M_V, W_C_M_W),
+                                                      model)):
+        w[rows[0], :n] = p[:, P_CHASSIS_MASS] * p[:, P_COM_OFFSET]
+        w[rows[1], :n] = p[:, P_WHEEL_RADIUS]
+        w[rows[2], :n] = p[:, P_LINEAR_INERTIA]
+        w[rows[3], :n] = p[:, P_ANGULAR_INERTIA]
+    w[W_L_OVER_R, :n] = pp[:, P_HALF_TRACK] / pp[:, P_WHEEL_RADIUS]
+    w[W_C_R_OVER_L, :n] = model[:, P_WHEEL_RADIUS] / model[:, P_HALF_TRACK]
+    w[W_LIMIT, :n] = pp[:, P_MAX_WHEEL_TORQUE]
+    w[W_NOISE_ON, :n] = dp[:, D_ENABLED] != 0.0
+    for row, column in ((W_FORCE_MEAN, D_FORCE_MEAN), (W_TORQUE_MEAN, D_TORQUE_MEAN),
+                        (W_HALF_WIDTH, D_HALF_WIDTH)):
+        w[row, :n] = dp[:, column]
+    w[W_RUNNING, :n] = cause == RUNNING
+    w[W_ACC:W_ACC + 2 * N_ACC, :n] = acc.reshape(n, 2 * N_ACC).T
+    rw[:, :n] = rng[:, STREAM_TORQUE_NOISE, :].T  # R_HI .. R_INC_LO: the stream's words
+    return _by_block(w, blocks), _by_block(rw, blocks)
 
-@njit(cache=True, error_model="numpy")
-def load_block(i0, n, pp, cp, dp, rng, state, acc, cause, w, rw):
-    """Fill the work arrays of the block of robots i0 .. min(n, i0 + LANES) - 1."""
-    L = LANES
-    for j in range(min(L, n - i0)):
-        i = i0 + j
-        w[W_X * L + j] = state[i, 0]
-        w[W_Y * L + j] = state[i, 1]
-        w[W_THETA * L + j] = state[i, 2]
-        w[W_V * L + j] = state[i, 3]
-        w[W_OMEGA * L + j] = state[i, 4]
-        w[W_K_X * L + j] = cp[i, C_K_X]
-        w[W_K_Y * L + j] = cp[i, C_K_Y]
-        w[W_K_THETA * L + j] = cp[i, C_K_THETA]
-        w[W_T_V * L + j] = cp[i, C_G0]
-        w[W_T_OMEGA * L + j] = cp[i, C_G1]
-        mcd, r, l_over_r, m_v, m_w = model_terms(pp[i])
-        w[W_MCD * L + j], w[W_R * L + j], w[W_L_OVER_R * L + j] = mcd, r, l_over_r
-        w[W_M_V * L + j], w[W_M_W * L + j] = m_v, m_w
-        model = cp[i, C_MODEL:C_SHAPE]
-        mcd, r, l_over_r, m_v, m_w = model_terms(model)
-        w[W_C_MCD * L + j], w[W_C_R * L + j] = mcd, r
-        w[W_C_R_OVER_L * L + j] = r / model[P_HALF_TRACK]
-        w[W_C_M_V * L + j], w[W_C_M_W * L + j] = m_v, m_w
-        w[W_LIMIT * L + j] = pp[i, P_MAX_WHEEL_TORQUE]
-        w[W_NOISE_ON * L + j] = 1.0 if dp[i, D_ENABLED] != 0.0 else 0.0
-        w[W_FORCE_MEAN * L + j] = dp[i, D_FORCE_MEAN]
-        w[W_TORQUE_MEAN * L + j] = dp[i, D_TORQUE_MEAN]
-        w[W_HALF_WIDTH * L + j] = dp[i, D_HALF_WIDTH]
-        w[W_RUNNING * L + j] = 1.0 if cause[i] == RUNNING else 0.0
-        for a in range(2 * N_ACC):
-            w[(W_ACC + a) * L + j] = acc[i, a // N_ACC, a % N_ACC]
-        st = rng[i, STREAM_TORQUE_NOISE]
-        rw[R_HI * L + j], rw[R_LO * L + j] = st[0], st[1]
-        rw[R_INC_HI * L + j], rw[R_INC_LO * L + j] = st[2], st[3]
+
+def _by_block(rows: np.ndarray, blocks: int) -> np.ndarray:
+    """(width, blocks * LANES) -> (blocks, width * LANES), contiguous: block b's rows."""
+    return np.ascontiguousarray(
+        rows.reshape(rows.shape[0], blocks, LANES).transpose(1, 0, 2)).reshape(blocks, -1)
 
 
-@njit(cache=True, error_model="numpy")
-def store_block(i0, n, w, rw, rng, state, acc):
-    """The block's state, metrics and torque-noise streams back into the batch's arrays."""
-    L = LANES
-    for j in range(min(L, n - i0)):
-        i = i0 + j
-        state[i, 0] = w[W_X * L + j]
-        state[i, 1] = w[W_Y * L + j]
-        state[i, 2] = w[W_THETA * L + j]
-        state[i, 3] = w[W_V * L + j]
-        state[i, 4] = w[W_OMEGA * L + j]
-        for a in range(2 * N_ACC):
-            acc[i, a // N_ACC, a % N_ACC] = w[(W_ACC + a) * L + j]
-        rng[i, STREAM_TORQUE_NOISE, 0] = rw[R_HI * L + j]
-        rng[i, STREAM_TORQUE_NOISE, 1] = rw[R_LO * L + j]
+def store_blocks(w: np.ndarray, rw: np.ndarray, rng: np.ndarray, state: np.ndarray,
+                 acc: np.ndarray) -> None:
+    """The blocks' state, metrics and torque-noise streams (load_blocks' w, rw, advanced)
+    back into the batch's arrays."""
+    n = state.shape[0]
+    rows = w.reshape(w.shape[0], N_W, LANES).transpose(1, 0, 2).reshape(N_W, -1)[:, :n]
+    state[:, :5] = rows[W_X:W_OMEGA + 1].T
+    acc[...] = rows[W_ACC:W_ACC + 2 * N_ACC].T.reshape(acc.shape)
+    words = rw.reshape(rw.shape[0], 4, LANES).transpose(1, 0, 2).reshape(4, -1)[:, :n]
+    rng[:, STREAM_TORQUE_NOISE, 0] = words[R_HI]
+    rng[:, STREAM_TORQUE_NOISE, 1] = words[R_LO]

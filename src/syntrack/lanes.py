@@ -44,7 +44,6 @@ from syntrack.disturbances import (
 )
 from syntrack.lane_block import (
     LANES,
-    N_W,
     R_HI,
     R_INC_HI,
     R_INC_LO,
@@ -79,8 +78,8 @@ from syntrack.lane_block import (
     W_V,
     W_X,
     W_Y,
-    load_block,
-    store_block,
+    load_blocks,
+    store_blocks,
 )
 from syntrack.metrics import N_ACC, accumulate_of
 from syntrack.models import (
@@ -286,19 +285,17 @@ def _lanes_period(w, rw, nl, t_s, dt_s, draw, steady, step_s, ref_k, poly_flag):
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def advance_block(i0, n, ref, k_first, pp, cp, dp, rng, state, counters, slip_steps,
-                  slip_dx_m, slip_dy_m, dt_s, n_steps, steady_step, recovery_threshold_m,
-                  record, log, acc, recovery_s, n_valid, cause, diverged_at_s, poly_flag):
+def advance_block(i0, w, rw, n, ref, k_first, counters, slip_steps, slip_dx_m, slip_dy_m,
+                  dt_s, n_steps, steady_step, recovery_threshold_m, record, log, recovery_s,
+                  n_valid, cause, diverged_at_s, poly_flag):
     """Advance the block of robots i0 .. i0 + LANES - 1 over the window (the contract of
-    simulate.simulate_one for each of them). poly_flag: None (libm) or True (poly), a
+    simulate.simulate_one for each of them), its work arrays w, rw (lane_block.load_blocks'
+    rows of the block) in place. poly_flag: None (libm) or True (poly), a
     compile-time choice (separate specialisations); record: whether log (n, n_steps + 1,
     N_LOG) gets the steps' rows, a run-time one (so that a recorded run and a batch of
     metrics share one machine code)."""
     L = LANES
     nl = min(L, n - i0)  # the block's robots
-    w = np.zeros(N_W * L)
-    rw = np.zeros(4 * L, dtype=np.uint64)
-    load_block(i0, n, pp, cp, dp, rng, state, acc, cause, w, rw)
     next_slip = counters[i0, 0]  # the same for every robot of a batch (shared slip steps)
     pending = np.full(L, -1, dtype=np.int64)
     for j in range(nl):
@@ -352,7 +349,6 @@ def advance_block(i0, n, ref, k_first, pp, cp, dp, rng, state, counters, slip_st
                 w[W_RUNNING * L + j] = 0.0
                 n_running -= 1
         k += 1
-    store_block(i0, n, w, rw, rng, state, acc)
     for j in range(nl):
         counters[i0 + j, 0] = next_slip
         counters[i0 + j, 1] = pending[j]
@@ -365,18 +361,22 @@ def simulate_lanes(ref, k_first, params, memory, settings, outcome, poly_flag) -
     not a numba prange: a parallel loop would be compiled again, with the lane loop in it,
     for some seconds of a cold start."""
     n = memory.state.shape[0]
-    rest = (n, ref, k_first, params.pp, params.cp, params.dp, memory.rng, memory.state,
-            memory.counters, settings.slip_steps, settings.slip_dx_m, settings.slip_dy_m,
-            settings.dt_s, settings.n_steps, settings.steady_step,
-            settings.recovery_threshold_m, settings.record, outcome.log, outcome.acc,
-            outcome.recovery_s, outcome.n_valid, outcome.cause, outcome.diverged_at_s,
-            poly_flag)
-    firsts = range(0, n, LANES)
-    threads = min(len(firsts), get_num_threads())
+    w, rw = load_blocks(params.pp, params.cp, params.dp, memory.rng, memory.state,
+                        outcome.acc, outcome.cause)
+    rest = (n, ref, k_first, memory.counters, settings.slip_steps, settings.slip_dx_m,
+            settings.slip_dy_m, settings.dt_s, settings.n_steps, settings.steady_step,
+            settings.recovery_threshold_m, settings.record, outcome.log, outcome.recovery_s,
+            outcome.n_valid, outcome.cause, outcome.diverged_at_s, poly_flag)
+
+    def block(b: int) -> None:
+        advance_block(b * LANES, w[b], rw[b], *rest)
+
+    threads = min(w.shape[0], get_num_threads())
     if threads <= 1:
-        for i0 in firsts:
-            advance_block(i0, *rest)
-        return
-    with ThreadPoolExecutor(threads) as pool:
-        for _ in pool.map(lambda i0: advance_block(i0, *rest), firsts):
-            pass
+        for b in range(w.shape[0]):
+            block(b)
+    else:
+        with ThreadPoolExecutor(threads) as pool:
+            for _ in pool.map(block, range(w.shape[0])):
+                pass
+    store_blocks(w, rw, memory.rng, memory.state, outcome.acc)
