@@ -88,8 +88,17 @@ def load_blocks(pp: np.ndarray, cp: np.ndarray, dp: np.ndarray, rng: np.ndarray,
 
 def _by_block(rows: np.ndarray, blocks: int) -> np.ndarray:
     """(width, blocks * LANES) -> (blocks, width * LANES), contiguous: block b's rows."""
-    return np.ascontiguousarray(
-        rows.reshape(rows.shape[0], blocks, LANES).transpose(1, 0, 2)).reshape(blocks, -1)
+    out = _aligned(rows.dtype, (blocks, rows.shape[0] * LANES))
+    out[...] = rows.reshape(rows.shape[0], blocks, LANES).transpose(1, 0, 2).reshape(blocks, -1)
+    return out
+
+
+def _aligned(dtype, shape: tuple[int, int]) -> np.ndarray:
+    """A new array whose rows start on a 64-byte boundary (a cache line), as numba's own arrays."""
+    size = shape[0] * shape[1]
+    raw = np.zeros(size + 8, dtype=dtype)
+    skip = (-raw.ctypes.data % 64) // raw.itemsize
+    return raw[skip:skip + size].reshape(shape)
 
 
 def store_blocks(w: np.ndarray, rw: np.ndarray, rng: np.ndarray, state: np.ndarray,
