@@ -97,7 +97,7 @@ def test_each_simulator_loop_named_is_a_numba_dispatcher():
         assert isinstance(getattr(importlib.import_module(module), function), Dispatcher), name
 
 
-def test_the_side_compile_starts_at_the_loop_and_is_waited_for(tmp_path):
+def test_the_side_compile_starts_at_the_first_compile_and_is_waited_for(tmp_path):
     from syntrack.fdlibm import atan2
     from syntrack.lanes import advance_block
 
@@ -105,12 +105,15 @@ def test_the_side_compile_starts_at_the_loop_and_is_waited_for(tmp_path):
     beside = (sys.executable, "-c", "import pathlib, time; time.sleep(0.5); "
               f"pathlib.Path({str(marker)!r}).write_text('done')")
     watch = CompileWatch("run", quiet=True, stream=io.StringIO(), beside=beside)
-    watch.notify(_Event(True, atan2))
+    watch.wait_beside()  # none started: nothing to wait for
+    assert watch.side is None and watch.seconds == 0.0
+    watch.notify(_Event(True, atan2))  # the first compile: the cache is cold
+    side = watch.side
+    assert side is not None
     watch.notify(_Event(False, atan2))
-    assert watch.side is None  # a kernel before the loop starts nothing
     watch.notify(_Event(True, advance_block))
     watch.notify(_Event(False, advance_block))
-    assert watch.side is not None
+    assert watch.side is side  # one, not one a compile
     watch.wait_beside()
     assert watch.side.returncode == 0 and marker.read_text() == "done"
 

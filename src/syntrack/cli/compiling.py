@@ -11,7 +11,7 @@ COMPILE_ESTIMATE_S before any. Smaller kernels compiled before them (a second or
 while the input is still being checked) are timed but not announced: a refused input still
 gets its one line alone.
 
-With `beside` (what `syntrack run` gives: SIDE_COMPILE), the same moment starts a second
+With `beside` (what `syntrack run` gives: SIDE_COMPILE), the first compile starts a second
 process that compiles the CSV writers (csv_text.compile_writers, seconds of their own) on
 another core into the same disk cache while this one compiles the loop; `CompileWatch.
 wait_beside` waits for it before the first write, which then loads them from the cache. If
@@ -43,7 +43,8 @@ SIDE_TIMEOUT_S = 300.0  # a side compile still running after this is stopped (th
 class CompileWatch:
     """numba's compiles while it is installed: `seconds` spent compiling (nested compiles
     counted once, and the wait for the side compile), the notice printed at the first of
-    SIMULATOR_LOOPS (`announced`), and there the process `beside` (argv) started."""
+    SIMULATOR_LOOPS (`announced`), and the process `beside` (argv) started at the first
+    compile (a cold cache)."""
 
     def __init__(self, command: str, quiet: bool, stream, clock=time.perf_counter,
                  beside: tuple[str, ...] | None = None):
@@ -55,7 +56,7 @@ class CompileWatch:
     def on_start(self, event) -> None:
         if self._depth == 0:
             loop = _name(event) in SIMULATOR_LOOPS
-            if loop and self.beside is not None and self.side is None:
+            if self.beside is not None and self.side is None:  # the first compile: cold
                 self.side = _start(self.beside)
             if not (self.announced or self.quiet) and loop:
                 print(f"syntrack {self.command}: {NOTICE} {estimate_s(self.command):.0f} s",
