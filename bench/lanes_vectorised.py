@@ -13,7 +13,8 @@ import re
 import llvmlite.binding as llvm
 import numpy as np
 
-from syntrack.lanes import LANES, N_W, _lanes_period
+from syntrack.lane_block import LANES, N_W
+from syntrack.lanes import _lanes_period
 
 
 def main() -> int:
@@ -23,7 +24,7 @@ def main() -> int:
     rw = np.zeros(4 * LANES, dtype=np.uint64)
     ref = (0.0,) * 7
     for flag in (None, True):  # libm, poly
-        _lanes_period(w, rw, LANES, 0.0, 0.005, True, True, 0.005, ref, flag, None)
+        _lanes_period(w, rw, LANES, 0.0, 0.005, True, True, 0.005, ref, flag)
     for sig, asm in _lanes_period.inspect_asm().items():
         packed = len(re.findall(r"\tv\w+p[ds]\s[^\n]*%[yz]mm", asm))
         mode = "libm" if "none" in str(sig[9]).lower() else "poly"
