@@ -27,9 +27,10 @@ import sys
 import time
 from contextlib import contextmanager
 
-# `syntrack run paper-eight --no-plots`'s compiles, cold, on a shared 2-core machine: 18 to 22 s
-# measured (bench/compile_breakdown.py: the lane loop 13 to 15 s, timeseries.csv's writer 4 to 6)
-COMPILE_ESTIMATE_S = 20.0
+# `syntrack run paper-eight --no-plots`'s compiles, cold, on a shared 2-core machine: ~10 s
+# (bench/compile_breakdown.py: the lane loop lanes.advance_block 6 to 8 s, portable_math's
+# ufuncs ~1.5 s, and the wait for timeseries.csv's writer, compiled beside: SIDE_COMPILE)
+COMPILE_ESTIMATE_S = 10.0
 COMPILE_SECONDS_FILE = "compile-seconds.json"  # {command: seconds}, in $NUMBA_CACHE_DIR's parent
 # the compiled loops whose compile (seconds each, cold) a command waits for: "module.name"
 # (tests/test_compile_notice.py checks that each names a numba dispatcher)
