@@ -186,7 +186,7 @@ def _tree(folder):
 COMMANDS = {  # each command, and the function that would do its simulation work
     "run": (["run", "paper-eight", *SHORT], "syntrack.scenario.Setup.simulate"),
     "montecarlo": (["montecarlo", "paper-eight", "--runs", "4", *SHORT],
-                   "syntrack.montecarlo.run_study"),
+                   "syntrack.montecarlo.study.run_study"),
     "compare": (["compare", "paper-eight", "--controllers", "cascade-pi", *SHORT],
                 "syntrack.compare.run_comparison"),
 }

@@ -14,6 +14,7 @@ from syntrack.cli import main
 from syntrack.cli import run as cli_run
 from syntrack.cli.compiling import NOTICE
 from syntrack.cli.progress import PROGRESS_INTERVAL_S, StudyProgress
+from syntrack.montecarlo import study as mc_study
 from syntrack.plotting import FIGURE_NAMES
 
 # 2 s runs (400 steps), the steady window inside them, no slip before the end
@@ -83,7 +84,7 @@ def test_interrupted_before_any_run_completed_leaves_nothing(tmp_path, capsys, m
         rows_path.write_text(",".join(mc.columns(variations)) + "\n")  # the header only
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(mc, "run_study", interrupted)
+    monkeypatch.setattr(mc_study, "run_study", interrupted)
     code = main(["montecarlo", "paper-eight", "--runs", "5", *SHORT, "--quiet",
                  "--out", str(tmp_path / "mc")])
     assert code == 130
@@ -198,7 +199,7 @@ def _small_chunks(monkeypatch, first=4, later=4):
     def run_study(*args, **kwargs):
         return real(*args, **{"first_chunk_runs": first, "chunk_runs": later, **kwargs})
 
-    monkeypatch.setattr(mc, "run_study", run_study)
+    monkeypatch.setattr(mc_study, "run_study", run_study)
 
 
 def test_a_second_ctrl_c_while_the_bar_closes_keeps_the_chunks(tmp_path, capsys, monkeypatch):

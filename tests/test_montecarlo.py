@@ -11,8 +11,11 @@ import pytest
 
 from syntrack import montecarlo as mc
 from syntrack import scenario as sc
+from syntrack.censoring import censored_stats
 from syntrack.cli import main
 from syntrack.errors import UserError
+from syntrack.montecarlo import study as mc_study
+from syntrack.montecarlo import summary as mc_summary
 from syntrack.plotting import FIGURE_NAMES
 
 SHORT = ["duration_s=24", "metrics.steady_from_s=10"]
@@ -119,7 +122,7 @@ def test_an_interrupted_write_leaves_no_part_of_its_chunk(tmp_path):
     path = tmp_path / "rows.csv"
     path.write_text("run,seed\n0,1\n")
     with Torn(path, "a") as f, pytest.raises(KeyboardInterrupt):
-        mc._append_whole(f, b"1,2\n2,3\n")
+        mc_study._append_whole(f, b"1,2\n2,3\n")
     assert path.read_text() == "run,seed\n0,1\n"
 
 
@@ -207,8 +210,8 @@ def test_worst_run_is_the_largest_steady_error_whatever_the_read_chunks(tmp_path
                 "values": {"robot.mass_kg": rows["robot.mass_kg"][k]}}
     default = mc.summarize(path, v, 23)
     assert default["worst_run"] == expected
-    monkeypatch.setattr(mc, "READ_CHUNK_ROWS", 4)
-    monkeypatch.setattr(mc, "SUMMARY_BUDGET_BYTES", 1)  # one metric column per pass
+    monkeypatch.setattr(mc_summary, "READ_CHUNK_ROWS", 4)
+    monkeypatch.setattr(mc_summary, "SUMMARY_BUDGET_BYTES", 1)  # one metric column per pass
     assert mc.summarize(path, v, 23) == default
 
 
@@ -216,9 +219,9 @@ def test_censored_recovery_times_never_look_better_than_the_data():
     rng = np.random.default_rng(0)
     times = rng.uniform(1.0, 2.0, 100)
     censored = np.zeros(100, dtype=bool)
-    assert mc.censored_stats(times, censored)["max"] == times.max()
+    assert censored_stats(times, censored)["max"] == times.max()
     censored[:4] = True  # 4 %: p95 still rests on recovered runs only
-    st = mc.censored_stats(times, censored)
+    st = censored_stats(times, censored)
     assert st["not_recovered"] == 4
     assert (st["max"], st["mean"], st["std"]) == ("not recovered",) * 3
     rest = np.sort(times[4:])
@@ -226,11 +229,11 @@ def test_censored_recovery_times_never_look_better_than_the_data():
     assert st["p95"] > np.percentile(rest, 95)  # what leaving them out would have said
     assert st["p50"] == np.percentile(np.concatenate([rest, [9e9] * 4]), 50)
     censored[:6] = True  # 6 %
-    st = mc.censored_stats(times, censored)
+    st = censored_stats(times, censored)
     assert (st["not_recovered"], st["p95"], st["max"]) == (6, "not recovered", "not recovered")
     assert isinstance(st["p5"], float) and isinstance(st["p50"], float)
-    assert mc.censored_stats(times, np.ones(100, dtype=bool))["p5"] == "not recovered"
-    assert mc.censored_stats(np.zeros(0), np.zeros(0, dtype=bool)) is None
+    assert censored_stats(times, np.ones(100, dtype=bool))["p5"] == "not recovered"
+    assert censored_stats(np.zeros(0), np.zeros(0, dtype=bool)) is None
 
 
 def test_study_with_unrecovered_slips_reports_them(tmp_path):
@@ -364,9 +367,9 @@ def test_a_study_whose_summary_would_not_fit_in_memory_is_refused_before_it_runs
         monkeypatch, tmp_path):
     s, label = sc.load("paper-eight", ["duration_s=1", "metrics.steady_from_s=0.5"])
     setup = sc.Setup.of(s, label)
-    monkeypatch.setattr(mc, "available_memory_bytes", lambda: 2**30)
+    monkeypatch.setattr(mc_study, "available_memory_bytes", lambda: 2**30)
     rows = tmp_path / "runs.csv"
-    with pytest.raises(mc.UserError, match=r"--runs 100000000: the summary's exact statistics "
+    with pytest.raises(UserError, match=r"--runs 100000000: the summary's exact statistics "
                        r"need 4\.5 GiB, more than the 1\.0 GiB"):
         mc.run_study(setup, 100_000_000, 0, [], rows)
     assert not rows.exists()

@@ -9,6 +9,7 @@ from syntrack import montecarlo as mc
 from syntrack import scenario as sc
 from syntrack import seed_sequence as ss
 from syntrack.errors import UserError
+from syntrack.montecarlo import study as mc_study
 from syntrack.pcg64 import SPAWN_KEYS, pcg64_state
 from syntrack.robot import RobotParams, pack_columns
 
@@ -124,7 +125,7 @@ def test_a_study_is_the_same_packed_or_per_run(monkeypatch):
         return rows, str(error.value)
 
     packed = rows_and_error()
-    monkeypatch.setattr(mc, "pack_runs", lambda *args: None)
+    monkeypatch.setattr(mc_study, "pack_runs", lambda *args: None)
     per_run = rows_and_error()
     assert packed[1] == per_run[1] and "leaving no chassis mass" in packed[1]
     assert repr(packed[0]) == repr(per_run[0])

@@ -12,6 +12,7 @@ import pytest
 
 from syntrack import montecarlo as mc
 from syntrack import scenario as sc
+from syntrack.scenario import SHAPING_BOUNDS
 
 SHORT = ["duration_s=24", "metrics.steady_from_s=10"]
 SCENARIOS = {
@@ -98,7 +99,7 @@ def test_replay_pins_what_the_study_resolved():
     setup = sc.Setup.of(s, label)
     v = [mc.parse_variation("controller.model.mass_kg=uniform:40,41", s)]
     replay = mc.replay_overrides(setup, v, [40.5], 7)
-    for key in mc.SHAPING_BOUNDS:
+    for key in SHAPING_BOUNDS:
         assert f"shaping.{key}={getattr(s.shaping, key)!r}" in replay
     s2, _ = sc.load(name, [*overrides, *replay])
     assert s2.shaping == s.shaping

@@ -14,6 +14,8 @@ from syntrack import montecarlo as mc
 from syntrack import scenario as sc
 from syntrack.csv_text import TextColumn, csv_field, table_csv_bytes
 from syntrack.metrics import ACC_COUNT, METRIC_NAMES, N_ACC, window_metric_table, window_metrics
+from syntrack.montecarlo import study as mc_study
+from syntrack.montecarlo import summary as mc_summary
 
 SHORT = ["duration_s=24", "metrics.steady_from_s=10"]
 
@@ -81,7 +83,7 @@ def test_chunk_rows_are_those_of_the_per_run_metrics():
     v = [mc.parse_variation("controller.T_v_s=uniform:0.0001,0.01", s),
          mc.parse_variation("controller.k_x=uniform:0.2,3", s)]
     runs = range(3, 43)
-    seeds, values, batch = mc._simulate_runs(setup, v, 11, runs, record=False)
+    seeds, values, batch = mc_study.simulate_runs(setup, v, 11, runs, record=False)
     rows = [[i, seed, *vals, *(row[c] for c in mc.RESULT_COLUMNS)]
             for i, seed, vals, row in zip(runs, seeds, values, batch.metric_rows(),
                                           strict=True)]
@@ -111,7 +113,7 @@ def test_rows_read_back_exactly_without_pandas(tmp_path):
     path = tmp_path / "runs.csv"
     path.write_bytes((",".join(header) + "\n").encode() + table_csv_bytes(
         [np.arange(n), seeds, x, np.arange(n) % 3, diverged, cause]) + b"7,7,1.5,0,Tr")
-    chunks = list(mc._column_chunks(path, header[:5], n))
+    chunks = list(mc_summary._column_chunks(path, header[:5], n))
     assert len(chunks) == 1
     got = chunks[0]
     assert got["x"].dtype == np.float64 and got["seed"].dtype == np.int64

@@ -21,7 +21,7 @@ from syntrack.controllers import registry
 from syntrack.counts import counted
 from syntrack.errors import UserError
 from syntrack.metrics import METRIC_NAMES, WINDOWS
-from syntrack.montecarlo import run_seed
+from syntrack.montecarlo.sampling import run_seed
 from syntrack.results import RunResult
 from syntrack.scenario import CONTROLLER_KINDS, Scenario, Setup, validate
 

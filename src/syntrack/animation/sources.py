@@ -214,7 +214,7 @@ def _compare_source(folder: Path) -> Source:
     import pandas as pd
 
     from syntrack import compare
-    from syntrack.montecarlo import run_seed
+    from syntrack.montecarlo.sampling import run_seed
     from syntrack.scenario import Setup
 
     scenario, label = _scenario_of(folder)

@@ -3,7 +3,7 @@
 A shard holds a chunk's rows with typed columns (run, seed: int64; sampled values and
 metrics: float64, null where there is none; unrecovered_slips: int64; diverged: bool;
 divergence_cause: string), and in its metadata (CSV_KEY, zlib) the same rows as runs.csv
-lines, formatted by the worker as the in-process study writes them (`montecarlo.csv_lines`).
+lines, formatted by the worker as the in-process study writes them (`montecarlo.rows.csv_lines`).
 It is written to a temporary name and renamed, so a file with a shard's name is whole;
 `complete` also reads it back and checks its runs before counting it. runs.csv is put
 together from the shards' lines in run order, so it is the same file byte for byte, and the
@@ -30,20 +30,20 @@ CSV_KEY = b"syntrack.runs_csv_lines.zlib"  # a shard's rows as runs.csv lines, i
 def _schema(variations):
     import pyarrow as pa
 
-    from syntrack import montecarlo as mc
+    from syntrack.montecarlo.rows import RESULT_COLUMNS
 
     types = {"unrecovered_slips": pa.int64(), "diverged": pa.bool_(),
              "divergence_cause": pa.string()}
     return pa.schema([("run", pa.int64()), ("seed", pa.int64()),
                       *((v.key, pa.float64()) for v in variations),
-                      *((c, types.get(c, pa.float64())) for c in mc.RESULT_COLUMNS)])
+                      *((c, types.get(c, pa.float64())) for c in RESULT_COLUMNS)])
 
 
 _PYTHON_TYPES = {"int64": int, "double": float, "bool": bool, "string": str}
 
 
 def encode(rows: list[list], variations) -> bytes:
-    """A chunk's rows (`montecarlo.chunk_values`) as Parquet bytes, with their runs.csv lines.
+    """A chunk's rows (`montecarlo.study.chunk_values`) as Parquet bytes, with their runs.csv lines.
 
     Every value must already have its column's type (or be None): a value that a column would
     convert (an int in a float column) would come back written differently, so it is refused.
@@ -51,7 +51,7 @@ def encode(rows: list[list], variations) -> bytes:
     import pyarrow as pa
     import pyarrow.parquet as pq
 
-    from syntrack import montecarlo as mc
+    from syntrack.montecarlo.rows import csv_lines
 
     schema = _schema(variations)
     arrays = []
@@ -63,7 +63,7 @@ def encode(rows: list[list], variations) -> bytes:
         if wrong is not None:
             raise TypeError(f"shard column {field.name}: {wrong!r} is not a {kind.__name__}")
         arrays.append(pa.array(column, type=field.type, from_pandas=False))
-    lines = zlib.compress(mc.csv_lines(rows).encode(), 1)
+    lines = zlib.compress(csv_lines(rows).encode(), 1)
     table = pa.Table.from_arrays(arrays, schema=schema.with_metadata({CSV_KEY: lines}))
     buffer = io.BytesIO()
     pq.write_table(table, buffer, compression="zstd")
@@ -123,11 +123,11 @@ def complete(folder: Path, chunks: list[Chunk], variations) -> set[Chunk]:
 def write_csv(folder: Path, chunks: list[Chunk], variations, rows_path: Path) -> int:
     """runs.csv from the shards of `chunks` (in run order; those without a shard are left
     out): the header, then each shard's runs.csv lines. Returns the number of rows written."""
-    from syntrack import montecarlo as mc
+    from syntrack.montecarlo.rows import csv_header
 
     n_rows = 0
     with open(rows_path, "w", newline="") as file:
-        file.write(mc.csv_header(variations))
+        file.write(csv_header(variations))
         for chunk in sorted(chunks, key=lambda c: c.start):
             file.write(_csv_lines(shard_path(folder, chunk), variations))
             n_rows += chunk.runs

@@ -20,11 +20,11 @@ from syntrack.errors import UserError
 
 def manifest(spec: ch.StudySpec, chunk_runs: int) -> dict:
     """What a study's shards are of: --resume continues only the same study."""
-    from syntrack import montecarlo as mc
+    from syntrack.montecarlo.rows import columns
 
     return {"runs": spec.n_runs, "seed": spec.master_seed, "chunk_runs": chunk_runs,
             "varied": [v.text for v in spec.variations],
-            "columns": mc.columns(list(spec.variations))}
+            "columns": columns(list(spec.variations))}
 
 
 def resumed_chunk_runs(old: Path, spec: ch.StudySpec, chunk_runs: int | None) -> int:
@@ -67,11 +67,11 @@ def run_chunk(spec: ch.StudySpec, chunk: ch.Chunk) -> bytes:
     """The task: simulate the chunk's runs together in the compiled batch loop and return
     its rows as a Parquet shard (bytes, see `shards.encode`). A user error (a sampled value
     refused) is raised again naming the chunk's runs and the study's seed."""
-    from syntrack import montecarlo as mc
+    from syntrack.montecarlo.study import chunk_values
 
     try:
-        rows = mc.chunk_values(ch.setup_of(spec.scenario, spec.label), list(spec.variations),
-                               spec.master_seed, chunk.start, chunk.stop)
+        rows = chunk_values(ch.setup_of(spec.scenario, spec.label), list(spec.variations),
+                            spec.master_seed, chunk.start, chunk.stop)
     except UserError as exc:
         raise UserError(ch.chunk_failed(spec, chunk, exc)) from None
     return shards.encode(rows, list(spec.variations))

@@ -95,20 +95,23 @@ def cmd_montecarlo(args) -> int:
 
 
 def _montecarlo(args) -> int:
-    from syntrack import montecarlo as mc
+    from syntrack.montecarlo.packing import check_first_run
+    from syntrack.montecarlo.sampling import parse_variation
+    from syntrack.montecarlo.study import check_runs, run_study, sampled_runs, simulate_probe
+    from syntrack.montecarlo.summary import read_rows
     from syntrack.scenario import Setup
 
     scenario, label = load_scenario(args)
     setup = Setup.of(scenario, label)
-    variations = [mc.parse_variation(v, scenario) for v in args.vary]
+    variations = [parse_variation(v, scenario) for v in args.vary]
     master_seed = scenario.seed
-    sampled = (mc.sampled_runs(args.runs, args.record_sample)
+    sampled = (sampled_runs(args.runs, args.record_sample)
                if args.record_sample is not None else None)
     sharded = args.workers is not None or args.scheduler is not None or args.resume
     if args.chunk_runs is not None and not sharded:
         raise UserError("--chunk-runs: only with --workers, --scheduler or --resume (in this "
                         "process the chunks are sized by their time)")
-    mc.check_runs(args.runs, variations)
+    check_runs(args.runs, variations)
     if sharded:
         from syntrack.campaign import chunks, executor, study
 
@@ -125,7 +128,7 @@ def _montecarlo(args) -> int:
     else:
         out = checked_out(args, scenario, "-montecarlo")
         chunk_runs = args.chunk_runs
-    mc.check_first_run(setup, variations, master_seed)  # before anything is printed
+    check_first_run(setup, variations, master_seed)  # before anything is printed
     setup.transcendentals_used()  # "poly" where the lanes would not run: refused now too
     progress = StudyProgress(args.runs - resumed, setup.n_steps, quiet=args.quiet,
                              planned_runs=args.runs)
@@ -135,8 +138,8 @@ def _montecarlo(args) -> int:
     progress.announce(scenario.name)
     if progress.total > 0:  # timed before any folder is made: a refused study leaves none
         robots = probe.probe_robots(setup, progress.total)
-        rate = probe.measure(lambda steps: mc.simulate_probe(setup, variations, master_seed,
-                                                             robots, steps),
+        rate = probe.measure(lambda steps: simulate_probe(setup, variations, master_seed,
+                                                          robots, steps),
                              robots, setup.n_steps)
         progress.estimate(scenario.name, rate, args.allow_long,
                           "on this machine, not on the scheduler's workers"
@@ -153,7 +156,7 @@ def _montecarlo(args) -> int:
                 if args.resume:
                     study.copy_shards(out, stage.path, done)
                 # run 0 alone while the workers start: the worst run replays here
-                mc.run_study(setup, 1, master_seed, variations, warm_up)
+                run_study(setup, 1, master_seed, variations, warm_up)
                 warm_up.unlink()
             progress.start()
             try:
@@ -162,8 +165,8 @@ def _montecarlo(args) -> int:
                               progress=progress.advance)
                     study.write_rows(stage.path, spec, rows_path)
                 else:
-                    mc.run_study(setup, args.runs, master_seed, variations, rows_path,
-                                 progress=progress.advance)
+                    run_study(setup, args.runs, master_seed, variations, rows_path,
+                              progress=progress.advance)
             except (UserError, ClusterFailure) as exc:  # a late run refused, a task given up
                 # or the scheduler lost: keep the chunks completed before it
                 with signals_ignored():
@@ -188,7 +191,7 @@ def _montecarlo(args) -> int:
                 # unrecovered_slips: which recovery times are censored (not recovered)
                 shown = [*(column for column, _ in DISTRIBUTION_METRICS), "unrecovered_slips",
                          "diverged"]
-                save_distribution_figures(mc.read_rows(rows_path, shown), stage.path,
+                save_distribution_figures(read_rows(rows_path, shown), stage.path,
                                           title=scenario.name)  # it counts the runs
             stage.publish()
         except OSError as exc:
@@ -241,9 +244,9 @@ def _an_old_study(out: Path) -> bool:
 def _write_samples(args, setup, variations, master_seed: int, sampled: list[int],
                    worst_result, folder: Path, title: str) -> None:
     """samples.csv of the --record-sample runs and, with figures, fan.png."""
-    from syntrack import montecarlo as mc
+    from syntrack.montecarlo.study import record_samples
 
-    mc.record_samples(setup, variations, master_seed, sampled, folder / "samples.csv")
+    record_samples(setup, variations, master_seed, sampled, folder / "samples.csv")
     if not args.no_plots:
         from syntrack.animation.fan import save_fan_figure
         from syntrack.animation.sources import Track, read_fan
@@ -257,17 +260,18 @@ def _study_summary(args, setup, variations, rows_path: Path,
                    master_seed: int) -> tuple[dict, list[str]]:
     """summary.json from the written rows, with the command that replays the worst run; and
     the --set overrides of that replay."""
-    from syntrack import montecarlo as mc
+    from syntrack.montecarlo.packing import replay_overrides
+    from syntrack.montecarlo.summary import summarize
 
-    summary = mc.summarize(rows_path, variations, args.runs)
+    summary = summarize(rows_path, variations, args.runs)
     summary["seed"] = master_seed
     # what every run computed with: --vary changes nothing lanes.covered_robots looks at
     summary["transcendentals"] = setup.transcendentals_used()
     worst = summary["worst_run"]
     if worst is None:  # no run written
         return summary, []
-    overrides = mc.replay_overrides(setup, variations,
-                                    [worst["values"][v.key] for v in variations], worst["seed"])
+    overrides = replay_overrides(setup, variations,
+                                 [worst["values"][v.key] for v in variations], worst["seed"])
     worst["replay"] = ["syntrack", "run", args.scenario,
                        *(["--no-disturbance"] if args.no_disturbance else []),
                        *[a for o in [*args.overrides, *overrides] for a in ("--set", o)]]

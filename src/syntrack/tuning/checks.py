@@ -16,7 +16,8 @@ from dataclasses import dataclass
 
 from syntrack.controllers import registry
 from syntrack.errors import UserError
-from syntrack.montecarlo import Variation, check_first_run, parse_variation
+from syntrack.montecarlo.packing import check_first_run
+from syntrack.montecarlo.sampling import Variation, parse_variation
 from syntrack.scenario import Scenario, Setup, load
 from syntrack.tuning.objective import Objective
 from syntrack.tuning.validation import HeldOut, held_out

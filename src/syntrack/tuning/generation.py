@@ -20,7 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from syntrack.montecarlo import Variation, run_components, run_seed, sample_values
+from syntrack.montecarlo.packing import run_components
+from syntrack.montecarlo.sampling import Variation, run_seed, sample_values
 from syntrack.results import BatchResult
 from syntrack.scenario import Setup
 

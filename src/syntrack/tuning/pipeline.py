@@ -9,7 +9,8 @@ from dataclasses import dataclass, field
 
 from syntrack.controllers import registry
 from syntrack.errors import UserError
-from syntrack.montecarlo import Variation, check_first_run, parse_variation
+from syntrack.montecarlo.packing import check_first_run
+from syntrack.montecarlo.sampling import Variation, parse_variation
 from syntrack.results import RunMetrics
 from syntrack.scenario import Scenario, Setup, validate
 from syntrack.tuning.checks import Check, load_check, run_check

@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from syntrack.montecarlo import Variation
+from syntrack.montecarlo.sampling import Variation
 from syntrack.scenario import Setup
 from syntrack.tuning.cma_process import CMAProcess, CMAProcessError
 from syntrack.tuning.generation import SELECTION, draw_runs, simulate_candidates

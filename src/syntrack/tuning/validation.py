@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from syntrack.montecarlo import Variation
+from syntrack.montecarlo.sampling import Variation
 from syntrack.scenario import Setup
 from syntrack.tuning.certificate import Certificate, certificate, summary
 from syntrack.tuning.generation import HOLDOUT, draw_runs, simulate_candidates
