@@ -10,6 +10,7 @@ from syntrack import scenario as sc
 from syntrack import seed_sequence as ss
 from syntrack.errors import UserError
 from syntrack.montecarlo import study as mc_study
+from syntrack.montecarlo.sampling import nominal_value
 from syntrack.pcg64 import SPAWN_KEYS, pcg64_state
 from syntrack.robot import RobotParams, pack_columns
 
@@ -76,7 +77,7 @@ def test_pack_columns_is_pack_of_each_robot():
 
 
 def _spec(s, key):
-    nominal = mc.nominal_value(s, key)
+    nominal = nominal_value(s, key)
     return f"{key}=uniform:-20%,+20%" if nominal != 0.0 else f"{key}=uniform:-0.3,0.3"
 
 

@@ -14,6 +14,7 @@ from syntrack import montecarlo as mc
 from syntrack import scenario as sc
 from syntrack.csv_text import TextColumn, csv_field, table_csv_bytes
 from syntrack.metrics import ACC_COUNT, METRIC_NAMES, N_ACC, window_metric_table, window_metrics
+from syntrack.montecarlo import rows as mc_rows
 from syntrack.montecarlo import study as mc_study
 from syntrack.montecarlo import summary as mc_summary
 
@@ -90,9 +91,9 @@ def test_chunk_rows_are_those_of_the_per_run_metrics():
     expected = writer_text(rows)
     assert ",True," in expected  # diverged runs, with their time and cause
     assert any(r[-4] > 0 and not r[-3] for r in rows)  # unrecovered slips of a run that lived
-    table = mc.batch_columns(runs, seeds, values, batch)
-    assert mc.columns_text(table) == expected
-    assert mc.column_rows(mc.columns(v), table) == rows
+    table = mc_rows.batch_columns(runs, seeds, values, batch)
+    assert mc_rows.columns_text(table) == expected
+    assert mc_rows.column_rows(mc.columns(v), table) == rows
     values = mc.chunk_values(setup, v, 11, 3, 43)
     assert values == rows
     assert mc.csv_lines(values) == expected
