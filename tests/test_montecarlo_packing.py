@@ -9,6 +9,8 @@ from syntrack import montecarlo as mc
 from syntrack import scenario as sc
 from syntrack import seed_sequence as ss
 from syntrack.errors import UserError
+from syntrack.montecarlo import study as mc_study
+from syntrack.montecarlo.sampling import nominal_value
 from syntrack.pcg64 import SPAWN_KEYS, pcg64_state
 from syntrack.robot import RobotParams, pack_columns
 
@@ -75,7 +77,7 @@ def test_pack_columns_is_pack_of_each_robot():
 
 
 def _spec(s, key):
-    nominal = mc.nominal_value(s, key)
+    nominal = nominal_value(s, key)
     return f"{key}=uniform:-20%,+20%" if nominal != 0.0 else f"{key}=uniform:-0.3,0.3"
 
 
@@ -124,7 +126,7 @@ def test_a_study_is_the_same_packed_or_per_run(monkeypatch):
         return rows, str(error.value)
 
     packed = rows_and_error()
-    monkeypatch.setattr(mc, "pack_runs", lambda *args: None)
+    monkeypatch.setattr(mc_study, "pack_runs", lambda *args: None)
     per_run = rows_and_error()
     assert packed[1] == per_run[1] and "leaving no chassis mass" in packed[1]
     assert repr(packed[0]) == repr(per_run[0])
