@@ -289,11 +289,12 @@ def available_memory_bytes() -> int:
 
 
 # Writing one recorded run out (`syntrack run`): a column of every signal, and the copies the
-# CSV writer and the figures make (about 14 columns); and what the writers and matplotlib take
-# whatever the length. Measured as the peak RSS of a fresh process (tests/test_soak.py): 640 B
-# per sample and 8 MiB (32.5 MiB at 40 001 samples, 81.3 MiB at 120 001).
-WRITTEN_COLUMNS = len(SIGNALS) + 14
-WRITE_BASE_BYTES = 8 * 2**20
+# CSV writer and the five figures make (about 28 columns: wheel speeds, the pose's, the
+# start-up's scale among them); and what the writers and matplotlib take whatever the length.
+# Measured as the peak RSS of a fresh process (tests/test_soak.py): 750 B per sample and
+# 24 MiB (52.9 MiB at 40 001 samples, 110.1 MiB at 120 001).
+WRITTEN_COLUMNS = len(SIGNALS) + 28
+WRITE_BASE_BYTES = 24 * 2**20
 
 
 def memory_needed_bytes(n_robots: int, n_samples: int) -> int:
