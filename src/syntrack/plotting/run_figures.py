@@ -86,6 +86,9 @@ def save_figures(result: RunResult, out_dir: pathlib.Path, title: str = "",
         make(fig, signals, slip_idx, head)
         path = out_dir / name
         fig.savefig(path, **PNG)
+        # a Figure and its canvas refer to each other: freed by the garbage collector whenever
+        # it runs, so the figures' line data would pile up; cleared here, the peak is one figure's
+        fig.clear()
         paths.append(path)
     return paths
 
