@@ -4,6 +4,7 @@ predicts what a recorded run really takes once written out as `syntrack run` wri
 from __future__ import annotations
 
 import json
+import os
 import re
 import subprocess
 import sys
@@ -81,8 +82,13 @@ def test_the_memory_check_predicts_a_written_run_within_20_percent(duration_s):
     lengths, so that both the per-sample and the fixed part of the model are checked."""
     from syntrack.simulate import memory_needed_bytes
 
+    # glibc moves its mmap threshold up as large blocks are freed, so how much freed memory a
+    # process keeps depended on its history and on what it had imported: the same run peaked
+    # anywhere from 23 to 40 MiB. A fixed threshold returns large blocks when freed: the peak
+    # of what is live, the same within 1 % in every environment tried.
+    env = {**os.environ, "MALLOC_MMAP_THRESHOLD_": "65536"}
     out = subprocess.run([sys.executable, "-c", _RECORDED_RUN, str(duration_s)],
-                         capture_output=True, text=True, timeout=300)
+                         capture_output=True, text=True, timeout=300, env=env)
     assert out.returncode == 0, out.stderr
     measured = json.loads(out.stdout.strip().splitlines()[-1])
     predicted = memory_needed_bytes(1, measured["samples"])

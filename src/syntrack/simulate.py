@@ -291,10 +291,10 @@ def available_memory_bytes() -> int:
 # Writing one recorded run out (`syntrack run`): a column of every signal, and the copies the
 # CSV writer and the figures make (about 14 columns; plotting clears each figure once saved);
 # and what the writers and matplotlib take whatever the length. Measured as the peak RSS of a
-# fresh process (tests/test_soak.py), three times: 33.3 to 40.0 MiB at 40 001 samples, 81.2 to
-# 82.0 MiB at 120 001: 640 B a sample and 10 MiB.
+# fresh process (tests/test_soak.py, glibc's mmap threshold fixed): 640 B per sample and 8 MiB
+# (32.7 MiB at 40 001 samples, 79.5 MiB at 120 001).
 WRITTEN_COLUMNS = len(SIGNALS) + 14
-WRITE_BASE_BYTES = 10 * 2**20
+WRITE_BASE_BYTES = 8 * 2**20
 
 
 def memory_needed_bytes(n_robots: int, n_samples: int) -> int:
