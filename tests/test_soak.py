@@ -77,15 +77,16 @@ _RECORDED_RUN = textwrap.dedent("""
 
 
 @pytest.mark.parametrize("duration_s", [200, 600])
-def test_the_memory_check_predicts_a_written_run_within_20_percent(duration_s):
+def test_the_memory_check_bounds_a_written_run(duration_s):
     """A fresh process, so that the allocator's pools hold nothing from earlier tests; two
     lengths, so that both the per-sample and the fixed part of the model are checked."""
     from syntrack.simulate import memory_needed_bytes
 
     # glibc moves its mmap threshold up as large blocks are freed, so how much freed memory a
-    # process keeps depended on its history and on what it had imported: the same run peaked
-    # anywhere from 23 to 40 MiB. A fixed threshold returns large blocks when freed: the peak
-    # of what is live, the same within 1 % in every environment tried.
+    # process keeps depends on its history and on what it has imported; a fixed threshold
+    # returns large blocks when freed. Even so the same 200 s run peaked at 22.9 MiB in CI's
+    # fresh clone and 32.7 to 38.8 MiB in a developer's checkout (a cold or warm numba cache,
+    # other extras installed): hence the bounds below, not a symmetric band.
     env = {**os.environ, "MALLOC_MMAP_THRESHOLD_": "65536"}
     out = subprocess.run([sys.executable, "-c", _RECORDED_RUN, str(duration_s)],
                          capture_output=True, text=True, timeout=300, env=env)
@@ -93,4 +94,7 @@ def test_the_memory_check_predicts_a_written_run_within_20_percent(duration_s):
     measured = json.loads(out.stdout.strip().splitlines()[-1])
     predicted = memory_needed_bytes(1, measured["samples"])
     assert measured["samples"] == duration_s * 200 + 1
-    assert abs(predicted / measured["peak"] - 1.0) < 0.2, (predicted / MB, measured["peak"] / MB)
+    # the check refuses runs that would not fit: the peak may exceed the prediction by at most
+    # a quarter, and the prediction the peak by at most 60 % (it would refuse runs that fit)
+    ratio = predicted / measured["peak"]
+    assert 0.8 < ratio < 1.6, (predicted / MB, measured["peak"] / MB)
