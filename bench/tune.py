@@ -6,7 +6,7 @@ paper-eight at 10 N m per wheel, robot.mass_kg varied +-20 %, the five gains of 
 one generation is pycma's ask, the draw of the common runs, ONE simulate_batch call of
 512 robots, the scoring and pycma's tell. Side by side: the same 512 runs as a plain
 simulate_batch call (one controller, no tuner). The tuner's Python share is the generation's
-wall time outside the compiled loop (simulate.simulate_packed, timed by a wrapper) over the
+wall time outside the compiled loop (scalar_loop.simulate_packed, timed by a wrapper) over the
 whole. Best of several repeats.
 """
 
@@ -21,7 +21,7 @@ VARY = "robot.mass_kg=uniform:-20%,+20%"
 
 
 def tune_lines(repeats: int = 3) -> list[str]:
-    import syntrack.simulate as simulate_module
+    import syntrack.scalar_loop as simulate_module
     from syntrack import scenario as sc
     from syntrack.tuning import pipeline
     from syntrack.tuning.generation import draw_runs

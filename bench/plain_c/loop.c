@@ -2,7 +2,7 @@
  * The paper's closed loop in plain C: the baseline bench/plain_c.py measures syntrack against.
  *
  * Per robot and step k, the work syntrack's compiled loop does for a compiled dynamic plant
- * (simulate.simulate_one, closed_loop.control_period_at): a slip scheduled at k jumps the
+ * (scalar_loop.simulate_one, closed_loop.control_period_at): a slip scheduled at k jumps the
  * pose; the torque noise d1, d2 is drawn (two uniform draws from the robot's PCG64 stream, as
  * disturbances.draw_torque_noise); the C library's controller (syn_step, double build: the
  * simulator's values bit for bit) gives the wheel torques; the position error is accumulated

@@ -1,5 +1,5 @@
 """The episode driver for plants stepped from Python (MuJoCo today; a hardware or ROS bridge
-later): one loop for every such plant, the counterpart of simulate.simulate_one for compiled
+later): one loop for every such plant, the counterpart of scalar_loop.simulate_one for compiled
 plants.
 
 The plant seam. A compiled plant (models.py: dynamic, kinematic) is a kind code and a packed
@@ -104,7 +104,7 @@ def run_episode(episode: PlantEpisode, ref, ctrl_kind, pp, cp, dp, sp, ap, rng, 
 
 
 def run_episodes(plants, ref, ctrl_kind, params, rng, s_init, settings, outcome) -> None:
-    """simulate.simulate_packed's contract for N robots on plants stepped from Python, one
+    """scalar_loop.simulate_packed's contract for N robots on plants stepped from Python, one
     robot after the other: plants, N SteppedPlant; params: closed_loop.LoopParams; rng
     (N, N_STREAMS, 4); s_init (N, 5); settings: closed_loop.LoopSettings; outcome:
     results.RunOutcome, written."""

@@ -54,7 +54,7 @@ def load_blocks(pp: np.ndarray, cp: np.ndarray, dp: np.ndarray, rng: np.ndarray,
                                                                                np.ndarray]:
     """The work arrays of the batch's blocks of LANES robots (the last padded with zeros):
     w (n_blocks, N_W * LANES) float64 and rw (n_blocks, 4 * LANES) uint64, each block's rows
-    contiguous. Arguments: the batch's per-robot arrays (simulate.RunMemory, LoopParams,
+    contiguous. Arguments: the batch's per-robot arrays (scalar_loop.RunMemory, LoopParams,
     results.RunOutcome), leading axis N. Done by numpy, not compiled: the same values (the
     model terms are models.model_terms' single products and quotients) without the compile."""
     n = state.shape[0]

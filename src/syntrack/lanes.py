@@ -289,7 +289,7 @@ def advance_block(i0, w, rw, n, ref, k_first, counters, slip_steps, slip_dx_m, s
                   dt_s, n_steps, steady_step, recovery_threshold_m, record, log, recovery_s,
                   n_valid, cause, diverged_at_s, poly_flag):
     """Advance the block of robots i0 .. i0 + LANES - 1 over the window (the contract of
-    simulate.simulate_one for each of them), its work arrays w, rw (lane_block.load_blocks'
+    scalar_loop.simulate_one for each of them), its work arrays w, rw (lane_block.load_blocks'
     rows of the block) in place. poly_flag: None (libm) or True (poly), a
     compile-time choice (separate specialisations); record: whether log (n, n_steps + 1,
     N_LOG) gets the steps' rows, a run-time one (so that a recorded run and a batch of
@@ -355,7 +355,7 @@ def advance_block(i0, w, rw, n, ref, k_first, counters, slip_steps, slip_dx_m, s
 
 
 def simulate_lanes(ref, k_first, params, memory, settings, outcome, poly_flag) -> None:
-    """simulate.simulate_packed's contract, in blocks of LANES robots: one window for the
+    """scalar_loop.simulate_packed's contract, in blocks of LANES robots: one window for the
     batches `covers` accepts, each block advance_block's call, the blocks on
     numba.get_num_threads() threads (advance_block runs without the GIL). Threads of Python,
     not a numba prange: a parallel loop would be compiled again, with the lane loop in it,
