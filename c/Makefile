@@ -10,7 +10,7 @@ WARN     := -std=c99 -Wall -Wextra -Wpedantic -Wconversion -Werror
 CFLAGS   ?= -O2
 ALLFLAGS := $(WARN) $(CFLAGS) -ffp-contract=off -Iinclude
 SRCS     := src/syn_controller.c src/syn_config.c src/syn_reference.c
-HDRS     := include/syntrack.h src/syn_math.h
+HDRS     := include/syntrack.h include/syntrack_kinds.h src/syn_math.h
 VECTORS  := $(sort $(wildcard tests/vectors/*.txt))
 B        := build
 

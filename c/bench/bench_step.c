@@ -58,11 +58,16 @@ static double time_kind(syn_kind_t kind, int shaped)
 
 int main(int argc, char **argv)
 {
-    static const char *names[] = {"kinematic", "synergetic", "pi", "computed_torque", "smc",
-                                  "synergetic_integral", "synergetic_bounded"};
+#define KIND_(kind, name) kind,
+    static const syn_kind_t kinds[] = {SYN_KINDS(KIND_)};
+#undef KIND_
+#define NAME_(kind, name) name,
+    static const char *const names[] = {SYN_KINDS(NAME_)};
+#undef NAME_
     syn_real_t hold = SYN_LITERAL(0.0);
     FILE *json = argc > 1 ? fopen(argv[1], "w") : 0;
-    int k, kind;
+    int k;
+    size_t kind;
     for (k = 0; k < N; k++) { /* the robot 2 m off a figure-eight, drifting towards it */
         syn_real_t t = (syn_real_t)k * SYN_LITERAL(0.005);
         syn_reference_figure_eight(&refs[k], SYN_LITERAL(10.0), SYN_LITERAL(0.2), t, &hold);
@@ -77,10 +82,10 @@ int main(int argc, char **argv)
     if (json) {
         fprintf(json, "{\"precision\": \"%s\"", SYN_SINGLE ? "float" : "double");
     }
-    for (kind = 0; kind <= 6; kind++) {
+    for (kind = 0; kind < sizeof kinds / sizeof kinds[0]; kind++) {
         int shaped;
         for (shaped = 0; shaped <= 1; shaped++) {
-            double ns = time_kind((syn_kind_t)kind, shaped);
+            double ns = time_kind(kinds[kind], shaped);
             printf("  %-19s %-9s %7.1f ns\n", names[kind], shaped ? "shaped" : "", ns);
             if (json) {
                 fprintf(json, ", \"%s%s_ns\": %.1f", names[kind], shaped ? "_shaped" : "", ns);

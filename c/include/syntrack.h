@@ -47,79 +47,76 @@ typedef SYN_REAL syn_real_t;
 
 #define SYN_VERSION "0.1.0"
 
-/* The controller kinds: the codes of the simulator's registry (controllers/layout.py). */
-typedef enum {
-    SYN_KIND_KINEMATIC = 0,        /* law (19) alone: a velocity command, no torques */
-    SYN_KIND_SYNERGETIC = 1,       /* the paper's cascade, eq. (25) corrected */
-    SYN_KIND_PI = 2,               /* PI velocity loops, feedforward, back-calculation */
-    SYN_KIND_COMPUTED_TORQUE = 3,  /* backstepping computed torque (Fierro & Lewis) */
-    SYN_KIND_SMC = 4,              /* sliding mode with a boundary layer */
-    SYN_KIND_SYNERGETIC_INTEGRAL = 5, /* integral macro-variables psi = e + lambda z */
-    SYN_KIND_SYNERGETIC_BOUNDED = 6   /* the same with a bounded attractor per wheel */
-} syn_kind_t;
-
-/* The bounded kind's attractor phi (controllers/synergetic_bounded.py ATTRACTORS). */
-typedef enum {
-    SYN_ATTRACTOR_TANH = 0,    /* phi(chi) = room tanh(chi / room) */
-    SYN_ATTRACTOR_RATIONAL = 1 /* phi(chi) = room chi / (room + |chi|) */
-} syn_attractor_t;
+/* The per-kind tables, generated from the simulator's declaration (`python -m
+ * syntrack.deploy.c_tables --write`, docs/deploy.md): syn_kind_t (SYN_KIND_SYNERGETIC, ...),
+ * the bounded kind's syn_attractor_t (SYN_ATTRACTOR_TANH: phi(chi) = room tanh(chi / room),
+ * SYN_ATTRACTOR_RATIONAL: room chi / (room + |chi|)), each inner loop's gain struct
+ * (syn_pi_gains_t, ...: syn_config_t's members synergetic, pi, computed_torque, smc and
+ * synergetic_integral) and the X-macro lists of their statuses, checks and defaults. */
+#include "syntrack_kinds.h"
 
 typedef enum {
     SYN_DERIVATIVE_ANALYTIC = 0,          /* v_c', omega_c' through the error dynamics (16) */
     SYN_DERIVATIVE_FINITE_DIFFERENCE = 1  /* one-step backward difference, 0 at the first */
 } syn_derivative_t;
 
-/* What init and step return. SYN_BAD_<FIELD>: the first invalid field of the config. */
+/* What init and step return: X(STATUS, NAME), SYN_BAD_<FIELD> the first invalid field of the
+ * config, NAME what syn_status_name gives. Each gain's status is SYN_BAD_<GROUP>_<MEMBER>
+ * (SYN_BAD_PI_KP_V, "pi.kp_v"). */
+#define SYN_STATUSES(X) \
+    X(SYN_OK, "ok") \
+    X(SYN_BAD_POINTER, "a null pointer") \
+    X(SYN_BAD_KIND, "kind") \
+    X(SYN_BAD_DT_S, "dt_s") \
+    X(SYN_BAD_K_X, "k_x") \
+    X(SYN_BAD_K_Y, "k_y") \
+    X(SYN_BAD_K_THETA, "k_theta") \
+    X(SYN_BAD_DERIVATIVE, "derivative") \
+    SYN_GAIN_STATUSES(X) \
+    X(SYN_BAD_MODEL_CHASSIS_MASS, "model.chassis_mass_kg") \
+    X(SYN_BAD_MODEL_COM_OFFSET, "model.com_offset_m") \
+    X(SYN_BAD_MODEL_WHEEL_RADIUS, "model.wheel_radius_m") \
+    X(SYN_BAD_MODEL_HALF_TRACK, "model.half_track_m") \
+    X(SYN_BAD_MODEL_LINEAR_INERTIA, "model.linear_inertia_kg") \
+    X(SYN_BAD_MODEL_ANGULAR_INERTIA, "model.angular_inertia_kgm2") \
+    X(SYN_BAD_MODEL_MAX_WHEEL_TORQUE, "model.max_wheel_torque_Nm") \
+    X(SYN_BAD_SHAPING_ENABLED, "shaping.enabled") \
+    X(SYN_BAD_SHAPING_MAX_SPEED, "shaping.max_speed_m_s") \
+    X(SYN_BAD_SHAPING_MAX_TURN_RATE, "shaping.max_turn_rate_rad_s") \
+    X(SYN_BAD_SHAPING_MAX_ACCEL, "shaping.max_accel_m_s2") \
+    X(SYN_BAD_SHAPING_MAX_ANGULAR_ACCEL, "shaping.max_angular_accel_rad_s2") \
+    X(SYN_BAD_SHAPING_BANDWIDTH, "shaping.bandwidth_rad_s") \
+    X(SYN_BAD_SHAPING_MAX_LATERAL_ACCEL, "shaping.max_lateral_accel_m_s2") \
+    X(SYN_BAD_SHAPING_WITH_FINITE_DIFFERENCE, \
+      "derivative: finite differences with shaping enabled") \
+    SYN_RULE_STATUSES(X) \
+    X(SYN_BAD_MAX_WHEEL_TORQUE, "max_wheel_torque_Nm") \
+    X(SYN_BAD_INPUT, "a non-finite input")   /* step: a reference or measurement */ \
+    X(SYN_BAD_OUTPUT, "a non-finite output") /* step: the law's command or torque */
+
+#define SYN_STATUS_ENUMERATOR_(status, name) status,
 typedef enum {
-    SYN_OK = 0,
-    SYN_BAD_POINTER,
-    SYN_BAD_KIND,
-    SYN_BAD_DT_S,
-    SYN_BAD_K_X,
-    SYN_BAD_K_Y,
-    SYN_BAD_K_THETA,
-    SYN_BAD_DERIVATIVE,
-    SYN_BAD_T_V_S,
-    SYN_BAD_T_OMEGA_S,
-    SYN_BAD_PI_KP_V,
-    SYN_BAD_PI_KP_OMEGA,
-    SYN_BAD_PI_KI_V,
-    SYN_BAD_PI_KI_OMEGA,
-    SYN_BAD_PI_FEEDFORWARD,
-    SYN_BAD_CT_K_V,
-    SYN_BAD_CT_K_OMEGA,
-    SYN_BAD_SMC_LAMBDA,
-    SYN_BAD_SMC_ETA_V,
-    SYN_BAD_SMC_ETA_OMEGA,
-    SYN_BAD_SMC_BOUNDARY_V,
-    SYN_BAD_SMC_BOUNDARY_OMEGA,
-    SYN_BAD_SI_T_V_S,
-    SYN_BAD_SI_T_OMEGA_S,
-    SYN_BAD_SI_LAMBDA_V,
-    SYN_BAD_SI_LAMBDA_OMEGA,
-    SYN_BAD_SI_ANTI_WINDUP,
-    SYN_BAD_SI_ATTRACTOR,
-    SYN_BAD_MODEL_CHASSIS_MASS,
-    SYN_BAD_MODEL_COM_OFFSET,
-    SYN_BAD_MODEL_WHEEL_RADIUS,
-    SYN_BAD_MODEL_HALF_TRACK,
-    SYN_BAD_MODEL_LINEAR_INERTIA,
-    SYN_BAD_MODEL_ANGULAR_INERTIA,
-    SYN_BAD_MODEL_MAX_WHEEL_TORQUE,
-    SYN_BAD_SHAPING_ENABLED,
-    SYN_BAD_SHAPING_MAX_SPEED,
-    SYN_BAD_SHAPING_MAX_TURN_RATE,
-    SYN_BAD_SHAPING_MAX_ACCEL,
-    SYN_BAD_SHAPING_MAX_ANGULAR_ACCEL,
-    SYN_BAD_SHAPING_BANDWIDTH,
-    SYN_BAD_SHAPING_MAX_LATERAL_ACCEL,
-    SYN_BAD_SHAPING_WITH_FINITE_DIFFERENCE,
-    SYN_BAD_PI_FINITE_DIFFERENCE_WITHOUT_FEEDFORWARD,
-    SYN_BAD_MAX_WHEEL_TORQUE,
-    SYN_BAD_INPUT,   /* step: a non-finite reference or measurement */
-    SYN_BAD_OUTPUT,  /* step: the law gave a non-finite command or torque */
+    SYN_STATUSES(SYN_STATUS_ENUMERATOR_)
     SYN_N_STATUS
 } syn_status_t;
+#undef SYN_STATUS_ENUMERATOR_
+
+/* The gain statuses' names before they were generated (syntrack 0.1.0), kept for callers. */
+#define SYN_BAD_T_V_S SYN_BAD_SYNERGETIC_T_V_S
+#define SYN_BAD_T_OMEGA_S SYN_BAD_SYNERGETIC_T_OMEGA_S
+#define SYN_BAD_CT_K_V SYN_BAD_COMPUTED_TORQUE_K_V_RAD_S
+#define SYN_BAD_CT_K_OMEGA SYN_BAD_COMPUTED_TORQUE_K_OMEGA_RAD_S
+#define SYN_BAD_SMC_LAMBDA SYN_BAD_SMC_LAMBDA_RAD_S
+#define SYN_BAD_SMC_ETA_V SYN_BAD_SMC_ETA_V_M_S2
+#define SYN_BAD_SMC_ETA_OMEGA SYN_BAD_SMC_ETA_OMEGA_RAD_S2
+#define SYN_BAD_SMC_BOUNDARY_V SYN_BAD_SMC_BOUNDARY_V_M_S
+#define SYN_BAD_SMC_BOUNDARY_OMEGA SYN_BAD_SMC_BOUNDARY_OMEGA_RAD_S
+#define SYN_BAD_SI_T_V_S SYN_BAD_SYNERGETIC_INTEGRAL_T_V_S
+#define SYN_BAD_SI_T_OMEGA_S SYN_BAD_SYNERGETIC_INTEGRAL_T_OMEGA_S
+#define SYN_BAD_SI_LAMBDA_V SYN_BAD_SYNERGETIC_INTEGRAL_LAMBDA_V_RAD_S
+#define SYN_BAD_SI_LAMBDA_OMEGA SYN_BAD_SYNERGETIC_INTEGRAL_LAMBDA_OMEGA_RAD_S
+#define SYN_BAD_SI_ANTI_WINDUP SYN_BAD_SYNERGETIC_INTEGRAL_ANTI_WINDUP
+#define SYN_BAD_SI_ATTRACTOR SYN_BAD_SYNERGETIC_INTEGRAL_ATTRACTOR
 
 /* The controller's model of the robot: the terms of eq. (9) it uses (robot.py's packed
  * RobotParams). syn_model_from_robot derives them from the physical parameters. */
@@ -151,23 +148,13 @@ typedef struct {
     syn_real_t k_y;                  /* [m^2/s] */
     syn_real_t k_theta;              /* [m^2] */
     syn_derivative_t derivative;     /* how a torque law gets v_c', omega_c' */
-    struct { syn_real_t T_v_s, T_omega_s; } synergetic;
-    struct {                         /* kp [N m s/m], [N m s/rad]; ki = kp * integral corner */
-        syn_real_t kp_v, kp_omega, ki_v, ki_omega;
-        int feedforward;             /* 0 or 1: inertial feedforward of v_c', omega_c' */
-    } pi;
-    struct { syn_real_t K_v_rad_s, K_omega_rad_s; } computed_torque;
-    struct {
-        syn_real_t lambda_rad_s, eta_v_m_s2, eta_omega_rad_s2;
-        syn_real_t boundary_v_m_s, boundary_omega_rad_s;
-    } smc;
-    struct {                         /* SYN_KIND_SYNERGETIC_INTEGRAL and _BOUNDED */
-        syn_real_t T_v_s, T_omega_s;               /* the attractor's time constants [s] */
-        syn_real_t lambda_v_rad_s, lambda_omega_rad_s; /* integral rate: integral_ratio / T */
-        int anti_windup;             /* 0 or 1: conditional integration vs model's limit */
-        int attractor;               /* syn_attractor_t: the bounded kind's phi (the integral
-                                        kind ignores it) */
-    } synergetic_integral;
+    /* The inner loops' gains (syntrack_kinds.h): synergetic (T_v_s, T_omega_s), pi (kp [N m s/m],
+     * [N m s/rad], ki = kp * bandwidth * integral_ratio, feedforward 0 or 1: the inertial
+     * feedforward of v_c', omega_c'), computed_torque, smc and synergetic_integral (the integral
+     * and bounded kinds: T_v_s, T_omega_s, lambda = integral_ratio / T, anti_windup 0 or 1:
+     * conditional integration against the model's limit, attractor: the bounded kind's
+     * syn_attractor_t, which the integral kind ignores); a kind reads its own. */
+    SYN_GAIN_MEMBERS
     syn_model_t model;               /* what a torque law believes about the robot */
     syn_shaping_t shaping;
     syn_real_t max_wheel_torque_Nm;  /* per-wheel limit of the output torque; INFINITY none */

@@ -70,99 +70,36 @@ static syn_status_t check_shaping(const syn_shaping_t *sh, syn_real_t dt_s)
     return SYN_OK;
 }
 
+/* Each kind's gains in order, then its combination rules (syntrack_kinds.h's tables). */
 static syn_status_t check_inner_loop(const syn_config_t *c)
 {
-    switch (c->kind) {
-    case SYN_KIND_KINEMATIC:
-        return SYN_OK;
-    case SYN_KIND_SYNERGETIC:
-        if (!positive(c->synergetic.T_v_s)) {
-            return SYN_BAD_T_V_S;
-        }
-        if (!positive(c->synergetic.T_omega_s)) {
-            return SYN_BAD_T_OMEGA_S;
-        }
-        return SYN_OK;
-    case SYN_KIND_PI:
-        if (!positive(c->pi.kp_v)) {
-            return SYN_BAD_PI_KP_V;
-        }
-        if (!positive(c->pi.kp_omega)) {
-            return SYN_BAD_PI_KP_OMEGA;
-        }
-        if (!positive(c->pi.ki_v)) {
-            return SYN_BAD_PI_KI_V;
-        }
-        if (!positive(c->pi.ki_omega)) {
-            return SYN_BAD_PI_KI_OMEGA;
-        }
-        if (!flag(c->pi.feedforward)) {
-            return SYN_BAD_PI_FEEDFORWARD;
-        }
-        if (c->derivative == SYN_DERIVATIVE_FINITE_DIFFERENCE && !c->pi.feedforward) {
-            return SYN_BAD_PI_FINITE_DIFFERENCE_WITHOUT_FEEDFORWARD;
-        }
-        return SYN_OK;
-    case SYN_KIND_COMPUTED_TORQUE:
-        if (!positive(c->computed_torque.K_v_rad_s)) {
-            return SYN_BAD_CT_K_V;
-        }
-        if (!positive(c->computed_torque.K_omega_rad_s)) {
-            return SYN_BAD_CT_K_OMEGA;
-        }
-        return SYN_OK;
-    case SYN_KIND_SMC:
-        if (!positive(c->smc.lambda_rad_s)) {
-            return SYN_BAD_SMC_LAMBDA;
-        }
-        if (!positive(c->smc.eta_v_m_s2)) {
-            return SYN_BAD_SMC_ETA_V;
-        }
-        if (!positive(c->smc.eta_omega_rad_s2)) {
-            return SYN_BAD_SMC_ETA_OMEGA;
-        }
-        if (!positive(c->smc.boundary_v_m_s)) {
-            return SYN_BAD_SMC_BOUNDARY_V;
-        }
-        if (!positive(c->smc.boundary_omega_rad_s)) {
-            return SYN_BAD_SMC_BOUNDARY_OMEGA;
-        }
-        return SYN_OK;
-    case SYN_KIND_SYNERGETIC_INTEGRAL:
-    case SYN_KIND_SYNERGETIC_BOUNDED:
-        if (!positive(c->synergetic_integral.T_v_s)) {
-            return SYN_BAD_SI_T_V_S;
-        }
-        if (!positive(c->synergetic_integral.T_omega_s)) {
-            return SYN_BAD_SI_T_OMEGA_S;
-        }
-        if (!positive(c->synergetic_integral.lambda_v_rad_s)) {
-            return SYN_BAD_SI_LAMBDA_V;
-        }
-        if (!positive(c->synergetic_integral.lambda_omega_rad_s)) {
-            return SYN_BAD_SI_LAMBDA_OMEGA;
-        }
-        if (!flag(c->synergetic_integral.anti_windup)) {
-            return SYN_BAD_SI_ANTI_WINDUP;
-        }
-        if (c->kind == SYN_KIND_SYNERGETIC_BOUNDED
-            && !(c->synergetic_integral.attractor == SYN_ATTRACTOR_TANH
-                 || c->synergetic_integral.attractor == SYN_ATTRACTOR_RATIONAL)) {
-            return SYN_BAD_SI_ATTRACTOR;
-        }
-        return SYN_OK;
-    default:
-        return SYN_BAD_KIND;
+#define SYN_CHECK_GAIN_(kind_, test_, group_, member_, status_) \
+    if (c->kind == (kind_) && !test_(c->group_.member_)) { \
+        return status_; \
     }
+    SYN_GAIN_CHECKS(SYN_CHECK_GAIN_)
+#undef SYN_CHECK_GAIN_
+#define SYN_CHECK_FINITE_DIFFERENCE_(kind_, group_, member_, status_) \
+    if (c->kind == (kind_) && c->derivative == SYN_DERIVATIVE_FINITE_DIFFERENCE \
+        && !c->group_.member_) { \
+        return status_; \
+    }
+    SYN_FINITE_DIFFERENCE_NEEDS(SYN_CHECK_FINITE_DIFFERENCE_)
+#undef SYN_CHECK_FINITE_DIFFERENCE_
+    return SYN_OK;
+}
+
+static int known_kind(syn_kind_t kind)
+{
+#define SYN_IS_KIND_(kind_, name_) || kind == (kind_)
+    return 0 SYN_KINDS(SYN_IS_KIND_);
+#undef SYN_IS_KIND_
 }
 
 static syn_status_t check_config(const syn_config_t *c)
 {
     syn_status_t status;
-    if (!(c->kind == SYN_KIND_KINEMATIC || c->kind == SYN_KIND_SYNERGETIC
-          || c->kind == SYN_KIND_PI || c->kind == SYN_KIND_COMPUTED_TORQUE
-          || c->kind == SYN_KIND_SMC || c->kind == SYN_KIND_SYNERGETIC_INTEGRAL
-          || c->kind == SYN_KIND_SYNERGETIC_BOUNDED)) {
+    if (!known_kind(c->kind)) {
         return SYN_BAD_KIND;
     }
     if (!positive(c->dt_s)) {
@@ -222,55 +159,9 @@ syn_status_t syn_init(syn_controller_t *controller, const syn_config_t *config)
 
 const char *syn_status_name(syn_status_t status)
 {
-    static const char *const names[SYN_N_STATUS] = {
-        "ok",
-        "a null pointer",
-        "kind",
-        "dt_s",
-        "k_x",
-        "k_y",
-        "k_theta",
-        "derivative",
-        "synergetic.T_v_s",
-        "synergetic.T_omega_s",
-        "pi.kp_v",
-        "pi.kp_omega",
-        "pi.ki_v",
-        "pi.ki_omega",
-        "pi.feedforward",
-        "computed_torque.K_v_rad_s",
-        "computed_torque.K_omega_rad_s",
-        "smc.lambda_rad_s",
-        "smc.eta_v_m_s2",
-        "smc.eta_omega_rad_s2",
-        "smc.boundary_v_m_s",
-        "smc.boundary_omega_rad_s",
-        "synergetic_integral.T_v_s",
-        "synergetic_integral.T_omega_s",
-        "synergetic_integral.lambda_v_rad_s",
-        "synergetic_integral.lambda_omega_rad_s",
-        "synergetic_integral.anti_windup",
-        "synergetic_integral.attractor",
-        "model.chassis_mass_kg",
-        "model.com_offset_m",
-        "model.wheel_radius_m",
-        "model.half_track_m",
-        "model.linear_inertia_kg",
-        "model.angular_inertia_kgm2",
-        "model.max_wheel_torque_Nm",
-        "shaping.enabled",
-        "shaping.max_speed_m_s",
-        "shaping.max_turn_rate_rad_s",
-        "shaping.max_accel_m_s2",
-        "shaping.max_angular_accel_rad_s2",
-        "shaping.bandwidth_rad_s",
-        "shaping.max_lateral_accel_m_s2",
-        "derivative: finite differences with shaping enabled",
-        "derivative: finite differences with pi.feedforward = 0",
-        "max_wheel_torque_Nm",
-        "a non-finite input",
-        "a non-finite output",
-    };
+#define SYN_STATUS_NAME_(status_, name_) name_,
+    static const char *const names[SYN_N_STATUS] = {SYN_STATUSES(SYN_STATUS_NAME_)};
+#undef SYN_STATUS_NAME_
     unsigned int index = (unsigned int)status; /* enums may be short and unsigned (ARM EABI) */
     if (index >= (unsigned int)SYN_N_STATUS) {
         return "an unknown status";
@@ -320,27 +211,11 @@ void syn_config_default(syn_config_t *config)
     c.k_y = SYN_K(0.1);
     c.k_theta = SYN_K(0.1);
     c.derivative = SYN_DERIVATIVE_ANALYTIC;
-    c.synergetic.T_v_s = SYN_K(0.1);
-    c.synergetic.T_omega_s = SYN_K(0.1);
-    /* the other inner loops at the registry's defaults (docs/baselines.md's tuning rule) */
-    c.pi.kp_v = SYN_K(26.837820512820514);  /* R M_v bw at bw = 10 rad/s */
-    c.pi.kp_omega = SYN_K(4.996533051907442);   /* (R / l) M_w bw */
-    c.pi.ki_v = SYN_K(67.09455128205128);   /* kp bw / 4 */
-    c.pi.ki_omega = SYN_K(12.491332629768605);
-    c.pi.feedforward = 1;
-    c.computed_torque.K_v_rad_s = SYN_K(10.0);
-    c.computed_torque.K_omega_rad_s = SYN_K(10.0);
-    c.smc.lambda_rad_s = SYN_K(10.0);
-    c.smc.eta_v_m_s2 = SYN_K(0.16);
-    c.smc.eta_omega_rad_s2 = SYN_K(5.4);
-    c.smc.boundary_v_m_s = SYN_K(0.02);
-    c.smc.boundary_omega_rad_s = SYN_K(0.5);
-    c.synergetic_integral.T_v_s = SYN_K(0.1);
-    c.synergetic_integral.T_omega_s = SYN_K(0.1);
-    c.synergetic_integral.lambda_v_rad_s = SYN_K(20.0); /* integral_ratio 2 / T */
-    c.synergetic_integral.lambda_omega_rad_s = SYN_K(20.0);
-    c.synergetic_integral.anti_windup = 1;
-    c.synergetic_integral.attractor = SYN_ATTRACTOR_TANH;
+    /* every inner loop's gains at its kind's defaults (the registry's; PI's from the default
+       model, docs/baselines.md's tuning rule) */
+#define SYN_SET_DEFAULT_(group_, member_, value_) c.group_.member_ = value_;
+    SYN_GAIN_DEFAULTS(SYN_SET_DEFAULT_)
+#undef SYN_SET_DEFAULT_
     (void)syn_model_from_robot(&c.model, SYN_K(27.0), SYN_K(0.5), SYN_K(0.732), SYN_K(0.0025),
                                SYN_K(0.0012), SYN_K(0.05), SYN_K(0.0975), SYN_K(0.164),
                                SYN_K(INFINITY));

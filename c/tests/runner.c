@@ -68,27 +68,10 @@ static const field_t fields[] = {
     REAL_FIELD("k_y", k_y),
     REAL_FIELD("k_theta", k_theta),
     INT_FIELD("derivative", derivative),
-    REAL_FIELD("synergetic.T_v_s", synergetic.T_v_s),
-    REAL_FIELD("synergetic.T_omega_s", synergetic.T_omega_s),
-    REAL_FIELD("pi.kp_v", pi.kp_v),
-    REAL_FIELD("pi.kp_omega", pi.kp_omega),
-    REAL_FIELD("pi.ki_v", pi.ki_v),
-    REAL_FIELD("pi.ki_omega", pi.ki_omega),
-    INT_FIELD("pi.feedforward", pi.feedforward),
-    REAL_FIELD("computed_torque.K_v_rad_s", computed_torque.K_v_rad_s),
-    REAL_FIELD("computed_torque.K_omega_rad_s", computed_torque.K_omega_rad_s),
-    REAL_FIELD("smc.lambda_rad_s", smc.lambda_rad_s),
-    REAL_FIELD("smc.eta_v_m_s2", smc.eta_v_m_s2),
-    REAL_FIELD("smc.eta_omega_rad_s2", smc.eta_omega_rad_s2),
-    REAL_FIELD("smc.boundary_v_m_s", smc.boundary_v_m_s),
-    REAL_FIELD("smc.boundary_omega_rad_s", smc.boundary_omega_rad_s),
-    REAL_FIELD("synergetic_integral.T_v_s", synergetic_integral.T_v_s),
-    REAL_FIELD("synergetic_integral.T_omega_s", synergetic_integral.T_omega_s),
-    REAL_FIELD("synergetic_integral.lambda_v_rad_s", synergetic_integral.lambda_v_rad_s),
-    REAL_FIELD("synergetic_integral.lambda_omega_rad_s",
-               synergetic_integral.lambda_omega_rad_s),
-    INT_FIELD("synergetic_integral.anti_windup", synergetic_integral.anti_windup),
-    INT_FIELD("synergetic_integral.attractor", synergetic_integral.attractor),
+#define GAIN_FIELD_(group, member, is_int) \
+    {#group "." #member, offsetof(syn_config_t, group.member), is_int},
+    SYN_GAIN_FIELDS(GAIN_FIELD_)
+#undef GAIN_FIELD_
     REAL_FIELD("model.chassis_mass_kg", model.chassis_mass_kg),
     REAL_FIELD("model.com_offset_m", model.com_offset_m),
     REAL_FIELD("model.wheel_radius_m", model.wheel_radius_m),
@@ -446,22 +429,33 @@ static void test_validation(void)
     c.synergetic_integral.attractor = 5; /* the integral kind has no attractor */
     ok &= syn_init(&ctl, &c) == SYN_OK;
     c.kind = SYN_KIND_SYNERGETIC_BOUNDED;
-    ok &= syn_init(&ctl, &c) == SYN_BAD_SI_ATTRACTOR
-          && strcmp(syn_status_name(SYN_BAD_SI_ATTRACTOR), "synergetic_integral.attractor") == 0;
+    ok &= syn_init(&ctl, &c) == SYN_BAD_SYNERGETIC_INTEGRAL_ATTRACTOR
+          && strcmp(syn_status_name(SYN_BAD_SYNERGETIC_INTEGRAL_ATTRACTOR),
+                    "synergetic_integral.attractor") == 0;
     c.synergetic_integral.attractor = SYN_ATTRACTOR_RATIONAL;
     ok &= syn_init(&ctl, &c) == SYN_OK;
     c.synergetic_integral.anti_windup = 2;
-    ok &= syn_init(&ctl, &c) == SYN_BAD_SI_ANTI_WINDUP;
+    ok &= syn_init(&ctl, &c) == SYN_BAD_SYNERGETIC_INTEGRAL_ANTI_WINDUP;
     c.synergetic_integral.lambda_omega_rad_s = SYN_LITERAL(INFINITY);
-    ok &= syn_init(&ctl, &c) == SYN_BAD_SI_LAMBDA_OMEGA;
+    ok &= syn_init(&ctl, &c) == SYN_BAD_SYNERGETIC_INTEGRAL_LAMBDA_OMEGA_RAD_S;
     c.synergetic_integral.lambda_v_rad_s = SYN_LITERAL(0.0);
-    ok &= syn_init(&ctl, &c) == SYN_BAD_SI_LAMBDA_V;
+    ok &= syn_init(&ctl, &c) == SYN_BAD_SYNERGETIC_INTEGRAL_LAMBDA_V_RAD_S;
     c.synergetic_integral.T_omega_s = SYN_LITERAL(NAN);
-    ok &= syn_init(&ctl, &c) == SYN_BAD_SI_T_OMEGA_S;
+    ok &= syn_init(&ctl, &c) == SYN_BAD_SYNERGETIC_INTEGRAL_T_OMEGA_S;
     c.synergetic_integral.T_v_s = SYN_LITERAL(-0.1);
     c.kind = SYN_KIND_SYNERGETIC_INTEGRAL;
-    ok &= syn_init(&ctl, &c) == SYN_BAD_SI_T_V_S
-          && strcmp(syn_status_name(SYN_BAD_SI_T_V_S), "synergetic_integral.T_v_s") == 0;
+    ok &= syn_init(&ctl, &c) == SYN_BAD_SYNERGETIC_INTEGRAL_T_V_S
+          && strcmp(syn_status_name(SYN_BAD_SYNERGETIC_INTEGRAL_T_V_S),
+                    "synergetic_integral.T_v_s") == 0;
+    syn_config_default(&c); /* a kind's gains only for that kind; the 0.1.0 status names */
+    c.kind = SYN_KIND_COMPUTED_TORQUE;
+    c.smc.eta_v_m_s2 = SYN_LITERAL(0.0);
+    ok &= syn_init(&ctl, &c) == SYN_OK;
+    c.computed_torque.K_omega_rad_s = SYN_LITERAL(-1.0);
+    ok &= syn_init(&ctl, &c) == SYN_BAD_CT_K_OMEGA
+          && strcmp(syn_status_name(SYN_BAD_CT_K_OMEGA), "computed_torque.K_omega_rad_s") == 0;
+    c.kind = SYN_KIND_SMC;
+    ok &= syn_init(&ctl, &c) == SYN_BAD_SMC_ETA_V_M_S2 && SYN_BAD_SMC_ETA_V == SYN_BAD_SMC_ETA_V_M_S2;
     report(ok, "syn_init validates every field and names the first bad one", "");
 }
 

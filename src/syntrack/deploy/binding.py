@@ -2,7 +2,8 @@
 
 `library(precision)` builds the shared library with `make -C c shared` (make checks the
 sources' times, so this is quick once built) and loads it; `CController` wraps one
-`syn_controller_t`. The structures mirror c/include/syntrack.h member for member.
+`syn_controller_t`. The structures mirror c/include/syntrack.h member for member: syn_config_t's
+from the same declaration the C header's gain structs are generated from (c_kinds.py).
 """
 
 from __future__ import annotations
@@ -11,55 +12,39 @@ import ctypes
 import functools
 import shutil
 import subprocess
-from pathlib import Path
 
 import numpy as np
 
+from syntrack.deploy.c_kinds import tables
+from syntrack.deploy.c_tables import C_DIR
+from syntrack.deploy.config import INTEGER_FIELDS, MODEL_FIELDS, SHAPING_FIELDS
 from syntrack.errors import UserError
 
-C_DIR = Path(__file__).resolve().parents[3] / "c"
 PRECISIONS = {"double": ctypes.c_double, "float": ctypes.c_float}
 SYN_OK = 0
 
 
+def _members(real, names, group: str = ""):
+    """ctypes fields of syn_config_t members: c_int for INTEGER_FIELDS, else the real type."""
+    return [(name, ctypes.c_int if f"{group}{name}" in INTEGER_FIELDS else real)
+            for name in names]
+
+
+def _struct(name: str, fields):
+    return type(name, (ctypes.Structure,), {"_fields_": fields})
+
+
 def _structs(real):
-    class Model(ctypes.Structure):
-        _fields_ = [(name, real) for name in (
-            "chassis_mass_kg", "com_offset_m", "wheel_radius_m", "half_track_m",
-            "linear_inertia_kg", "angular_inertia_kgm2", "max_wheel_torque_Nm")]
-
-    class Shaping(ctypes.Structure):
-        _fields_ = [("enabled", ctypes.c_int)] + [(name, real) for name in (
-            "max_speed_m_s", "max_turn_rate_rad_s", "max_accel_m_s2",
-            "max_angular_accel_rad_s2", "bandwidth_rad_s", "max_lateral_accel_m_s2")]
-
-    class Synergetic(ctypes.Structure):
-        _fields_ = [("T_v_s", real), ("T_omega_s", real)]
-
-    class PI(ctypes.Structure):
-        _fields_ = [("kp_v", real), ("kp_omega", real), ("ki_v", real), ("ki_omega", real),
-                    ("feedforward", ctypes.c_int)]
-
-    class ComputedTorque(ctypes.Structure):
-        _fields_ = [("K_v_rad_s", real), ("K_omega_rad_s", real)]
-
-    class SMC(ctypes.Structure):
-        _fields_ = [(name, real) for name in (
-            "lambda_rad_s", "eta_v_m_s2", "eta_omega_rad_s2", "boundary_v_m_s",
-            "boundary_omega_rad_s")]
-
-    class SynergeticIntegral(ctypes.Structure):
-        _fields_ = [("T_v_s", real), ("T_omega_s", real), ("lambda_v_rad_s", real),
-                    ("lambda_omega_rad_s", real), ("anti_windup", ctypes.c_int),
-                    ("attractor", ctypes.c_int)]
-
-    class Config(ctypes.Structure):
-        _fields_ = [("kind", ctypes.c_int), ("dt_s", real), ("k_x", real), ("k_y", real),
-                    ("k_theta", real), ("derivative", ctypes.c_int),
-                    ("synergetic", Synergetic), ("pi", PI), ("computed_torque", ComputedTorque),
-                    ("smc", SMC), ("synergetic_integral", SynergeticIntegral),
-                    ("model", Model), ("shaping", Shaping),
-                    ("max_wheel_torque_Nm", real)]
+    """The ctypes structures; syn_config_t's from deploy/config.py's fields and the kinds'
+    gain structs (c_kinds.tables(), what syntrack_kinds.h declares)."""
+    gains = [(group, _struct(f"{group}_gains", _members(real, [g.name for g in members],
+                                                        f"{group}.")))
+             for group, members in tables().groups.items()]
+    Config = _struct("Config", [
+        *_members(real, ("kind", "dt_s", "k_x", "k_y", "k_theta", "derivative")), *gains,
+        ("model", _struct("Model", _members(real, MODEL_FIELDS, "model."))),
+        ("shaping", _struct("Shaping", _members(real, SHAPING_FIELDS, "shaping."))),
+        ("max_wheel_torque_Nm", real)])
 
     class Reference(ctypes.Structure):
         _fields_ = [(name, real) for name in (

@@ -1,0 +1,221 @@
+"""The C library's per-kind tables, derived from the simulator's declaration: which kinds have a
+C port and their codes (deploy/config.py's KIND_NAMES), each kind's `syn_config_t` gain members
+(`packed_fields` of the kind's default `build().pack()`: INNER_GAINS and what it unpacks), their
+types (INTEGER_FIELDS), rules and defaults, and the combinations a kind refuses.
+
+The rule of a member comes from the kind's class field of the same name (registry.gain's rule
+POSITIVE, constraints.FLAG, or a OneOf choice, which becomes a C enum coded by the choice's
+position); a member with no such field (a gain the kind's pack derives, PI's kp_v, the integral
+kinds' lambda_v_rad_s) is positive and finite, as its derivation from positive gains makes it.
+A flag the kind's class refuses to be off with `derivative = "finite-difference"` (PI's
+feedforward) is a combination rule: syn_init refuses it too.
+
+c_tables.py writes these into c/include/syntrack_kinds.h; binding.py builds its ctypes structs
+from them and header.py its enum names.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+from syntrack.constraints import FLAG, POSITIVE, RULE, Number, OneOf, ruled_fields
+from syntrack.controllers import registry
+from syntrack.controllers.registry import UNIT
+from syntrack.deploy.config import (
+    DERIVATIVE_NAMES,
+    INTEGER_FIELDS,
+    KIND_NAMES,
+    c_number,
+    packed_fields,
+)
+from syntrack.errors import UserError
+
+COMMON_GROUPS = ("model", "shaping")  # syn_config_t's structs every kind shares (hand-written)
+KIND_PREFIX = "SYN_KIND_"
+FINITE_DIFFERENCE = "finite-difference"  # cascade.DERIVATIVE's choice the combination rules test
+
+
+@dataclass(frozen=True)
+class CEnum:
+    """A C enum for a OneOf member: `names[code]` is the enumerator of `options[code]`."""
+
+    type_name: str  # "syn_attractor_t"
+    names: tuple[str, ...]  # "SYN_ATTRACTOR_TANH", ...
+    options: tuple[str, ...]  # the Python choices, "tanh", ...
+
+    @property
+    def valid_macro(self) -> str:
+        """The name of the header's macro that tests a code: SYN_ATTRACTOR_VALID(x)."""
+        return self.type_name[:-2].upper() + "_VALID"
+
+
+@dataclass(frozen=True)
+class CGain:
+    """One gain member of syn_config_t: `group.name` ("pi.kp_v"), the C type, the check syn_init
+    applies ("positive", "flag" or an enum's valid macro), its unit ("" when derived), the
+    default (each kind's default build, packed) and its enum (OneOf members)."""
+
+    group: str
+    name: str
+    is_int: bool
+    check: str
+    unit: str
+    default: float
+    enum: CEnum | None = None
+
+    @property
+    def path(self) -> str:
+        return f"{self.group}.{self.name}"
+
+    @property
+    def status(self) -> str:
+        """Its syn_status_t: SYN_BAD_<GROUP>_<NAME>."""
+        return f"SYN_BAD_{self.group}_{self.name}".upper()
+
+    @property
+    def default_c(self) -> str:
+        """The default as a C expression at the library's precision."""
+        if self.enum is not None:
+            return self.enum.names[int(self.default)]
+        if self.is_int:
+            return str(int(self.default))
+        return f"SYN_LITERAL({c_number(self.default)})"
+
+
+@dataclass(frozen=True)
+class FiniteDifferenceRule:
+    """A flag a kind needs set with finite differences (the class refuses it off)."""
+
+    kind_enum: str
+    gain: CGain
+
+    @property
+    def status(self) -> str:
+        return f"SYN_BAD_{self.gain.group}_FINITE_DIFFERENCE_WITHOUT_{self.gain.name}".upper()
+
+    @property
+    def message(self) -> str:
+        return f"derivative: finite differences with {self.gain.path} = 0"
+
+
+@dataclass(frozen=True)
+class CKind:
+    """A kind with a C port: its code, enumerator, registry name and doc, and its gains in the
+    order syn_init checks them."""
+
+    code: int
+    enum_name: str
+    name: str
+    doc: str
+    gains: tuple[CGain, ...]
+    rules: tuple[FiniteDifferenceRule, ...]
+
+    @property
+    def short_name(self) -> str:
+        """The enumerator without SYN_KIND_, lower case: "pi", "synergetic_integral"."""
+        return self.enum_name.removeprefix(KIND_PREFIX).lower()
+
+
+@dataclass(frozen=True)
+class CTables:
+    kinds: tuple[CKind, ...]  # by code
+    groups: dict[str, tuple[CGain, ...]]  # gain structs in syn_config_t's order, their members
+    enums: tuple[CEnum, ...]
+
+    def kinds_of(self, group: str) -> list[CKind]:
+        return [k for k in self.kinds if any(g.group == group for g in k.gains)]
+
+
+def _record(code: int) -> registry.ControllerKind:
+    """The registered kind of a code that fixes nothing (cascade-synergetic, not -fd)."""
+    found = [k for k in registry.kinds() if k.code == code]
+    plain = [k for k in found if not k.fixed]
+    if not plain:
+        raise ValueError(f"c_kinds: code {code} ({KIND_NAMES[code]}) has no registered kind "
+                         "that fixes no field")
+    return plain[0]
+
+
+def _enum(name: str, rule: OneOf) -> CEnum:
+    tokens = [option.upper().replace("-", "_") for option in rule.options]
+    return CEnum(f"syn_{name}_t", tuple(f"SYN_{name.upper()}_{t}" for t in tokens),
+                 tuple(rule.options))
+
+
+def _gain(kind: registry.ControllerKind, path: str, default: float) -> CGain:
+    group, name = path.split(".")
+    field = {f.name: f for f in ruled_fields(kind.cls)}.get(name)
+    rule = field.metadata[RULE] if field is not None else None
+    unit = field.metadata.get(UNIT, "") if field is not None else ""
+    where = f"c_kinds: {kind.name}'s C member {path}"
+    if path in INTEGER_FIELDS:
+        if rule == FLAG:
+            return CGain(group, name, True, "flag", "", default)
+        if isinstance(rule, OneOf):
+            enum = _enum(name, rule)
+            return CGain(group, name, True, enum.valid_macro, "", default, enum)
+        raise ValueError(f"{where} is an integer with no FLAG or OneOf field {name!r} to say "
+                         "which values are valid")
+    if rule is not None and rule != POSITIVE:
+        kind_of_rule = "a Number" if isinstance(rule, Number) else type(rule).__name__
+        raise ValueError(f"{where}: its field's rule ({kind_of_rule} {rule!r}) has no C check "
+                         "(syn_config.c has positive and flag); add one there and here")
+    if not (math.isfinite(default) and default > 0):
+        raise ValueError(f"{where}: the default {default!r} is not positive and finite")
+    return CGain(group, name, False, "positive", unit, default)
+
+
+def _refuses(kind: registry.ControllerKind, **values) -> bool:
+    try:
+        kind.build(**values)
+    except UserError:
+        return True
+    return False
+
+
+def _finite_difference_rules(kind, enum_name: str, gains) -> tuple[FiniteDifferenceRule, ...]:
+    """The flags the kind's class refuses off with finite differences (and accepts off
+    otherwise)."""
+    if "derivative" not in {f.name for f in fields(kind.cls)} or _refuses(
+            kind, derivative=FINITE_DIFFERENCE):
+        return ()
+    return tuple(FiniteDifferenceRule(enum_name, g) for g in gains
+                 if g.check == "flag" and _refuses(kind, derivative=FINITE_DIFFERENCE,
+                                                   **{g.name: False})
+                 and not _refuses(kind, **{g.name: False}))
+
+
+def _kind(code: int, enum_name: str) -> CKind:
+    kind = _record(code)
+    packed = packed_fields(code, kind.build().pack(), 1.0, math.inf)
+    gains = tuple(_gain(kind, path, value) for path, value in packed.items()
+                  if "." in path and path.split(".")[0] not in COMMON_GROUPS)
+    return CKind(code, enum_name, kind.name, kind.doc, gains,
+                 _finite_difference_rules(kind, enum_name, gains))
+
+
+def tables() -> CTables:
+    """The tables of every kind with a C port (KIND_NAMES), from the registry as it is now."""
+    kinds = tuple(_kind(code, KIND_NAMES[code]) for code in sorted(KIND_NAMES))
+    members: dict[str, dict[str, CGain]] = {}
+    for kind in kinds:
+        for gain in kind.gains:
+            seen = members.setdefault(gain.group, {}).setdefault(gain.name, gain)
+            if seen != gain:
+                raise ValueError(f"c_kinds: {gain.path} is shared by kinds that declare it "
+                                 f"differently ({seen} and {gain} in {kind.name})")
+    enums = tuple(dict.fromkeys(g.enum for k in kinds for g in k.gains if g.enum is not None))
+    return CTables(kinds, {group: tuple(m.values()) for group, m in members.items()}, enums)
+
+
+def enum_names(t: CTables) -> dict[str, dict[int, str]]:
+    """For each integer member of syn_config_t that holds an enum's code, the enumerator of each
+    code ("kind", "derivative", and each OneOf gain such as "synergetic_integral.attractor")."""
+    out = {"kind": {k.code: k.enum_name for k in t.kinds},
+           "derivative": dict(enumerate(DERIVATIVE_NAMES))}
+    for gains in t.groups.values():
+        for g in gains:
+            if g.enum is not None:
+                out[g.path] = dict(enumerate(g.enum.names))
+    return out
