@@ -14,7 +14,7 @@ HDRS     := include/syntrack.h include/syntrack_kinds.h src/syn_math.h
 VECTORS  := $(sort $(wildcard tests/vectors/*.txt))
 B        := build
 
-.PHONY: all test shared cortex-m4f qemu-arm bench vectors clean
+.PHONY: all test shared cortex-m4f qemu-arm bench vectors tables clean
 
 all: $(B)/double/libsyntrack.a $(B)/float/libsyntrack.a $(B)/double/runner $(B)/float/runner
 
@@ -132,3 +132,10 @@ vectors:
 	$(EXPORT_SHORT) paper-square --set controller.kind=cascade-synergetic-bounded \
 	  --set controller.attractor=rational --set robot.max_wheel_torque_Nm=10 \
 	  --out tests/vectors/bounded-rational-square.txt
+
+# include/syntrack_kinds.h, the per-kind tables (kind enum, gain structs, their statuses, checks
+# and defaults), from the simulator's declaration: the controller registry and deploy/config.py
+# (tests/c_library/test_c_tables.py fails while the checked-in file differs).
+PYTHON ?= ../.venv/bin/python
+tables:
+	PYTHONPATH=../src $(PYTHON) -m syntrack.deploy.c_tables --write
