@@ -27,6 +27,9 @@ typedef enum {
     SYN_KIND_SYNERGETIC_BOUNDED = 6
 } syn_kind_t;
 
+/* A kind's bit in a set of kinds (every code is below 32). */
+#define SYN_KIND_BIT(kind) (1u << (unsigned)(kind))
+
 /* X(KIND, NAME): every kind, its name as a string. */
 #define SYN_KINDS(X) \
     X(SYN_KIND_KINEMATIC, "kinematic") \
@@ -138,35 +141,31 @@ typedef struct { /* SYN_KIND_SYNERGETIC_INTEGRAL, SYN_KIND_SYNERGETIC_BOUNDED */
 #define SYN_RULE_STATUSES(X) \
     X(SYN_BAD_PI_FINITE_DIFFERENCE_WITHOUT_FEEDFORWARD, "derivative: finite differences with pi.feedforward = 0")
 
-/* X(KIND, TEST, GROUP, MEMBER, STATUS): syn_init's checks of each kind's gains, in
- * order; TEST(value) is syn_config.c's positive (finite, > 0) or flag (0 or 1), or
- * an enum's SYN_..._VALID. */
+/* X(KINDS, TEST, GROUP, MEMBER, STATUS): syn_init's checks of the gains, in order,
+ * each for the kinds that have it (KINDS: a set of SYN_KIND_BIT); TEST(value) is
+ * syn_config.c's positive (finite, > 0) or flag (0 or 1), or an enum's
+ * SYN_..._VALID. */
 #define SYN_GAIN_CHECKS(X) \
-    X(SYN_KIND_SYNERGETIC, positive, synergetic, T_v_s, SYN_BAD_SYNERGETIC_T_V_S) \
-    X(SYN_KIND_SYNERGETIC, positive, synergetic, T_omega_s, SYN_BAD_SYNERGETIC_T_OMEGA_S) \
-    X(SYN_KIND_PI, positive, pi, kp_v, SYN_BAD_PI_KP_V) \
-    X(SYN_KIND_PI, positive, pi, kp_omega, SYN_BAD_PI_KP_OMEGA) \
-    X(SYN_KIND_PI, positive, pi, ki_v, SYN_BAD_PI_KI_V) \
-    X(SYN_KIND_PI, positive, pi, ki_omega, SYN_BAD_PI_KI_OMEGA) \
-    X(SYN_KIND_PI, flag, pi, feedforward, SYN_BAD_PI_FEEDFORWARD) \
-    X(SYN_KIND_COMPUTED_TORQUE, positive, computed_torque, K_v_rad_s, SYN_BAD_COMPUTED_TORQUE_K_V_RAD_S) \
-    X(SYN_KIND_COMPUTED_TORQUE, positive, computed_torque, K_omega_rad_s, SYN_BAD_COMPUTED_TORQUE_K_OMEGA_RAD_S) \
-    X(SYN_KIND_SMC, positive, smc, lambda_rad_s, SYN_BAD_SMC_LAMBDA_RAD_S) \
-    X(SYN_KIND_SMC, positive, smc, eta_v_m_s2, SYN_BAD_SMC_ETA_V_M_S2) \
-    X(SYN_KIND_SMC, positive, smc, eta_omega_rad_s2, SYN_BAD_SMC_ETA_OMEGA_RAD_S2) \
-    X(SYN_KIND_SMC, positive, smc, boundary_v_m_s, SYN_BAD_SMC_BOUNDARY_V_M_S) \
-    X(SYN_KIND_SMC, positive, smc, boundary_omega_rad_s, SYN_BAD_SMC_BOUNDARY_OMEGA_RAD_S) \
-    X(SYN_KIND_SYNERGETIC_INTEGRAL, positive, synergetic_integral, T_v_s, SYN_BAD_SYNERGETIC_INTEGRAL_T_V_S) \
-    X(SYN_KIND_SYNERGETIC_INTEGRAL, positive, synergetic_integral, T_omega_s, SYN_BAD_SYNERGETIC_INTEGRAL_T_OMEGA_S) \
-    X(SYN_KIND_SYNERGETIC_INTEGRAL, positive, synergetic_integral, lambda_v_rad_s, SYN_BAD_SYNERGETIC_INTEGRAL_LAMBDA_V_RAD_S) \
-    X(SYN_KIND_SYNERGETIC_INTEGRAL, positive, synergetic_integral, lambda_omega_rad_s, SYN_BAD_SYNERGETIC_INTEGRAL_LAMBDA_OMEGA_RAD_S) \
-    X(SYN_KIND_SYNERGETIC_INTEGRAL, flag, synergetic_integral, anti_windup, SYN_BAD_SYNERGETIC_INTEGRAL_ANTI_WINDUP) \
-    X(SYN_KIND_SYNERGETIC_BOUNDED, positive, synergetic_integral, T_v_s, SYN_BAD_SYNERGETIC_INTEGRAL_T_V_S) \
-    X(SYN_KIND_SYNERGETIC_BOUNDED, positive, synergetic_integral, T_omega_s, SYN_BAD_SYNERGETIC_INTEGRAL_T_OMEGA_S) \
-    X(SYN_KIND_SYNERGETIC_BOUNDED, positive, synergetic_integral, lambda_v_rad_s, SYN_BAD_SYNERGETIC_INTEGRAL_LAMBDA_V_RAD_S) \
-    X(SYN_KIND_SYNERGETIC_BOUNDED, positive, synergetic_integral, lambda_omega_rad_s, SYN_BAD_SYNERGETIC_INTEGRAL_LAMBDA_OMEGA_RAD_S) \
-    X(SYN_KIND_SYNERGETIC_BOUNDED, flag, synergetic_integral, anti_windup, SYN_BAD_SYNERGETIC_INTEGRAL_ANTI_WINDUP) \
-    X(SYN_KIND_SYNERGETIC_BOUNDED, SYN_ATTRACTOR_VALID, synergetic_integral, attractor, SYN_BAD_SYNERGETIC_INTEGRAL_ATTRACTOR)
+    X(SYN_KIND_BIT(SYN_KIND_SYNERGETIC), positive, synergetic, T_v_s, SYN_BAD_SYNERGETIC_T_V_S) \
+    X(SYN_KIND_BIT(SYN_KIND_SYNERGETIC), positive, synergetic, T_omega_s, SYN_BAD_SYNERGETIC_T_OMEGA_S) \
+    X(SYN_KIND_BIT(SYN_KIND_PI), positive, pi, kp_v, SYN_BAD_PI_KP_V) \
+    X(SYN_KIND_BIT(SYN_KIND_PI), positive, pi, kp_omega, SYN_BAD_PI_KP_OMEGA) \
+    X(SYN_KIND_BIT(SYN_KIND_PI), positive, pi, ki_v, SYN_BAD_PI_KI_V) \
+    X(SYN_KIND_BIT(SYN_KIND_PI), positive, pi, ki_omega, SYN_BAD_PI_KI_OMEGA) \
+    X(SYN_KIND_BIT(SYN_KIND_PI), flag, pi, feedforward, SYN_BAD_PI_FEEDFORWARD) \
+    X(SYN_KIND_BIT(SYN_KIND_COMPUTED_TORQUE), positive, computed_torque, K_v_rad_s, SYN_BAD_COMPUTED_TORQUE_K_V_RAD_S) \
+    X(SYN_KIND_BIT(SYN_KIND_COMPUTED_TORQUE), positive, computed_torque, K_omega_rad_s, SYN_BAD_COMPUTED_TORQUE_K_OMEGA_RAD_S) \
+    X(SYN_KIND_BIT(SYN_KIND_SMC), positive, smc, lambda_rad_s, SYN_BAD_SMC_LAMBDA_RAD_S) \
+    X(SYN_KIND_BIT(SYN_KIND_SMC), positive, smc, eta_v_m_s2, SYN_BAD_SMC_ETA_V_M_S2) \
+    X(SYN_KIND_BIT(SYN_KIND_SMC), positive, smc, eta_omega_rad_s2, SYN_BAD_SMC_ETA_OMEGA_RAD_S2) \
+    X(SYN_KIND_BIT(SYN_KIND_SMC), positive, smc, boundary_v_m_s, SYN_BAD_SMC_BOUNDARY_V_M_S) \
+    X(SYN_KIND_BIT(SYN_KIND_SMC), positive, smc, boundary_omega_rad_s, SYN_BAD_SMC_BOUNDARY_OMEGA_RAD_S) \
+    X(SYN_KIND_BIT(SYN_KIND_SYNERGETIC_INTEGRAL) | SYN_KIND_BIT(SYN_KIND_SYNERGETIC_BOUNDED), positive, synergetic_integral, T_v_s, SYN_BAD_SYNERGETIC_INTEGRAL_T_V_S) \
+    X(SYN_KIND_BIT(SYN_KIND_SYNERGETIC_INTEGRAL) | SYN_KIND_BIT(SYN_KIND_SYNERGETIC_BOUNDED), positive, synergetic_integral, T_omega_s, SYN_BAD_SYNERGETIC_INTEGRAL_T_OMEGA_S) \
+    X(SYN_KIND_BIT(SYN_KIND_SYNERGETIC_INTEGRAL) | SYN_KIND_BIT(SYN_KIND_SYNERGETIC_BOUNDED), positive, synergetic_integral, lambda_v_rad_s, SYN_BAD_SYNERGETIC_INTEGRAL_LAMBDA_V_RAD_S) \
+    X(SYN_KIND_BIT(SYN_KIND_SYNERGETIC_INTEGRAL) | SYN_KIND_BIT(SYN_KIND_SYNERGETIC_BOUNDED), positive, synergetic_integral, lambda_omega_rad_s, SYN_BAD_SYNERGETIC_INTEGRAL_LAMBDA_OMEGA_RAD_S) \
+    X(SYN_KIND_BIT(SYN_KIND_SYNERGETIC_INTEGRAL) | SYN_KIND_BIT(SYN_KIND_SYNERGETIC_BOUNDED), flag, synergetic_integral, anti_windup, SYN_BAD_SYNERGETIC_INTEGRAL_ANTI_WINDUP) \
+    X(SYN_KIND_BIT(SYN_KIND_SYNERGETIC_BOUNDED), SYN_ATTRACTOR_VALID, synergetic_integral, attractor, SYN_BAD_SYNERGETIC_INTEGRAL_ATTRACTOR)
 
 /* X(KIND, GROUP, MEMBER, STATUS): with SYN_DERIVATIVE_FINITE_DIFFERENCE the
  * kind needs the flag set (its Python class refuses it off); checked after its

@@ -73,8 +73,9 @@ static syn_status_t check_shaping(const syn_shaping_t *sh, syn_real_t dt_s)
 /* Each kind's gains in order, then its combination rules (syntrack_kinds.h's tables). */
 static syn_status_t check_inner_loop(const syn_config_t *c)
 {
-#define SYN_CHECK_GAIN_(kind_, test_, group_, member_, status_) \
-    if (c->kind == (kind_) && !test_(c->group_.member_)) { \
+    unsigned int kind = SYN_KIND_BIT(c->kind); /* check_config admits only known kinds */
+#define SYN_CHECK_GAIN_(kinds_, test_, group_, member_, status_) \
+    if ((kind & (kinds_)) && !test_(c->group_.member_)) { \
         return status_; \
     }
     SYN_GAIN_CHECKS(SYN_CHECK_GAIN_)
@@ -91,9 +92,10 @@ static syn_status_t check_inner_loop(const syn_config_t *c)
 
 static int known_kind(syn_kind_t kind)
 {
-#define SYN_IS_KIND_(kind_, name_) || kind == (kind_)
-    return 0 SYN_KINDS(SYN_IS_KIND_);
-#undef SYN_IS_KIND_
+    unsigned int code = (unsigned int)kind; /* a negative kind wraps to a large code */
+#define SYN_KIND_OR_(kind_, name_) | SYN_KIND_BIT(kind_)
+    return code < 32u && (SYN_KIND_BIT(code) & (0u SYN_KINDS(SYN_KIND_OR_))) != 0;
+#undef SYN_KIND_OR_
 }
 
 static syn_status_t check_config(const syn_config_t *c)

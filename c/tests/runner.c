@@ -408,6 +408,10 @@ static void test_validation(void)
     syn_config_default(&c);
     c.kind = (syn_kind_t)7;
     ok &= syn_init(&ctl, &c) == SYN_BAD_KIND;
+    c.kind = (syn_kind_t)-1;
+    ok &= syn_init(&ctl, &c) == SYN_BAD_KIND;
+    c.kind = (syn_kind_t)33; /* beyond SYN_KIND_BIT's 32 codes */
+    ok &= syn_init(&ctl, &c) == SYN_BAD_KIND;
     syn_config_default(&c);
     c.shaping.enabled = 1;
     c.shaping.bandwidth_rad_s = SYN_LITERAL(400.0); /* 400 * 0.005 = 2: unstable */

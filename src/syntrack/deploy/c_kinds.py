@@ -126,6 +126,9 @@ class CTables:
     def kinds_of(self, group: str) -> list[CKind]:
         return [k for k in self.kinds if any(g.group == group for g in k.gains)]
 
+    def kinds_with(self, gain: CGain) -> list[CKind]:
+        return [k for k in self.kinds if gain in k.gains]
+
 
 def _record(code: int) -> registry.ControllerKind:
     """The registered kind of a code that fixes nothing (cascade-synergetic, not -fd)."""
@@ -205,8 +208,14 @@ def tables() -> CTables:
             if seen != gain:
                 raise ValueError(f"c_kinds: {gain.path} is shared by kinds that declare it "
                                  f"differently ({seen} and {gain} in {kind.name})")
+    groups = {group: tuple(m.values()) for group, m in members.items()}
+    order = [g for gains in groups.values() for g in gains]
+    for kind in kinds:  # syn_init checks the gains in this order, each for the kinds it has
+        if [g for g in order if g in kind.gains] != list(kind.gains):
+            raise ValueError(f"c_kinds: {kind.name}'s gains are not in the order of the gain "
+                             "structs' members (syn_init checks them in that order)")
     enums = tuple(dict.fromkeys(g.enum for k in kinds for g in k.gains if g.enum is not None))
-    return CTables(kinds, {group: tuple(m.values()) for group, m in members.items()}, enums)
+    return CTables(kinds, groups, enums)
 
 
 def enum_names(t: CTables) -> dict[str, dict[int, str]]:

@@ -32,6 +32,8 @@ def _macro(head: str, entries: list[str]) -> list[str]:
 
 
 def _kind_enum(t: CTables) -> list[str]:
+    if any(not 0 <= k.code < 32 for k in t.kinds):
+        raise ValueError("c_tables: a kind's code is outside 0 .. 31 (SYN_KIND_BIT's range)")
     lines = ["/* The controller kinds with a C port: the codes of the simulator's registry, each",
              " * with its controller.kind and the registry's description. */", "typedef enum {"]
     for i, k in enumerate(t.kinds):
@@ -39,7 +41,9 @@ def _kind_enum(t: CTables) -> list[str]:
         lines += [f"    /* {text[0]}", *(f"       {more}" for more in text[1:])]
         lines[-1] += " */"
         lines.append(f"    {k.enum_name} = {k.code}" + ("," if i < len(t.kinds) - 1 else ""))
-    lines += ["} syn_kind_t;", "", "/* X(KIND, NAME): every kind, its name as a string. */"]
+    lines += ["} syn_kind_t;", "", "/* A kind's bit in a set of kinds (every code is below 32). */",
+              "#define SYN_KIND_BIT(kind) (1u << (unsigned)(kind))", "",
+              "/* X(KIND, NAME): every kind, its name as a string. */"]
     return lines + _macro("SYN_KINDS(X)", [f'X({k.enum_name}, "{k.short_name}")'
                                            for k in t.kinds])
 
@@ -89,12 +93,13 @@ def _lists(t: CTables) -> list[str]:
     lines += _macro("SYN_GAIN_STATUSES(X)", [f'X({g.status}, "{g.path}")' for g in gains])
     lines.append("/* X(STATUS, NAME): a kind's combination rules (SYN_FINITE_DIFFERENCE_NEEDS). */")
     lines += _macro("SYN_RULE_STATUSES(X)", [f'X({r.status}, "{r.message}")' for r in rules])
-    lines += ["/* X(KIND, TEST, GROUP, MEMBER, STATUS): syn_init's checks of each kind's gains, in",
-              " * order; TEST(value) is syn_config.c's positive (finite, > 0) or flag (0 or 1), or",
-              " * an enum's SYN_..._VALID. */"]
+    lines += ["/* X(KINDS, TEST, GROUP, MEMBER, STATUS): syn_init's checks of the gains, in order,",
+              " * each for the kinds that have it (KINDS: a set of SYN_KIND_BIT); TEST(value) is",
+              " * syn_config.c's positive (finite, > 0) or flag (0 or 1), or an enum's",
+              " * SYN_..._VALID. */"]
     lines += _macro("SYN_GAIN_CHECKS(X)", [
-        f"X({k.enum_name}, {g.check}, {g.group}, {g.name}, {g.status})"
-        for k in t.kinds for g in k.gains])
+        f"X({' | '.join(f'SYN_KIND_BIT({k.enum_name})' for k in t.kinds_with(g))}, {g.check}, "
+        f"{g.group}, {g.name}, {g.status})" for g in gains])
     lines += ["/* X(KIND, GROUP, MEMBER, STATUS): with SYN_DERIVATIVE_FINITE_DIFFERENCE the",
               " * kind needs the flag set (its Python class refuses it off); checked after its",
               " * gains. */"]
