@@ -70,7 +70,7 @@ static syn_status_t check_shaping(const syn_shaping_t *sh, syn_real_t dt_s)
     return SYN_OK;
 }
 
-/* Each kind's gains in order, then its combination rules (syntrack_kinds.h's tables). */
+/* The gains of the config's kind in order, then its combination rules (syntrack_kinds.h). */
 static syn_status_t check_inner_loop(const syn_config_t *c)
 {
     unsigned int kind = SYN_KIND_BIT(c->kind); /* check_config admits only known kinds */
