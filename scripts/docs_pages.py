@@ -8,8 +8,9 @@ A page of docs/ asks for a part with a line of its own, `<!-- generated: NAME [A
 which puts the part in place of the line. The parts:
 
 - `controllers`: the controller registry (syntrack.controllers.registry): each kind with its
-  laws, its gains (unit, default, valid range, tuning scale) and other settings, and whether
-  the C library (syntrack.deploy.config) and the SIMD lane loop (syntrack.lanes) run it;
+  laws, its packed inner gains (its `inner_gains` declaration's slots, in packing order), its
+  gains (unit, default, valid range, tuning scale) and other settings, and whether the C
+  library (syntrack.deploy.config) and the SIMD lane loop (syntrack.lanes) run it;
 - `schema`: every key of a scenario file (syntrack.scenario.Scenario, the pydantic schema
   generated from the components' rules), with its type, unit, default and rule;
 - `help COMMAND`: `syntrack COMMAND --help`, formatted 100 columns wide;
@@ -104,9 +105,20 @@ def _laws(kind) -> str:
 
 
 def _runs_in_c(kind) -> bool:
-    from syntrack.deploy.config import INNER_GAINS
+    from syntrack.deploy.config import c_ports
 
-    return kind.code in INNER_GAINS
+    return kind.code in c_ports()
+
+
+def _packed_gains(kind) -> str:
+    """The kind's packed inner-gain slots in order (registry.InnerGains), the options slot with
+    the members it packs; "none" where it has none."""
+    gains = kind.inner_gains
+    options = gains.options
+    slots = [f"`{n}`" + (f" ({', '.join(options.members)})"
+                         if options is not None and n == options.slot else "")
+             for n in gains.slots]
+    return ", ".join(slots) or "none"
 
 
 def _runs_in_lanes(kind) -> bool:
@@ -131,9 +143,10 @@ def controllers() -> str:
 
     yes = {True: "yes", False: "no"}
     out = _table(
-        ("kind", "what it is", "laws", "torque", "C library", "SIMD lanes", "in `compare`"),
+        ("kind", "what it is", "laws", "torque", "packed inner gains", "C library", "SIMD lanes",
+         "in `compare`"),
         [(" / ".join(f"`{n}`" for n in k.names), k.doc, _laws(k), yes[k.produces_torque],
-          yes[_runs_in_c(k)], yes[_runs_in_lanes(k)],
+          _packed_gains(k), yes[_runs_in_c(k)], yes[_runs_in_lanes(k)],
           f"`{k.compare_name}`" if k.compare_name else "no") for k in registry.kinds()])
     for k in registry.kinds():
         out += ["", f"### `{k.name}`", "", k.doc + (

@@ -1,30 +1,50 @@
-"""The controller registry: one record per kind, read by the schema, compare, the CLI and the
-compiled dispatch; and a worked example of adding a controller (a plain PD inner loop)."""
+"""The controller registry: one record per kind, read by the schema, compare, the CLI, the docs,
+the C configuration and the compiled dispatch; and a worked example of adding a controller (a
+plain PD inner loop)."""
 
 from __future__ import annotations
 
 import dataclasses
+import importlib.util
 import math
+import sys
 import typing
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Annotated
 
 import numpy as np
 import pytest
+from numba import njit
 from pydantic import Field, create_model
 
 from syntrack import compare
 from syntrack import scenario as sc
 from syntrack.constraints import POSITIVE, RULE, ruled, ruled_fields
 from syntrack.controllers import control_step, registry
-from syntrack.controllers.cascade import DERIVATIVE, check_controller, pack_controller
-from syntrack.controllers.layout import N_CTRL_STATE
+from syntrack.controllers.cascade import DERIVATIVE, KinematicLawGains, pack_controller
+from syntrack.controllers.layout import C_DERIVATIVE, C_G0, C_K_X, N_CTRL_STATE
 from syntrack.controllers.shaping import Shaping
+from syntrack.deploy import config
+from syntrack.divergence import DivergenceCause
 from syntrack.errors import UserError
 from syntrack.robot import RobotParams
 
 KINDS = registry.kinds()
 IDS = [k.name for k in KINDS]
+SCRIPTS = Path(__file__).resolve().parents[1] / "scripts"
+
+
+def _script(name: str):
+    """A module of scripts/ (as tests/test_docs_pages.py loads it)."""
+    spec = importlib.util.spec_from_file_location(name, SCRIPTS / f"{name}.py")
+    module = sys.modules.setdefault(name, importlib.util.module_from_spec(spec))
+    spec.loader.exec_module(module)
+    return module
+
+
+docs_pages = _script("docs_pages")
+docs_check = _script("docs_check")
 
 
 def test_registry_lists_every_kind_once_with_distinct_codes():
@@ -101,6 +121,9 @@ def test_register_refuses_clashes():
         registry.register(registry.ControllerKind("other", pi.code + 1, pi.cls, "wrong code"))
     with pytest.raises(ValueError, match="without a unit"):
         registry.register(registry.ControllerKind("no-unit", 98, _NoUnit, "no unit"))
+    with pytest.raises(ValueError, match="declares no inner_gains"):
+        registry.register(registry.ControllerKind("no-gains", 97, _NoInnerGains, "no slots"))
+    assert "no-unit" not in registry.names() and "no-gains" not in registry.names()
     with pytest.raises(ValueError, match="scale"):
         registry.gain(1.0, "s", scale="cubic")
 
@@ -119,23 +142,24 @@ def test_cli_help_and_compare_read_the_registry(capsys, monkeypatch):
 
 # --- the worked example: a plain PD inner loop ---------------------------------------------
 #
-# Adding a controller touches three files. 1. Its module (here, this fixture): the class with
-# its gains declared by `registry.gain`, its kernel, and `registry.register(ControllerKind(...))`
-# with a new code. 2. dispatch.py: import the module (that registers it: the scenario schema,
-# CONTROLLER_KINDS, compare and the CLI help then list it) and one `elif kind == CTRL_...:` branch
-# calling its kernel. 3. Its tests. Without step 2 the kind's code reaches no branch, and a run
-# stops as diverged instead of running another law: shown below.
+# Adding a controller (numba only) touches three files. 1. Its module (here, this test module):
+# the class on `KinematicLawGains` (k_x, k_y, k_theta) with its gains declared by
+# `registry.gain` and its packed inner gains by `inner_gains = registry.InnerGains(slots, ...)`,
+# a `pack()` naming each slot, its kernel, its kind code, a column constant per slot
+# (`inner_gains.column`) and `registry.register(ControllerKind(...))`. 2. dispatch.py: import
+# the module (that registers it: the scenario schema, CONTROLLER_KINDS, compare and the CLI help
+# then list it) and one `elif kind == CTRL_CASCADE_PD:` branch calling its kernel with
+# cp[C_PD_KP_V], cp[C_PD_KP_OMEGA]. 3. Its tests. With no other file edited, the tests below
+# show what already works (schema, gains, pack, the docs table, the C configuration) and that
+# without step 2 a run stops as diverged instead of running another law.
 
 CTRL_CASCADE_PD = 99
 
 
 @dataclass(frozen=True)
-class CascadePD:
+class CascadePD(KinematicLawGains):
     """Law (19) with a PD loop per channel: tau = Kp (v_c - v) + Kd (v_c' - v') (sketch)."""
 
-    k_x: float = registry.gain(2.8, "1/s")
-    k_y: float = registry.gain(0.1, "m^2/s")
-    k_theta: float = registry.gain(0.1, "m^2")
     Kp_v_N_s: float = registry.gain(25.0, "N s")
     Kp_omega_Nm_s: float = registry.gain(10.0, "N m s")
     model: RobotParams = field(default_factory=RobotParams)
@@ -143,14 +167,20 @@ class CascadePD:
     shaping: Shaping = field(default_factory=Shaping)
     kind: int = field(default=CTRL_CASCADE_PD, init=False, repr=False)
     produces_torque = True
-
-    def __post_init__(self):
-        check_controller(self)
+    inner_gains = registry.InnerGains(("Kp_v_N_s", "Kp_omega_Nm_s"))  # no C port
 
     def pack(self) -> np.ndarray:
-        return pack_controller(self.k_x, self.k_y, self.k_theta,
-                               (self.Kp_v_N_s, self.Kp_omega_Nm_s), self.derivative, self.model,
-                               self.shaping)
+        return pack_controller(self, Kp_v_N_s=self.Kp_v_N_s, Kp_omega_Nm_s=self.Kp_omega_Nm_s)
+
+
+C_PD_KP_V = CascadePD.inner_gains.column("Kp_v_N_s")
+C_PD_KP_OMEGA = CascadePD.inner_gains.column("Kp_omega_Nm_s")
+
+
+@njit
+def pd_torques(cp, v, omega, v_c, omega_c):
+    """(tau_v, tau_w) [N m] of the P part, gains read from the packed row as the branch would."""
+    return cp[C_PD_KP_V] * (v_c - v), cp[C_PD_KP_OMEGA] * (omega_c - omega)
 
 
 @dataclass(frozen=True)
@@ -158,6 +188,14 @@ class _NoUnit:
     k_x: float = dataclasses.field(default=1.0, metadata={RULE: POSITIVE})  # no unit
     kind: int = field(default=98, init=False, repr=False)
     produces_torque = True
+    inner_gains = registry.InnerGains()
+
+
+@dataclass(frozen=True)
+class _NoInnerGains(KinematicLawGains):
+    shaping: Shaping = field(default_factory=Shaping)
+    kind: int = field(default=97, init=False, repr=False)
+    produces_torque = False
 
 
 @pytest.fixture
@@ -170,12 +208,32 @@ def pd_kind():
     assert "cascade-pd" not in registry.names()
 
 
-def test_worked_example_pd_is_registered_and_fails_loudly_without_a_branch(pd_kind):
+def test_worked_example_pd_is_registered_with_its_gains(pd_kind):
     assert registry.get("cascade-pd") is pd_kind
     assert "cascade-pd" in registry.names() and registry.compared()[-1] == "cascade-pd"
     assert [g.name for g in pd_kind.gains] == ["k_x", "k_y", "k_theta", "Kp_v_N_s",
                                                "Kp_omega_Nm_s"]
     assert [g.unit for g in pd_kind.gains][3:] == ["N s", "N m s"]
+    assert [g.default for g in pd_kind.gains] == [2.8, 0.1, 0.1, 25.0, 10.0]
+    assert pd_kind.inner_gains is CascadePD.inner_gains
+    with pytest.raises(UserError, match="greater than 0"):
+        CascadePD(Kp_v_N_s=0.0)
+
+
+def test_worked_example_pd_packs_its_gains_by_name(pd_kind):
+    ctrl = CascadePD(Kp_v_N_s=31.0, Kp_omega_Nm_s=12.5, k_x=3.0)
+    cp = ctrl.pack()
+    assert (C_PD_KP_V, C_PD_KP_OMEGA) == (C_G0, C_G0 + 1)
+    assert cp[C_PD_KP_V] == 31.0 and cp[C_PD_KP_OMEGA] == 12.5
+    assert cp[C_K_X] == 3.0 and not cp[C_G0 + 2:C_DERIVATIVE].any()
+    assert pd_torques(cp, 0.5, 0.1, 0.7, 0.3) == pytest.approx((31.0 * 0.2, 12.5 * 0.2))
+    with pytest.raises(ValueError, match=r"missing \['Kp_omega_Nm_s'\]"):
+        pack_controller(ctrl, Kp_v_N_s=1.0)
+    with pytest.raises(ValueError, match=r"not slots \['Kd_v'\]"):
+        pack_controller(ctrl, Kp_v_N_s=1.0, Kp_omega_Nm_s=1.0, Kd_v=1.0)
+
+
+def test_worked_example_pd_in_the_schema_and_without_a_branch_diverges(pd_kind):
     # the schema table comes from the class (a module imported by dispatch.py is in the
     # built-in schema; registered late, here, the test extends the union itself)
     spec = sc.controller_spec(pd_kind)
@@ -189,7 +247,31 @@ def test_worked_example_pd_is_registered_and_fails_loudly_without_a_branch(pd_ki
         schema.model_validate({**raw, "controller": {"kind": "cascade-pd", "Kp_v_N_s": -1.0}})
     setup = sc.Setup.of(schema.model_validate(raw), label)
     assert isinstance(setup.controller, CascadePD) and setup.controller.Kp_v_N_s == 30.0
+    assert setup.controller.Kp_omega_Nm_s == 10.0  # its default
     run = setup.simulate()  # no branch in dispatch.py for code 99: NaN torques, a loud stop
     assert run.diverged and run.metrics.diverged_at_s == 0.0
-    with pytest.raises(UserError, match="greater than 0"):
-        CascadePD(Kp_v_N_s=0.0)
+    assert run.metrics.divergence_cause == DivergenceCause.NON_FINITE_CONTROL.message
+
+
+def test_worked_example_pd_in_the_docs_table(pd_kind):
+    md = docs_pages.controllers()
+    header, _, *rows = md.split("\n\n")[0].splitlines()
+    columns = docs_check.split_row(header)
+    row = dict(zip(columns, next(docs_check.split_row(r) for r in rows
+                                 if r.startswith("| `cascade-pd`")), strict=True))
+    assert row["packed inner gains"] == "`Kp_v_N_s`, `Kp_omega_Nm_s`"
+    assert row["C library"] == "no" and row["in `compare`"] == "`cascade-pd`"
+    assert "### `cascade-pd`" in md and "| `Kp_omega_Nm_s` | N m s | 10.0 |" in md
+
+
+def test_worked_example_pd_in_the_c_configuration(pd_kind, monkeypatch):
+    with pytest.raises(UserError, match=r"cascade-pd \(code 99\) has no C implementation"):
+        config.config_fields(CascadePD(), 0.005, 10.0)
+    # declared with a C port (its syn_kind_t name and struct), it names its members
+    monkeypatch.setattr(CascadePD, "inner_gains", registry.InnerGains(
+        ("Kp_v_N_s", "Kp_omega_Nm_s"), c_kind="SYN_KIND_PD", c_struct="pd"))
+    assert config.c_ports()[CTRL_CASCADE_PD].c_kind == "SYN_KIND_PD"
+    fields = config.config_fields(CascadePD(Kp_omega_Nm_s=12.5), 0.005, 10.0)
+    assert fields["kind"] == 99.0 and fields["k_x"] == 2.8
+    assert fields["pd.Kp_v_N_s"] == 25.0 and fields["pd.Kp_omega_Nm_s"] == 12.5
+    assert fields["model.wheel_radius_m"] == RobotParams().wheel_radius_m

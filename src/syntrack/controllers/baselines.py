@@ -24,21 +24,22 @@ import numpy as np
 from numba import njit
 
 from syntrack.constraints import FLAG, ruled
-from syntrack.controllers.cascade import DERIVATIVE, check_controller, pack_controller
-from syntrack.controllers.layout import (
-    CTRL_CASCADE_COMPUTED_TORQUE,
-    CTRL_CASCADE_PI,
-    CTRL_CASCADE_SMC,
-    PAPER_INNER_BANDWIDTH_RAD_S,
-    S_INT_OMEGA,
-    S_INT_V,
+from syntrack.controllers.cascade import (
+    DERIVATIVE,
+    KinematicLawGains,
+    check_controller,
+    pack_controller,
 )
-from syntrack.controllers.registry import ControllerKind, gain, register
+from syntrack.controllers.layout import PAPER_INNER_BANDWIDTH_RAD_S, S_INT_OMEGA, S_INT_V
+from syntrack.controllers.registry import ControllerKind, InnerGains, gain, register
 from syntrack.controllers.shaping import Shaping
 from syntrack.errors import UserError
 from syntrack.models import body_torques, saturate, wheel_torques
 from syntrack.robot import P_MAX_WHEEL_TORQUE, RobotParams
 
+CTRL_CASCADE_PI = 2  # PI velocity loops with anti-windup
+CTRL_CASCADE_COMPUTED_TORQUE = 3  # backstepping computed torque (Fierro & Lewis)
+CTRL_CASCADE_SMC = 4  # sliding mode with a boundary layer
 BANDWIDTH_RAD_S = PAPER_INNER_BANDWIDTH_RAD_S  # the tuning rule: the paper's bandwidth
 
 
@@ -82,7 +83,7 @@ def sliding_accelerations(v, omega, v_c, omega_c, dv_c, domega_c, lam, eta_v, et
 
 
 @dataclass(frozen=True)
-class CascadePI:
+class CascadePI(KinematicLawGains):
     """Law (19) with PI velocity loops; gains from `bandwidth_rad_s` and the model's inertia.
 
     kp_v = R M_v bw [N m s/m], kp_w = (R / l) M_w bw [N m s/rad], ki = kp bw integral_ratio.
@@ -92,9 +93,6 @@ class CascadePI:
     PI's lag and oscillates (docs/baselines.md).
     """
 
-    k_x: float = gain(2.8, "1/s")
-    k_y: float = gain(0.1, "m^2/s")
-    k_theta: float = gain(0.1, "m^2")
     bandwidth_rad_s: float = gain(BANDWIDTH_RAD_S, "rad/s")
     integral_ratio: float = gain(0.25, "1")
     model: RobotParams = field(default_factory=RobotParams)
@@ -103,6 +101,8 @@ class CascadePI:
     shaping: Shaping = field(default_factory=Shaping)
     kind: int = field(default=CTRL_CASCADE_PI, init=False, repr=False)
     produces_torque = True
+    inner_gains = InnerGains(("kp_v", "kp_omega", "ki_v", "ki_omega", "feedforward"),
+                             c_kind="SYN_KIND_PI", c_struct="pi", integers=("feedforward",))
 
     def __post_init__(self):
         check_controller(self)
@@ -120,18 +120,15 @@ class CascadePI:
         return kp_v, kp_omega, kp_v * ki, kp_omega * ki
 
     def pack(self) -> np.ndarray:
-        return pack_controller(self.k_x, self.k_y, self.k_theta,
-                               (*self.gains(), float(self.feedforward)), self.derivative,
-                               self.model, self.shaping)
+        kp_v, kp_omega, ki_v, ki_omega = self.gains()
+        return pack_controller(self, kp_v=kp_v, kp_omega=kp_omega, ki_v=ki_v, ki_omega=ki_omega,
+                               feedforward=float(self.feedforward))
 
 
 @dataclass(frozen=True)
-class CascadeComputedTorque:
+class CascadeComputedTorque(KinematicLawGains):
     """Law (19) with the backstepping computed-torque inner loop (gains K_v, K_w [1/s])."""
 
-    k_x: float = gain(2.8, "1/s")
-    k_y: float = gain(0.1, "m^2/s")
-    k_theta: float = gain(0.1, "m^2")
     K_v_rad_s: float = gain(BANDWIDTH_RAD_S, "rad/s")
     K_omega_rad_s: float = gain(BANDWIDTH_RAD_S, "rad/s")
     model: RobotParams = field(default_factory=RobotParams)
@@ -139,18 +136,15 @@ class CascadeComputedTorque:
     shaping: Shaping = field(default_factory=Shaping)
     kind: int = field(default=CTRL_CASCADE_COMPUTED_TORQUE, init=False, repr=False)
     produces_torque = True
-
-    def __post_init__(self):
-        check_controller(self)
+    inner_gains = InnerGains(("K_v_rad_s", "K_omega_rad_s"), c_kind="SYN_KIND_COMPUTED_TORQUE",
+                             c_struct="computed_torque")
 
     def pack(self) -> np.ndarray:
-        return pack_controller(self.k_x, self.k_y, self.k_theta,
-                               (self.K_v_rad_s, self.K_omega_rad_s), self.derivative, self.model,
-                               self.shaping)
+        return pack_controller(self, K_v_rad_s=self.K_v_rad_s, K_omega_rad_s=self.K_omega_rad_s)
 
 
 @dataclass(frozen=True)
-class CascadeSMC:
+class CascadeSMC(KinematicLawGains):
     """Law (19) with a sliding-mode inner loop through the model.
 
     lambda_rad_s: the reaching law's linear gain; eta_v_m_s2, eta_omega_rad_s2: switching
@@ -158,9 +152,6 @@ class CascadeSMC:
     boundary_v_m_s, boundary_omega_rad_s: boundary-layer widths.
     """
 
-    k_x: float = gain(2.8, "1/s")
-    k_y: float = gain(0.1, "m^2/s")
-    k_theta: float = gain(0.1, "m^2")
     lambda_rad_s: float = gain(BANDWIDTH_RAD_S, "rad/s")
     eta_v_m_s2: float = gain(0.16, "m/s^2")
     eta_omega_rad_s2: float = gain(5.4, "rad/s^2")
@@ -171,15 +162,25 @@ class CascadeSMC:
     shaping: Shaping = field(default_factory=Shaping)
     kind: int = field(default=CTRL_CASCADE_SMC, init=False, repr=False)
     produces_torque = True
-
-    def __post_init__(self):
-        check_controller(self)
+    inner_gains = InnerGains(("lambda_rad_s", "eta_v_m_s2", "eta_omega_rad_s2", "boundary_v_m_s",
+                              "boundary_omega_rad_s"), c_kind="SYN_KIND_SMC", c_struct="smc")
 
     def pack(self) -> np.ndarray:
-        return pack_controller(self.k_x, self.k_y, self.k_theta,
-                               (self.lambda_rad_s, self.eta_v_m_s2, self.eta_omega_rad_s2,
-                                self.boundary_v_m_s, self.boundary_omega_rad_s),
-                               self.derivative, self.model, self.shaping)
+        return pack_controller(self, lambda_rad_s=self.lambda_rad_s, eta_v_m_s2=self.eta_v_m_s2,
+                               eta_omega_rad_s2=self.eta_omega_rad_s2,
+                               boundary_v_m_s=self.boundary_v_m_s,
+                               boundary_omega_rad_s=self.boundary_omega_rad_s)
+
+
+# the packed columns of the inner gains (dispatch.py)
+C_PI_KP_V, C_PI_KP_OMEGA, C_PI_KI_V, C_PI_KI_OMEGA, C_PI_FEEDFORWARD = (
+    CascadePI.inner_gains.column(n) for n in ("kp_v", "kp_omega", "ki_v", "ki_omega",
+                                              "feedforward"))
+C_CT_K_V = CascadeComputedTorque.inner_gains.column("K_v_rad_s")
+C_CT_K_OMEGA = CascadeComputedTorque.inner_gains.column("K_omega_rad_s")
+C_SMC_LAMBDA, C_SMC_ETA_V, C_SMC_ETA_OMEGA, C_SMC_BOUNDARY_V, C_SMC_BOUNDARY_OMEGA = (
+    CascadeSMC.inner_gains.column(n) for n in ("lambda_rad_s", "eta_v_m_s2", "eta_omega_rad_s2",
+                                               "boundary_v_m_s", "boundary_omega_rad_s"))
 
 
 PI = register(ControllerKind("cascade-pi", CTRL_CASCADE_PI, CascadePI, "PI velocity loops.",

@@ -1,9 +1,13 @@
 """The paper's controllers as immutable objects: packed parameters plus a kind code.
 
+- `KinematicLawGains`: the gains of the kinematic law (19), k_x, k_y, k_theta, declared once:
+  the base of every controller class (their first fields, in that order).
 - `KinematicController`: the law (19) alone; drives the kinematic plant (ideal velocity
   tracking: the bound no cascade can beat).
 - `CascadeSynergetic`: the paper's cascade, law (19) outside, synergetic law (25) inside, with
   v_c', omega_c' analytic (erratum 6, default) or by a backward difference over one step.
+- `pack_controller`: a controller's packed parameters (layout.py), its inner gains placed by
+  the names its class declares (`inner_gains`, registry.InnerGains).
 
 Each torque controller carries its own `RobotParams` (its model), separate from the plant's.
 The kernels are in kinematic.py, synergetic.py and dispatch.py; baselines in baselines.py.
@@ -16,22 +20,22 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from syntrack.constraints import OneOf, check_fields, ruled
+from syntrack.controllers.kinematic import CTRL_KINEMATIC
 from syntrack.controllers.layout import (
     C_DERIVATIVE,
+    C_G0,
     C_K_THETA,
     C_K_X,
     C_K_Y,
     C_MODEL,
     C_SHAPE,
-    C_T_V,
-    CTRL_CASCADE_SYNERGETIC,
-    CTRL_KINEMATIC,
     DERIVATIVES,
     N_CTRL_PARAMS,
     N_CTRL_STATE,  # noqa: F401  (re-exported: the memory layout)
 )
-from syntrack.controllers.registry import ControllerKind, gain, register
+from syntrack.controllers.registry import ControllerKind, InnerGains, gain, register
 from syntrack.controllers.shaping import Shaping
+from syntrack.controllers.synergetic import CTRL_CASCADE_SYNERGETIC
 from syntrack.errors import UserError
 from syntrack.robot import RobotParams
 
@@ -55,52 +59,57 @@ def check_controller(controller) -> None:
         )
 
 
-def pack_controller(k_x, k_y, k_theta, gains=(), derivative="analytic",
-                    model: RobotParams | None = None,
-                    shaping: Shaping | None = None) -> np.ndarray:
-    """The packed parameter vector, shape (N_CTRL_PARAMS,), in the layout of layout.py."""
+def pack_controller(controller, **inner_gains: float) -> np.ndarray:
+    """The packed parameter vector, shape (N_CTRL_PARAMS,), in the layout of layout.py: the
+    controller's k_x, k_y, k_theta, its inner gains by slot name (exactly the slots its class's
+    `inner_gains` declares, ValueError otherwise), its derivative ("analytic" where it has none),
+    its model (torque controllers; zeros otherwise) and its shaping."""
     p = np.zeros(N_CTRL_PARAMS)
-    p[C_K_X], p[C_K_Y], p[C_K_THETA] = k_x, k_y, k_theta
-    p[C_T_V:C_T_V + len(gains)] = gains
-    p[C_DERIVATIVE] = DERIVATIVES[derivative]
-    if model is not None:
-        p[C_MODEL:C_SHAPE] = model.pack()
-    p[C_SHAPE:] = (shaping or Shaping()).pack()
+    p[C_K_X], p[C_K_Y], p[C_K_THETA] = controller.k_x, controller.k_y, controller.k_theta
+    gains = type(controller).inner_gains.place(inner_gains)
+    p[C_G0:C_G0 + len(gains)] = gains
+    p[C_DERIVATIVE] = DERIVATIVES[getattr(controller, "derivative", "analytic")]
+    if controller.produces_torque:
+        p[C_MODEL:C_SHAPE] = controller.model.pack()
+    p[C_SHAPE:] = controller.shaping.pack()
     return p
 
 
 @dataclass(frozen=True)
-class KinematicController:
-    """The Lyapunov kinematic law (19) alone; drives the kinematic plant.
-
-    Gains: k_x [1/s], k_y [m^2/s], k_theta [m^2] (V adds m^2 and k_theta (1 - cos e_theta)).
-    """
+class KinematicLawGains:
+    """The kinematic law (19)'s gains, the first fields of every controller: k_x [1/s],
+    k_y [m^2/s], k_theta [m^2] (V adds m^2 and k_theta (1 - cos e_theta)). A subclass is
+    checked on construction (check_controller)."""
 
     k_x: float = gain(2.8, "1/s")
     k_y: float = gain(0.1, "m^2/s")
     k_theta: float = gain(0.1, "m^2")
-    shaping: Shaping = field(default_factory=Shaping)
-    kind: int = field(default=CTRL_KINEMATIC, init=False, repr=False)
-    produces_torque = False
 
     def __post_init__(self):
         check_controller(self)
 
+
+@dataclass(frozen=True)
+class KinematicController(KinematicLawGains):
+    """The Lyapunov kinematic law (19) alone; drives the kinematic plant."""
+
+    shaping: Shaping = field(default_factory=Shaping)
+    kind: int = field(default=CTRL_KINEMATIC, init=False, repr=False)
+    produces_torque = False
+    inner_gains = InnerGains((), c_kind="SYN_KIND_KINEMATIC")
+
     def pack(self) -> np.ndarray:
-        return pack_controller(self.k_x, self.k_y, self.k_theta, shaping=self.shaping)
+        return pack_controller(self)
 
 
 @dataclass(frozen=True)
-class CascadeSynergetic:
+class CascadeSynergetic(KinematicLawGains):
     """The paper's cascade: kinematic law (19) -> synergetic inner loop (25), corrected.
 
     T_v_s, T_omega_s [s] are the synergetic time constants; `model` is what the controller
     believes about the robot; `derivative` is "analytic" or "finite-difference".
     """
 
-    k_x: float = gain(2.8, "1/s")
-    k_y: float = gain(0.1, "m^2/s")
-    k_theta: float = gain(0.1, "m^2")
     T_v_s: float = gain(0.1, "s")
     T_omega_s: float = gain(0.1, "s")
     model: RobotParams = field(default_factory=RobotParams)
@@ -108,14 +117,15 @@ class CascadeSynergetic:
     shaping: Shaping = field(default_factory=Shaping)
     kind: int = field(default=CTRL_CASCADE_SYNERGETIC, init=False, repr=False)
     produces_torque = True
-
-    def __post_init__(self):
-        check_controller(self)
+    inner_gains = InnerGains(("T_v_s", "T_omega_s"), c_kind="SYN_KIND_SYNERGETIC",
+                             c_struct="synergetic")
 
     def pack(self) -> np.ndarray:
-        return pack_controller(self.k_x, self.k_y, self.k_theta, (self.T_v_s, self.T_omega_s),
-                               self.derivative, self.model, self.shaping)
+        return pack_controller(self, T_v_s=self.T_v_s, T_omega_s=self.T_omega_s)
 
+
+C_SYN_T_V = CascadeSynergetic.inner_gains.column("T_v_s")  # packed columns (dispatch, lanes)
+C_SYN_T_OMEGA = CascadeSynergetic.inner_gains.column("T_omega_s")
 
 KINEMATIC = register(ControllerKind(
     "kinematic", CTRL_KINEMATIC, KinematicController,

@@ -2,10 +2,12 @@
 
 Every kind computes the pose error (12), the kinematic law (19) and V (17); torque controllers
 then obtain v_c', omega_c' (analytic, erratum 6, or a one-step backward difference) and run
-their inner loop. Adding a controller: its module (class, kernel, kind code and registry
-record, controllers/registry.py), a branch here (importing the module registers it), its tests.
-A code without a branch returns NaN torques: the run stops as diverged instead of silently
-running another law.
+their inner loop. Adding a controller (numba only, three files): its module (class with its
+gains and `inner_gains` declaration, kernel, kind code, a packed-column constant per slot from
+`inner_gains.column`, and its registry record, controllers/registry.py), one branch here that
+imports the module (which registers it) and calls its kernel with cp[C_...] of those columns,
+and its tests. A code without a branch returns NaN torques: the run stops as diverged instead
+of silently running another law.
 """
 
 from __future__ import annotations
@@ -15,28 +17,34 @@ import math
 from numba import njit
 
 from syntrack.controllers.baselines import (
+    C_CT_K_OMEGA,
+    C_CT_K_V,
+    C_PI_FEEDFORWARD,
+    C_PI_KI_OMEGA,
+    C_PI_KI_V,
+    C_PI_KP_OMEGA,
+    C_PI_KP_V,
+    C_SMC_BOUNDARY_OMEGA,
+    C_SMC_BOUNDARY_V,
+    C_SMC_ETA_OMEGA,
+    C_SMC_ETA_V,
+    C_SMC_LAMBDA,
+    CTRL_CASCADE_COMPUTED_TORQUE,
+    CTRL_CASCADE_PI,
+    CTRL_CASCADE_SMC,
     backstepping_accelerations,
     pi_torques,
     sliding_accelerations,
 )
-from syntrack.controllers.kinematic import kinematic_law_rates_cs, outer_loop
+from syntrack.controllers.cascade import C_SYN_T_OMEGA, C_SYN_T_V
+from syntrack.controllers.kinematic import CTRL_KINEMATIC, kinematic_law_rates_cs, outer_loop
 from syntrack.controllers.layout import (
     C_DERIVATIVE,
-    C_G0,
-    C_G1,
-    C_G2,
-    C_G3,
-    C_G4,
     C_K_THETA,
     C_K_X,
     C_K_Y,
     C_MODEL,
     C_SHAPE,
-    CTRL_CASCADE_COMPUTED_TORQUE,
-    CTRL_CASCADE_PI,
-    CTRL_CASCADE_SMC,
-    CTRL_CASCADE_SYNERGETIC,
-    CTRL_KINEMATIC,
     DERIVATIVE_ANALYTIC,
     S_HAS_PREV,
     S_PREV_OMEGA_C,
@@ -46,13 +54,23 @@ from syntrack.controllers.layout import (
     S_SHAPED_V,
 )
 from syntrack.controllers.shaping import SH_ENABLED, shaped_command
-from syntrack.controllers.synergetic import synergetic_accelerations
+from syntrack.controllers.synergetic import CTRL_CASCADE_SYNERGETIC, synergetic_accelerations
 from syntrack.controllers.synergetic_bounded import (
+    C_BND_LAMBDA_OMEGA,
+    C_BND_LAMBDA_V,
+    C_BND_OPTIONS,
+    C_BND_T_OMEGA,
+    C_BND_T_V,
     CTRL_CASCADE_SYNERGETIC_BOUNDED,
     bounded_torques,
     unpack_options,
 )
 from syntrack.controllers.synergetic_integral import (
+    C_INT_ANTI_WINDUP,
+    C_INT_LAMBDA_OMEGA,
+    C_INT_LAMBDA_V,
+    C_INT_T_OMEGA,
+    C_INT_T_V,
     CTRL_CASCADE_SYNERGETIC_INTEGRAL,
     integral_torques,
 )
@@ -102,7 +120,7 @@ def control_step(kind, cp, cs, dt_s, x_r, y_r, theta_r, v_r, omega_r, dv_r, dome
     if kind == CTRL_KINEMATIC:
         return e_x, e_y, e_theta, v_c, omega_c, 0.0, 0.0, lyap
     model = cp[C_MODEL:C_SHAPE]
-    plain_pi = kind == CTRL_CASCADE_PI and cp[C_G4] == 0.0  # needs no v_c', omega_c'
+    plain_pi = kind == CTRL_CASCADE_PI and cp[C_PI_FEEDFORWARD] == 0.0  # needs no v_c', omega_c'
     if not shaped and not plain_pi:
         dv_c, domega_c = command_rates(cp, cs, dt_s, e_x, e_y, cos_e, sin_e, v_r, omega_r,
                                        dv_r, domega_r, v, omega, v_c, omega_c)
@@ -111,29 +129,33 @@ def control_step(kind, cp, cs, dt_s, x_r, y_r, theta_r, v_r, omega_r, dv_r, dome
         ff_v = 0.0 if plain_pi else r * model[P_LINEAR_INERTIA] * dv_c
         ff_omega = 0.0 if plain_pi else r / model[P_HALF_TRACK] * model[P_ANGULAR_INERTIA] * (
             domega_c)
-        tau_v, tau_omega = pi_torques(model, cs, dt_s, v, omega, v_c, omega_c, cp[C_G0],
-                                      cp[C_G1], cp[C_G2], cp[C_G3], ff_v, ff_omega)
+        tau_v, tau_omega = pi_torques(model, cs, dt_s, v, omega, v_c, omega_c, cp[C_PI_KP_V],
+                                      cp[C_PI_KP_OMEGA], cp[C_PI_KI_V], cp[C_PI_KI_OMEGA],
+                                      ff_v, ff_omega)
         return e_x, e_y, e_theta, v_c, omega_c, tau_v, tau_omega, lyap
     if kind == CTRL_CASCADE_SYNERGETIC_INTEGRAL:  # integral macro-variables
         tau_v, tau_omega = integral_torques(model, cs, dt_s, v, omega, v_c, omega_c, dv_c,
-                                            domega_c, cp[C_G0], cp[C_G1], cp[C_G2], cp[C_G3],
-                                            cp[C_G4] != 0.0)
+                                            domega_c, cp[C_INT_T_V], cp[C_INT_T_OMEGA],
+                                            cp[C_INT_LAMBDA_V], cp[C_INT_LAMBDA_OMEGA],
+                                            cp[C_INT_ANTI_WINDUP] != 0.0)
         return e_x, e_y, e_theta, v_c, omega_c, tau_v, tau_omega, lyap
     if kind == CTRL_CASCADE_SYNERGETIC_BOUNDED:  # the same, with the bounded attractor
-        anti_windup, rational = unpack_options(cp[C_G4])
+        anti_windup, rational = unpack_options(cp[C_BND_OPTIONS])
         tau_v, tau_omega = bounded_torques(model, cs, dt_s, v, omega, v_c, omega_c, dv_c,
-                                           domega_c, cp[C_G0], cp[C_G1], cp[C_G2], cp[C_G3],
+                                           domega_c, cp[C_BND_T_V], cp[C_BND_T_OMEGA],
+                                           cp[C_BND_LAMBDA_V], cp[C_BND_LAMBDA_OMEGA],
                                            anti_windup, rational)
         return e_x, e_y, e_theta, v_c, omega_c, tau_v, tau_omega, lyap
     if kind == CTRL_CASCADE_SYNERGETIC:
-        dv, domega = synergetic_accelerations(v, omega, v_c, omega_c, dv_c, domega_c, cp[C_G0],
-                                              cp[C_G1])
+        dv, domega = synergetic_accelerations(v, omega, v_c, omega_c, dv_c, domega_c,
+                                              cp[C_SYN_T_V], cp[C_SYN_T_OMEGA])
     elif kind == CTRL_CASCADE_COMPUTED_TORQUE:
         dv, domega = backstepping_accelerations(v, omega, v_c, omega_c, dv_c, domega_c, e_x,
-                                                e_theta, cp[C_G0], cp[C_G1], k_theta)
+                                                e_theta, cp[C_CT_K_V], cp[C_CT_K_OMEGA], k_theta)
     elif kind == CTRL_CASCADE_SMC:
-        dv, domega = sliding_accelerations(v, omega, v_c, omega_c, dv_c, domega_c, cp[C_G0],
-                                           cp[C_G1], cp[C_G2], cp[C_G3], cp[C_G4])
+        dv, domega = sliding_accelerations(v, omega, v_c, omega_c, dv_c, domega_c,
+                                           cp[C_SMC_LAMBDA], cp[C_SMC_ETA_V], cp[C_SMC_ETA_OMEGA],
+                                           cp[C_SMC_BOUNDARY_V], cp[C_SMC_BOUNDARY_OMEGA])
     else:  # a code without a branch: non-finite commands, so the run fails loudly on any plant
         return e_x, e_y, e_theta, math.nan, math.nan, math.nan, math.nan, lyap
     tau_v, tau_omega = inverse_dynamics(model, v, omega, dv, domega)

@@ -10,6 +10,8 @@ from numba import njit
 from syntrack.angles import wrap_angle
 from syntrack.poly_trig import sincos
 
+CTRL_KINEMATIC = 0  # the kind code of law (19) alone (cascade.KinematicController)
+
 
 @njit(cache=True, error_model="numpy")
 def pose_error(x, y, theta, x_r, y_r, theta_r):

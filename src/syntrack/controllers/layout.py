@@ -1,33 +1,32 @@
-"""Kind codes of the built-in controllers and the packed layouts shared by every controller
-kernel (a new controller declares its code in its own module; registry.py refuses a code
-another class has).
+"""The packed layouts shared by every controller kernel.
 
-Parameters, shape (N_CTRL_PARAMS,): the kinematic gains of law (19), inner-loop gains
-whose meaning depends on the kind, how v_c', omega_c' are obtained, the controller's own
-model of the robot (a packed RobotParams) and its command shaping. Memory, shape
+Parameters, shape (N_CTRL_PARAMS,): the kinematic gains of law (19), N_INNER_GAINS inner-loop
+slots from C_G0 whose names and order each kind declares (`registry.InnerGains`: its module
+derives a named column constant per slot), how v_c', omega_c' are obtained, the controller's
+own model of the robot (a packed RobotParams) and its command shaping. Memory, shape
 (N_CTRL_STATE,): what a controller carries from one step to the next.
+
+Kind codes are declared in each kind's module, next to its kernel; registry.py refuses a code
+another class has.
 """
 
+# lanes.py imports the synergetic kind's code from here, until it names synergetic.py
+from syntrack.controllers.synergetic import CTRL_CASCADE_SYNERGETIC  # noqa: F401
 from syntrack.robot import N_ROBOT_PARAMS
 
 PAPER_INNER_BANDWIDTH_RAD_S = 10.0  # 1 / T of the paper's synergetic loop (T = 0.1 s)
 N_SHAPING_PARAMS = 7  # the command-shaping entries (shaping.py SH_* indices)
-
-CTRL_KINEMATIC = 0  # law (19) alone: drives the kinematic plant
-CTRL_CASCADE_SYNERGETIC = 1  # the paper's inner loop, eq. (25)
-CTRL_CASCADE_PI = 2  # PI velocity loops with anti-windup
-CTRL_CASCADE_COMPUTED_TORQUE = 3  # backstepping computed torque (Fierro & Lewis)
-CTRL_CASCADE_SMC = 4  # sliding mode with a boundary layer
 
 DERIVATIVE_ANALYTIC = 0
 DERIVATIVE_FINITE_DIFFERENCE = 1
 DERIVATIVES = {"analytic": DERIVATIVE_ANALYTIC, "finite-difference": DERIVATIVE_FINITE_DIFFERENCE}
 
 C_K_X, C_K_Y, C_K_THETA = 0, 1, 2
-C_G0, C_G1, C_G2, C_G3, C_G4 = 3, 4, 5, 6, 7  # inner-loop gains (see each controller's pack)
-C_T_V = C_G0  # the first inner-loop gain: the synergetic T_v [s], then T_omega
-C_DERIVATIVE = 8
-C_MODEL = 9
+C_G0 = 3  # the first inner-loop slot: slot j of a kind's InnerGains is C_G0 + j
+N_INNER_GAINS = 5
+C_G1 = C_G0 + 1  # lane_block.py's import, until it names cascade.C_SYN_T_OMEGA
+C_DERIVATIVE = C_G0 + N_INNER_GAINS
+C_MODEL = C_DERIVATIVE + 1
 C_SHAPE = C_MODEL + N_ROBOT_PARAMS  # command shaping (shaping.py), N_SHAPING_PARAMS entries
 N_CTRL_PARAMS = C_SHAPE + N_SHAPING_PARAMS
 

@@ -4,24 +4,33 @@ A record names the kind (and its aliases), its integer code in the compiled disp
 and what a kind fixes on that class (`cascade-synergetic-fd` is `CascadeSynergetic` with
 `derivative = "finite-difference"`). Its gains are read from the class: every field declared
 with `gain(default, unit, scale)` (a `constraints.ruled` field that adds a unit and a scale),
-so the default and the valid range stay declared once, next to the field.
+so the default and the valid range stay declared once, next to the field. Its packed
+inner-loop gains are the class's `inner_gains` (an `InnerGains`): the slot names in packing
+order and, where the C library implements the kind, its syn_kind_t name and the syn_config_t
+members the slots fill. `pack()` places each gain by its slot name
+(`cascade.pack_controller`), the kernels' dispatch reads it through a column constant derived
+from the same declaration (`InnerGains.column`), and deploy/config.py derives the C names.
 
-The scenario schema and its list of kinds, `compare`'s set, the CLI help and the test suite
-read the registry. Adding a controller: its module (class, kernel, `register(...)`), a branch in
-dispatch.py (which imports the module, and so registers it) and its tests. The registry imports
-no controller: the package's __init__.py imports dispatch.py and every controller module, and
-Python runs it before any module of the package, so every kind is registered before a caller
-can reach this module.
+The scenario schema and its list of kinds, `compare`'s set, the CLI help, the docs' controller
+tables, the C configuration and the test suite read the registry. Adding a controller (numba
+only) touches three files: its module (class with `gain(...)` fields and `inner_gains`, its
+kernel and kind code, `register(...)`), one branch in dispatch.py (which imports the module,
+and so registers it) and its tests; tests/test_registry.py's worked example shows what works
+before the branch exists. The registry imports no controller: the package's __init__.py
+imports dispatch.py and every controller module, and Python runs it before any module of the
+package, so every kind is registered before a caller can reach this module.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
 from syntrack.constraints import POSITIVE, RULE, Number, Rule, ruled_fields
+from syntrack.controllers.layout import C_G0, N_INNER_GAINS
 
 UNIT = "syntrack.unit"  # dataclass-metadata keys of a gain's unit and scale
 SCALE = "syntrack.scale"
@@ -56,6 +65,95 @@ class Gain:
         return self.rule.problem(value) is None
 
 
+@dataclass(frozen=True)
+class PackedOptions:
+    """One inner-gain slot that packs several integer C members into one number.
+
+    slot: its name among InnerGains.slots (the last); members: the members of the kind's
+    c_struct it stands for, in the order `unpack` gives their values; unpack: packed value ->
+    one value per member (the decoder the kind's kernel calls too)."""
+
+    slot: str
+    members: tuple[str, ...]
+    unpack: Callable[[float], tuple]
+
+
+@dataclass(frozen=True)
+class InnerGains:
+    """A kind's packed inner-loop gains: the slots C_G0, C_G0 + 1, ... (layout.py) in order,
+    and where each lives in the C library's syn_config_t.
+
+    slots: the slot names in packing order, at most N_INNER_GAINS (pack_controller's keywords;
+    each slot's C member is c_struct.slot). c_kind: the kind's syn_kind_t enumerator
+    ("SYN_KIND_PI"); None for a kind the C library does not implement. c_struct: the
+    syn_config_t member struct holding the slots ("pi": slot kp_v is pi.kp_v); None for a kind
+    with no slots or no C port. integers: the slots holding an integer (a flag: an int member
+    in C). options: the last slot, where it packs several integer members (PackedOptions).
+    """
+
+    slots: tuple[str, ...] = ()
+    c_kind: str | None = None
+    c_struct: str | None = None
+    integers: tuple[str, ...] = ()
+    options: PackedOptions | None = None
+
+    def __post_init__(self):
+        problems = []
+        if len(set(self.slots)) != len(self.slots) or len(self.slots) > N_INNER_GAINS:
+            problems.append(f"slots {self.slots} must be distinct, at most {N_INNER_GAINS}")
+        if not set(self.integers) <= set(self.slots):
+            problems.append(f"integers {self.integers} must be slots")
+        if self.options is not None and self.slots[-1:] != (self.options.slot,):
+            problems.append(f"the options slot {self.options.slot!r} must be the last slot")
+        if (self.c_struct is not None) != (self.c_kind is not None and bool(self.slots)):
+            problems.append("c_struct names the struct of a C port's slots: set it exactly "
+                            "where c_kind is set and there are slots")
+        if problems:
+            raise ValueError("InnerGains: " + "; ".join(problems))
+
+    def column(self, slot: str) -> int:
+        """The packed column (layout.py) of a slot, C_G0 + its index."""
+        if slot not in self.slots:
+            raise ValueError(f"{slot!r} is not one of the slots {self.slots}")
+        return C_G0 + self.slots.index(slot)
+
+    def place(self, values: Mapping[str, float]) -> tuple[float, ...]:
+        """The slots' values in packing order from a value per slot name; refuses a missing
+        or an extra name."""
+        missing = [n for n in self.slots if n not in values]
+        extra = [n for n in values if n not in self.slots]
+        if missing or extra:
+            raise ValueError(f"inner gains {self.slots}: missing {missing}, not slots {extra}")
+        return tuple(float(values[n]) for n in self.slots)
+
+    @property
+    def c_members(self) -> tuple[str, ...]:
+        """syn_config_t's members of the plain slots, in slot order (the options slot, last,
+        is unpacked into `options.members`); () for a kind without a C port."""
+        if self.c_struct is None:
+            return ()
+        plain = self.slots[:-1] if self.options is not None else self.slots
+        return tuple(f"{self.c_struct}.{n}" for n in plain)
+
+    @property
+    def c_integers(self) -> tuple[str, ...]:
+        """syn_config_t's int members among this kind's: the integer slots' and the options'."""
+        if self.c_struct is None:
+            return ()
+        packed = self.options.members if self.options is not None else ()
+        return tuple(f"{self.c_struct}.{n}" for n in (*self.integers, *packed))
+
+    def c_fields(self, row) -> dict[str, float]:
+        """syn_config_t's members of the slots and their values, from a packed controller
+        row, shape (N_CTRL_PARAMS,)."""
+        out = {m: float(row[C_G0 + j]) for j, m in enumerate(self.c_members)}
+        if self.options is not None:
+            values = self.options.unpack(float(row[self.column(self.options.slot)]))
+            out |= {f"{self.c_struct}.{m}": float(v)
+                    for m, v in zip(self.options.members, values, strict=True)}
+        return out
+
+
 @dataclass(frozen=True, eq=False)  # compared and hashed by identity
 class ControllerKind:
     """A registered controller kind.
@@ -83,6 +181,11 @@ class ControllerKind:
     @property
     def produces_torque(self) -> bool:
         return bool(self.cls.produces_torque)
+
+    @property
+    def inner_gains(self) -> InnerGains:
+        """The class's packed inner-gain declaration (kinds of one class share it)."""
+        return self.cls.inner_gains
 
     @property
     def gains(self) -> tuple[Gain, ...]:
@@ -114,7 +217,8 @@ _KINDS: dict[str, ControllerKind] = {}  # by name and by alias, in registration 
 
 def register(kind: ControllerKind) -> ControllerKind:
     """Add a kind; refuses a name already taken, a code another class has, a code that differs
-    from the class's `kind`, and a gain without a unit (each gain says its unit and scale)."""
+    from the class's `kind`, a gain without a unit (each gain says its unit and scale) and a
+    class without its `inner_gains` declaration."""
     for name in kind.names:
         if name in _KINDS:
             raise ValueError(f"controller kind {name!r} is registered twice")
@@ -129,6 +233,9 @@ def register(kind: ControllerKind) -> ControllerKind:
         if isinstance(f.metadata[RULE], Number) and UNIT not in f.metadata:
             raise ValueError(f"{kind.name}: {f.name} is a number without a unit: declare it "
                              "with registry.gain(default, unit, scale)")
+    if not isinstance(getattr(kind.cls, "inner_gains", None), InnerGains):
+        raise ValueError(f"{kind.name}: the class {kind.cls.__name__} declares no inner_gains: "
+                         "give it inner_gains = registry.InnerGains(slots, ...)")
     for name in kind.names:
         _KINDS[name] = kind
     return kind

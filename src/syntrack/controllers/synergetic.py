@@ -13,6 +13,8 @@ from numba import njit
 
 from syntrack.models import inverse_dynamics
 
+CTRL_CASCADE_SYNERGETIC = 1  # the kind code of this inner loop (cascade.CascadeSynergetic)
+
 
 @njit(cache=True, error_model="numpy")
 def synergetic_accelerations(v, omega, v_c, omega_c, dv_c, domega_c, T_v_s, T_omega_s):

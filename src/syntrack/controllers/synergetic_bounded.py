@@ -29,19 +29,25 @@ import numpy as np
 from numba import njit
 
 from syntrack.constraints import FLAG, OneOf, ruled
-from syntrack.controllers.cascade import DERIVATIVE, check_controller
-from syntrack.controllers.layout import C_G4
-from syntrack.controllers.registry import ControllerKind, gain, register
+from syntrack.controllers.cascade import DERIVATIVE, KinematicLawGains, pack_controller
+from syntrack.controllers.registry import (
+    ControllerKind,
+    InnerGains,
+    PackedOptions,
+    gain,
+    register,
+)
 from syntrack.controllers.shaping import Shaping
 from syntrack.controllers.synergetic_integral import (
     INTEGRAL_RATIO,
+    INTEGRAL_SLOTS,
     S_Z_OMEGA,
     S_Z_V,
     fits,
     integral_accelerations,
+    integral_gains,
     integral_macro_variables,
     integral_torques,
-    pack_integral,
 )
 from syntrack.models import body_torques, inverse_dynamics, wheel_torques
 from syntrack.robot import (
@@ -68,14 +74,18 @@ def feedback_gains(model, T_v_s, T_omega_s):
 
 
 def pack_options(anti_windup: bool, attractor: str) -> float:
-    """The bounded kind's last packed gain: anti-windup (1) plus 2 x the attractor's code."""
+    """The bounded kind's last packed slot, `options`: anti-windup (1) plus 2 x the attractor's
+    code (OPTIONS: the C library unpacks it into two members)."""
     return float(anti_windup) + 2.0 * ATTRACTORS[attractor]
 
 
 @njit(cache=True, error_model="numpy")
 def unpack_options(code):
-    """(anti_windup, rational) from pack_options's code."""
+    """(anti_windup, rational) from pack_options's code (rational: the attractor's code)."""
     return code == 1.0 or code == 3.0, code >= 2.0
+
+
+OPTIONS = PackedOptions("options", ("anti_windup", "attractor"), unpack_options)
 
 
 @njit(cache=True, error_model="numpy")
@@ -119,7 +129,7 @@ def bounded_torques(model, cs, dt_s, v, omega, v_c, omega_c, dv_c, domega_c, T_v
 
 
 @dataclass(frozen=True)
-class CascadeSynergeticBounded:
+class CascadeSynergeticBounded(KinematicLawGains):
     """Law (19) -> synergetic inner loop on psi = e + lam integral(e) with a bounded attractor:
     each wheel's feedback phi bounded by the room its limit leaves after the feedforward.
 
@@ -128,9 +138,6 @@ class CascadeSynergeticBounded:
     attractor: phi's shape, "tanh" or "rational".
     """
 
-    k_x: float = gain(2.8, "1/s")
-    k_y: float = gain(0.1, "m^2/s")
-    k_theta: float = gain(0.1, "m^2")
     T_v_s: float = gain(0.1, "s")
     T_omega_s: float = gain(0.1, "s")
     integral_ratio: float = gain(INTEGRAL_RATIO, "1")
@@ -141,14 +148,18 @@ class CascadeSynergeticBounded:
     shaping: Shaping = field(default_factory=Shaping)
     kind: int = field(default=CTRL_CASCADE_SYNERGETIC_BOUNDED, init=False, repr=False)
     produces_torque = True
-
-    def __post_init__(self):
-        check_controller(self)
+    inner_gains = InnerGains((*INTEGRAL_SLOTS, OPTIONS.slot),
+                             c_kind="SYN_KIND_SYNERGETIC_BOUNDED",
+                             c_struct="synergetic_integral", options=OPTIONS)
 
     def pack(self) -> np.ndarray:
-        p = pack_integral(self)
-        p[C_G4] = pack_options(self.anti_windup, self.attractor)
-        return p
+        return pack_controller(self, **integral_gains(self),
+                               options=pack_options(self.anti_windup, self.attractor))
+
+
+# the packed columns of the inner gains (dispatch.py)
+C_BND_T_V, C_BND_T_OMEGA, C_BND_LAMBDA_V, C_BND_LAMBDA_OMEGA, C_BND_OPTIONS = (
+    CascadeSynergeticBounded.inner_gains.column(n) for n in (*INTEGRAL_SLOTS, OPTIONS.slot))
 
 
 BOUNDED = register(ControllerKind(

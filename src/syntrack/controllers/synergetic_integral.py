@@ -19,9 +19,9 @@ import numpy as np
 from numba import njit
 
 from syntrack.constraints import FLAG, ruled
-from syntrack.controllers.cascade import DERIVATIVE, check_controller, pack_controller
+from syntrack.controllers.cascade import DERIVATIVE, KinematicLawGains, pack_controller
 from syntrack.controllers.layout import S_INT_OMEGA, S_INT_V
-from syntrack.controllers.registry import ControllerKind, gain, register
+from syntrack.controllers.registry import ControllerKind, InnerGains, gain, register
 from syntrack.controllers.shaping import Shaping
 from syntrack.models import inverse_dynamics
 from syntrack.robot import P_MAX_WHEEL_TORQUE, RobotParams
@@ -75,17 +75,20 @@ def integral_torques(model, cs, dt_s, v, omega, v_c, omega_c, dv_c, domega_c, T_
     return tau_v, tau_omega
 
 
-def pack_integral(ctrl) -> np.ndarray:
-    """The packed parameters of an integral-macro-variable kind: gains (T_v, T_w, lam_v, lam_w,
-    anti-windup flag), lam = integral_ratio / T."""
-    return pack_controller(ctrl.k_x, ctrl.k_y, ctrl.k_theta,
-                           (ctrl.T_v_s, ctrl.T_omega_s, ctrl.integral_ratio / ctrl.T_v_s,
-                            ctrl.integral_ratio / ctrl.T_omega_s, float(ctrl.anti_windup)),
-                           ctrl.derivative, ctrl.model, ctrl.shaping)
+# the packed gains of the integral-macro-variable kinds (this one's and the bounded kind's), then
+# each kind's last slot
+INTEGRAL_SLOTS = ("T_v_s", "T_omega_s", "lambda_v_rad_s", "lambda_omega_rad_s")
+
+
+def integral_gains(ctrl) -> dict[str, float]:
+    """INTEGRAL_SLOTS' values: T_v, T_w [s] and lam = integral_ratio / T [1/s]."""
+    return {"T_v_s": ctrl.T_v_s, "T_omega_s": ctrl.T_omega_s,
+            "lambda_v_rad_s": ctrl.integral_ratio / ctrl.T_v_s,
+            "lambda_omega_rad_s": ctrl.integral_ratio / ctrl.T_omega_s}
 
 
 @dataclass(frozen=True)
-class CascadeSynergeticIntegral:
+class CascadeSynergeticIntegral(KinematicLawGains):
     """Law (19) -> synergetic inner loop on psi = e + lam integral(e), T psi' + psi = 0.
 
     T_v_s, T_omega_s [s]: the attractor's time constants (the paper's); integral_ratio [1]:
@@ -93,9 +96,6 @@ class CascadeSynergeticIntegral:
     against the model's wheel-torque limit.
     """
 
-    k_x: float = gain(2.8, "1/s")
-    k_y: float = gain(0.1, "m^2/s")
-    k_theta: float = gain(0.1, "m^2")
     T_v_s: float = gain(0.1, "s")
     T_omega_s: float = gain(0.1, "s")
     integral_ratio: float = gain(INTEGRAL_RATIO, "1")
@@ -105,12 +105,17 @@ class CascadeSynergeticIntegral:
     shaping: Shaping = field(default_factory=Shaping)
     kind: int = field(default=CTRL_CASCADE_SYNERGETIC_INTEGRAL, init=False, repr=False)
     produces_torque = True
-
-    def __post_init__(self):
-        check_controller(self)
+    inner_gains = InnerGains((*INTEGRAL_SLOTS, "anti_windup"),
+                             c_kind="SYN_KIND_SYNERGETIC_INTEGRAL",
+                             c_struct="synergetic_integral", integers=("anti_windup",))
 
     def pack(self) -> np.ndarray:
-        return pack_integral(self)
+        return pack_controller(self, **integral_gains(self), anti_windup=float(self.anti_windup))
+
+
+# the packed columns of the inner gains (dispatch.py)
+C_INT_T_V, C_INT_T_OMEGA, C_INT_LAMBDA_V, C_INT_LAMBDA_OMEGA, C_INT_ANTI_WINDUP = (
+    CascadeSynergeticIntegral.inner_gains.column(n) for n in (*INTEGRAL_SLOTS, "anti_windup"))
 
 
 INTEGRAL = register(ControllerKind(

@@ -14,61 +14,31 @@ import math
 import numpy as np
 import tomli_w
 
-from syntrack.controllers.layout import (
-    C_DERIVATIVE,
-    C_G0,
-    C_G4,
-    C_K_THETA,
-    C_K_X,
-    C_K_Y,
-    C_MODEL,
-    C_SHAPE,
-    CTRL_CASCADE_COMPUTED_TORQUE,
-    CTRL_CASCADE_PI,
-    CTRL_CASCADE_SMC,
-    CTRL_CASCADE_SYNERGETIC,
-    CTRL_KINEMATIC,
-)
-from syntrack.controllers.synergetic_bounded import (
-    CTRL_CASCADE_SYNERGETIC_BOUNDED,
-    unpack_options,
-)
-from syntrack.controllers.synergetic_integral import CTRL_CASCADE_SYNERGETIC_INTEGRAL
+from syntrack.controllers import registry
+from syntrack.controllers.layout import C_DERIVATIVE, C_K_THETA, C_K_X, C_K_Y, C_MODEL, C_SHAPE
+from syntrack.controllers.registry import InnerGains
 from syntrack.errors import UserError
 
-KIND_NAMES = {  # syn_kind_t
-    CTRL_KINEMATIC: "SYN_KIND_KINEMATIC",
-    CTRL_CASCADE_SYNERGETIC: "SYN_KIND_SYNERGETIC",
-    CTRL_CASCADE_PI: "SYN_KIND_PI",
-    CTRL_CASCADE_COMPUTED_TORQUE: "SYN_KIND_COMPUTED_TORQUE",
-    CTRL_CASCADE_SMC: "SYN_KIND_SMC",
-    CTRL_CASCADE_SYNERGETIC_INTEGRAL: "SYN_KIND_SYNERGETIC_INTEGRAL",
-    CTRL_CASCADE_SYNERGETIC_BOUNDED: "SYN_KIND_SYNERGETIC_BOUNDED",
-}
+
+def c_ports() -> dict[int, InnerGains]:
+    """Each registered kind code the C library implements (its InnerGains declares a c_kind)
+    and that declaration, by code; read from the registry when called."""
+    return {code: cls.inner_gains for code, cls in sorted(registry.codes().items())
+            if cls.inner_gains.c_kind is not None}
+
+
+KIND_NAMES = {code: g.c_kind for code, g in c_ports().items()}  # syn_kind_t
 ATTRACTOR_NAMES = ("SYN_ATTRACTOR_TANH", "SYN_ATTRACTOR_RATIONAL")  # ATTRACTORS' codes
 DERIVATIVE_NAMES = ("SYN_DERIVATIVE_ANALYTIC", "SYN_DERIVATIVE_FINITE_DIFFERENCE")
-_INTEGRAL_GAINS = ("synergetic_integral.T_v_s", "synergetic_integral.T_omega_s",
-                   "synergetic_integral.lambda_v_rad_s", "synergetic_integral.lambda_omega_rad_s")
-# The inner-loop gains C_G0.. of each kind (each controller's pack), as syn_config_t members
-INNER_GAINS = {
-    CTRL_KINEMATIC: (),
-    CTRL_CASCADE_SYNERGETIC: ("synergetic.T_v_s", "synergetic.T_omega_s"),
-    CTRL_CASCADE_PI: ("pi.kp_v", "pi.kp_omega", "pi.ki_v", "pi.ki_omega", "pi.feedforward"),
-    CTRL_CASCADE_COMPUTED_TORQUE: ("computed_torque.K_v_rad_s",
-                                   "computed_torque.K_omega_rad_s"),
-    CTRL_CASCADE_SMC: ("smc.lambda_rad_s", "smc.eta_v_m_s2", "smc.eta_omega_rad_s2",
-                       "smc.boundary_v_m_s", "smc.boundary_omega_rad_s"),
-    # pack_integral: T_v, T_omega, lam_v, lam_omega, then the anti-windup flag (integral) or
-    # pack_options's code (bounded: anti-windup + 2 x attractor, unpacked into two members)
-    CTRL_CASCADE_SYNERGETIC_INTEGRAL: _INTEGRAL_GAINS + ("synergetic_integral.anti_windup",),
-    CTRL_CASCADE_SYNERGETIC_BOUNDED: _INTEGRAL_GAINS,
-}
+# The inner-loop slots C_G0.. of each kind as syn_config_t members (InnerGains.c_members; the
+# bounded kind's last slot, its options, is unpacked into two members, not listed here)
+INNER_GAINS = {code: g.c_members for code, g in c_ports().items()}
 MODEL_FIELDS = ("chassis_mass_kg", "com_offset_m", "wheel_radius_m", "half_track_m",
                 "linear_inertia_kg", "angular_inertia_kgm2", "max_wheel_torque_Nm")  # P_*
 SHAPING_FIELDS = ("enabled", "max_speed_m_s", "max_turn_rate_rad_s", "max_accel_m_s2",
                   "max_angular_accel_rad_s2", "bandwidth_rad_s", "max_lateral_accel_m_s2")
-INTEGER_FIELDS = {"kind", "derivative", "pi.feedforward", "shaping.enabled",
-                  "synergetic_integral.anti_windup", "synergetic_integral.attractor"}
+INTEGER_FIELDS = {"kind", "derivative", "shaping.enabled",
+                  *(m for g in c_ports().values() for m in g.c_integers)}
 
 
 def config_fields(controller, dt_s: float, max_wheel_torque_Nm: float) -> dict[str, float]:
@@ -80,19 +50,17 @@ def config_fields(controller, dt_s: float, max_wheel_torque_Nm: float) -> dict[s
 
 def packed_fields(kind: int, cp, dt_s: float, max_wheel_torque_Nm: float) -> dict[str, float]:
     """config_fields from a kind code and a packed controller row, shape (N_CTRL_PARAMS,)."""
-    if kind not in INNER_GAINS:
-        raise UserError(f"controller.kind: code {kind} has no C implementation (the C library "
-                        f"has {', '.join(KIND_NAMES.values())})")
+    ports = c_ports()
+    if kind not in ports:
+        names = [k.name for k in registry.kinds() if k.code == kind]
+        what = f"{names[0]} (code {kind})" if names else f"code {kind}"
+        raise UserError(f"controller.kind: {what} has no C implementation (the C library has "
+                        f"{', '.join(g.c_kind for g in ports.values())})")
     cp = np.asarray(cp, dtype=float)
     fields = {"kind": float(kind), "dt_s": float(dt_s), "k_x": cp[C_K_X], "k_y": cp[C_K_Y],
               "k_theta": cp[C_K_THETA], "derivative": cp[C_DERIVATIVE]}
-    for j, name in enumerate(INNER_GAINS[kind]):
-        fields[name] = cp[C_G0 + j]
-    if kind == CTRL_CASCADE_SYNERGETIC_BOUNDED:
-        anti_windup, rational = unpack_options(float(cp[C_G4]))
-        fields["synergetic_integral.anti_windup"] = float(anti_windup)
-        fields["synergetic_integral.attractor"] = float(rational)
-    if kind != CTRL_KINEMATIC:
+    fields |= ports[kind].c_fields(cp)
+    if registry.codes()[kind].produces_torque:
         for j, name in enumerate(MODEL_FIELDS):
             fields[f"model.{name}"] = cp[C_MODEL + j]
     for j, name in enumerate(SHAPING_FIELDS):
