@@ -11,19 +11,16 @@ import sympy as sp
 
 from syntrack.angles import wrap_angle
 from syntrack.controllers import CascadeSynergetic, KinematicController, control_step
-from syntrack.controllers.cascade import (
-    CTRL_CASCADE_SYNERGETIC,
-    CTRL_KINEMATIC,
-    N_CTRL_STATE,
-)
 from syntrack.controllers.kinematic import (
+    CTRL_KINEMATIC,
     error_rates,
     kinematic_law,
     kinematic_law_rates,
     lyapunov,
     pose_error,
 )
-from syntrack.controllers.synergetic import synergetic_torques
+from syntrack.controllers.layout import N_CTRL_STATE
+from syntrack.controllers.synergetic import CTRL_CASCADE_SYNERGETIC, synergetic_torques
 from syntrack.disturbances import Slips
 from syntrack.errors import UserError
 from syntrack.models import DynamicPlant, KinematicPlant, dynamic_accelerations

@@ -167,6 +167,8 @@ def test_the_bounded_options_slot_unpacks_into_two_c_members(anti_windup, attrac
     (dict(slots=("a",), integers=("b",)), "integers"),
     (dict(slots=("o", "a"), options=PackedOptions("o", ("x", "y"), lambda v: (v, v))),
      "must be the last slot"),
+    (dict(slots=("a", "o"), integers=("o",),
+          options=PackedOptions("o", ("x", "y"), lambda v: (v, v))), "not an integer one"),
     (dict(slots=("a",), c_kind="SYN_KIND_A"), "c_struct"),
     (dict(slots=("a",), c_struct="a"), "c_struct"),
     (dict(slots=(), c_kind="SYN_KIND_A", c_struct="a"), "c_struct"),

@@ -7,6 +7,7 @@ from __future__ import annotations
 import dataclasses
 import importlib.util
 import math
+import re
 import sys
 import typing
 from dataclasses import dataclass, field
@@ -126,6 +127,28 @@ def test_register_refuses_clashes():
     assert "no-unit" not in registry.names() and "no-gains" not in registry.names()
     with pytest.raises(ValueError, match="scale"):
         registry.gain(1.0, "s", scale="cubic")
+
+
+def _summary_rows(md: str) -> dict[str, dict[str, str]]:
+    """The docs' summary table (docs_pages.controllers, its first table): kind -> column -> cell."""
+    header, _, *rows = md.split("\n\n")[0].splitlines()
+    columns = docs_check.split_row(header)
+    return {cells[0].split(" / ")[0].strip("`"): dict(zip(columns, cells, strict=True))
+            for cells in map(docs_check.split_row, rows)}
+
+
+def test_the_docs_table_shows_each_kinds_packed_inner_gains():
+    rows = _summary_rows(docs_pages.controllers())
+    assert set(rows) == {k.name for k in KINDS}
+    for kind in KINDS:
+        gains = kind.inner_gains
+        cell = rows[kind.name]["packed inner gains"]
+        if not gains.slots:
+            assert cell == "none", kind.name
+            continue
+        assert re.findall(r"`([^`]+)`", cell) == list(gains.slots), kind.name
+        if gains.options is not None:
+            assert cell.endswith(f"`{gains.options.slot}` ({', '.join(gains.options.members)})")
 
 
 def test_cli_help_and_compare_read_the_registry(capsys, monkeypatch):
@@ -255,10 +278,7 @@ def test_worked_example_pd_in_the_schema_and_without_a_branch_diverges(pd_kind):
 
 def test_worked_example_pd_in_the_docs_table(pd_kind):
     md = docs_pages.controllers()
-    header, _, *rows = md.split("\n\n")[0].splitlines()
-    columns = docs_check.split_row(header)
-    row = dict(zip(columns, next(docs_check.split_row(r) for r in rows
-                                 if r.startswith("| `cascade-pd`")), strict=True))
+    row = _summary_rows(md)["cascade-pd"]
     assert row["packed inner gains"] == "`Kp_v_N_s`, `Kp_omega_Nm_s`"
     assert row["C library"] == "no" and row["in `compare`"] == "`cascade-pd`"
     assert "### `cascade-pd`" in md and "| `Kp_omega_Nm_s` | N m s | 10.0 |" in md

@@ -6,9 +6,13 @@ here (dispatch.py imports every kind's kernel) is what fills the registry.
 """
 
 from syntrack.controllers.baselines import CascadeComputedTorque, CascadePI, CascadeSMC
-from syntrack.controllers.cascade import CascadeSynergetic, KinematicController
+from syntrack.controllers.cascade import (
+    CascadeSynergetic,
+    KinematicController,
+    KinematicLawGains,
+)
 from syntrack.controllers.dispatch import control_step
-from syntrack.controllers.registry import ControllerKind, register
+from syntrack.controllers.registry import ControllerKind, InnerGains, register
 from syntrack.controllers.synergetic_bounded import CascadeSynergeticBounded
 from syntrack.controllers.synergetic_integral import CascadeSynergeticIntegral
 
@@ -20,7 +24,9 @@ __all__ = [
     "CascadeSynergeticBounded",
     "CascadeSynergeticIntegral",
     "ControllerKind",
+    "InnerGains",
     "KinematicController",
+    "KinematicLawGains",
     "control_step",
     "register",
 ]

@@ -24,12 +24,7 @@ import numpy as np
 from numba import njit
 
 from syntrack.constraints import FLAG, ruled
-from syntrack.controllers.cascade import (
-    DERIVATIVE,
-    KinematicLawGains,
-    check_controller,
-    pack_controller,
-)
+from syntrack.controllers.cascade import DERIVATIVE, KinematicLawGains, pack_controller
 from syntrack.controllers.layout import PAPER_INNER_BANDWIDTH_RAD_S, S_INT_OMEGA, S_INT_V
 from syntrack.controllers.registry import ControllerKind, InnerGains, gain, register
 from syntrack.controllers.shaping import Shaping
@@ -105,7 +100,7 @@ class CascadePI(KinematicLawGains):
                              c_kind="SYN_KIND_PI", c_struct="pi", integers=("feedforward",))
 
     def __post_init__(self):
-        check_controller(self)
+        super().__post_init__()
         if self.derivative == "finite-difference" and not self.feedforward:
             raise UserError("controller.derivative: 'finite-difference' has no effect with "
                             "controller.feedforward = false (plain PI loops use no v_c', "

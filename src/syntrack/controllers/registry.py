@@ -103,8 +103,10 @@ class InnerGains:
             problems.append(f"slots {self.slots} must be distinct, at most {N_INNER_GAINS}")
         if not set(self.integers) <= set(self.slots):
             problems.append(f"integers {self.integers} must be slots")
-        if self.options is not None and self.slots[-1:] != (self.options.slot,):
-            problems.append(f"the options slot {self.options.slot!r} must be the last slot")
+        if self.options is not None and (self.slots[-1:] != (self.options.slot,)
+                                         or self.options.slot in self.integers):
+            problems.append(f"the options slot {self.options.slot!r} must be the last slot, "
+                            "not an integer one (its members are)")
         if (self.c_struct is not None) != (self.c_kind is not None and bool(self.slots)):
             problems.append("c_struct names the struct of a C port's slots: set it exactly "
                             "where c_kind is set and there are slots")
