@@ -129,8 +129,8 @@ def test_the_defaults_are_the_papers_and_the_tuning_rules():
 def test_the_c_configuration_names_the_declared_slots(kind):
     gains = kind.inner_gains
     assert kind.code in config.c_ports()  # every built-in kind has a C port
-    assert config.KIND_NAMES[kind.code] == gains.c_kind
-    assert config.INNER_GAINS[kind.code] == gains.c_members
+    assert config.kind_names()[kind.code] == gains.c_kind
+    assert config.inner_gains()[kind.code] == gains.c_members
     ctrl = kind.build(**_settings(kind)[1])
     fields = config.config_fields(ctrl, 0.005, 10.0)
     row = ctrl.pack()
@@ -143,11 +143,12 @@ def test_the_c_configuration_names_the_declared_slots(kind):
 
 
 def test_the_c_configuration_tables_are_in_code_order():
-    assert list(config.KIND_NAMES) == sorted(config.KIND_NAMES)
-    assert list(config.INNER_GAINS) == list(config.KIND_NAMES)
-    assert len(set(config.KIND_NAMES.values())) == len(config.KIND_NAMES)
+    names = config.kind_names()
+    assert list(names) == sorted(names)
+    assert list(config.inner_gains()) == list(names)
+    assert len(set(names.values())) == len(names)
     assert {"pi.feedforward", "synergetic_integral.anti_windup",
-            "synergetic_integral.attractor"} <= config.INTEGER_FIELDS
+            "synergetic_integral.attractor"} <= config.integer_fields()
 
 
 @pytest.mark.parametrize("anti_windup", [True, False])

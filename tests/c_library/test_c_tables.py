@@ -14,7 +14,7 @@ import pytest
 
 from syntrack.constraints import FLAG, ruled
 from syntrack.controllers import registry
-from syntrack.controllers.cascade import DERIVATIVE, check_controller, pack_controller
+from syntrack.controllers.cascade import DERIVATIVE, KinematicLawGains, pack_controller
 from syntrack.controllers.layout import N_CTRL_PARAMS
 from syntrack.controllers.shaping import Shaping
 from syntrack.deploy import config
@@ -36,15 +36,15 @@ def test_the_kinds_header_is_what_the_generator_writes():
 
 def test_the_tables_agree_with_deploy_config():
     t = tables()
-    assert [k.enum_name for k in t.kinds] == [config.KIND_NAMES[c] for c in sorted(
-        config.KIND_NAMES)]
+    names, inner, integers = config.kind_names(), config.inner_gains(), config.integer_fields()
+    assert [k.enum_name for k in t.kinds] == [names[c] for c in sorted(names)]
     attractor = {g.path: g for gains in t.groups.values() for g in gains}[
         "synergetic_integral.attractor"]
-    assert attractor.enum.names == config.ATTRACTOR_NAMES
+    assert attractor.enum.names == ("SYN_ATTRACTOR_TANH", "SYN_ATTRACTOR_RATIONAL")
     for kind in t.kinds:  # every packed slot's member, in its order, then what is unpacked
         paths = [g.path for g in kind.gains]
-        assert paths[:len(config.INNER_GAINS[kind.code])] == list(config.INNER_GAINS[kind.code])
-        assert all(g.is_int == (g.path in config.INTEGER_FIELDS) for g in kind.gains)
+        assert paths[:len(inner[kind.code])] == list(inner[kind.code])
+        assert all(g.is_int == (g.path in integers) for g in kind.gains)
 
 
 def _all_members() -> list[str]:
@@ -98,12 +98,9 @@ CTRL_CASCADE_HOLD = 9
 
 
 @dataclass(frozen=True)
-class CascadeHold:
+class CascadeHold(KinematicLawGains):
     """A sketch of a new kind: one gain, a flag finite differences need, a gain it derives."""
 
-    k_x: float = registry.gain(2.8, "1/s")
-    k_y: float = registry.gain(0.1, "m^2/s")
-    k_theta: float = registry.gain(0.1, "m^2")
     K_s: float = registry.gain(3.5, "1/s")
     hold: bool = ruled(True, FLAG)
     model: RobotParams = field(default_factory=RobotParams)
@@ -111,16 +108,17 @@ class CascadeHold:
     shaping: Shaping = field(default_factory=Shaping)
     kind: int = field(default=CTRL_CASCADE_HOLD, init=False, repr=False)
     produces_torque = True
+    inner_gains = registry.InnerGains(("K_s", "K_double_s", "hold"), c_kind="SYN_KIND_HOLD",
+                                      c_struct="hold", integers=("hold",))
 
     def __post_init__(self):
-        check_controller(self)
+        super().__post_init__()
         if self.derivative == "finite-difference" and not self.hold:
             raise UserError("controller.hold: finite differences need it")
 
     def pack(self) -> np.ndarray:
-        return pack_controller(self.k_x, self.k_y, self.k_theta,
-                               (self.K_s, 2.0 * self.K_s, float(self.hold)), self.derivative,
-                               self.model, self.shaping)
+        return pack_controller(self, K_s=self.K_s, K_double_s=2.0 * self.K_s,
+                               hold=float(self.hold))
 
 
 NEW_KIND = r"""
@@ -147,15 +145,10 @@ int main(void)
 
 @pytest.fixture
 def hold_kind():
-    code, members = CTRL_CASCADE_HOLD, ("hold.K_s", "hold.K_double_s", "hold.hold")
     kind = registry.register(registry.ControllerKind(
-        "cascade-hold", code, CascadeHold, "A new kind (test_c_tables)."))
-    config.KIND_NAMES[code], config.INNER_GAINS[code] = "SYN_KIND_HOLD", members
-    config.INTEGER_FIELDS.add("hold.hold")
+        "cascade-hold", CTRL_CASCADE_HOLD, CascadeHold, "A new kind (test_c_tables)."))
     yield kind
     registry.unregister("cascade-hold")
-    del config.KIND_NAMES[code], config.INNER_GAINS[code]
-    config.INTEGER_FIELDS.discard("hold.hold")
 
 
 def test_a_new_kind_gets_its_c_tables_from_its_declaration(tmp_path, hold_kind):

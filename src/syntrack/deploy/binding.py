@@ -17,7 +17,7 @@ import numpy as np
 
 from syntrack.deploy.c_kinds import tables
 from syntrack.deploy.c_tables import C_DIR
-from syntrack.deploy.config import INTEGER_FIELDS, MODEL_FIELDS, SHAPING_FIELDS
+from syntrack.deploy.config import MODEL_FIELDS, SHAPING_FIELDS, integer_fields
 from syntrack.errors import UserError
 
 PRECISIONS = {"double": ctypes.c_double, "float": ctypes.c_float}
@@ -25,8 +25,9 @@ SYN_OK = 0
 
 
 def _members(real, names, group: str = ""):
-    """ctypes fields of syn_config_t members: c_int for INTEGER_FIELDS, else the real type."""
-    return [(name, ctypes.c_int if f"{group}{name}" in INTEGER_FIELDS else real)
+    """ctypes fields of syn_config_t members: c_int for integer_fields(), else the real type."""
+    integers = integer_fields()
+    return [(name, ctypes.c_int if f"{group}{name}" in integers else real)
             for name in names]
 
 

@@ -1,7 +1,7 @@
 """The C library's per-kind tables, derived from the simulator's declaration: which kinds have a
-C port and their codes (deploy/config.py's KIND_NAMES), each kind's `syn_config_t` gain members
-(`packed_fields` of the kind's default `build().pack()`: INNER_GAINS and what it unpacks), their
-types (INTEGER_FIELDS), rules and defaults, and the combinations a kind refuses.
+C port and their codes (deploy/config.py's kind_names()), each kind's `syn_config_t` gain members
+(`packed_fields` of the kind's default `build().pack()`: inner_gains() and what it unpacks), their
+types (integer_fields()), rules and defaults, and the combinations a kind refuses.
 
 The rule of a member comes from the kind's class field of the same name (registry.gain's rule
 POSITIVE, constraints.FLAG, or a OneOf choice, which becomes a C enum coded by the choice's
@@ -24,9 +24,9 @@ from syntrack.controllers import registry
 from syntrack.controllers.registry import UNIT
 from syntrack.deploy.config import (
     DERIVATIVE_NAMES,
-    INTEGER_FIELDS,
-    KIND_NAMES,
     c_number,
+    integer_fields,
+    kind_names,
     packed_fields,
 )
 from syntrack.errors import UserError
@@ -135,7 +135,7 @@ def _record(code: int) -> registry.ControllerKind:
     found = [k for k in registry.kinds() if k.code == code]
     plain = [k for k in found if not k.fixed]
     if not plain:
-        raise ValueError(f"c_kinds: code {code} ({KIND_NAMES[code]}) has no registered kind "
+        raise ValueError(f"c_kinds: code {code} has no registered kind "
                          "that fixes no field")
     return plain[0]
 
@@ -146,13 +146,14 @@ def _enum(name: str, rule: OneOf) -> CEnum:
                  tuple(rule.options))
 
 
-def _gain(kind: registry.ControllerKind, path: str, default: float) -> CGain:
+def _gain(kind: registry.ControllerKind, path: str, default: float,
+          integers: set[str]) -> CGain:
     group, name = path.split(".")
     field = {f.name: f for f in ruled_fields(kind.cls)}.get(name)
     rule = field.metadata[RULE] if field is not None else None
     unit = field.metadata.get(UNIT, "") if field is not None else ""
     where = f"c_kinds: {kind.name}'s C member {path}"
-    if path in INTEGER_FIELDS:
+    if path in integers:
         if rule == FLAG:
             return CGain(group, name, True, "flag", "", default)
         if isinstance(rule, OneOf):
@@ -192,15 +193,16 @@ def _finite_difference_rules(kind, enum_name: str, gains) -> tuple[FiniteDiffere
 def _kind(code: int, enum_name: str) -> CKind:
     kind = _record(code)
     packed = packed_fields(code, kind.build().pack(), 1.0, math.inf)
-    gains = tuple(_gain(kind, path, value) for path, value in packed.items()
+    integers = integer_fields()
+    gains = tuple(_gain(kind, path, value, integers) for path, value in packed.items()
                   if "." in path and path.split(".")[0] not in COMMON_GROUPS)
     return CKind(code, enum_name, kind.name, kind.doc, gains,
                  _finite_difference_rules(kind, enum_name, gains))
 
 
 def tables() -> CTables:
-    """The tables of every kind with a C port (KIND_NAMES), from the registry as it is now."""
-    kinds = tuple(_kind(code, KIND_NAMES[code]) for code in sorted(KIND_NAMES))
+    """The tables of every kind with a C port (kind_names()), from the registry as it is now."""
+    kinds = tuple(_kind(code, name) for code, name in sorted(kind_names().items()))
     members: dict[str, dict[str, CGain]] = {}
     for kind in kinds:
         for gain in kind.gains:

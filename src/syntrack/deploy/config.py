@@ -27,24 +27,35 @@ def c_ports() -> dict[int, InnerGains]:
             if cls.inner_gains.c_kind is not None}
 
 
-KIND_NAMES = {code: g.c_kind for code, g in c_ports().items()}  # syn_kind_t
-ATTRACTOR_NAMES = ("SYN_ATTRACTOR_TANH", "SYN_ATTRACTOR_RATIONAL")  # ATTRACTORS' codes
+def kind_names() -> dict[int, str]:
+    """syn_kind_t's enumerator of each kind code with a C port, "SYN_KIND_PI", ..."""
+    return {code: g.c_kind for code, g in c_ports().items()}
+
+
+def inner_gains() -> dict[int, tuple[str, ...]]:
+    """The inner-loop slots C_G0.. of each kind with a C port as syn_config_t members
+    (InnerGains.c_members; the bounded kind's last slot, its options, is unpacked into two
+    members, not listed here)."""
+    return {code: g.c_members for code, g in c_ports().items()}
+
+
+def integer_fields() -> set[str]:
+    """The syn_config_t members of integer type (int or an enum), the others syn_real_t."""
+    return {"kind", "derivative", "shaping.enabled",
+            *(m for g in c_ports().values() for m in g.c_integers)}
+
+
 DERIVATIVE_NAMES = ("SYN_DERIVATIVE_ANALYTIC", "SYN_DERIVATIVE_FINITE_DIFFERENCE")
-# The inner-loop slots C_G0.. of each kind as syn_config_t members (InnerGains.c_members; the
-# bounded kind's last slot, its options, is unpacked into two members, not listed here)
-INNER_GAINS = {code: g.c_members for code, g in c_ports().items()}
 MODEL_FIELDS = ("chassis_mass_kg", "com_offset_m", "wheel_radius_m", "half_track_m",
                 "linear_inertia_kg", "angular_inertia_kgm2", "max_wheel_torque_Nm")  # P_*
 SHAPING_FIELDS = ("enabled", "max_speed_m_s", "max_turn_rate_rad_s", "max_accel_m_s2",
                   "max_angular_accel_rad_s2", "bandwidth_rad_s", "max_lateral_accel_m_s2")
-INTEGER_FIELDS = {"kind", "derivative", "shaping.enabled",
-                  *(m for g in c_ports().values() for m in g.c_integers)}
 
 
 def config_fields(controller, dt_s: float, max_wheel_torque_Nm: float) -> dict[str, float]:
     """syn_config_t's members for a simulator controller, dt_s [s] and the output's per-wheel
     torque limit [N m] (the plant robot's, as the simulator applies it); integer members
-    (INTEGER_FIELDS) as floats holding integers."""
+    (integer_fields()) as floats holding integers."""
     return packed_fields(int(controller.kind), controller.pack(), dt_s, max_wheel_torque_Nm)
 
 

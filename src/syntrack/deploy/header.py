@@ -11,13 +11,13 @@ Every value is the double the simulator uses, written exactly; a float build rou
 from __future__ import annotations
 
 from syntrack.deploy.c_kinds import enum_names, tables
-from syntrack.deploy.config import INTEGER_FIELDS, c_number, of_setup
+from syntrack.deploy.config import c_number, integer_fields, of_setup
 
 
 def _value(member: str, value: float, enums: dict[str, dict[int, str]]) -> str:
     if member in enums:
         return enums[member][int(value)]
-    if member in INTEGER_FIELDS:
+    if member in integer_fields():
         return str(int(value))
     return f"SYN_LITERAL({c_number(value)})"
 
