@@ -26,8 +26,9 @@ from syntrack.errors import UserError
 from syntrack.models import DynamicPlant
 from syntrack.mujoco_plant import MuJoCoPlant
 from syntrack.robot import RobotParams
+from syntrack.run_options import INITIAL_STATE
 from syntrack.sensors import Sensors
-from syntrack.simulate import INITIAL_STATE, simulate_batch
+from syntrack.simulate import simulate_batch
 from syntrack.trajectories import Circle, ExpressionReference, FigureEight, Line, Square
 
 # component -> (its scenario table, the raw scenario keys that select it)

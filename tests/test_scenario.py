@@ -202,10 +202,11 @@ def test_run_options_and_metrics_come_from_simulate_declarations():
     §2), but for the scenario's own steady window."""
     import inspect
 
-    from syntrack import simulate as sim
+    from syntrack import run_options as sim
     from syntrack.scenario import schema
+    from syntrack.simulate import simulate_batch
 
-    api = inspect.signature(sim.simulate_batch).parameters
+    api = inspect.signature(simulate_batch).parameters
     assert schema.RUN_OPTIONS == {"duration_s": sim.DURATION_S, "dt_s": sim.DT_S,
                               "integrator": sim.INTEGRATOR, "seed": sim.SEED,
                               "controller_impl": sim.CONTROLLER_IMPL,

@@ -80,7 +80,7 @@ _RECORDED_RUN = textwrap.dedent("""
 def test_the_memory_check_bounds_a_written_run(duration_s):
     """A fresh process, so that the allocator's pools hold nothing from earlier tests; two
     lengths, so that both the per-sample and the fixed part of the model are checked."""
-    from syntrack.simulate import memory_needed_bytes
+    from syntrack.memory_budget import memory_needed_bytes
 
     # glibc moves its mmap threshold up as large blocks are freed, so how much freed memory a
     # process keeps depends on its history and on what it has imported; a fixed threshold

@@ -25,8 +25,8 @@ from syntrack.errors import UserError
 from syntrack.models import COMPILED_PLANTS
 from syntrack.montecarlo.sampling import Variation, run_seed, sample_values
 from syntrack.robot import P_CHASSIS_MASS, RobotParams, pack_columns
+from syntrack.run_options import INITIAL_STATE, check_initial_state
 from syntrack.scenario import SHAPING_BOUNDS, Setup
-from syntrack.simulate import INITIAL_STATE, check_initial_state
 
 _NOISE_COLUMNS = {"force_mean_N": D_FORCE_MEAN, "torque_mean_Nm": D_TORQUE_MEAN,
                   "half_width": D_HALF_WIDTH}

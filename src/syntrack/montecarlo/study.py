@@ -17,11 +17,11 @@ from pathlib import Path
 import numpy as np
 
 from syntrack.errors import UserError
+from syntrack.memory_budget import available_memory_bytes
 from syntrack.montecarlo.packing import named_components, pack_runs
 from syntrack.montecarlo.rows import batch_columns, column_rows, columns, columns_text, csv_header
 from syntrack.montecarlo.sampling import Variation, run_seeds, sampled_rows
 from syntrack.scenario import Setup
-from syntrack.simulate import available_memory_bytes
 
 FIRST_CHUNK_RUNS = 32  # short, so that the first progress comes early
 MIN_CHUNK_RUNS, MAX_CHUNK_RUNS = 64, 4096

@@ -9,25 +9,21 @@ from dataclasses import dataclass
 from typing import Any
 
 from syntrack.actuators import Actuator
+from syntrack.batch_routes import transcendentals_used
 from syntrack.controllers import registry
 from syntrack.controllers.shaping import Shaping
 from syntrack.disturbances import Slips, TorqueNoise
 from syntrack.errors import UserError
+from syntrack.memory_budget import check_memory
 from syntrack.models import DynamicPlant, KinematicPlant
 from syntrack.mujoco_plant import MuJoCoPlant
 from syntrack.results import BatchResult, RunResult
 from syntrack.robot import RobotParams
+from syntrack.run_options import check_metrics, refuse_no_ops, step_count
 from syntrack.scenario.parts import METRICS_OPTIONS, REFERENCES, RUN_OPTIONS, actuator_of, by_name
 from syntrack.scenario.schema import Scenario
 from syntrack.sensors import Sensors
-from syntrack.simulate import (
-    check_memory,
-    check_metrics,
-    refuse_no_ops,
-    simulate_batch,
-    step_count,
-    transcendentals_used,
-)
+from syntrack.simulate import simulate_batch
 from syntrack.trajectories import Reference
 
 
@@ -140,8 +136,9 @@ class Setup:
             raise UserError(f"{self.label}: {exc}") from None
 
     def transcendentals_used(self) -> str:
-        """"libm" or "poly": what the scenario's runs compute with (simulate.transcendentals_used),
-        decided before anything runs; "poly" where the lanes would not run is refused."""
+        """"libm" or "poly": what the scenario's runs compute with
+        (batch_routes.transcendentals_used), decided before anything runs; "poly" where the
+        lanes would not run is refused."""
         s = self.scenario
         try:
             return transcendentals_used(s.transcendentals, self.controller, self.plant,

@@ -13,7 +13,7 @@ from types import SimpleNamespace
 from syntrack.actuators import Actuator, DCMotor
 from syntrack.constraints import ruled_fields
 from syntrack.robot import RobotParams
-from syntrack.simulate import (
+from syntrack.run_options import (
     CONTROLLER_IMPL,
     DT_S,
     DURATION_S,

@@ -22,6 +22,7 @@ from syntrack.disturbances import Slips, TorqueNoise
 from syntrack.errors import UserError
 from syntrack.mujoco_plant import MuJoCoPlant
 from syntrack.robot import RobotParams
+from syntrack.run_options import INITIAL_STATE
 from syntrack.scenario.parts import (
     METRICS_OPTIONS,
     REFERENCES,
@@ -30,7 +31,7 @@ from syntrack.scenario.parts import (
     believed_robot,
 )
 from syntrack.sensors import Sensors
-from syntrack.simulate import INITIAL_STATE, simulate_batch
+from syntrack.simulate import simulate_batch
 
 SHAPING_BOUNDS = ("max_speed_m_s", "max_turn_rate_rad_s", "max_accel_m_s2",
                   "max_angular_accel_rad_s2")  # omitted: resolved from the robot's limits
