@@ -34,7 +34,7 @@ from syntrack.seed_sequence import pcg64_states
 from syntrack.sensors import SEN_DELAY, SEN_ESTIMATE, Sensors
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass(frozen=True, eq=False)  # its arrays have no one truth value
 class PackedBatch:
     """N runs on one reference, checked and packed: what a back-end runs.
 
