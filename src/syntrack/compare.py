@@ -22,6 +22,7 @@ from syntrack.counts import counted
 from syntrack.errors import UserError
 from syntrack.metrics import METRIC_NAMES, WINDOWS
 from syntrack.montecarlo.sampling import run_seed
+from syntrack.name_lists import parse_names
 from syntrack.results import RunResult
 from syntrack.scenario import CONTROLLER_KINDS, Scenario, Setup, validate
 
@@ -59,15 +60,9 @@ def parse_controllers(text: str | None) -> list[str] | None:
     """`a,b,...` -> names, each a known controller; None -> None (default_controllers)."""
     if text is None:
         return None
-    names = [n.strip() for n in text.split(",") if n.strip()]
-    if not names:
-        raise UserError("--controllers: expected a comma-separated list of controller kinds")
-    for n in names:
-        if n not in CONTROLLER_KINDS:
-            raise UserError(f"--controllers: {n!r} is not one of {', '.join(CONTROLLERS)}")
-    if len(set(names)) != len(names):
-        raise UserError("--controllers: a controller is listed twice")
-    return names
+    return parse_names(text, "--controllers", "controller kinds", "controller",
+                       lambda n: None if n in CONTROLLER_KINDS
+                       else f"is not one of {', '.join(CONTROLLERS)}")
 
 
 def title(scenario: Scenario) -> str:

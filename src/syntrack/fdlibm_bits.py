@@ -19,34 +19,29 @@ from numba.extending import intrinsic
 
 _I64 = ir.IntType(64)
 _WORD_MASK = ir.Constant(_I64, 0xFFFFFFFF)
+_SHIFT_32 = ir.Constant(_I64, 32)
 
 
-def _as_float64(context, builder, value, type_):
-    return context.cast(builder, value, type_, types.float64)
+def _word_intrinsic(name: str, take):
+    """An intrinsic `name(x)`: the int64 take(builder, bits) of x's 64 bits (an int64, x a float
+    or an integer converted to float64)."""
+
+    def typer(typingctx, x):
+        if not isinstance(x, (types.Float, types.Integer)):
+            return None
+
+        def codegen(context, builder, signature, args):
+            as_float = context.cast(builder, args[0], signature.args[0], types.float64)
+            return take(builder, builder.bitcast(as_float, _I64))
+
+        return types.int64(x), codegen
+
+    typer.__name__ = typer.__qualname__ = name
+    return intrinsic(typer)
 
 
-@intrinsic
-def high_word(typingctx, x):
-    if not isinstance(x, (types.Float, types.Integer)):
-        return None
-
-    def codegen(context, builder, signature, args):
-        bits = builder.bitcast(_as_float64(context, builder, args[0], signature.args[0]), _I64)
-        return builder.ashr(bits, ir.Constant(_I64, 32))
-
-    return types.int64(x), codegen
-
-
-@intrinsic
-def low_word(typingctx, x):
-    if not isinstance(x, (types.Float, types.Integer)):
-        return None
-
-    def codegen(context, builder, signature, args):
-        bits = builder.bitcast(_as_float64(context, builder, args[0], signature.args[0]), _I64)
-        return builder.and_(bits, _WORD_MASK)
-
-    return types.int64(x), codegen
+high_word = _word_intrinsic("high_word", lambda builder, bits: builder.ashr(bits, _SHIFT_32))
+low_word = _word_intrinsic("low_word", lambda builder, bits: builder.and_(bits, _WORD_MASK))
 
 
 @intrinsic
@@ -57,7 +52,7 @@ def from_words(typingctx, hi, lo):
     def codegen(context, builder, signature, args):
         hi64 = context.cast(builder, args[0], signature.args[0], types.int64)
         lo64 = context.cast(builder, args[1], signature.args[1], types.int64)
-        bits = builder.or_(builder.shl(builder.and_(hi64, _WORD_MASK), ir.Constant(_I64, 32)),
+        bits = builder.or_(builder.shl(builder.and_(hi64, _WORD_MASK), _SHIFT_32),
                            builder.and_(lo64, _WORD_MASK))
         return builder.bitcast(bits, ir.DoubleType())
 

@@ -95,6 +95,13 @@ def _pow5_factor(value):
     return count
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _drop_digits(vr, vp, vm, base):
+    """vr, vp and vm (uint64) divided by base (10 or 100: one or two digits dropped), and the
+    digits dropped from vr (vr % base)."""
+    return vr // base, vp // base, vm // base, vr % base
+
+
 @njit(cache=True, error_model="numpy")
 def shortest_digits(bits):
     """(digits, exponent, negative) of a finite double given by its bits (uint64): the
@@ -153,18 +160,12 @@ def shortest_digits(bits):
         while vp // _U10 > vm // _U10:
             vm_trailing_zeros &= vm % _U10 == _U0
             vr_trailing_zeros &= last_removed == _U0
-            last_removed = vr % _U10
-            vr //= _U10
-            vp //= _U10
-            vm //= _U10
+            vr, vp, vm, last_removed = _drop_digits(vr, vp, vm, _U10)
             removed += 1
         if vm_trailing_zeros:
             while vm % _U10 == _U0:
                 vr_trailing_zeros &= last_removed == _U0
-                last_removed = vr % _U10
-                vr //= _U10
-                vp //= _U10
-                vm //= _U10
+                vr, vp, vm, last_removed = _drop_digits(vr, vp, vm, _U10)
                 removed += 1
         if vr_trailing_zeros and last_removed == _U5 and vr % _U2 == _U0:
             last_removed = _U4  # an exact tie: round to even
@@ -173,16 +174,12 @@ def shortest_digits(bits):
     else:
         round_up = False
         if vp // _U100 > vm // _U100:
-            round_up = vr % _U100 >= _U50
-            vr //= _U100
-            vp //= _U100
-            vm //= _U100
+            vr, vp, vm, dropped = _drop_digits(vr, vp, vm, _U100)
+            round_up = dropped >= _U50
             removed += 2
         while vp // _U10 > vm // _U10:
-            round_up = vr % _U10 >= _U5
-            vr //= _U10
-            vp //= _U10
-            vm //= _U10
+            vr, vp, vm, dropped = _drop_digits(vr, vp, vm, _U10)
+            round_up = dropped >= _U5
             removed += 1
         output = vr + (_U1 if (vr == vm or round_up) else _U0)
     return output, e10 + removed, negative

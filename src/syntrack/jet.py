@@ -246,22 +246,15 @@ def absolute(u) -> Jet:
     return Jet(u.d0 * s, u.d1 * s, u.d2 * s, u.d3 * s)
 
 
-FUNCTIONS: dict[str, Callable[[Jet], Jet]] = {
-    "sin": sin,
-    "cos": cos,
-    "tan": tan,
-    "exp": exp,
-    "log": log,
-    "sqrt": sqrt,
-    "sinh": sinh,
-    "cosh": cosh,
-    "tanh": tanh,
-    "atan": arctan,
-    "asin": arcsin,
-    "acos": arccos,
-    "abs": absolute,
-}
-"""Elementary functions of the expression language, by name."""
+ELEMENTARY = (sin, cos, tan, exp, log, sqrt, sinh, cosh, tanh, arctan, arcsin, arccos, absolute)
+"""The elementary functions, each named as the numpy ufunc it stands for."""
+
+_LANGUAGE_NAMES = {"arctan": "atan", "arcsin": "asin", "arccos": "acos", "absolute": "abs"}
+
+FUNCTIONS: dict[str, Callable[[Jet], Jet]] = {_LANGUAGE_NAMES.get(f.__name__, f.__name__): f
+                                             for f in ELEMENTARY}
+"""Elementary functions of the expression language, by name: numpy's, but atan, asin, acos and
+abs."""
 
 _UFUNCS: dict[str, Callable] = {
     "add": lambda a, b: as_jet(a) + b,
@@ -272,19 +265,7 @@ _UFUNCS: dict[str, Callable] = {
     "power": lambda a, b: as_jet(a) ** b,
     "negative": lambda a: -as_jet(a),
     "positive": lambda a: as_jet(a),
-    "absolute": absolute,
-    "sin": sin,
-    "cos": cos,
-    "tan": tan,
-    "exp": exp,
-    "log": log,
-    "sqrt": sqrt,
-    "sinh": sinh,
-    "cosh": cosh,
-    "tanh": tanh,
-    "arctan": arctan,
-    "arcsin": arcsin,
-    "arccos": arccos,
+    **{f.__name__: f for f in ELEMENTARY},
     "square": lambda a: power(a, 2.0),
     "reciprocal": reciprocal,
 }

@@ -21,7 +21,7 @@ from __future__ import annotations
 import functools
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
@@ -145,52 +145,54 @@ class Reference(ABC):
             jets = self.position_jets(t_s)
         return unicycle_reference(t_s, *jets, theta_start_rad=theta_start_rad)
 
+    def __post_init__(self):
+        check_fields(self, "trajectory")
+
     def to_dict(self) -> dict:
-        """Scenario keys of this reference (for the resolved scenario file)."""
-        raise NotImplementedError
+        """Scenario keys of this reference (for the resolved scenario file): its kind and its
+        fields (a dataclass's)."""
+        return {"kind": self.kind, **{f.name: getattr(self, f.name) for f in fields(self)
+                                      if f.init}}
 
 
 @dataclass(frozen=True)
-class Square(Reference):
+class PaperCurve(Reference):
+    """The paper's references: x and y are the amplitude a times polynomials in s = sin wt and
+    c = cos wt (`curve`)."""
+
+    amplitude_m: float = ruled(10.0, SIZE_M)
+    frequency_rad_s: float = ruled(0.2, RATE_RAD_S)
+
+    def position(self, t):
+        s, c = sin(self.frequency_rad_s * t), cos(self.frequency_rad_s * t)
+        return self.curve(self.amplitude_m, s, c)
+
+    @abstractmethod
+    def curve(self, a: float, s: Jet, c: Jet) -> tuple[Jet, Jet]:
+        """(x, y) [m] from the amplitude a [m], s = sin wt and c = cos wt."""
+
+
+@dataclass(frozen=True)
+class Square(PaperCurve):
     """The paper's square, eq. (26): x = a |sin wt| sin wt, y = a |cos wt| cos wt.
 
     A square with corners (0, +-a), (+-a, 0); the reference stops at each corner (v_r = 0).
     """
 
-    amplitude_m: float = ruled(10.0, SIZE_M)
-    frequency_rad_s: float = ruled(0.2, RATE_RAD_S)
     kind: str = field(default="square", init=False, repr=False)
 
-    def __post_init__(self):
-        check_fields(self, "trajectory")
-
-    def position(self, t):
-        s, c = sin(self.frequency_rad_s * t), cos(self.frequency_rad_s * t)
-        return self.amplitude_m * absolute(s) * s, self.amplitude_m * absolute(c) * c
-
-    def to_dict(self):
-        return {"kind": self.kind, "amplitude_m": self.amplitude_m,
-                "frequency_rad_s": self.frequency_rad_s}
+    def curve(self, a, s, c):
+        return a * absolute(s) * s, a * absolute(c) * c
 
 
 @dataclass(frozen=True)
-class FigureEight(Reference):
+class FigureEight(PaperCurve):
     """The paper's figure-eight, eq. (27): x = a sin wt, y = a sin wt cos wt."""
 
-    amplitude_m: float = ruled(10.0, SIZE_M)
-    frequency_rad_s: float = ruled(0.2, RATE_RAD_S)
     kind: str = field(default="figure-eight", init=False, repr=False)
 
-    def __post_init__(self):
-        check_fields(self, "trajectory")
-
-    def position(self, t):
-        s, c = sin(self.frequency_rad_s * t), cos(self.frequency_rad_s * t)
-        return self.amplitude_m * s, self.amplitude_m * s * c
-
-    def to_dict(self):
-        return {"kind": self.kind, "amplitude_m": self.amplitude_m,
-                "frequency_rad_s": self.frequency_rad_s}
+    def curve(self, a, s, c):
+        return a * s, a * s * c
 
 
 @dataclass(frozen=True)
@@ -204,19 +206,11 @@ class Circle(Reference):
     phase_rad: float = ruled(0.0, ANGLE_RAD)
     kind: str = field(default="circle", init=False, repr=False)
 
-    def __post_init__(self):
-        check_fields(self, "trajectory")
-
     def position(self, t):
         angle = self.frequency_rad_s * t + self.phase_rad
         return self.center_x_m + self.radius_m * cos(angle), self.center_y_m + self.radius_m * sin(
             angle
         )
-
-    def to_dict(self):
-        return {"kind": self.kind, "radius_m": self.radius_m,
-                "frequency_rad_s": self.frequency_rad_s, "center_x_m": self.center_x_m,
-                "center_y_m": self.center_y_m, "phase_rad": self.phase_rad}
 
 
 @dataclass(frozen=True)
@@ -229,17 +223,10 @@ class Line(Reference):
     start_y_m: float = ruled(0.0, POSITION_M)
     kind: str = field(default="line", init=False, repr=False)
 
-    def __post_init__(self):
-        check_fields(self, "trajectory")
-
     def position(self, t):
         s = self.speed_m_s * t
         return (self.start_x_m + float(pm.cos(self.heading_rad)) * s,
                 self.start_y_m + float(pm.sin(self.heading_rad)) * s)
-
-    def to_dict(self):
-        return {"kind": self.kind, "speed_m_s": self.speed_m_s, "heading_rad": self.heading_rad,
-                "start_x_m": self.start_x_m, "start_y_m": self.start_y_m}
 
 
 @dataclass(frozen=True)
@@ -283,6 +270,9 @@ class FunctionReference(Reference):
     def position(self, t):
         x, y = self.function(t)
         return as_jet(x), as_jet(y)
+
+    def to_dict(self):
+        raise NotImplementedError  # a Python function is no scenario key
 
 
 WINDOW_STEPS = 32768  # samples per window of the reference table (1.8 MB): see reference_window

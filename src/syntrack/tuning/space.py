@@ -20,6 +20,7 @@ import numpy as np
 from syntrack.controllers import registry
 from syntrack.errors import UserError
 from syntrack.fdlibm_exp import exp, log
+from syntrack.name_lists import parse_names
 
 DEFAULT_SPAN = 30.0  # an unbounded side of a search range: start x/÷ 30 (log) or -/+ 30 x |start|
 _NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
@@ -81,18 +82,15 @@ def parse_gain_names(text: str | None, kind: registry.ControllerKind) -> list[st
     known = [g.name for g in kind.gains]
     if text is None:
         return known
-    names = [n.strip() for n in text.split(",") if n.strip()]
-    if not names:
-        raise UserError("--gains: expected a comma-separated list of gains, e.g. k_x,T_v_s")
-    for n in names:
-        if n not in known:
-            close = difflib.get_close_matches(n, known, n=1)
-            hint = f" (did you mean '{close[0]}'?)" if close else ""
-            raise UserError(f"--gains: {n!r} is not a gain of {kind.name}{hint}; its gains are "
-                            f"{', '.join(known)}")
-    if len(set(names)) != len(names):
-        raise UserError("--gains: a gain is listed twice")
-    return names
+
+    def refusal(n: str) -> str | None:
+        if n in known:
+            return None
+        close = difflib.get_close_matches(n, known, n=1)
+        hint = f" (did you mean '{close[0]}'?)" if close else ""
+        return f"is not a gain of {kind.name}{hint}; its gains are {', '.join(known)}"
+
+    return parse_names(text, "--gains", "gains, e.g. k_x,T_v_s", "gain", refusal)
 
 
 def parse_ranges(assignments: list[str], names: list[str]) -> dict[str, tuple[float, float]]:
