@@ -10,6 +10,7 @@ from pathlib import Path
 from syntrack.cli.common import (
     EXIT_OK,
     OUT_RULE,
+    add_command,
     integer_at_least,
     load_scenario,
     out_of,
@@ -58,13 +59,13 @@ def movie_options(args):
 
 
 def add_parsers(sub) -> None:
-    p = sub.add_parser("animate", help="a video of a run, a comparison or a Monte Carlo study",
-                       description="Animate the output folder of `run`, `compare` or "
-                       "`montecarlo`, or a scenario (simulated first): the robot to scale with "
-                       "its trail, the reference point and error, slips, torques and a strip "
-                       "chart of the position error. Writes an MP4 (the video extra: pip "
-                       "install 'syntrack[video]'), or a GIF with --format gif or without "
-                       "ffmpeg.")
+    p = add_command(sub, "animate", cmd_animate,
+                    "a video of a run, a comparison or a Monte Carlo study",
+                    "Animate the output folder of `run`, `compare` or `montecarlo`, or a "
+                    "scenario (simulated first): the robot to scale with its trail, the "
+                    "reference point and error, slips, torques and a strip chart of the position "
+                    "error. Writes an MP4 (the video extra: pip install 'syntrack[video]'), or a "
+                    "GIF with --format gif or without ffmpeg.")
     p.add_argument("source", help="a run, compare or montecarlo folder, or a built-in scenario "
                    "name or TOML file")
     p.add_argument("--out", type=Path, default=None, help="the video file (default: "
@@ -80,7 +81,6 @@ def add_parsers(sub) -> None:
                    help="a scenario only: switch off the torque noise and the slips")
     p.add_argument("--force", action="store_true", help="replace an existing --out file")
     p.add_argument("--quiet", action="store_true", help="print nothing on success")
-    p.set_defaults(handler=cmd_animate)
 
 
 def cmd_animate(args) -> int:

@@ -4,18 +4,15 @@ from __future__ import annotations
 
 import sys
 
-from syntrack.cli.common import EXIT_OK, add_scenario_options, load_scenario
+from syntrack.cli.common import EXIT_OK, add_command, add_scenario_options, load_scenario
 
 
 def add_parsers(sub) -> None:
-    lst = sub.add_parser("scenarios", help="list the built-in scenarios",
-                         description="List the built-in scenarios with their descriptions.")
-    lst.set_defaults(handler=cmd_scenarios)
-
-    show = sub.add_parser("show", help="print a scenario fully resolved, as TOML",
-                          description="Print a scenario with every key resolved, as TOML.")
+    add_command(sub, "scenarios", cmd_scenarios, "list the built-in scenarios",
+                "List the built-in scenarios with their descriptions.")
+    show = add_command(sub, "show", cmd_show, "print a scenario fully resolved, as TOML",
+                       "Print a scenario with every key resolved, as TOML.")
     add_scenario_options(show)
-    show.set_defaults(handler=cmd_show)
 
 
 def cmd_scenarios(args) -> int:

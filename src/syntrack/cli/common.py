@@ -1,5 +1,6 @@
-"""What every `syntrack` command shares: exit codes, signals, the argument parser, option
-groups and types, loading the scenario named on the command line, and the --out folder."""
+"""What every `syntrack` command shares: exit codes, signals, the argument parser, its
+subcommands, option groups and types, loading the scenario named on the command line, and the
+--out folder (named, checked, staged and written)."""
 
 from __future__ import annotations
 
@@ -11,7 +12,7 @@ from pathlib import Path
 
 from syntrack import version as version  # the installed version (re-exported for the commands)
 from syntrack.errors import UserError
-from syntrack.outputs import check_out, default_out
+from syntrack.outputs import StagedFolder, check_out, default_out
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_DIVERGED = 0, 1, 2, 3  # 1: not the user's mistake
 EXIT_INFEASIBLE = 4  # tune finished, but no gains met the constraints (tuning/verdict.py)
@@ -68,6 +69,15 @@ class Parser(argparse.ArgumentParser):
 
     def error(self, message: str):  # noqa: D102
         raise UserError(f"{self.prog}: {message} (see --help)")
+
+
+def add_command(sub, name: str, handler, summary: str,
+                description: str) -> argparse.ArgumentParser:
+    """The parser of `syntrack name`: listed with `summary` by `syntrack --help`, its own --help
+    opening with `description`; handler(args) runs it and returns the exit code."""
+    p = sub.add_parser(name, help=summary, description=description)
+    p.set_defaults(handler=handler)
+    return p
 
 
 def add_scenario_options(p: argparse.ArgumentParser) -> None:
@@ -175,6 +185,18 @@ def load_scenario(args, extra: list[str] | tuple = ()):
     return sc.load(args.scenario, [*overrides, *extra])
 
 
+def scenario_arguments(args) -> list[str]:
+    """The scenario and its --set, --seed and --no-disturbance as given, as command words."""
+    words = [args.scenario]
+    for value in args.overrides:
+        words += ["--set", value]
+    if args.seed is not None:
+        words += ["--seed", str(args.seed)]
+    if args.no_disturbance:
+        words.append("--no-disturbance")
+    return words
+
+
 def invoked(args) -> str | None:
     """The command line as given (set by `cli.main`; None without it), for the manifest of the
     folder the command writes (`outputs.StagedFolder`)."""
@@ -209,5 +231,28 @@ def checked_out(args, scenario, suffix: str = "") -> Path:
     return check_out(out_of(args, scenario, suffix), args.force)
 
 
+def executor_and_out(args, scenario, suffix: str) -> tuple:
+    """(executor_of(args), checked_out(args, scenario, suffix)), in that order: a missing
+    cluster extra is said before a refused --out, and both before any work."""
+    return executor_of(args), checked_out(args, scenario, suffix)
+
+
 def cannot_write(out: Path, exc: OSError) -> UserError:
     return UserError(f"--out {out}: cannot write: {exc.strerror or exc}")
+
+
+@contextmanager
+def staged(args, out: Path, runner=None):
+    """The staging folder of --out (outputs.StagedFolder, replaced with --force, its manifest
+    naming the command line) with `runner` entered (see `entered`); yields the StagedFolder."""
+    with StagedFolder(out, args.force, invoked(args)) as stage, entered(runner):
+        yield stage
+
+
+@contextmanager
+def writing(out: Path):
+    """An OSError inside (writing the results) becomes the one-line UserError of cannot_write."""
+    try:
+        yield
+    except OSError as exc:
+        raise cannot_write(out, exc) from None

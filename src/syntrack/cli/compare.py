@@ -6,23 +6,21 @@ import time
 
 from syntrack.cli.common import (
     EXIT_OK,
+    add_command,
     add_executor_options,
     add_output_options,
     add_scenario_options,
-    cannot_write,
-    checked_out,
-    entered,
-    executor_of,
-    invoked,
+    executor_and_out,
     load_scenario,
     positive_float,
     positive_int,
+    staged,
+    writing,
 )
 from syntrack.cli.compiling import compile_notice
 from syntrack.cli.tune import TUNING_DESTS, add_tuning_options, command_line, progress_printer
 from syntrack.counts import counted
 from syntrack.errors import UserError
-from syntrack.outputs import StagedFolder
 
 
 class _CompareHelp:
@@ -42,10 +40,9 @@ class _CompareHelp:
 
 
 def add_parsers(sub) -> None:
-    cmp = sub.add_parser("compare", help="controllers side by side on one scenario",
-                         description="Run each controller on the same scenario, seeds and "
-                         "torque budget; write comparison.csv, comparison.md and overlaid "
-                         "figures, and print the table.")
+    cmp = add_command(sub, "compare", cmd_compare, "controllers side by side on one scenario",
+                      "Run each controller on the same scenario, seeds and torque budget; write "
+                      "comparison.csv, comparison.md and overlaid figures, and print the table.")
     add_scenario_options(cmp)
     cmp.add_argument("--controllers", default=None, metavar="A,B,...",
                      help=_CompareHelp())
@@ -61,7 +58,6 @@ def add_parsers(sub) -> None:
                          "slices,")
     add_output_options(cmp, "-compare (with --tune: -compare-tuned; --max-wheel-torque "
                        "counts as a --set)")
-    cmp.set_defaults(handler=cmd_compare)
 
 
 def _write_table(folder, scenario, rows: list[dict], markdown: str) -> None:
@@ -96,14 +92,13 @@ def _compare(args) -> int:
     args.runs = 1 if args.runs is None else args.runs
     scenario, label = load_scenario(args)
     names = names or compare.default_controllers(scenario)
-    runner = executor_of(args)
-    out = checked_out(args, scenario, "-compare")
-    with StagedFolder(out, args.force, invoked(args)) as stage, entered(runner):
+    runner, out = executor_and_out(args, scenario, "-compare")
+    with staged(args, out, runner) as stage:
         started = time.perf_counter()
         comparison = compare.run_comparison(scenario, label, names, args.runs, runner)
         elapsed = time.perf_counter() - started
         title = compare.title(scenario)
-        try:
+        with writing(out):
             _write_table(stage.path, scenario, comparison.table(),
                          compare.markdown(comparison, title))
             if not args.no_plots:
@@ -111,8 +106,6 @@ def _compare(args) -> int:
 
                 save_comparison_figures(comparison.examples, stage.path, title=title,
                                         steady_from_s=scenario.metrics.steady_from_s)
-        except OSError as exc:
-            raise cannot_write(out, exc) from None
         stage.publish()
     if not args.quiet:
         print(f"{title}: {counted(len(names), 'controller')} x {counted(args.runs, 'run')} in "
@@ -132,25 +125,22 @@ def cmd_compare_tuned(args, names: list[str] | None) -> int:
     names = compare.tunable(scenario, names or compare.default_controllers(scenario))
     if not names:
         raise UserError("compare --tune: no controller that applies torques to tune")
-    runner = executor_of(args)
-    out = checked_out(args, scenario, "-compare-tuned")
+    runner, out = executor_and_out(args, scenario, "-compare-tuned")
     command = command_line(args, "compare") + " --tune"
     progress = _named_progress(args.quiet)
-    with StagedFolder(out, args.force, invoked(args)) as stage, entered(runner):
+    with staged(args, out, runner) as stage:
         started = time.perf_counter()
         comparison = compare.run_tuned_comparison(scenario, label, names, tune_request(args),
                                                   progress, executor=runner)
         elapsed = time.perf_counter() - started
         title = compare.title(scenario)
-        try:
+        with writing(out):
             _write_table(stage.path, scenario, comparison.table(),
                          compare.tuned_markdown(comparison, title))
             for name in names:
                 folder = stage.path / name
                 folder.mkdir()
                 write_all(comparison.tunes[name], folder, command, plots=not args.no_plots)
-        except OSError as exc:
-            raise cannot_write(out, exc) from None
         stage.publish()
     if not args.quiet:
         print(f"{title}: {counted(len(names), 'controller')} tuned in {elapsed:.1f} s -> {out}")

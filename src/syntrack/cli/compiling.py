@@ -34,7 +34,8 @@ COMPILE_ESTIMATE_S = 10.0
 COMPILE_SECONDS_FILE = "compile-seconds.json"  # {command: seconds}, in $NUMBA_CACHE_DIR's parent
 # the compiled loops whose compile (seconds each, cold) a command waits for: "module.name"
 # (tests/test_compile_notice.py checks that each names a numba dispatcher)
-SIMULATOR_LOOPS = frozenset({"syntrack.lanes.advance_block", "syntrack.scalar_loop.simulate_packed"})
+SIMULATOR_LOOPS = frozenset({"syntrack.lanes.advance_block",
+                             "syntrack.scalar_loop.simulate_packed"})
 NOTICE = "compiling the simulator for this machine, once: about"  # the line, before its N s
 SIDE_COMPILE = (sys.executable, "-c",
                 "from syntrack.csv_text import compile_writers; compile_writers()")

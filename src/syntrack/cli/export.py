@@ -9,42 +9,51 @@ import shlex
 import sys
 from pathlib import Path
 
-from syntrack.cli.common import EXIT_OK, add_scenario_options, cannot_write, load_scenario
+from syntrack.cli.common import (
+    EXIT_OK,
+    add_command,
+    add_scenario_options,
+    cannot_write,
+    load_scenario,
+    scenario_arguments,
+)
 from syntrack.errors import UserError
 
 CONFIG_HEADER = "syntrack_config.h"
 
 
 def add_parsers(sub) -> None:
-    c = sub.add_parser("export-c", help="write syntrack_config.h for the C library",
-                       description="Write syntrack_config.h: a syn_config_t initialiser with "
-                       "the scenario's controller, gains, model, shaping and torque limit "
-                       "(docs/deploy.md). A scenario with [sensor] or [actuator] settings (the "
-                       "estimate, a delay, the motor, a wheel-speed limit: not in the C "
-                       "library) or without a torque limit is refused unless the flag below "
-                       "says so.")
-    add_scenario_options(c)
-    c.add_argument("--out", type=Path, required=True, help="folder to write syntrack_config.h in")
-    c.add_argument("--force", action="store_true", help="replace an existing syntrack_config.h")
+    c = add_command(sub, "export-c", cmd_export_c, "write syntrack_config.h for the C library",
+                    "Write syntrack_config.h: a syn_config_t initialiser with the scenario's "
+                    "controller, gains, model, shaping and torque limit (docs/deploy.md). A "
+                    "scenario with [sensor] or [actuator] settings (the estimate, a delay, the "
+                    "motor, a wheel-speed limit: not in the C library) or without a torque limit "
+                    "is refused unless the flag below says so.")
+    _add_scenario_and_target(c, "folder to write syntrack_config.h in",
+                             "replace an existing syntrack_config.h")
     c.add_argument("--controller-only", action="store_true",
                    help="export the controller without the scenario's [sensor] and [actuator] "
                    "stages, which the C library does not have (a note on stderr names them)")
     c.add_argument("--allow-unlimited-torque", action="store_true",
                    help="export robot.max_wheel_torque_Nm = inf as INFINITY (no torque limit)")
-    c.set_defaults(handler=cmd_export_c)
 
-    v = sub.add_parser("export-vectors", help="write golden vectors for the C library's tests",
-                       description="Simulate the scenario and write, for the control steps "
-                       "kept, the controller's inputs, memory and outputs from the numba "
-                       "kernels (c/tests/runner.c replays them).")
-    add_scenario_options(v)
-    v.add_argument("--out", type=Path, required=True, help="the file to write")
-    v.add_argument("--force", action="store_true", help="replace an existing file")
+    v = add_command(sub, "export-vectors", cmd_export_vectors,
+                    "write golden vectors for the C library's tests",
+                    "Simulate the scenario and write, for the control steps kept, the "
+                    "controller's inputs, memory and outputs from the numba kernels "
+                    "(c/tests/runner.c replays them).")
+    _add_scenario_and_target(v, "the file to write", "replace an existing file")
     v.add_argument("--head", type=_count, default=40,
                    help="the first steps kept, all of them (default 40)")
     v.add_argument("--pairs", type=_count, default=30,
                    help="pairs of consecutive steps kept over the rest of the run (default 30)")
-    v.set_defaults(handler=cmd_export_vectors)
+
+
+def _add_scenario_and_target(p, out_help: str, force_help: str) -> None:
+    """The scenario options, then --out (required) and --force for what the command writes."""
+    add_scenario_options(p)
+    p.add_argument("--out", type=Path, required=True, help=out_help)
+    p.add_argument("--force", action="store_true", help=force_help)
 
 
 def _count(text: str) -> int:
@@ -109,11 +118,8 @@ def cmd_export_vectors(args) -> int:
     from syntrack.deploy.vectors import vectors_text
 
     setup = _setup(args)
-    command = "syntrack export-vectors " + " ".join(
-        shlex.quote(a) for a in [args.scenario, *sum((["--set", o] for o in args.overrides), [])]
-        + (["--seed", str(args.seed)] if args.seed is not None else [])
-        + (["--no-disturbance"] if args.no_disturbance else [])
-        + ["--head", str(args.head), "--pairs", str(args.pairs)])
+    command = shlex.join(["syntrack", "export-vectors", *scenario_arguments(args),
+                          "--head", str(args.head), "--pairs", str(args.pairs)])
     text = vectors_text(setup, Path(args.scenario).stem, command, args.head, args.pairs)
     _write(args.out, text, args.force)
     return EXIT_OK

@@ -18,6 +18,7 @@ from syntrack.cli.common import (
     EXIT_OK,
     EXIT_USAGE,
     INTERRUPTS,
+    add_command,
     add_executor_options,
     add_output_options,
     add_scenario_options,
@@ -31,6 +32,7 @@ from syntrack.cli.common import (
     positive_int,
     signal_name,
     signals_ignored,
+    writing,
 )
 from syntrack.cli.compiling import compile_notice
 from syntrack.cli.progress import ALLOWED_STUDY_S, LONG_STUDY_S, StudyProgress
@@ -40,13 +42,14 @@ from syntrack.outputs import StagedFolder
 
 
 def add_parsers(sub) -> None:
-    mc = sub.add_parser("montecarlo", help="N runs with sampled parameters: robustness study",
-                        description="Simulate N runs of a scenario, run i with a seed derived "
-                        "from --seed and i and with the --vary parameters sampled, and write "
-                        "runs.csv, summary.json, distribution plots and the worst run. "
-                        "Interrupted (Ctrl-C, SIGTERM), or stopped by a run whose sampled values "
-                        "are refused or by a lost --scheduler, it keeps the completed runs: "
-                        "runs.csv and a summary.json that says \"complete\": false.")
+    mc = add_command(sub, "montecarlo", cmd_montecarlo,
+                     "N runs with sampled parameters: robustness study",
+                     "Simulate N runs of a scenario, run i with a seed derived from --seed and i "
+                     "and with the --vary parameters sampled, and write runs.csv, summary.json, "
+                     "distribution plots and the worst run. Interrupted (Ctrl-C, SIGTERM), or "
+                     "stopped by a run whose sampled values are refused or by a lost "
+                     "--scheduler, it keeps the completed runs: runs.csv and a summary.json that "
+                     "says \"complete\": false.")
     add_scenario_options(mc)
     mc.add_argument("--runs", type=positive_int, required=True, help="number of runs N")
     mc.add_argument("--vary", action="append", default=[], metavar="KEY=SPEC",
@@ -68,7 +71,6 @@ def add_parsers(sub) -> None:
                        help="continue the interrupted study in --out (same scenario and "
                        "options): only its chunks without a complete shard are run")
     add_output_options(mc, "-montecarlo")
-    mc.set_defaults(handler=cmd_montecarlo)
 
 
 def cmd_montecarlo(args) -> int:
@@ -311,11 +313,9 @@ def _keep_completed_runs(args, setup, variations, stage: StagedFolder, master_se
     summary["not_written"] = ["worst/", "distributions.png"]
     if args.record_sample is not None:
         summary["not_written"] += ["samples.csv", "fan.png"]
-    try:
+    with writing(stage.out):
         (stage.path / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
         stage.publish()
-    except OSError as err:
-        raise cannot_write(stage.out, err) from None
     kept = (f"kept {summary['runs']:,} of {counted(summary['runs_planned'], 'run', fmt=',')} in "
             f"{stage.out} "
             f"(runs.csv, summary.json with \"complete\": {json.dumps(summary['complete'])}; no "

@@ -12,27 +12,27 @@ from pathlib import Path
 from syntrack.cli.common import (
     EXIT_DIVERGED,
     EXIT_OK,
+    add_command,
     add_output_options,
     add_scenario_options,
-    cannot_write,
     checked_out,
-    invoked,
     load_scenario,
+    staged,
+    writing,
 )
 from syntrack.cli.compiling import SIDE_COMPILE, compile_notice
-from syntrack.outputs import StagedFolder
 
 
 def add_parsers(sub) -> None:
-    run = sub.add_parser("run", help="simulate one scenario; write metrics, time series, figures",
-                         description="Simulate one scenario and write scenario.toml (resolved), "
-                         "metrics.json, timeseries.csv and figures into --out.")
+    run = add_command(sub, "run", cmd_run,
+                      "simulate one scenario; write metrics, time series, figures",
+                      "Simulate one scenario and write scenario.toml (resolved), metrics.json, "
+                      "timeseries.csv and figures into --out.")
     add_scenario_options(run)
     add_output_options(run)
     run.add_argument("--animate", nargs="?", const="auto", choices=("auto", "mp4", "gif"),
                      default=None, help="also write animation.mp4 (or .gif: without ffmpeg, or "
                      "--animate gif) into --out, as `syntrack animate` does with its defaults")
-    run.set_defaults(handler=cmd_run)
 
 
 def write_run(result, scenario, out: Path, plots: bool) -> list[Path]:
@@ -91,13 +91,13 @@ def _run(args, resume_collector, compiled) -> int:
                                             None)
         if note and not args.quiet:
             print(f"syntrack run --animate: {note}", file=sys.stderr)
-    with StagedFolder(out, args.force, invoked(args)) as stage:
+    with staged(args, out) as stage:
         started, compiled_before_s = time.perf_counter(), compiled.seconds
         result = setup.simulate()
         compile_s = compiled.seconds - compiled_before_s  # a cold cache's: not the simulation's
         elapsed = time.perf_counter() - started - compile_s
         compiled.wait_beside()  # the CSV writers, compiled beside the loop on a cold cache
-        try:
+        with writing(out):
             write_run(result, scenario, stage.path, plots=not args.no_plots)
             if movie_format is not None:
                 resume_collector()  # the movie draws thousands of frames: collect as it goes
@@ -107,8 +107,6 @@ def _run(args, resume_collector, compiled) -> int:
                 source = from_result(scenario, result, "run", stage.path / "animation")
                 make_movie(source, stage.path / f"animation.{movie_format}", movie_format,
                            MovieOptions())
-        except OSError as exc:
-            raise cannot_write(out, exc) from None
         stage.publish()
     m = result.metrics
     if m.diverged:

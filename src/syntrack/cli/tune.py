@@ -11,23 +11,22 @@ from syntrack.cli.common import (
     EXIT_INFEASIBLE,
     EXIT_OK,
     INTERRUPTS,
+    add_command,
     add_executor_options,
     add_output_options,
     add_scenario_options,
-    cannot_write,
-    checked_out,
-    entered,
-    executor_of,
+    executor_and_out,
     exit_code,
     integer_at_least,
-    invoked,
     load_scenario,
     positive_int,
+    scenario_arguments,
     signal_name,
+    staged,
+    writing,
 )
 from syntrack.cli.progress import duration_text
 from syntrack.counts import counted
-from syntrack.outputs import StagedFolder
 
 STATS = ("mean", "p50", "p95", "max")  # tuning.objective.STATS (not imported at start-up)
 TUNING_DESTS = {"objective": "steady.rmse_position_m", "stat": "p95", "constraints": [],
@@ -63,15 +62,14 @@ def add_tuning_options(p) -> None:
 
 
 def add_parsers(sub) -> None:
-    p = sub.add_parser("tune", help="tune a controller's gains by CMA-ES over batches of runs",
-                       description="Tune the scenario's controller gains with CMA-ES on a "
-                       "statistic of a metric over runs with common random numbers; check "
-                       "initial against tuned on held-out runs (and on each --check "
-                       "scenario); write tuned.toml, history.csv, candidates.csv, "
-                       "convergence.png, report.md, report.json. Exit 4 when no candidate "
-                       "meets the constraints: the best goes to best-infeasible.toml, not "
-                       "tuned.toml, and the first lines say which constraint it missed, by "
-                       "how much.")
+    p = add_command(sub, "tune", cmd_tune,
+                    "tune a controller's gains by CMA-ES over batches of runs",
+                    "Tune the scenario's controller gains with CMA-ES on a statistic of a metric "
+                    "over runs with common random numbers; check initial against tuned on held-out "
+                    "runs (and on each --check scenario); write tuned.toml, history.csv, "
+                    "candidates.csv, convergence.png, report.md, report.json. Exit 4 when no "
+                    "candidate meets the constraints: the best goes to best-infeasible.toml, not "
+                    "tuned.toml, and the first lines say which constraint it missed, by how much.")
     add_scenario_options(p)
     p.add_argument("--gains", default=None, metavar="A,B,...",
                    help="gains to tune (default: all of the controller's gains)")
@@ -88,7 +86,6 @@ def add_parsers(sub) -> None:
                    "the tuned gains, side by side in the report; repeatable")
     add_executor_options(p, "each generation's candidates x runs, in slices,")
     add_output_options(p, "-tune")
-    p.set_defaults(handler=cmd_tune)
 
 
 def tune_request(args, gains: str | None = None, ranges: tuple = ()):
@@ -103,13 +100,7 @@ def tune_request(args, gains: str | None = None, ranges: tuple = ()):
 
 def command_line(args, name: str = "tune") -> str:
     """The command as given, rebuilt from the parsed options (for the report)."""
-    words = ["syntrack", name, args.scenario]
-    for value in args.overrides:
-        words += ["--set", value]
-    if args.seed is not None:
-        words += ["--seed", str(args.seed)]
-    if args.no_disturbance:
-        words.append("--no-disturbance")
+    words = ["syntrack", name, *scenario_arguments(args)]
     for flag, value in (("--controllers", getattr(args, "controllers", None)),
                         ("--gains", getattr(args, "gains", None)),
                         ("--objective", args.objective), ("--stat", args.stat)):
@@ -184,20 +175,17 @@ def cmd_tune(args) -> int:
 
     scenario, label = load_scenario(args)
     prepared = pipeline.prepare(scenario, label, tune_request(args, args.gains, args.ranges))
-    runner = executor_of(args)
-    out = checked_out(args, scenario, "-tune")
+    runner, out = executor_and_out(args, scenario, "-tune")
     command = command_line(args)
     if not args.quiet:
         print("\n".join(header_lines(prepared)), file=sys.stderr, flush=True)
-    with StagedFolder(out, args.force, invoked(args)) as stage, entered(runner):
+    with staged(args, out, runner) as stage:
         # a lost scheduler stops the search as Ctrl-C does; the rest then runs here
         tuned = pipeline.tune(prepared, progress_printer(args.quiet),
                               (*INTERRUPTS, SchedulerLost), runner,
                               holdout_announcer(args.quiet, args.holdout))
-        try:
+        with writing(out):
             report.write_all(tuned, stage.path, command, plots=not args.no_plots)
-        except OSError as exc:
-            raise cannot_write(out, exc) from None
         stage.publish()
     s, h = tuned.search, tuned.held_out
     if isinstance(s.interrupted, SchedulerLost):
