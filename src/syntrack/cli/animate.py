@@ -61,11 +61,11 @@ def movie_options(args):
 def add_parsers(sub) -> None:
     p = add_command(sub, "animate", cmd_animate,
                     "a video of a run, a comparison or a Monte Carlo study",
-                    "Animate the output folder of `run`, `compare` or `montecarlo`, or a "
-                    "scenario (simulated first): the robot to scale with its trail, the "
-                    "reference point and error, slips, torques and a strip chart of the position "
-                    "error. Writes an MP4 (the video extra: pip install 'syntrack[video]'), or a "
-                    "GIF with --format gif or without ffmpeg.")
+                    """Animate the output folder of `run`, `compare` or `montecarlo`, or a scenario
+                    (simulated first): the robot to scale with its trail, the reference point and
+                    error, slips, torques and a strip chart of the position error. Writes an MP4
+                    (the video extra: pip install 'syntrack[video]'), or a GIF with --format gif or
+                    without ffmpeg.""")
     p.add_argument("source", help="a run, compare or montecarlo folder, or a built-in scenario "
                    "name or TOML file")
     p.add_argument("--out", type=Path, default=None, help="the video file (default: "

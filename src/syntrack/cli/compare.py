@@ -41,8 +41,8 @@ class _CompareHelp:
 
 def add_parsers(sub) -> None:
     cmp = add_command(sub, "compare", cmd_compare, "controllers side by side on one scenario",
-                      "Run each controller on the same scenario, seeds and torque budget; write "
-                      "comparison.csv, comparison.md and overlaid figures, and print the table.")
+                      """Run each controller on the same scenario, seeds and torque budget; write
+                      comparison.csv, comparison.md and overlaid figures, and print the table.""")
     add_scenario_options(cmp)
     cmp.add_argument("--controllers", default=None, metavar="A,B,...",
                      help=_CompareHelp())

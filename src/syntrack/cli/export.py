@@ -24,11 +24,11 @@ CONFIG_HEADER = "syntrack_config.h"
 
 def add_parsers(sub) -> None:
     c = add_command(sub, "export-c", cmd_export_c, "write syntrack_config.h for the C library",
-                    "Write syntrack_config.h: a syn_config_t initialiser with the scenario's "
-                    "controller, gains, model, shaping and torque limit (docs/deploy.md). A "
-                    "scenario with [sensor] or [actuator] settings (the estimate, a delay, the "
-                    "motor, a wheel-speed limit: not in the C library) or without a torque limit "
-                    "is refused unless the flag below says so.")
+                    """Write syntrack_config.h: a syn_config_t initialiser with the scenario's
+                    controller, gains, model, shaping and torque limit (docs/deploy.md). A scenario
+                    with [sensor] or [actuator] settings (the estimate, a delay, the motor, a
+                    wheel-speed limit: not in the C library) or without a torque limit is refused
+                    unless the flag below says so.""")
     _add_scenario_and_target(c, "folder to write syntrack_config.h in",
                              "replace an existing syntrack_config.h")
     c.add_argument("--controller-only", action="store_true",
@@ -39,9 +39,9 @@ def add_parsers(sub) -> None:
 
     v = add_command(sub, "export-vectors", cmd_export_vectors,
                     "write golden vectors for the C library's tests",
-                    "Simulate the scenario and write, for the control steps kept, the "
-                    "controller's inputs, memory and outputs from the numba kernels "
-                    "(c/tests/runner.c replays them).")
+                    """Simulate the scenario and write, for the control steps kept, the controller's
+                    inputs, memory and outputs from the numba kernels (c/tests/runner.c replays
+                    them).""")
     _add_scenario_and_target(v, "the file to write", "replace an existing file")
     v.add_argument("--head", type=_count, default=40,
                    help="the first steps kept, all of them (default 40)")

@@ -44,12 +44,12 @@ from syntrack.outputs import StagedFolder
 def add_parsers(sub) -> None:
     mc = add_command(sub, "montecarlo", cmd_montecarlo,
                      "N runs with sampled parameters: robustness study",
-                     "Simulate N runs of a scenario, run i with a seed derived from --seed and i "
-                     "and with the --vary parameters sampled, and write runs.csv, summary.json, "
-                     "distribution plots and the worst run. Interrupted (Ctrl-C, SIGTERM), or "
-                     "stopped by a run whose sampled values are refused or by a lost "
-                     "--scheduler, it keeps the completed runs: runs.csv and a summary.json that "
-                     "says \"complete\": false.")
+                     """Simulate N runs of a scenario, run i with a seed derived from --seed and i
+                     and with the --vary parameters sampled, and write runs.csv, summary.json,
+                     distribution plots and the worst run. Interrupted (Ctrl-C, SIGTERM), or stopped
+                     by a run whose sampled values are refused or by a lost --scheduler, it keeps
+                     the completed runs: runs.csv and a summary.json that says "complete":
+                     false.""")
     add_scenario_options(mc)
     mc.add_argument("--runs", type=positive_int, required=True, help="number of runs N")
     mc.add_argument("--vary", action="append", default=[], metavar="KEY=SPEC",

@@ -26,8 +26,8 @@ from syntrack.cli.compiling import SIDE_COMPILE, compile_notice
 def add_parsers(sub) -> None:
     run = add_command(sub, "run", cmd_run,
                       "simulate one scenario; write metrics, time series, figures",
-                      "Simulate one scenario and write scenario.toml (resolved), metrics.json, "
-                      "timeseries.csv and figures into --out.")
+                      """Simulate one scenario and write scenario.toml (resolved), metrics.json,
+                      timeseries.csv and figures into --out.""")
     add_scenario_options(run)
     add_output_options(run)
     run.add_argument("--animate", nargs="?", const="auto", choices=("auto", "mp4", "gif"),

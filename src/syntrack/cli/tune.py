@@ -64,12 +64,12 @@ def add_tuning_options(p) -> None:
 def add_parsers(sub) -> None:
     p = add_command(sub, "tune", cmd_tune,
                     "tune a controller's gains by CMA-ES over batches of runs",
-                    "Tune the scenario's controller gains with CMA-ES on a statistic of a metric "
-                    "over runs with common random numbers; check initial against tuned on held-out "
-                    "runs (and on each --check scenario); write tuned.toml, history.csv, "
-                    "candidates.csv, convergence.png, report.md, report.json. Exit 4 when no "
-                    "candidate meets the constraints: the best goes to best-infeasible.toml, not "
-                    "tuned.toml, and the first lines say which constraint it missed, by how much.")
+                    """Tune the scenario's controller gains with CMA-ES on a statistic of a metric
+                    over runs with common random numbers; check initial against tuned on held-out
+                    runs (and on each --check scenario); write tuned.toml, history.csv,
+                    candidates.csv, convergence.png, report.md, report.json. Exit 4 when no
+                    candidate meets the constraints: the best goes to best-infeasible.toml, not
+                    tuned.toml, and the first lines say which constraint it missed, by how much.""")
     add_scenario_options(p)
     p.add_argument("--gains", default=None, metavar="A,B,...",
                    help="gains to tune (default: all of the controller's gains)")
