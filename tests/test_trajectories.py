@@ -376,3 +376,26 @@ def test_expression_and_function_reference_agree():
     t = np.linspace(0.0, 20.0, 41)
     np.testing.assert_allclose(ex.evaluate(t).table(), fn.evaluate(t).table(),
                                rtol=1e-14, atol=1e-14)
+
+
+def test_to_dict_is_the_kind_and_the_fields_in_their_order():
+    assert list(Square().to_dict().items()) == [("kind", "square"), ("amplitude_m", 10.0),
+                                                ("frequency_rad_s", 0.2)]
+    assert FigureEight(amplitude_m=3.0).to_dict() == {"kind": "figure-eight", "amplitude_m": 3.0,
+                                                      "frequency_rad_s": 0.2}
+    assert list(Circle(radius_m=2.0, phase_rad=0.5).to_dict()) == [
+        "kind", "radius_m", "frequency_rad_s", "center_x_m", "center_y_m", "phase_rad"]
+    assert Line(speed_m_s=2.0).to_dict() == {"kind": "line", "speed_m_s": 2.0, "heading_rad": 0.0,
+                                             "start_x_m": 0.0, "start_y_m": 0.0}
+    expression = ExpressionReference("a * t", "0", {"a": 2})
+    assert expression.to_dict() == {"kind": "expression", "x": "a * t", "y": "0",
+                                    "constants": {"a": 2.0}}
+    with pytest.raises(NotImplementedError):
+        FunctionReference(lambda t: (t, t)).to_dict()
+
+
+def test_the_paper_curves_check_their_fields():
+    with pytest.raises(UserError, match="trajectory.amplitude_m"):
+        Square(amplitude_m=-1.0)
+    with pytest.raises(UserError, match="trajectory.frequency_rad_s"):
+        FigureEight(frequency_rad_s=math.nan)
