@@ -81,7 +81,8 @@ def test_computed_torque_holds_the_backstepping_identity_on_the_model():
         model, v, w, (ex, ey, eth), vr, wr, dvr, dwr = random_case()
         kx, ky, kth = RNG.uniform(0.5, 4), RNG.uniform(0.05, 1), RNG.uniform(0.05, 1)
         Kv, Kw = RNG.uniform(1, 20), RNG.uniform(1, 20)
-        ctrl = CascadeComputedTorque(kx, ky, kth, Kv, Kw, model)
+        ctrl = CascadeComputedTorque(k_x=kx, k_y=ky, k_theta=kth, K_v_rad_s=Kv, K_omega_rad_s=Kw,
+                                     model=model)
         cp = ctrl.pack()
         # the state that produces these errors for a reference at the origin heading 0
         xr, yr, thr = 0.0, 0.0, 0.0

@@ -10,7 +10,7 @@ import math
 import re
 import sys
 import typing
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated
 
@@ -23,9 +23,13 @@ from syntrack import compare
 from syntrack import scenario as sc
 from syntrack.constraints import POSITIVE, RULE, ruled, ruled_fields
 from syntrack.controllers import control_step, registry
-from syntrack.controllers.cascade import DERIVATIVE, KinematicLawGains, pack_controller
+from syntrack.controllers.cascade import (
+    DERIVATIVE,
+    KinematicLaw,
+    TorqueController,
+    pack_controller,
+)
 from syntrack.controllers.layout import C_DERIVATIVE, C_G0, C_K_X, N_CTRL_STATE
-from syntrack.controllers.shaping import Shaping
 from syntrack.deploy import config
 from syntrack.divergence import DivergenceCause
 from syntrack.errors import UserError
@@ -166,12 +170,13 @@ def test_cli_help_and_compare_read_the_registry(capsys, monkeypatch):
 # --- the worked example: a plain PD inner loop ---------------------------------------------
 #
 # Adding a controller (numba only) touches three files. 1. Its module (here, this test module):
-# the class on `KinematicLawGains` (k_x, k_y, k_theta) with its gains declared by
-# `registry.gain` and its packed inner gains by `inner_gains = registry.InnerGains(slots, ...)`,
-# a `pack()` naming each slot, its kernel, its kind code, a column constant per slot
-# (`inner_gains.column`) and `registry.register(ControllerKind(...))`. 2. dispatch.py: import
-# the module (that registers it: the scenario schema, CONTROLLER_KINDS, compare and the CLI help
-# then list it) and one `elif kind == CTRL_CASCADE_PD:` branch calling its kernel with
+# the class on `TorqueController` (k_x, k_y, k_theta, shaping, model) with its gains declared
+# by `registry.gain`, its kind code (`kind = CODE`) and its packed inner gains
+# (`inner_gains = registry.InnerGains(slots, ...)`; the inherited `pack()` places the field of
+# each slot's name, a class whose slots are derived overrides it), its kernel, a column constant
+# per slot (`inner_gains.column`) and `registry.register(ControllerKind(...))`. 2. dispatch.py:
+# import the module (that registers it: the scenario schema, CONTROLLER_KINDS, compare and the
+# CLI help then list it) and one `elif kind == CTRL_CASCADE_PD:` branch calling its kernel with
 # cp[C_PD_KP_V], cp[C_PD_KP_OMEGA]. 3. Its tests. With no other file edited, the tests below
 # show what already works (schema, gains, pack, the docs table, the C configuration) and that
 # without step 2 a run stops as diverged instead of running another law.
@@ -180,20 +185,14 @@ CTRL_CASCADE_PD = 99
 
 
 @dataclass(frozen=True)
-class CascadePD(KinematicLawGains):
+class CascadePD(TorqueController):
     """Law (19) with a PD loop per channel: tau = Kp (v_c - v) + Kd (v_c' - v') (sketch)."""
 
     Kp_v_N_s: float = registry.gain(25.0, "N s")
     Kp_omega_Nm_s: float = registry.gain(10.0, "N m s")
-    model: RobotParams = field(default_factory=RobotParams)
     derivative: str = ruled("analytic", DERIVATIVE)
-    shaping: Shaping = field(default_factory=Shaping)
-    kind: int = field(default=CTRL_CASCADE_PD, init=False, repr=False)
-    produces_torque = True
+    kind = CTRL_CASCADE_PD
     inner_gains = registry.InnerGains(("Kp_v_N_s", "Kp_omega_Nm_s"))  # no C port
-
-    def pack(self) -> np.ndarray:
-        return pack_controller(self, Kp_v_N_s=self.Kp_v_N_s, Kp_omega_Nm_s=self.Kp_omega_Nm_s)
 
 
 C_PD_KP_V = CascadePD.inner_gains.column("Kp_v_N_s")
@@ -209,16 +208,14 @@ def pd_torques(cp, v, omega, v_c, omega_c):
 @dataclass(frozen=True)
 class _NoUnit:
     k_x: float = dataclasses.field(default=1.0, metadata={RULE: POSITIVE})  # no unit
-    kind: int = field(default=98, init=False, repr=False)
+    kind = 98
     produces_torque = True
     inner_gains = registry.InnerGains()
 
 
 @dataclass(frozen=True)
-class _NoInnerGains(KinematicLawGains):
-    shaping: Shaping = field(default_factory=Shaping)
-    kind: int = field(default=97, init=False, repr=False)
-    produces_torque = False
+class _NoInnerGains(KinematicLaw):
+    kind = 97
 
 
 @pytest.fixture

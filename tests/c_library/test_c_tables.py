@@ -6,7 +6,7 @@ and defaults in C from its Python declaration alone."""
 import ctypes
 import shutil
 import subprocess
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -14,15 +14,13 @@ import pytest
 
 from syntrack.constraints import FLAG, ruled
 from syntrack.controllers import registry
-from syntrack.controllers.cascade import DERIVATIVE, KinematicLawGains, pack_controller
+from syntrack.controllers.cascade import DERIVATIVE, TorqueController, pack_controller
 from syntrack.controllers.layout import N_CTRL_PARAMS
-from syntrack.controllers.shaping import Shaping
 from syntrack.deploy import config
 from syntrack.deploy.binding import _structs, library
 from syntrack.deploy.c_kinds import tables
 from syntrack.deploy.c_tables import COMMAND, KINDS_HEADER, header_text
 from syntrack.errors import UserError
-from syntrack.robot import RobotParams
 
 C_DIR = Path(__file__).resolve().parents[2] / "c"
 FLAGS = ["-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Wconversion", "-Werror"]
@@ -98,16 +96,13 @@ CTRL_CASCADE_HOLD = 9
 
 
 @dataclass(frozen=True)
-class CascadeHold(KinematicLawGains):
+class CascadeHold(TorqueController):
     """A sketch of a new kind: one gain, a flag finite differences need, a gain it derives."""
 
     K_s: float = registry.gain(3.5, "1/s")
     hold: bool = ruled(True, FLAG)
-    model: RobotParams = field(default_factory=RobotParams)
     derivative: str = ruled("analytic", DERIVATIVE)
-    shaping: Shaping = field(default_factory=Shaping)
-    kind: int = field(default=CTRL_CASCADE_HOLD, init=False, repr=False)
-    produces_torque = True
+    kind = CTRL_CASCADE_HOLD
     inner_gains = registry.InnerGains(("K_s", "K_double_s", "hold"), c_kind="SYN_KIND_HOLD",
                                       c_struct="hold", integers=("hold",))
 

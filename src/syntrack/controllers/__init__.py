@@ -9,7 +9,8 @@ from syntrack.controllers.baselines import CascadeComputedTorque, CascadePI, Cas
 from syntrack.controllers.cascade import (
     CascadeSynergetic,
     KinematicController,
-    KinematicLawGains,
+    KinematicLaw,
+    TorqueController,
 )
 from syntrack.controllers.dispatch import control_step
 from syntrack.controllers.registry import ControllerKind, InnerGains, register
@@ -26,7 +27,8 @@ __all__ = [
     "ControllerKind",
     "InnerGains",
     "KinematicController",
-    "KinematicLawGains",
+    "KinematicLaw",
+    "TorqueController",
     "control_step",
     "register",
 ]

@@ -18,19 +18,18 @@ disturbance bound; PI's integral corner is a quarter of its bandwidth.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
 
 from syntrack.constraints import FLAG, ruled
-from syntrack.controllers.cascade import DERIVATIVE, KinematicLawGains, pack_controller
+from syntrack.controllers.cascade import DERIVATIVE, TorqueController, pack_controller
 from syntrack.controllers.layout import PAPER_INNER_BANDWIDTH_RAD_S, S_INT_OMEGA, S_INT_V
 from syntrack.controllers.registry import ControllerKind, InnerGains, gain, register
-from syntrack.controllers.shaping import Shaping
 from syntrack.errors import UserError
 from syntrack.models import body_torques, saturate, wheel_torques
-from syntrack.robot import P_MAX_WHEEL_TORQUE, RobotParams
+from syntrack.robot import P_MAX_WHEEL_TORQUE
 
 CTRL_CASCADE_PI = 2  # PI velocity loops with anti-windup
 CTRL_CASCADE_COMPUTED_TORQUE = 3  # backstepping computed torque (Fierro & Lewis)
@@ -77,8 +76,8 @@ def sliding_accelerations(v, omega, v_c, omega_c, dv_c, domega_c, lam, eta_v, et
             domega_c - lam * s_omega - eta_omega * saturate(s_omega / phi_omega, 1.0))
 
 
-@dataclass(frozen=True)
-class CascadePI(KinematicLawGains):
+@dataclass(frozen=True, kw_only=True)
+class CascadePI(TorqueController):
     """Law (19) with PI velocity loops; gains from `bandwidth_rad_s` and the model's inertia.
 
     kp_v = R M_v bw [N m s/m], kp_w = (R / l) M_w bw [N m s/rad], ki = kp bw integral_ratio.
@@ -90,12 +89,9 @@ class CascadePI(KinematicLawGains):
 
     bandwidth_rad_s: float = gain(BANDWIDTH_RAD_S, "rad/s")
     integral_ratio: float = gain(0.25, "1")
-    model: RobotParams = field(default_factory=RobotParams)
     feedforward: bool = ruled(True, FLAG)
     derivative: str = ruled("analytic", DERIVATIVE)
-    shaping: Shaping = field(default_factory=Shaping)
-    kind: int = field(default=CTRL_CASCADE_PI, init=False, repr=False)
-    produces_torque = True
+    kind = CTRL_CASCADE_PI
     inner_gains = InnerGains(("kp_v", "kp_omega", "ki_v", "ki_omega", "feedforward"),
                              c_kind="SYN_KIND_PI", c_struct="pi", integers=("feedforward",))
 
@@ -120,26 +116,20 @@ class CascadePI(KinematicLawGains):
                                feedforward=float(self.feedforward))
 
 
-@dataclass(frozen=True)
-class CascadeComputedTorque(KinematicLawGains):
+@dataclass(frozen=True, kw_only=True)
+class CascadeComputedTorque(TorqueController):
     """Law (19) with the backstepping computed-torque inner loop (gains K_v, K_w [1/s])."""
 
     K_v_rad_s: float = gain(BANDWIDTH_RAD_S, "rad/s")
     K_omega_rad_s: float = gain(BANDWIDTH_RAD_S, "rad/s")
-    model: RobotParams = field(default_factory=RobotParams)
     derivative: str = ruled("analytic", DERIVATIVE)
-    shaping: Shaping = field(default_factory=Shaping)
-    kind: int = field(default=CTRL_CASCADE_COMPUTED_TORQUE, init=False, repr=False)
-    produces_torque = True
+    kind = CTRL_CASCADE_COMPUTED_TORQUE
     inner_gains = InnerGains(("K_v_rad_s", "K_omega_rad_s"), c_kind="SYN_KIND_COMPUTED_TORQUE",
                              c_struct="computed_torque")
 
-    def pack(self) -> np.ndarray:
-        return pack_controller(self, K_v_rad_s=self.K_v_rad_s, K_omega_rad_s=self.K_omega_rad_s)
 
-
-@dataclass(frozen=True)
-class CascadeSMC(KinematicLawGains):
+@dataclass(frozen=True, kw_only=True)
+class CascadeSMC(TorqueController):
     """Law (19) with a sliding-mode inner loop through the model.
 
     lambda_rad_s: the reaching law's linear gain; eta_v_m_s2, eta_omega_rad_s2: switching
@@ -152,19 +142,10 @@ class CascadeSMC(KinematicLawGains):
     eta_omega_rad_s2: float = gain(5.4, "rad/s^2")
     boundary_v_m_s: float = gain(0.02, "m/s")
     boundary_omega_rad_s: float = gain(0.5, "rad/s")
-    model: RobotParams = field(default_factory=RobotParams)
     derivative: str = ruled("analytic", DERIVATIVE)
-    shaping: Shaping = field(default_factory=Shaping)
-    kind: int = field(default=CTRL_CASCADE_SMC, init=False, repr=False)
-    produces_torque = True
+    kind = CTRL_CASCADE_SMC
     inner_gains = InnerGains(("lambda_rad_s", "eta_v_m_s2", "eta_omega_rad_s2", "boundary_v_m_s",
                               "boundary_omega_rad_s"), c_kind="SYN_KIND_SMC", c_struct="smc")
-
-    def pack(self) -> np.ndarray:
-        return pack_controller(self, lambda_rad_s=self.lambda_rad_s, eta_v_m_s2=self.eta_v_m_s2,
-                               eta_omega_rad_s2=self.eta_omega_rad_s2,
-                               boundary_v_m_s=self.boundary_v_m_s,
-                               boundary_omega_rad_s=self.boundary_omega_rad_s)
 
 
 # the packed columns of the inner gains (dispatch.py)

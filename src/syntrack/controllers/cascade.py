@@ -1,7 +1,8 @@
 """The paper's controllers as immutable objects: packed parameters plus a kind code.
 
-- `KinematicLawGains`: the gains of the kinematic law (19), k_x, k_y, k_theta, declared once:
-  the base of every controller class (their first fields, in that order).
+- `KinematicLaw`: the gains of the kinematic law (19), k_x, k_y, k_theta, and its command
+  shaping, declared once: the base of every controller class (their first fields);
+  `TorqueController` adds the model a cascade's inner loop believes.
 - `KinematicController`: the law (19) alone; drives the kinematic plant (ideal velocity
   tracking: the bound no cascade can beat).
 - `CascadeSynergetic`: the paper's cascade, law (19) outside, synergetic law (25) inside, with
@@ -75,35 +76,48 @@ def pack_controller(controller, **inner_gains: float) -> np.ndarray:
     return p
 
 
-@dataclass(frozen=True)
-class KinematicLawGains:
-    """The kinematic law (19)'s gains, the first fields of every controller: k_x [1/s],
-    k_y [m^2/s], k_theta [m^2] (V adds m^2 and k_theta (1 - cos e_theta)). A subclass is
-    checked on construction (check_controller)."""
+@dataclass(frozen=True, kw_only=True)
+class KinematicLaw:
+    """What every controller has, its first fields: the gains of the kinematic law (19),
+    k_x [1/s], k_y [m^2/s], k_theta [m^2] (V adds m^2 and k_theta (1 - cos e_theta)), and the
+    shaping of its command. A subclass sets `kind` (its registry code) and `inner_gains`, and
+    is checked on construction (check_controller)."""
 
     k_x: float = gain(2.8, "1/s")
     k_y: float = gain(0.1, "m^2/s")
     k_theta: float = gain(0.1, "m^2")
+    shaping: Shaping = field(default_factory=Shaping)
+    produces_torque = False
 
     def __post_init__(self):
         check_controller(self)
 
+    def pack(self) -> np.ndarray:
+        """The packed row (pack_controller), each inner-gain slot the field of its name; a class
+        whose slots are derived from its fields overrides this."""
+        return pack_controller(self, **{slot: float(getattr(self, slot))
+                                        for slot in type(self).inner_gains.slots})
 
-@dataclass(frozen=True)
-class KinematicController(KinematicLawGains):
+
+@dataclass(frozen=True, kw_only=True)
+class TorqueController(KinematicLaw):
+    """A cascade: the kinematic law outside, an inner loop that commands torques through
+    `model`, what the controller believes about the robot (separate from the plant's)."""
+
+    model: RobotParams = field(default_factory=RobotParams)
+    produces_torque = True
+
+
+@dataclass(frozen=True, kw_only=True)
+class KinematicController(KinematicLaw):
     """The Lyapunov kinematic law (19) alone; drives the kinematic plant."""
 
-    shaping: Shaping = field(default_factory=Shaping)
-    kind: int = field(default=CTRL_KINEMATIC, init=False, repr=False)
-    produces_torque = False
+    kind = CTRL_KINEMATIC
     inner_gains = InnerGains((), c_kind="SYN_KIND_KINEMATIC")
 
-    def pack(self) -> np.ndarray:
-        return pack_controller(self)
 
-
-@dataclass(frozen=True)
-class CascadeSynergetic(KinematicLawGains):
+@dataclass(frozen=True, kw_only=True)
+class CascadeSynergetic(TorqueController):
     """The paper's cascade: kinematic law (19) -> synergetic inner loop (25), corrected.
 
     T_v_s, T_omega_s [s] are the synergetic time constants; `model` is what the controller
@@ -112,16 +126,10 @@ class CascadeSynergetic(KinematicLawGains):
 
     T_v_s: float = gain(0.1, "s")
     T_omega_s: float = gain(0.1, "s")
-    model: RobotParams = field(default_factory=RobotParams)
     derivative: str = ruled("analytic", DERIVATIVE)
-    shaping: Shaping = field(default_factory=Shaping)
-    kind: int = field(default=CTRL_CASCADE_SYNERGETIC, init=False, repr=False)
-    produces_torque = True
+    kind = CTRL_CASCADE_SYNERGETIC
     inner_gains = InnerGains(("T_v_s", "T_omega_s"), c_kind="SYN_KIND_SYNERGETIC",
                              c_struct="synergetic")
-
-    def pack(self) -> np.ndarray:
-        return pack_controller(self, T_v_s=self.T_v_s, T_omega_s=self.T_omega_s)
 
 
 C_SYN_T_V = CascadeSynergetic.inner_gains.column("T_v_s")  # packed columns (dispatch, lanes)

@@ -224,10 +224,9 @@ def register(kind: ControllerKind) -> ControllerKind:
     for name in kind.names:
         if name in _KINDS:
             raise ValueError(f"controller kind {name!r} is registered twice")
-    code_field = {f.name: f for f in dataclasses.fields(kind.cls)}.get("kind")
-    if code_field is None or code_field.default != kind.code:
+    if getattr(kind.cls, "kind", None) != kind.code:
         raise ValueError(f"{kind.name}: the class {kind.cls.__name__} has kind "
-                         f"{getattr(code_field, 'default', None)!r}, not the code {kind.code}")
+                         f"{getattr(kind.cls, 'kind', None)!r}, not the code {kind.code}")
     for other in _KINDS.values():
         if other.code == kind.code and other.cls is not kind.cls:
             raise ValueError(f"{kind.name}: code {kind.code} is {other.name}'s")

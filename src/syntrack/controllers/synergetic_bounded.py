@@ -23,13 +23,13 @@ limit in the model (inf) the law is the integral kind's.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
 
 from syntrack.constraints import FLAG, OneOf, ruled
-from syntrack.controllers.cascade import DERIVATIVE, KinematicLawGains, pack_controller
+from syntrack.controllers.cascade import DERIVATIVE, TorqueController, pack_controller
 from syntrack.controllers.registry import (
     ControllerKind,
     InnerGains,
@@ -37,7 +37,6 @@ from syntrack.controllers.registry import (
     gain,
     register,
 )
-from syntrack.controllers.shaping import Shaping
 from syntrack.controllers.synergetic_integral import (
     INTEGRAL_RATIO,
     INTEGRAL_SLOTS,
@@ -56,7 +55,6 @@ from syntrack.robot import (
     P_LINEAR_INERTIA,
     P_MAX_WHEEL_TORQUE,
     P_WHEEL_RADIUS,
-    RobotParams,
 )
 
 CTRL_CASCADE_SYNERGETIC_BOUNDED = 6
@@ -128,8 +126,8 @@ def bounded_torques(model, cs, dt_s, v, omega, v_c, omega_c, dv_c, domega_c, T_v
                         ff_left - bounded_feedback(ff_left, chi_left, limit, rational))
 
 
-@dataclass(frozen=True)
-class CascadeSynergeticBounded(KinematicLawGains):
+@dataclass(frozen=True, kw_only=True)
+class CascadeSynergeticBounded(TorqueController):
     """Law (19) -> synergetic inner loop on psi = e + lam integral(e) with a bounded attractor:
     each wheel's feedback phi bounded by the room its limit leaves after the feedforward.
 
@@ -141,13 +139,10 @@ class CascadeSynergeticBounded(KinematicLawGains):
     T_v_s: float = gain(0.1, "s")
     T_omega_s: float = gain(0.1, "s")
     integral_ratio: float = gain(INTEGRAL_RATIO, "1")
-    model: RobotParams = field(default_factory=RobotParams)
     anti_windup: bool = ruled(True, FLAG)
     attractor: str = ruled("tanh", OneOf(tuple(ATTRACTORS)))
     derivative: str = ruled("analytic", DERIVATIVE)
-    shaping: Shaping = field(default_factory=Shaping)
-    kind: int = field(default=CTRL_CASCADE_SYNERGETIC_BOUNDED, init=False, repr=False)
-    produces_torque = True
+    kind = CTRL_CASCADE_SYNERGETIC_BOUNDED
     inner_gains = InnerGains((*INTEGRAL_SLOTS, OPTIONS.slot),
                              c_kind="SYN_KIND_SYNERGETIC_BOUNDED",
                              c_struct="synergetic_integral", options=OPTIONS)

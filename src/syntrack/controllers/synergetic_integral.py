@@ -13,18 +13,17 @@ lam e term, so T psi' + psi = 0 still holds for the commanded accelerations.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
 
 from syntrack.constraints import FLAG, ruled
-from syntrack.controllers.cascade import DERIVATIVE, KinematicLawGains, pack_controller
+from syntrack.controllers.cascade import DERIVATIVE, TorqueController, pack_controller
 from syntrack.controllers.layout import S_INT_OMEGA, S_INT_V
 from syntrack.controllers.registry import ControllerKind, InnerGains, gain, register
-from syntrack.controllers.shaping import Shaping
 from syntrack.models import inverse_dynamics
-from syntrack.robot import P_MAX_WHEEL_TORQUE, RobotParams
+from syntrack.robot import P_MAX_WHEEL_TORQUE
 
 CTRL_CASCADE_SYNERGETIC_INTEGRAL = 5
 # z_v [m], z_w [rad]: PI's integrator slots (a controller is one kind, so they are free here)
@@ -87,8 +86,8 @@ def integral_gains(ctrl) -> dict[str, float]:
             "lambda_omega_rad_s": ctrl.integral_ratio / ctrl.T_omega_s}
 
 
-@dataclass(frozen=True)
-class CascadeSynergeticIntegral(KinematicLawGains):
+@dataclass(frozen=True, kw_only=True)
+class CascadeSynergeticIntegral(TorqueController):
     """Law (19) -> synergetic inner loop on psi = e + lam integral(e), T psi' + psi = 0.
 
     T_v_s, T_omega_s [s]: the attractor's time constants (the paper's); integral_ratio [1]:
@@ -99,12 +98,9 @@ class CascadeSynergeticIntegral(KinematicLawGains):
     T_v_s: float = gain(0.1, "s")
     T_omega_s: float = gain(0.1, "s")
     integral_ratio: float = gain(INTEGRAL_RATIO, "1")
-    model: RobotParams = field(default_factory=RobotParams)
     anti_windup: bool = ruled(True, FLAG)
     derivative: str = ruled("analytic", DERIVATIVE)
-    shaping: Shaping = field(default_factory=Shaping)
-    kind: int = field(default=CTRL_CASCADE_SYNERGETIC_INTEGRAL, init=False, repr=False)
-    produces_torque = True
+    kind = CTRL_CASCADE_SYNERGETIC_INTEGRAL
     inner_gains = InnerGains((*INTEGRAL_SLOTS, "anti_windup"),
                              c_kind="SYN_KIND_SYNERGETIC_INTEGRAL",
                              c_struct="synergetic_integral", integers=("anti_windup",))
