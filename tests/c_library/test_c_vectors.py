@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from syntrack.cli import main
+from syntrack.deploy import config
 
 C_DIR = Path(__file__).resolve().parents[2] / "c"
 
@@ -42,7 +43,7 @@ def test_committed_vectors_are_what_export_vectors_writes(tmp_path):
 def test_every_inner_loop_has_vectors():
     kinds = {line.split()[2] for f in VECTORS.glob("*.txt")
              for line in f.read_text().splitlines() if line.startswith("config kind ")}
-    assert kinds == {"0", "1", "2", "3", "4", "5", "6"}
+    assert kinds == {str(code) for code in config.kind_names()}  # every kind with a C port
     texts = [f.read_text() for f in VECTORS.glob("*.txt")]
     assert any("config shaping.enabled 1" in t and "config derivative 0" in t for t in texts)
     assert any("config derivative 1" in t for t in texts)
