@@ -93,6 +93,24 @@ def test_lock_pins_every_package_the_project_names():
     assert names - pinned == set()
 
 
+def test_the_ros_extra_pins_exact_versions():
+    """The ROS 2 wheels exist under the same names for several distributions (ros-rclpy 7.1.6 is
+    Jazzy, 9.1.2 Kilted): only `==` keeps the extra on one distribution."""
+    extra = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"][
+        "optional-dependencies"]["ros"]
+    exact = re.compile(r"[A-Za-z0-9._\[\]-]+==[0-9.]+")
+    assert extra and [r for r in extra if not exact.fullmatch(r)] == []
+
+
+def test_the_core_suite_may_skip_under_every_needs_folder_and_only_there():
+    """`make test-core` allows skips under each tests/needs_*/ folder (one per optional extra)."""
+    line = next(x for x in (ROOT / "Makefile").read_text().splitlines()
+                if "SYNTRACK_SKIPS_ONLY_UNDER=" in x and not x.lstrip().startswith("#"))
+    allowed = re.search(r"SYNTRACK_SKIPS_ONLY_UNDER=(\S+)", line).group(1).split(",")
+    folders = sorted(f"tests/{p.name}/" for p in (ROOT / "tests").glob("needs_*") if p.is_dir())
+    assert sorted(allowed) == folders
+
+
 @pytest.mark.parametrize("line", OLD_LOCK_LINES)
 def test_the_old_file_url_lines_are_refused(line):
     assert lock_problems(line) and machine_path_problems(line)
