@@ -22,15 +22,16 @@ demo: $(STAMP)
 	@echo "figures and metrics in runs/paper-square and runs/paper-eight"
 
 # Every extra is installed here, so a skipped test fails the run (tests/conftest.py). The C
-# library's own tests (c/, golden vectors) run first: they need make and a C compiler.
+# library's own tests (c/, golden vectors) run first: they need make and a C compiler. The ROS 2
+# tests (tests/needs_ros/) run each in a network sandbox (scripts/ros_sandbox): they need root,
+# unshare and ip.
 test: $(STAMP)
 	$(MAKE) -C c test
 	SYNTRACK_FORBID_SKIPS=1 $(PY) -m pytest -q
 
-# The suite on `pip install -e '.[dev]'` alone, in its own environment: only the MuJoCo, video
+# The suite on `pip install -e '.[dev]'` alone, in its own environment: only the MuJoCo, video,
 # cluster and ROS tests (tests/needs_mujoco/, tests/needs_video/, tests/needs_cluster/,
-# tests/needs_ros/) may skip,
-# each with its reason.
+# tests/needs_ros/) may skip, each with its reason.
 CORE_VENV ?= .venv-core
 test-core:
 	@test -x $(CORE_VENV)/bin/python || $(PYTHON) -m venv $(CORE_VENV)

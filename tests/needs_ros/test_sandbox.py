@@ -60,10 +60,11 @@ def test_only_the_ros_package_and_the_cli_import_it():
 
 
 @pytest.mark.ros_host
-@pytest.mark.parametrize("how", ["sandboxed", "script"])
+@pytest.mark.parametrize("how", ["sandboxed", "script", "module"])
 def test_a_command_runs_in_a_sandbox_with_its_arguments_verbatim(how):
     command = [sys.executable, "-c", REPORT, *AWKWARD_ARGS]
-    argv = sandboxed(command) if how == "sandboxed" else [str(SCRIPT), *command]
+    argv = {"sandboxed": sandboxed(command), "script": [str(SCRIPT), *command],
+            "module": [sys.executable, "-m", "syntrack.ros.sandbox", *command]}[how]
     args, sandboxed_now, shm = _run(argv)
     assert args == AWKWARD_ARGS
     assert sandboxed_now is True

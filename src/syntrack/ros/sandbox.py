@@ -11,10 +11,12 @@ has; `unshare` comes from util-linux and `ip` from iproute2.
 
 The sandbox is `unshare --net --mount`: besides the network it gets a private /dev/shm (a fresh
 tmpfs, mounted in its own mount namespace, so the host's /dev/shm is untouched). Fast DDS keeps
-its shared-memory transport there (`fastdds_*` segments and their `sem.fastdds_*` and `_el`
-lock files); a run that is killed (SIGKILL) never removes them, and on the host they would pile
-up. In the sandbox they vanish with the tmpfs when its last process exits, so no cleanup is
-needed, killed or not.
+its shared-memory transport there: per participant `fastdds_<16 hex>` (about 540 kB) and its
+`fastdds_<16 hex>_el` lock, per port `fastdds_port7000`, `fastdds_port7411` (52 kB each) with
+their `_el` locks and `sem.fastdds_port*_mutex`, and the tracer's `lttng-ust-wait-*`. A run
+killed with SIGKILL leaves every one of them behind, and on the host they would pile up; in the
+sandbox they vanish with the tmpfs when its last process exits, killed or not, so there is
+nothing to clean up.
 
 in_sandbox() reads the interfaces of this process's own network namespace from the kernel
 (socket.if_nameindex and the SIOCGIFFLAGS ioctl), not from /sys/class/net: after a bare
