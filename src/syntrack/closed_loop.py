@@ -1,12 +1,21 @@
 """One control period, controller side: everything between the plant's state and its input.
 
-Order within the period at t_k: the torque noise for [t_k, t_k+1) is drawn (from its own
-stream); the sensors turn the true state into what the controller sees (their noise from their
-own stream); the controller computes its command; the delay line releases the command of
-delay_steps ago; each wheel's actuator turns it into the applied torque at the wheel's true
-speed; metrics accumulate and the sample is logged. The compiled
-plants (simulate.py) and the MuJoCo plant (mujoco_plant.py) both call this one kernel, so
-controllers, sensing, actuation and metrics are the same code whatever the plant.
+Order within the period at t_k, in three stages: before the controller (`before_control`),
+the torque noise for [t_k, t_k+1) is drawn (from its own stream) and the sensors turn the true
+state into what the controller sees (their noise from their own stream); the controller
+(`controlled`: controllers.dispatch.control_step; deploy/sil.py puts the C library's syn_step
+here) computes its command; after it (`after_control`), the delay line releases the command
+of delay_steps ago, each wheel's actuator turns it into the applied torque at the wheel's true
+speed, metrics accumulate and the sample is logged. The compiled plants (scalar_loop.py) and
+the plants stepped from Python (episode.py) call `control_period_at`, the three in a row, so
+controllers, sensing, actuation and metrics are the same code whatever the plant; the C
+controller in the loop calls the same first and last stage.
+
+The values passed between the stages are tuples: truth, the true state (x, y, theta, v, omega
+[m, m, rad, m/s, rad/s], wheel angles right, left [rad], wheel speeds right, left [rad/s]),
+the order of episode.PlantEpisode.state; seen, what the controller sees (x, y, theta, v,
+omega); noise, the torque noise held over the step (d1 [N], d2 [N m]); the controller's
+output a Command, the actuators' an Applied.
 """
 
 from __future__ import annotations
@@ -20,45 +29,20 @@ from numba import njit
 from syntrack.actuators import A_MAX_WHEEL_SPEED, A_MOTOR, actuate, clip_torque
 from syntrack.angles import wrap_angle
 from syntrack.controllers.dispatch import control_step
+from syntrack.controllers.layout import N_CTRL_STATE
 from syntrack.disturbances import draw_torque_noise
-from syntrack.metrics import accumulate
+from syntrack.metrics import accumulate_windows
 from syntrack.models import wheel_torques
 from syntrack.pcg64 import STREAM_SENSORS, STREAM_TORQUE_NOISE
-from syntrack.results import (
-    LOG_D1,
-    LOG_D2,
-    LOG_E_POS,
-    LOG_ETHETA,
-    LOG_EX,
-    LOG_EY,
-    LOG_OMEGA,
-    LOG_OMEGAC,
-    LOG_SAT_L,
-    LOG_SAT_R,
-    LOG_TAU_L,
-    LOG_TAU_L_CMD,
-    LOG_TAU_R,
-    LOG_TAU_R_CMD,
-    LOG_THETA,
-    LOG_THETA_EST,
-    LOG_V,
-    LOG_V_LYAP,
-    LOG_VC,
-    LOG_VOLT_L,
-    LOG_VOLT_R,
-    LOG_X,
-    LOG_X_EST,
-    LOG_Y,
-    LOG_Y_EST,
-)
-from syntrack.robot import P_MAX_WHEEL_TORQUE
-from syntrack.sensors import SEN_DELAY, SEN_ESTIMATE, delayed, sense
+from syntrack.results import N_LOG, write_log_row
+from syntrack.sensors import N_ESTIMATOR_STATE, SEN_DELAY, SEN_ESTIMATE, delayed, sense
 
 
 class LoopParams(NamedTuple):
-    """The packed parameter rows of N robots, each (N, width): the plant's robot (pp), the
-    controller (cp), the torque noise (dp), the sensors (sp) and the actuators (ap). A record
-    the compiled kernels take as one argument (numba caches functions of named tuples)."""
+    """The packed parameter rows of N robots, each (N, width), or one robot's rows, each
+    (width,): the plant's robot (pp), the controller (cp), the torque noise (dp), the sensors
+    (sp) and the actuators (ap). A record the compiled kernels take as one argument (numba
+    caches functions of named tuples)."""
 
     pp: np.ndarray
     cp: np.ndarray
@@ -82,114 +66,200 @@ class LoopSettings(NamedTuple):
     recovery_threshold_m: float
     record: bool
 
-@njit(cache=True, error_model="numpy", inline="always")
-def control_period(k, n_steps, dt_s, ref, ctrl_kind, cp, cs, dp, sp, es, delay_buffer, ap, pp,
-                   rng, x, y, theta, v, omega, wheel_right_rad, wheel_left_rad,
-                   wheel_speed_right_rad_s, wheel_speed_left_rad_s, steady_step, acc, record,
-                   log):
-    """control_period_at with the whole reference table, (n_steps + 1, N_REF): row k."""
-    return control_period_at(k, k, n_steps, dt_s, ref, ctrl_kind, cp, cs, dp, sp, es,
-                             delay_buffer, ap, pp, rng, x, y, theta, v, omega, wheel_right_rad,
-                             wheel_left_rad, wheel_speed_right_rad_s, wheel_speed_left_rad_s,
-                             steady_step, acc, record, log, True)
+
+class PeriodMemory(NamedTuple):
+    """What one robot's controller side carries from one period to the next, updated in place:
+    rng, its PCG64 streams (N_STREAMS, 4) uint64 (the torque noise and the sensors draw from
+    their own rows); cs, the controller's memory (N_CTRL_STATE,); es, the estimator's
+    (N_ESTIMATOR_STATE,); delay_buffer (max(1, delay), 4), the delay line."""
+
+    rng: np.ndarray
+    cs: np.ndarray
+    es: np.ndarray
+    delay_buffer: np.ndarray
+
+
+class Command(NamedTuple):
+    """The controller's output at a step: the tracking errors in the robot's frame, its
+    velocity command, V of eq. (17) and the wheel torques it commands (before delay and
+    limits)."""
+
+    e_x_m: float
+    e_y_m: float
+    e_theta_rad: float
+    v_cmd_m_s: float
+    omega_cmd_rad_s: float
+    lyapunov: float
+    tau_right_cmd_Nm: float
+    tau_left_cmd_Nm: float
+
+
+class Applied(NamedTuple):
+    """What the actuators apply over the step: the wheel torques, the motor voltages (0
+    without a motor model) and the saturation flags (actuators.SAT_*)."""
+
+    tau_right_Nm: float
+    tau_left_Nm: float
+    voltage_right_V: float
+    voltage_left_V: float
+    saturation_right: int
+    saturation_left: int
+
+
+class StageRows(NamedTuple):
+    """What the stages beyond the paper's loop read and keep for one robot: its sensor row sp
+    and actuator row ap (LoopParams'), its estimator memory es and delay line delay_buffer
+    (PeriodMemory's). The stages' kernels take one, or None when no robot of the batch uses
+    the sensors' estimate, a delay or an actuator beyond the torque limit: None is a type of
+    its own, so the stages' code is then left out at compile time (a specialisation of the
+    loop as lean as the paper's), with no reference count on these arrays a step."""
+
+    sp: np.ndarray
+    ap: np.ndarray
+    es: np.ndarray
+    delay_buffer: np.ndarray
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def control_period_at(k, row, n_steps, dt_s, ref, ctrl_kind, cp, cs, dp, sp, es, delay_buffer,
-                      ap, pp, rng, x, y, theta, v, omega, wheel_right_rad, wheel_left_rad,
-                      wheel_speed_right_rad_s, wheel_speed_left_rad_s, steady_step, acc, record,
-                      log, stages):
-    """Run the controller side of step k; returns
-    (ok, tau_right, tau_left, d1, d2, v_cmd, omega_cmd, e_pos).
+def step_clock(settings):
+    """(n_steps, dt_s, steady_step, record) of a LoopSettings, what the stages read of it (a
+    tuple of numbers: the settings' slip_steps array would cost a reference count a step)."""
+    return settings.n_steps, settings.dt_s, settings.steady_step, settings.record
 
-    ref: a window of the reference table (n, N_REF) whose `row` is step k's; cp, cs: controller
-    parameters and memory; dp, sp, ap, pp: packed noise, sensor, actuator and plant-robot
-    parameters; es: estimator state;
-    delay_buffer: (max(1, delay), 4); rng: the robot's PCG64 streams, (N_STREAMS, 4) uint64
-    (torque noise and sensors draw from their own rows); (x .. omega): the true state;
-    wheel angles and speeds: the true ones; acc: (2, N_ACC); log: (n_steps + 1, N_LOG), row k
-    written when record. (Rows are indexed, not sliced: a view per step would cost a reference
-    count on arrays every robot of a batch shares.)
-    v_cmd, omega_cmd are the (delayed) velocity commands, which drive a kinematic plant.
-    ok is False when the controller's output is not finite (nothing is logged then).
-    stages: None when no robot of the batch uses the sensors' estimate, a delay or an actuator
-    beyond the torque limit (the stages' code is then left out at compile time: None is a type
-    of its own, so this is a separate specialisation), else True (each stage is then called
-    when its robot configures it).
-    """
-    last = k == n_steps
-    t = k * dt_s
+
+@njit(cache=True, error_model="numpy", inline="always")
+def before_control(k, clock, dp, rng, truth, stages):
+    """The stage before the controller at step k: returns (noise, seen), the torque noise held
+    over [t_k, t_k+1) (zeros at the last sample, whose torques are never applied) and what
+    the controller sees. clock: step_clock's; dp: the robot's packed noise row; rng: its
+    PCG64 streams (N_STREAMS, 4); truth: the true state; stages: None or StageRows."""
     d1 = 0.0
     d2 = 0.0
-    if not last:
+    if k != clock[0]:
         d1, d2 = draw_torque_noise(dp, rng[STREAM_TORQUE_NOISE])
-    # Each stage is called only when configured: the default loop stays as lean as the paper's.
-    estimate = stages is not None and sp[SEN_ESTIMATE] != 0.0
-    if estimate:
-        xm, ym, thm, vm, wm = sense(sp, es, rng[STREAM_SENSORS], k, dt_s, x, y, theta, v,
-                                    omega, wheel_right_rad, wheel_left_rad)
+    # each stage is called only when configured: the default loop stays as lean as the paper's
+    if stages is not None and stages.sp[SEN_ESTIMATE] != 0.0:
+        seen = sense(stages.sp, stages.es, rng[STREAM_SENSORS], k, clock[1], truth[0],
+                     truth[1], truth[2], truth[3], truth[4], truth[5], truth[6])
     else:
-        xm, ym, thm, vm, wm = x, y, theta, v, omega
-    x_r = ref[row, 0]
-    y_r = ref[row, 1]
-    theta_r = ref[row, 2]
+        seen = (truth[0], truth[1], truth[2], truth[3], truth[4])
+    return (d1, d2), seen
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def controlled(ctrl_kind, cp, cs, dt_s, ref, row, seen):
+    """The controller stage, the compiled controllers (controllers.dispatch.control_step: cp,
+    cs its packed parameters and memory) on row `row` of the reference table ref (n, N_REF)
+    and what the controller sees; returns (ok, Command), ok False when its output is not
+    finite."""
     e_x, e_y, e_theta, v_c, omega_c, tau_v, tau_omega, lyap = control_step(
-        ctrl_kind, cp, cs, dt_s, x_r, y_r, theta_r, ref[row, 3], ref[row, 4], ref[row, 5],
-        ref[row, 6],
-        xm, ym, thm, vm, wm,
+        ctrl_kind, cp, cs, dt_s, ref[row, 0], ref[row, 1], ref[row, 2], ref[row, 3],
+        ref[row, 4], ref[row, 5], ref[row, 6], seen[0], seen[1], seen[2], seen[3], seen[4],
     )
-    if not (math.isfinite(v_c) and math.isfinite(omega_c) and math.isfinite(tau_v)
-            and math.isfinite(tau_omega)):
-        return False, 0.0, 0.0, d1, d2, 0.0, 0.0, 0.0
-    if stages is not None and sp[SEN_DELAY] != 0.0:
-        tau_v_now, tau_omega_now, v_cmd, omega_cmd = delayed(delay_buffer, sp[SEN_DELAY], k,
-                                                             tau_v, tau_omega, v_c, omega_c)
-    else:
-        tau_v_now, tau_omega_now, v_cmd, omega_cmd = tau_v, tau_omega, v_c, omega_c
+    ok = (math.isfinite(v_c) and math.isfinite(omega_c) and math.isfinite(tau_v)
+          and math.isfinite(tau_omega))
     tau_r_cmd, tau_l_cmd = wheel_torques(tau_v, tau_omega)
-    req_r, req_l = wheel_torques(tau_v_now, tau_omega_now)
-    limit = pp[P_MAX_WHEEL_TORQUE]
-    if stages is not None and (ap[A_MOTOR] != 0.0 or ap[A_MAX_WHEEL_SPEED] < math.inf):
-        tau_r, volt_r, sat_r = actuate(ap, limit, req_r, wheel_speed_right_rad_s)
-        tau_l, volt_l, sat_l = actuate(ap, limit, req_l, wheel_speed_left_rad_s)
+    return ok, Command(e_x, e_y, e_theta, v_c, omega_c, lyap, tau_r_cmd, tau_l_cmd)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def after_control(k, clock, limit, stages, truth, pose_r, noise, seen, command, limited, acc,
+                  log):
+    """The stage after the controller at step k: the delay line, the actuators, the position
+    error, the metrics of both windows (acc (2, N_ACC)) and, when recorded, the log row (log:
+    the run's log (n_steps + 1, N_LOG) flattened, log.reshape(-1)). Returns (tau_right,
+    tau_left, v_cmd, omega_cmd, e_pos): the applied wheel torques [N m], the velocity command
+    after the delay (what a kinematic plant follows) and |p_r - p| [m].
+
+    clock: step_clock's; limit: the robot's wheel torque limit [N m]; stages: None or
+    StageRows (the delay line holds the commanded wheel torques and velocity command);
+    pose_r: the reference pose (x_r, y_r, theta_r); noise, seen, command: the stages' before
+    (module docstring). limited: None, or the controller's own torque-limited output (tau_r,
+    tau_l, sat_r, sat_l), applied where neither a delay nor an actuator stage acts (the C
+    library's own limit, deploy/sil.py).
+    """
+    n_steps, dt_s, steady_step, record = clock
+    tau_r_cmd, tau_l_cmd = command.tau_right_cmd_Nm, command.tau_left_cmd_Nm
+    # (the None tests written out, not in a variable or a function: numba's compile-time
+    # pruning of a branch sees them only there)
+    if stages is not None and stages.sp[SEN_DELAY] != 0.0:
+        req_r, req_l, v_cmd, omega_cmd = delayed(stages.delay_buffer, stages.sp[SEN_DELAY], k,
+                                                 tau_r_cmd, tau_l_cmd, command.v_cmd_m_s,
+                                                 command.omega_cmd_rad_s)
+    else:
+        req_r, req_l = tau_r_cmd, tau_l_cmd
+        v_cmd, omega_cmd = command.v_cmd_m_s, command.omega_cmd_rad_s
+    if stages is not None and (stages.ap[A_MOTOR] != 0.0
+                               or stages.ap[A_MAX_WHEEL_SPEED] < math.inf):
+        tau_r, volt_r, sat_r = actuate(stages.ap, limit, req_r, truth[7])
+        tau_l, volt_l, sat_l = actuate(stages.ap, limit, req_l, truth[8])
+    elif limited is not None and (stages is None or stages.sp[SEN_DELAY] == 0.0):
+        tau_r, tau_l, sat_r, sat_l = limited
+        volt_r = 0.0
+        volt_l = 0.0
     else:  # the torque limit alone
         tau_r, sat_r = clip_torque(req_r, limit)
         tau_l, sat_l = clip_torque(req_l, limit)
         volt_r = 0.0
         volt_l = 0.0
-    e_pos = math.hypot(x_r - x, y_r - y)
-    e_theta_true = wrap_angle(theta_r - theta) if estimate else e_theta
-    step = 0.0 if last else dt_s
+    e_pos = math.hypot(pose_r[0] - truth[0], pose_r[1] - truth[1])
+    if stages is not None and stages.sp[SEN_ESTIMATE] != 0.0:
+        e_theta_true = wrap_angle(pose_r[2] - truth[2])
+    else:
+        e_theta_true = command.e_theta_rad
+    t = k * dt_s
+    step = 0.0 if k == n_steps else dt_s
     saturated = (sat_r | sat_l) != 0
-    accumulate(acc[0], t, step, e_pos, e_theta_true, tau_r, tau_l, tau_r_cmd, tau_l_cmd,
-               saturated)
-    if k >= steady_step:
-        accumulate(acc[1], t, step, e_pos, e_theta_true, tau_r, tau_l, tau_r_cmd, tau_l_cmd,
-                   saturated)
+    accumulate_windows(acc, k >= steady_step, t, step, e_pos, e_theta_true, tau_r, tau_l,
+                       tau_r_cmd, tau_l_cmd, saturated)
     if record:
-        log[k, LOG_X] = x
-        log[k, LOG_Y] = y
-        log[k, LOG_THETA] = theta
-        log[k, LOG_V] = v
-        log[k, LOG_OMEGA] = omega
-        log[k, LOG_EX] = e_x
-        log[k, LOG_EY] = e_y
-        log[k, LOG_ETHETA] = e_theta
-        log[k, LOG_VC] = v_c
-        log[k, LOG_OMEGAC] = omega_c
-        log[k, LOG_TAU_R] = tau_r
-        log[k, LOG_TAU_L] = tau_l
-        log[k, LOG_TAU_R_CMD] = tau_r_cmd
-        log[k, LOG_TAU_L_CMD] = tau_l_cmd
-        log[k, LOG_D1] = d1
-        log[k, LOG_D2] = d2
-        log[k, LOG_V_LYAP] = lyap
-        log[k, LOG_E_POS] = e_pos
-        log[k, LOG_VOLT_R] = volt_r
-        log[k, LOG_VOLT_L] = volt_l
-        log[k, LOG_SAT_R] = sat_r
-        log[k, LOG_SAT_L] = sat_l
-        log[k, LOG_X_EST] = xm
-        log[k, LOG_Y_EST] = ym
-        log[k, LOG_THETA_EST] = thm
-    return True, tau_r, tau_l, d1, d2, v_cmd, omega_cmd, e_pos
+        write_log_row(log, k * N_LOG, 1, truth, seen, command,
+                      Applied(tau_r, tau_l, volt_r, volt_l, sat_r, sat_l), noise, e_pos)
+    return tau_r, tau_l, v_cmd, omega_cmd, e_pos
+
+
+def period_memory(rng, sp) -> PeriodMemory:
+    """One robot's PeriodMemory at the start of its run: its PCG64 streams rng (advanced in
+    place from then on), the controller's and the estimator's memory and the delay line
+    zeroed (sp: its sensor row, for the delay)."""
+    return PeriodMemory(rng, np.zeros(N_CTRL_STATE), np.zeros(N_ESTIMATOR_STATE),
+                        np.zeros((max(1, int(sp[SEN_DELAY])), 4)))
+
+
+@njit(cache=True, error_model="numpy")
+def control_period(k, ref, ctrl_kind, limit, cp, dp, rng, cs, clock, truth, acc, log, sp, ap,
+                   es, delay_buffer):
+    """control_period_at with the whole reference table (n_steps + 1, N_REF), row k, every
+    stage called where its robot configures it: the entry for callers in Python
+    (episode.compiled_period), which pass arrays and plain tuples, not records (a named tuple
+    costs a call from Python about 0.6 us to type, a plain tuple of arrays 0.1 us)."""
+    return control_period_at(k, k, ref, ctrl_kind, limit, cp, dp, rng, cs, clock, truth, acc,
+                             log, StageRows(sp, ap, es, delay_buffer))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def control_period_at(k, row, ref, ctrl_kind, limit, cp, dp, rng, cs, clock, truth, acc, log,
+                      stages):
+    """Run the controller side of step k, the three stages; returns
+    (ok, tau_right, tau_left, d1, d2, v_cmd, omega_cmd, e_pos).
+
+    ref: a window of the reference table (n, N_REF) whose `row` is step k's; limit: the
+    robot's wheel torque limit [N m]; cp, dp: its packed controller and noise rows; rng, cs:
+    its PCG64 streams and its
+    controller's memory; clock: step_clock's (n_steps, dt_s, steady_step, record); truth:
+    the true state (module docstring); acc: (2, N_ACC); log: (n_steps + 1) * N_LOG, the
+    run's log flattened, row k written when recorded; stages: None or StageRows (see there).
+    Arrays, not records of them: a record an inlined function takes costs a reference count
+    on each of its arrays, each step. (Rows are indexed, not sliced: a view per step would
+    cost one on arrays every robot of a batch shares.)
+    v_cmd, omega_cmd are the (delayed) velocity commands, which drive a kinematic plant.
+    ok is False when the controller's output is not finite (nothing is logged then).
+    """
+    noise, seen = before_control(k, clock, dp, rng, truth, stages)
+    ok, command = controlled(ctrl_kind, cp, cs, clock[1], ref, row, seen)
+    if not ok:
+        return False, 0.0, 0.0, noise[0], noise[1], 0.0, 0.0, 0.0
+    tau_r, tau_l, v_cmd, omega_cmd, e_pos = after_control(
+        k, clock, limit, stages, truth, (ref[row, 0], ref[row, 1], ref[row, 2]), noise, seen,
+        command, None, acc, log)
+    return True, tau_r, tau_l, noise[0], noise[1], v_cmd, omega_cmd, e_pos

@@ -22,13 +22,10 @@ from __future__ import annotations
 import math
 from typing import Protocol
 
-import numpy as np
-
-from syntrack.closed_loop import control_period
-from syntrack.controllers.layout import N_CTRL_STATE
+from syntrack.closed_loop import LoopParams, control_period, period_memory, step_clock
 from syntrack.divergence import CAUSE_NON_FINITE_CONTROL, CAUSE_NON_FINITE_STATE, CAUSE_NONE
 from syntrack.metrics import track_recovery
-from syntrack.sensors import N_ESTIMATOR_STATE, SEN_DELAY
+from syntrack.robot import P_MAX_WHEEL_TORQUE
 
 
 class PlantEpisode(Protocol):
@@ -64,34 +61,47 @@ def is_stepped(plant) -> bool:
     return callable(getattr(plant, "start_episode", None))
 
 
-def run_episode(episode: PlantEpisode, ref, ctrl_kind, pp, cp, dp, sp, ap, rng, slip_steps,
-                slip_dx_m, slip_dy_m, dt_s, n_steps, steady_step, recovery_threshold_m, record,
-                log, acc, recovery_s, period=control_period) -> tuple[int, int, float]:
+def compiled_period(ref, ctrl_kind, params, rng, settings, acc, log):
+    """One robot's controller side on the compiled controllers (closed_loop.control_period),
+    as run_episode takes it: period(k, truth) -> (ok, tau_right, tau_left, d1, d2, v_cmd,
+    omega_cmd, e_pos), truth the episode's state.
+
+    ref: the whole reference table (n_steps + 1, N_REF); params: the robot's
+    closed_loop.LoopParams rows (each (width,)); rng: its PCG64 streams (N_STREAMS, 4),
+    advanced in place; settings: closed_loop.LoopSettings; acc (2, N_ACC), updated in place;
+    log (n_steps + 1, N_LOG), written when settings.record.
+    """
+    memory = period_memory(rng, params.sp)
+    limit, clock, flat_log = params.pp[P_MAX_WHEEL_TORQUE], step_clock(settings), log.reshape(-1)
+    cp, dp, sp, ap = params.cp, params.dp, params.sp, params.ap
+    cs, es, delay_buffer = memory.cs, memory.es, memory.delay_buffer
+
+    def period(k, truth):
+        return control_period(k, ref, ctrl_kind, limit, cp, dp, rng, cs, clock, truth, acc,
+                              flat_log, sp, ap, es, delay_buffer)
+
+    return period
+
+
+def run_episode(episode: PlantEpisode, period, settings, recovery_s) -> tuple[int, int, float]:
     """Run one robot's episode to its end; returns (n_valid, cause, diverged_at_s).
 
-    ref: the whole reference table (n_steps + 1, N_REF); pp, cp, dp, sp, ap: that robot's packed
-    plant-robot, controller, noise, sensor and actuator parameters; rng: its PCG64 streams
-    (N_STREAMS, 4), advanced in place; log (n_steps + 1, N_LOG), written when record; acc
-    (2, N_ACC) and recovery_s (n_slips,), updated in place. period: the controller side,
-    closed_loop.control_period or one with its signature (deploy/sil.py: the C library's).
+    period: its controller side, compiled_period's or one with its contract (deploy/sil.py:
+    the C library's); settings: closed_loop.LoopSettings; recovery_s (n_slips,), updated in
+    place.
     """
-    cs = np.zeros(N_CTRL_STATE)
-    es = np.zeros(N_ESTIMATOR_STATE)
-    delay_buffer = np.zeros((max(1, int(sp[SEN_DELAY])), 4))
+    slip_steps, dt_s, n_steps = settings.slip_steps, settings.dt_s, int(settings.n_steps)
     n_slips = slip_steps.shape[0]
     next_slip, pending = 0, -1
     for k in range(n_steps + 1):
         if next_slip < n_slips and slip_steps[next_slip] == k:
-            episode.jump(slip_dx_m, slip_dy_m)
+            episode.jump(settings.slip_dx_m, settings.slip_dy_m)
             pending, next_slip = next_slip, next_slip + 1
-        x, y, theta, v, omega, wr, wl, wsr, wsl = episode.state
-        ok, tau_r, tau_l, d1, d2, _, _, e_pos = period(
-            k, n_steps, dt_s, ref, ctrl_kind, cp, cs, dp, sp, es, delay_buffer, ap, pp, rng,
-            x, y, theta, v, omega, wr, wl, wsr, wsl, steady_step, acc, record, log)
+        ok, tau_r, tau_l, d1, d2, _, _, e_pos = period(k, episode.state)
         if not ok:
             return k, CAUSE_NON_FINITE_CONTROL, k * dt_s
         pending = track_recovery(recovery_s, pending, k, slip_steps, dt_s, e_pos,
-                                 recovery_threshold_m)
+                                 settings.recovery_threshold_m)
         if k == n_steps:
             break
         episode.apply(tau_r, tau_l, d1, d2)
@@ -103,16 +113,21 @@ def run_episode(episode: PlantEpisode, ref, ctrl_kind, pp, cp, dp, sp, ap, rng, 
     return n_steps + 1, CAUSE_NONE, 0.0
 
 
+def robot_params(params, i: int):
+    """Robot i's rows of a batch's closed_loop.LoopParams (each (N, width)): a LoopParams of
+    (width,) rows."""
+    return LoopParams(*(rows[i] for rows in params))
+
+
 def run_episodes(plants, ref, ctrl_kind, params, rng, s_init, settings, outcome) -> None:
     """scalar_loop.simulate_packed's contract for N robots on plants stepped from Python, one
     robot after the other: plants, N SteppedPlant; params: closed_loop.LoopParams; rng
     (N, N_STREAMS, 4); s_init (N, 5); settings: closed_loop.LoopSettings; outcome:
     results.RunOutcome, written."""
-    p, st, out = params, settings, outcome
+    st, out = settings, outcome
     for i, plant in enumerate(plants):
+        period = compiled_period(ref, ctrl_kind, robot_params(params, i), rng[i], st,
+                                 out.acc[i], out.log[i] if st.record else out.log[0])
         with plant.start_episode(st.dt_s, s_init[i]) as episode:
             out.n_valid[i], out.cause[i], out.diverged_at_s[i] = run_episode(
-                episode, ref, ctrl_kind, p.pp[i], p.cp[i], p.dp[i], p.sp[i], p.ap[i], rng[i],
-                st.slip_steps, st.slip_dx_m, st.slip_dy_m, st.dt_s, st.n_steps, st.steady_step,
-                st.recovery_threshold_m, st.record, out.log[i] if st.record else out.log[0],
-                out.acc[i], out.recovery_s[i])
+                episode, period, st, out.recovery_s[i])

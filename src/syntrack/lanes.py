@@ -30,6 +30,7 @@ import numpy as np
 from numba import get_num_threads, njit
 
 from syntrack.actuators import clip_torque
+from syntrack.closed_loop import Applied, Command
 from syntrack.controllers.kinematic import kinematic_law_rates_cs, outer_loop
 from syntrack.controllers.layout import (
     C_DERIVATIVE,
@@ -92,34 +93,7 @@ from syntrack.models import (
 )
 from syntrack.pcg64 import pcg64_step, uint64_to_unit
 from syntrack.poly_trig import hypot
-from syntrack.results import (
-    LOG_D1,
-    LOG_D2,
-    LOG_E_POS,
-    LOG_ETHETA,
-    LOG_EX,
-    LOG_EY,
-    LOG_OMEGA,
-    LOG_OMEGAC,
-    LOG_SAT_L,
-    LOG_SAT_R,
-    LOG_TAU_L,
-    LOG_TAU_L_CMD,
-    LOG_TAU_R,
-    LOG_TAU_R_CMD,
-    LOG_THETA,
-    LOG_THETA_EST,
-    LOG_V,
-    LOG_V_LYAP,
-    LOG_VC,
-    LOG_VOLT_L,
-    LOG_VOLT_R,
-    LOG_X,
-    LOG_X_EST,
-    LOG_Y,
-    LOG_Y_EST,
-    N_LOG,
-)
+from syntrack.results import N_LOG, write_log_row
 
 TRANSCENDENTALS = ("libm", "poly")
 
@@ -248,31 +222,9 @@ def _lanes_period(w, rw, nl, t_s, dt_s, draw, steady, step_s, ref_k, poly_flag):
          w[st + 10 * L]) = _accumulated(live & steady, old, t_s, step_s, e_pos, e_theta, tau_r,
                                         tau_l, tau_r_cmd, tau_l_cmd, saturated)
         # the step's log row (see the docstring)
-        w[(W_LOG + LOG_X) * L + j] = x
-        w[(W_LOG + LOG_Y) * L + j] = y
-        w[(W_LOG + LOG_THETA) * L + j] = theta
-        w[(W_LOG + LOG_V) * L + j] = v
-        w[(W_LOG + LOG_OMEGA) * L + j] = omega
-        w[(W_LOG + LOG_EX) * L + j] = e_x
-        w[(W_LOG + LOG_EY) * L + j] = e_y
-        w[(W_LOG + LOG_ETHETA) * L + j] = e_theta
-        w[(W_LOG + LOG_VC) * L + j] = v_c
-        w[(W_LOG + LOG_OMEGAC) * L + j] = omega_c
-        w[(W_LOG + LOG_TAU_R) * L + j] = tau_r
-        w[(W_LOG + LOG_TAU_L) * L + j] = tau_l
-        w[(W_LOG + LOG_TAU_R_CMD) * L + j] = tau_r_cmd
-        w[(W_LOG + LOG_TAU_L_CMD) * L + j] = tau_l_cmd
-        w[(W_LOG + LOG_D1) * L + j] = d1
-        w[(W_LOG + LOG_D2) * L + j] = d2
-        w[(W_LOG + LOG_V_LYAP) * L + j] = lyap
-        w[(W_LOG + LOG_E_POS) * L + j] = e_pos
-        w[(W_LOG + LOG_VOLT_R) * L + j] = 0.0
-        w[(W_LOG + LOG_VOLT_L) * L + j] = 0.0
-        w[(W_LOG + LOG_SAT_R) * L + j] = sat_r
-        w[(W_LOG + LOG_SAT_L) * L + j] = sat_l
-        w[(W_LOG + LOG_X_EST) * L + j] = x
-        w[(W_LOG + LOG_Y_EST) * L + j] = y
-        w[(W_LOG + LOG_THETA_EST) * L + j] = theta
+        write_log_row(w, W_LOG * L + j, L, (x, y, theta, v, omega), (x, y, theta),
+                      Command(e_x, e_y, e_theta, v_c, omega_c, lyap, tau_r_cmd, tau_l_cmd),
+                      Applied(tau_r, tau_l, 0.0, 0.0, sat_r, sat_l), (d1, d2), e_pos)
         w[W_OK * L + j] = 1.0 if ok else 0.0
         w[W_E_POS * L + j] = e_pos
         w[W_X * L + j] = nx

@@ -34,19 +34,35 @@ METRIC_NAMES = (
 
 
 @njit(cache=True, error_model="numpy")
-def accumulate(acc, t_s, step_s, e_pos, e_theta, tau_r, tau_l, tau_r_cmd, tau_l_cmd, saturated):
-    """Add one sample to a window's accumulator `acc` (shape (N_ACC,)).
+def accumulate(acc, window, t_s, step_s, e_pos, e_theta, tau_r, tau_l, tau_r_cmd, tau_l_cmd,
+               saturated):
+    """Add one sample to window `window` (0 whole, 1 steady) of the accumulators acc (shape
+    (2, N_ACC)); indexed in place, not through a row view (a view a step would cost a
+    reference count on an array every robot of a batch shares).
 
     step_s: the time the sample stands for (dt, or 0 for the final sample, whose torques are
     never applied).
     """
-    (acc[ACC_COUNT], acc[ACC_SUM_E2], acc[ACC_MAX_E], acc[ACC_SUM_ETH2], acc[ACC_IAE],
-     acc[ACC_ISE], acc[ACC_ITAE], acc[ACC_MAX_TAU], acc[ACC_EFFORT], acc[ACC_MAX_TAU_CMD],
-     acc[ACC_SAT_TIME]) = accumulate_of(
-        acc[ACC_COUNT], acc[ACC_SUM_E2], acc[ACC_MAX_E], acc[ACC_SUM_ETH2], acc[ACC_IAE],
-        acc[ACC_ISE], acc[ACC_ITAE], acc[ACC_MAX_TAU], acc[ACC_EFFORT], acc[ACC_MAX_TAU_CMD],
-        acc[ACC_SAT_TIME], t_s, step_s, e_pos, e_theta, tau_r, tau_l, tau_r_cmd, tau_l_cmd,
-        saturated)
+    w = window
+    (acc[w, ACC_COUNT], acc[w, ACC_SUM_E2], acc[w, ACC_MAX_E], acc[w, ACC_SUM_ETH2],
+     acc[w, ACC_IAE], acc[w, ACC_ISE], acc[w, ACC_ITAE], acc[w, ACC_MAX_TAU], acc[w, ACC_EFFORT],
+     acc[w, ACC_MAX_TAU_CMD], acc[w, ACC_SAT_TIME]) = accumulate_of(
+        acc[w, ACC_COUNT], acc[w, ACC_SUM_E2], acc[w, ACC_MAX_E], acc[w, ACC_SUM_ETH2],
+        acc[w, ACC_IAE], acc[w, ACC_ISE], acc[w, ACC_ITAE], acc[w, ACC_MAX_TAU],
+        acc[w, ACC_EFFORT], acc[w, ACC_MAX_TAU_CMD], acc[w, ACC_SAT_TIME], t_s, step_s, e_pos,
+        e_theta, tau_r, tau_l, tau_r_cmd, tau_l_cmd, saturated)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def accumulate_windows(acc, steady, t_s, step_s, e_pos, e_theta, tau_r, tau_l, tau_r_cmd,
+                       tau_l_cmd, saturated):
+    """Add one sample to the whole run's window and, where `steady` (the sample is in the
+    steady window), to the steady window's: acc (2, N_ACC)."""
+    accumulate(acc, 0, t_s, step_s, e_pos, e_theta, tau_r, tau_l, tau_r_cmd, tau_l_cmd,
+               saturated)
+    if steady:
+        accumulate(acc, 1, t_s, step_s, e_pos, e_theta, tau_r, tau_l, tau_r_cmd, tau_l_cmd,
+                   saturated)
 
 
 @njit(cache=True, error_model="numpy")
@@ -96,12 +112,8 @@ def accumulate_series(t_s, dt_s, e_pos, e_theta, tau_r, tau_l, tau_r_cmd, tau_l_
     """
     for k in range(t_s.shape[0]):
         step = dt_s if k <= last_applied_step else 0.0
-        sat = saturated[k] != 0
-        accumulate(acc[0], t_s[k], step, e_pos[k], e_theta[k], tau_r[k], tau_l[k],
-                   tau_r_cmd[k], tau_l_cmd[k], sat)
-        if k >= steady_from_step:
-            accumulate(acc[1], t_s[k], step, e_pos[k], e_theta[k], tau_r[k], tau_l[k],
-                       tau_r_cmd[k], tau_l_cmd[k], sat)
+        accumulate_windows(acc, k >= steady_from_step, t_s[k], step, e_pos[k], e_theta[k],
+                           tau_r[k], tau_l[k], tau_r_cmd[k], tau_l_cmd[k], saturated[k] != 0)
 
 
 # the accumulator each metric is read from, in METRIC_NAMES order (the RMSEs divide by the count)

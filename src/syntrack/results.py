@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 from typing import NamedTuple
 
 import numpy as np
+from numba import njit
 
 from syntrack.divergence import DivergenceCause
 from syntrack.metrics import WINDOWS, window_metrics
@@ -53,6 +54,42 @@ LOG_SIGNALS = (
  LOG_E_POS, LOG_VOLT_R, LOG_VOLT_L, LOG_SAT_R, LOG_SAT_L, LOG_X_EST, LOG_Y_EST,
  LOG_THETA_EST) = range(len(LOG_SIGNALS))
 N_LOG = len(LOG_SIGNALS)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def write_log_row(out, at, stride, truth, seen, command, applied, noise, e_pos):
+    """A step's log row, the one declaration of what each LOG_SIGNALS column holds: signal s
+    stored at out[at + s * stride] (row k of a log (n, N_LOG) flattened: at = k * N_LOG,
+    stride 1; a lane of the SIMD loop's work array: lane_block.W_LOG's rows). The values, as
+    closed_loop's stages pass them: truth (x, y, theta, v, omega, ...) the true state, seen
+    (x, y, theta, ...) the controller's view of it, command a closed_loop.Command, applied a
+    closed_loop.Applied, noise (d1, d2), e_pos the position error. Straight-line stores (a
+    loop here would keep the lanes' loop from vectorising)."""
+    out[at + LOG_X * stride] = truth[0]
+    out[at + LOG_Y * stride] = truth[1]
+    out[at + LOG_THETA * stride] = truth[2]
+    out[at + LOG_V * stride] = truth[3]
+    out[at + LOG_OMEGA * stride] = truth[4]
+    out[at + LOG_EX * stride] = command.e_x_m
+    out[at + LOG_EY * stride] = command.e_y_m
+    out[at + LOG_ETHETA * stride] = command.e_theta_rad
+    out[at + LOG_VC * stride] = command.v_cmd_m_s
+    out[at + LOG_OMEGAC * stride] = command.omega_cmd_rad_s
+    out[at + LOG_TAU_R * stride] = applied.tau_right_Nm
+    out[at + LOG_TAU_L * stride] = applied.tau_left_Nm
+    out[at + LOG_TAU_R_CMD * stride] = command.tau_right_cmd_Nm
+    out[at + LOG_TAU_L_CMD * stride] = command.tau_left_cmd_Nm
+    out[at + LOG_D1 * stride] = noise[0]
+    out[at + LOG_D2 * stride] = noise[1]
+    out[at + LOG_V_LYAP * stride] = command.lyapunov
+    out[at + LOG_E_POS * stride] = e_pos
+    out[at + LOG_VOLT_R * stride] = applied.voltage_right_V
+    out[at + LOG_VOLT_L * stride] = applied.voltage_left_V
+    out[at + LOG_SAT_R * stride] = applied.saturation_right
+    out[at + LOG_SAT_L * stride] = applied.saturation_left
+    out[at + LOG_X_EST * stride] = seen[0]
+    out[at + LOG_Y_EST * stride] = seen[1]
+    out[at + LOG_THETA_EST * stride] = seen[2]
 
 REFERENCE_SIGNALS = {
     "x_ref_m": REF_X,

@@ -15,12 +15,12 @@ import numpy as np
 from numba import njit, prange
 
 from syntrack import lanes
-from syntrack.closed_loop import control_period_at
+from syntrack.closed_loop import LoopParams, StageRows, control_period_at, step_clock
 from syntrack.controllers.layout import N_CTRL_STATE
 from syntrack.divergence import CAUSE_NON_FINITE_CONTROL, CAUSE_NONE, RUNNING, divergence_cause
 from syntrack.metrics import track_recovery
 from syntrack.models import step_compiled_plant
-from syntrack.robot import P_HALF_TRACK, P_WHEEL_RADIUS
+from syntrack.robot import P_HALF_TRACK, P_MAX_WHEEL_TORQUE, P_WHEEL_RADIUS
 from syntrack.sensors import N_ESTIMATOR_STATE, SEN_DELAY, SEN_ESTIMATE
 from syntrack.trajectories import N_REF, REF_THETA, reference_window, windows
 
@@ -28,23 +28,27 @@ N_RUN_STATE = 7  # what simulate_one carries between windows: x, y, theta, v, om
 
 
 @njit(cache=True, error_model="numpy")
-def simulate_one(ref, k_first, plant_kind, pp, ctrl_kind, cp, dp, sp, ap, rng, state, cs, es,
-                 delay_buffer, counters, slip_steps, slip_dx_m, slip_dy_m, dt_s, n_steps,
-                 integrator, steady_step, recovery_threshold_m, record, log, acc, recovery_s,
-                 stages):
+def simulate_one(ref, k_first, plant_kind, ctrl_kind, params, memory, settings, log, acc,
+                 recovery_s, stages):
     """Simulate one robot over the window of steps k = k_first .. k_first + len(ref) - 1;
     returns (n_valid, cause, diverged_at_s), cause RUNNING if the run goes on after it.
 
-    ref: the window's reference table (len, N_REF), row k - k_first for step k; pp, cp, dp,
-    sp, ap: packed plant, controller, noise, sensor and actuator parameters. Carried from one
-    window to the next, updated in place: rng, the PCG64 streams (N_STREAMS, 4) uint64; state
-    (N_RUN_STATE,): x, y, theta, v, omega and the wheel angles; cs, es: controller and
-    estimator memory; delay_buffer (>= max(1, delay), 4); counters (2,): the next slip and the
-    slip being recovered from (-1: none); acc (2, N_ACC); recovery_s (n_slips,).
-    log: (n_steps+1, N_LOG), row k written when record. stages: None or True, see
+    ref: the window's reference table (len, N_REF), row k - k_first for step k; params: the
+    robot's closed_loop.LoopParams rows (packed plant, controller, noise, sensor and actuator
+    parameters); memory: its RunMemory rows, carried from one window to the next, updated in
+    place (the counters (2,): the next slip and the slip being recovered from, -1: none);
+    settings: closed_loop.LoopSettings; acc (2, N_ACC); recovery_s (n_slips,).
+    log: (n_steps+1, N_LOG), row k written when settings.record. stages: None or True, see
     closed_loop.control_period_at (None: the batch uses no sensor, delay or actuator stage).
     """
-    streams = rng.copy()  # the robot's own: a per-step row view touches no shared refcount
+    pp, cp, dp, sp, ap = params
+    state, cs, counters = memory.state, memory.cs, memory.counters
+    streams = memory.rng.copy()  # the robot's own: a per-step row view touches no shared refcount
+    rows = None if stages is None else StageRows(sp, ap, memory.es, memory.delay_buffer)
+    dt_s, n_steps, slip_steps = settings.dt_s, settings.n_steps, settings.slip_steps
+    clock = step_clock(settings)
+    limit = pp[P_MAX_WHEEL_TORQUE]
+    flat_log = log.reshape(-1)
     x, y, theta, v, omega = state[0], state[1], state[2], state[3], state[4]
     wheel_r, wheel_l = state[5], state[6]
     inv_r = 1.0 / pp[P_WHEEL_RADIUS]
@@ -58,28 +62,27 @@ def simulate_one(ref, k_first, plant_kind, pp, ctrl_kind, cp, dp, sp, ap, rng, s
     n_valid, cause, diverged_at_s = n_steps + 1, RUNNING, 0.0
     for k in range(k_first, k_last + 1):
         if next_slip < n_slips and slip_steps[next_slip] == k:
-            x += slip_dx_m
-            y += slip_dy_m
+            x += settings.slip_dx_m
+            y += settings.slip_dy_m
             pending = next_slip
             next_slip += 1
+        truth = (x, y, theta, v, omega, wheel_r, wheel_l, (v + l_half * omega) * inv_r,
+                 (v - l_half * omega) * inv_r)
         ok, tau_r, tau_l, d1, d2, v_cmd, omega_cmd, e_pos = control_period_at(
-            k, k - k_first, n_steps, dt_s, ref, ctrl_kind, cp, cs, dp, sp, es, delay_buffer,
-            ap, pp, streams, x, y, theta, v, omega, wheel_r, wheel_l,
-            (v + l_half * omega) * inv_r, (v - l_half * omega) * inv_r, steady_step, acc,
-            record, log, stages,
-        )
+            k, k - k_first, ref, ctrl_kind, limit, cp, dp, streams, cs, clock, truth, acc,
+            flat_log, rows)
         if not ok:
             n_valid, cause, diverged_at_s = k, CAUSE_NON_FINITE_CONTROL, k * dt_s
             break
         pending = track_recovery(recovery_s, pending, k, slip_steps, dt_s, e_pos,
-                                 recovery_threshold_m)
+                                 settings.recovery_threshold_m)
         if k == n_steps:
             cause = CAUSE_NONE
             break
         theta_before = theta
         x, y, theta, v, omega, travel = step_compiled_plant(
             plant_kind, pp, x, y, theta, v, omega, tau_r, tau_l, d1, d2, v_cmd, omega_cmd, dt_s,
-            integrator)
+            settings.integrator)
         if odometry:
             turn = l_half * (theta - theta_before)
             wheel_r += (travel + turn) * inv_r
@@ -88,7 +91,7 @@ def simulate_one(ref, k_first, plant_kind, pp, ctrl_kind, cp, dp, sp, ap, rng, s
         if code != CAUSE_NONE:
             n_valid, cause, diverged_at_s = k + 1, code, (k + 1) * dt_s
             break
-    rng[:, :] = streams
+    memory.rng[:, :] = streams
     state[0], state[1], state[2], state[3], state[4] = x, y, theta, v, omega
     state[5], state[6] = wheel_r, wheel_l
     counters[0], counters[1] = next_slip, pending
@@ -118,18 +121,16 @@ def simulate_packed(ref, k_first, plant_kind, ctrl_kind, params, memory, setting
     stages: None or True (a robot uses one of robot_stages), a compile-time choice of the
     loop's specialisation.
     """
-    # The records are unpacked before the parallel loop: numba 0.68's parfor lowering does not
-    # carry writes through a record's array (outcome.cause[i] = c) out of a prange body, and
-    # fails to lower a tuple of records (checked: the golden results, then NUMBA_DEBUG_CACHE
-    # shows simulate_packed loaded from the disk cache in a second process).
+    # The batch's records are unpacked before the parallel loop and each robot's made of its
+    # rows inside it: numba 0.68's parfor lowering does not carry writes through a record's
+    # array (outcome.cause[i] = c) out of a prange body, and fails to lower a tuple of records
+    # (checked: the golden results, then NUMBA_DEBUG_CACHE shows simulate_packed loaded from
+    # the disk cache in a second process).
     pp, cp, dp, sp, ap = params.pp, params.cp, params.dp, params.sp, params.ap
     rng, state, cs, es = memory.rng, memory.state, memory.cs, memory.es
     delay_buffer, counters = memory.delay_buffer, memory.counters
     log, acc, recovery_s = outcome.log, outcome.acc, outcome.recovery_s
     n_valid, cause, diverged_at_s = outcome.n_valid, outcome.cause, outcome.diverged_at_s
-    slip_steps, slip_dx_m, slip_dy_m = settings.slip_steps, settings.slip_dx_m, settings.slip_dy_m
-    dt_s, n_steps, integrator = settings.dt_s, settings.n_steps, settings.integrator
-    steady_step, recovery_threshold_m = settings.steady_step, settings.recovery_threshold_m
     record = settings.record
     n = state.shape[0]
     for i in prange(n):
@@ -137,9 +138,8 @@ def simulate_packed(ref, k_first, plant_kind, ctrl_kind, params, memory, setting
             continue
         robot_log = log[i] if record else log[0]
         nv, c, td = simulate_one(
-            ref, k_first, plant_kind, pp[i], ctrl_kind, cp[i], dp[i], sp[i], ap[i], rng[i],
-            state[i], cs[i], es[i], delay_buffer[i], counters[i], slip_steps, slip_dx_m,
-            slip_dy_m, dt_s, n_steps, integrator, steady_step, recovery_threshold_m, record,
+            ref, k_first, plant_kind, ctrl_kind, LoopParams(pp[i], cp[i], dp[i], sp[i], ap[i]),
+            RunMemory(rng[i], state[i], cs[i], es[i], delay_buffer[i], counters[i]), settings,
             robot_log, acc[i], recovery_s[i], stages,
         )
         n_valid[i] = nv
