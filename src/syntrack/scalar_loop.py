@@ -38,8 +38,9 @@ def simulate_one(ref, k_first, plant_kind, ctrl_kind, params, memory, settings, 
     parameters); memory: its RunMemory rows, carried from one window to the next, updated in
     place (the counters (2,): the next slip and the slip being recovered from, -1: none);
     settings: closed_loop.LoopSettings; acc (2, N_ACC); recovery_s (n_slips,).
-    log: (n_steps+1, N_LOG), row k written when settings.record. stages: None or True, see
-    closed_loop.control_period_at (None: the batch uses no sensor, delay or actuator stage).
+    log: (n_steps+1, N_LOG), row k written when settings.record. stages: None when the batch
+    uses no sensor, delay or actuator stage (their code compiled out: closed_loop.StageRows),
+    else True (the robot's StageRows passed to each period).
     """
     pp, cp, dp, sp, ap = params
     state, cs, counters = memory.state, memory.cs, memory.counters

@@ -2,10 +2,11 @@
 
 `simulate_batch(..., controller_impl="c-double" | "c-float")` (scenario key
 `controller_impl`) runs every robot in the episode driver (episode.run_episode), one control
-period at a time from Python, with `c_period` in place of closed_loop.control_period: the
-same stages in the same order (torque noise, sensors, controller, delay, actuators, metrics,
-log), the controller being one `syn_step` of the compiled C library (binding.py) configured
-from the robot's packed controller row. Compiled plants (dynamic, kinematic) are stepped from
+period at a time from Python, with `c_period` in place of episode.compiled_period: the same
+stage functions in the same order (closed_loop.before_control: torque noise, sensors; then
+the controller; closed_loop.after_control: delay, actuators, metrics, log), the controller
+being one `syn_step` of the compiled C library (binding.py) configured from the robot's
+packed controller row. Compiled plants (dynamic, kinematic) are stepped from
 Python by `CompiledPlantEpisode` with the compiled loop's own step and divergence checks;
 plants stepped from Python (MuJoCo) as usual. So with the double build every result is the
 numba run's (tests/test_c_library.py), and the float build shows what single precision costs.
@@ -33,14 +34,14 @@ from syntrack.robot import P_HALF_TRACK, P_MAX_WHEEL_TORQUE, P_WHEEL_RADIUS
 IMPLS = {"c-double": "double", "c-float": "float"}  # controller_impl -> the C build
 
 
-class _Command:
+class _VelocityCommand:
     """The velocity command of the last period (what a kinematic plant follows)."""
 
     v_m_s = 0.0
     omega_rad_s = 0.0
 
 
-def c_period(controller: CController, command: _Command, ref, params, rng, settings, acc,
+def c_period(controller: CController, command: _VelocityCommand, ref, params, rng, settings, acc,
              log):
     """episode.compiled_period's contract with the C controller as the controller: the
     stages before and after it are closed_loop's (every stage its robot configures), with the
@@ -78,7 +79,7 @@ class CompiledPlantEpisode:
     """A compiled plant (dynamic or kinematic) stepped from Python: simulate_one's plant step,
     wheel odometry and divergence checks, behind the PlantEpisode interface of episode.py."""
 
-    def __init__(self, plant_kind, pp, dt_s, integrator, initial_state, command: _Command):
+    def __init__(self, plant_kind, pp, dt_s, integrator, initial_state, command: _VelocityCommand):
         x, y, theta, v, omega = map(float, initial_state)
         self._s = [x, y, theta, v, omega, 0.0, 0.0]
         self._kind, self._pp, self._dt_s, self._integrator = plant_kind, pp, dt_s, integrator
@@ -124,7 +125,7 @@ def run_c_episodes(impl, plants, ref, ctrl_kind, params, rng, s_init, settings,
         robot = robot_params(params, i)
         fields = packed_fields(int(ctrl_kind), robot.cp, st.dt_s, robot.pp[P_MAX_WHEEL_TORQUE])
         controller = CController(fields, IMPLS[impl])
-        command = _Command()
+        command = _VelocityCommand()
         if is_stepped(plant):
             episode_of = plant.start_episode(st.dt_s, s_init[i])
         else:
