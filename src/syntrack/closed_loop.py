@@ -245,10 +245,10 @@ def control_period_at(k, row, ref, ctrl_kind, limit, cp, dp, rng, cs, clock, tru
 
     ref: a window of the reference table (n, N_REF) whose `row` is step k's; limit: the
     robot's wheel torque limit [N m]; cp, dp: its packed controller and noise rows; rng, cs:
-    its PCG64 streams and its
-    controller's memory; clock: step_clock's (n_steps, dt_s, steady_step, record); truth:
-    the true state (module docstring); acc: (2, N_ACC); log: (n_steps + 1) * N_LOG, the
-    run's log flattened, row k written when recorded; stages: None or StageRows (see there).
+    its PCG64 streams and its controller's memory; clock: step_clock's (n_steps, dt_s,
+    steady_step, record); truth: the true state (module docstring); acc: (2, N_ACC); log:
+    (n_steps + 1) * N_LOG, the run's log flattened, row k written when recorded; stages: None
+    or StageRows (see there).
     Arrays, not records of them: a record an inlined function takes costs a reference count
     on each of its arrays, each step. (Rows are indexed, not sliced: a view per step would
     cost one on arrays every robot of a batch shares.)
