@@ -91,6 +91,7 @@ def write_log_row(out, at, stride, truth, seen, command, applied, noise, e_pos):
     out[at + LOG_Y_EST * stride] = seen[1]
     out[at + LOG_THETA_EST * stride] = seen[2]
 
+
 REFERENCE_SIGNALS = {
     "x_ref_m": REF_X,
     "y_ref_m": REF_Y,
