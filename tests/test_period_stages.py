@@ -12,11 +12,12 @@ import pytest
 
 from syntrack.actuators import Actuator, DCMotor
 from syntrack.closed_loop import (
+    ActuationRows,
     Applied,
     Command,
     LoopParams,
     LoopSettings,
-    StageRows,
+    SensingRows,
     after_control,
     before_control,
     controlled,
@@ -72,16 +73,17 @@ def _python_period(ref, ctrl_kind, params, rng, settings, acc, log):
     """deploy/sil.py's composition of the stages, with the compiled controller in the C
     library's place."""
     memory = period_memory(rng, params.sp)
-    stages = StageRows(params.sp, params.ap, memory.es, memory.delay_buffer)
+    sensing = SensingRows(params.sp, memory.es)
+    actuation = ActuationRows(params.sp, params.ap, memory.delay_buffer)
     clock, flat_log = step_clock(settings), log.reshape(-1)
 
     def period(k, truth):
-        noise, seen = before_control(k, clock, params.dp, rng, truth, stages)
+        noise, seen = before_control(k, clock, params.dp, rng, truth, sensing)
         ok, command = controlled(ctrl_kind, params.cp, memory.cs, DT_S, ref, k, seen)
         if not ok:
             return False, 0.0, 0.0, noise[0], noise[1], 0.0, 0.0, 0.0
         tau_r, tau_l, v_cmd, omega_cmd, e_pos = after_control(
-            k, clock, params.pp[P_MAX_WHEEL_TORQUE], stages, truth, tuple(ref[k, :3]), noise,
+            k, clock, params.pp[P_MAX_WHEEL_TORQUE], actuation, truth, tuple(ref[k, :3]), noise,
             seen, command, None, acc, flat_log)
         return True, tau_r, tau_l, noise[0], noise[1], v_cmd, omega_cmd, e_pos
 
@@ -117,11 +119,11 @@ def _after(sensors: Sensors, actuator: Actuator, limited):
     """after_control on one commanded step of 30 N m a wheel (limit 10 N m)."""
     params, settings = _robot(sensors, actuator), _settings()
     memory = period_memory(_rng(), params.sp)
-    stages = StageRows(params.sp, params.ap, memory.es, memory.delay_buffer)
+    actuation = ActuationRows(params.sp, params.ap, memory.delay_buffer)
     command = Command(0.1, 0.0, 0.0, 1.0, 0.0, 0.5, 30.0, -30.0)
     truth = (0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 5.0, -5.0)  # wheel speeds with the torques
-    return after_control(5, step_clock(settings), params.pp[P_MAX_WHEEL_TORQUE], stages, truth,
-                         (0.1, 0.0, 0.0), (0.0, 0.0), truth[:5], command, limited,
+    return after_control(5, step_clock(settings), params.pp[P_MAX_WHEEL_TORQUE], actuation,
+                         truth, (0.1, 0.0, 0.0), (0.0, 0.0), truth[:5], command, limited,
                          np.zeros((2, N_ACC)), np.zeros((N_STEPS + 1) * N_LOG))
 
 

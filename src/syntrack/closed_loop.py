@@ -106,18 +106,30 @@ class Applied(NamedTuple):
     saturation_left: int
 
 
-class StageRows(NamedTuple):
-    """What the stages beyond the paper's loop read and keep for one robot: its sensor row sp
-    and actuator row ap (LoopParams'), its estimator memory es and delay line delay_buffer
-    (PeriodMemory's). The stages' kernels take one, or None when no robot of the batch uses
-    the sensors' estimate, a delay or an actuator beyond the torque limit: None is a type of
-    its own, so the stages' code is then left out at compile time (a specialisation of the
-    loop as lean as the paper's), with no reference count on these arrays a step."""
+class SensingRows(NamedTuple):
+    """What the sensing stage (before_control) reads and keeps for one robot: its sensor row
+    sp (LoopParams') and its estimator memory es (PeriodMemory's)."""
+
+    sp: np.ndarray
+    es: np.ndarray
+
+
+class ActuationRows(NamedTuple):
+    """What the delay line and the actuators (after_control) read and keep for one robot: its
+    sensor row sp and actuator row ap (LoopParams') and its delay line delay_buffer
+    (PeriodMemory's)."""
 
     sp: np.ndarray
     ap: np.ndarray
-    es: np.ndarray
     delay_buffer: np.ndarray
+
+
+# The stages' kernels take a SensingRows and an ActuationRows, or None for both when no robot
+# of the batch uses the sensors' estimate, a delay or an actuator beyond the torque limit:
+# None is a type of its own, so the stages' code is then left out at compile time (a
+# specialisation of the loop as lean as the paper's), with no reference count on these
+# arrays a step. Two records, not one: each inlined function a record passes through costs a
+# reference count on its arrays a step, and each of the two stages takes only its own.
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -128,18 +140,18 @@ def step_clock(settings):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def before_control(k, clock, dp, rng, truth, stages):
+def before_control(k, clock, dp, rng, truth, sensing):
     """The stage before the controller at step k: returns (noise, seen), the torque noise held
     over [t_k, t_k+1) (zeros at the last sample, whose torques are never applied) and what
     the controller sees. clock: step_clock's; dp: the robot's packed noise row; rng: its
-    PCG64 streams (N_STREAMS, 4); truth: the true state; stages: None or StageRows."""
+    PCG64 streams (N_STREAMS, 4); truth: the true state; sensing: None or SensingRows."""
     d1 = 0.0
     d2 = 0.0
     if k != clock[0]:
         d1, d2 = draw_torque_noise(dp, rng[STREAM_TORQUE_NOISE])
     # each stage is called only when configured: the default loop stays as lean as the paper's
-    if stages is not None and stages.sp[SEN_ESTIMATE] != 0.0:
-        seen = sense(stages.sp, stages.es, rng[STREAM_SENSORS], k, clock[1], truth[0],
+    if sensing is not None and sensing.sp[SEN_ESTIMATE] != 0.0:
+        seen = sense(sensing.sp, sensing.es, rng[STREAM_SENSORS], k, clock[1], truth[0],
                      truth[1], truth[2], truth[3], truth[4], truth[5], truth[6])
     else:
         seen = (truth[0], truth[1], truth[2], truth[3], truth[4])
@@ -163,16 +175,16 @@ def controlled(ctrl_kind, cp, cs, dt_s, ref, row, seen):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def after_control(k, clock, limit, stages, truth, pose_r, noise, seen, command, limited, acc,
-                  log):
+def after_control(k, clock, limit, actuation, truth, pose_r, noise, seen, command, limited,
+                  acc, log):
     """The stage after the controller at step k: the delay line, the actuators, the position
     error, the metrics of both windows (acc (2, N_ACC)) and, when recorded, the log row (log:
     the run's log (n_steps + 1, N_LOG) flattened, log.reshape(-1)). Returns (tau_right,
     tau_left, v_cmd, omega_cmd, e_pos): the applied wheel torques [N m], the velocity command
     after the delay (what a kinematic plant follows) and |p_r - p| [m].
 
-    clock: step_clock's; limit: the robot's wheel torque limit [N m]; stages: None or
-    StageRows (the delay line holds the commanded wheel torques and velocity command);
+    clock: step_clock's; limit: the robot's wheel torque limit [N m]; actuation: None or
+    ActuationRows (the delay line holds the commanded wheel torques and velocity command);
     pose_r: the reference pose (x_r, y_r, theta_r); noise, seen, command: the stages' before
     (module docstring). limited: None, or the controller's own torque-limited output (tau_r,
     tau_l, sat_r, sat_l), applied where neither a delay nor an actuator stage acts (the C
@@ -182,18 +194,18 @@ def after_control(k, clock, limit, stages, truth, pose_r, noise, seen, command, 
     tau_r_cmd, tau_l_cmd = command.tau_right_cmd_Nm, command.tau_left_cmd_Nm
     # (the None tests written out, not in a variable or a function: numba's compile-time
     # pruning of a branch sees them only there)
-    if stages is not None and stages.sp[SEN_DELAY] != 0.0:
-        req_r, req_l, v_cmd, omega_cmd = delayed(stages.delay_buffer, stages.sp[SEN_DELAY], k,
+    if actuation is not None and actuation.sp[SEN_DELAY] != 0.0:
+        req_r, req_l, v_cmd, omega_cmd = delayed(actuation.delay_buffer, actuation.sp[SEN_DELAY], k,
                                                  tau_r_cmd, tau_l_cmd, command.v_cmd_m_s,
                                                  command.omega_cmd_rad_s)
     else:
         req_r, req_l = tau_r_cmd, tau_l_cmd
         v_cmd, omega_cmd = command.v_cmd_m_s, command.omega_cmd_rad_s
-    if stages is not None and (stages.ap[A_MOTOR] != 0.0
-                               or stages.ap[A_MAX_WHEEL_SPEED] < math.inf):
-        tau_r, volt_r, sat_r = actuate(stages.ap, limit, req_r, truth[7])
-        tau_l, volt_l, sat_l = actuate(stages.ap, limit, req_l, truth[8])
-    elif limited is not None and (stages is None or stages.sp[SEN_DELAY] == 0.0):
+    if actuation is not None and (actuation.ap[A_MOTOR] != 0.0
+                                  or actuation.ap[A_MAX_WHEEL_SPEED] < math.inf):
+        tau_r, volt_r, sat_r = actuate(actuation.ap, limit, req_r, truth[7])
+        tau_l, volt_l, sat_l = actuate(actuation.ap, limit, req_l, truth[8])
+    elif limited is not None and (actuation is None or actuation.sp[SEN_DELAY] == 0.0):
         tau_r, tau_l, sat_r, sat_l = limited
         volt_r = 0.0
         volt_l = 0.0
@@ -203,7 +215,7 @@ def after_control(k, clock, limit, stages, truth, pose_r, noise, seen, command, 
         volt_r = 0.0
         volt_l = 0.0
     e_pos = math.hypot(pose_r[0] - truth[0], pose_r[1] - truth[1])
-    if stages is not None and stages.sp[SEN_ESTIMATE] != 0.0:
+    if actuation is not None and actuation.sp[SEN_ESTIMATE] != 0.0:
         e_theta_true = wrap_angle(pose_r[2] - truth[2])
     else:
         e_theta_true = command.e_theta_rad
@@ -234,12 +246,12 @@ def control_period(k, ref, ctrl_kind, limit, cp, dp, rng, cs, clock, truth, acc,
     (episode.compiled_period), which pass arrays and plain tuples, not records (a named tuple
     costs a call from Python about 0.6 us to type, a plain tuple of arrays 0.1 us)."""
     return control_period_at(k, k, ref, ctrl_kind, limit, cp, dp, rng, cs, clock, truth, acc,
-                             log, StageRows(sp, ap, es, delay_buffer))
+                             log, SensingRows(sp, es), ActuationRows(sp, ap, delay_buffer))
 
 
 @njit(cache=True, error_model="numpy", inline="always")
 def control_period_at(k, row, ref, ctrl_kind, limit, cp, dp, rng, cs, clock, truth, acc, log,
-                      stages):
+                      sensing, actuation):
     """Run the controller side of step k, the three stages; returns
     (ok, tau_right, tau_left, d1, d2, v_cmd, omega_cmd, e_pos).
 
@@ -247,19 +259,19 @@ def control_period_at(k, row, ref, ctrl_kind, limit, cp, dp, rng, cs, clock, tru
     robot's wheel torque limit [N m]; cp, dp: its packed controller and noise rows; rng, cs:
     its PCG64 streams and its controller's memory; clock: step_clock's (n_steps, dt_s,
     steady_step, record); truth: the true state (module docstring); acc: (2, N_ACC); log:
-    (n_steps + 1) * N_LOG, the run's log flattened, row k written when recorded; stages: None
-    or StageRows (see there).
+    (n_steps + 1) * N_LOG, the run's log flattened, row k written when recorded; sensing,
+    actuation: None, or SensingRows and ActuationRows (see there).
     Arrays, not records of them: a record an inlined function takes costs a reference count
     on each of its arrays, each step. (Rows are indexed, not sliced: a view per step would
     cost one on arrays every robot of a batch shares.)
     v_cmd, omega_cmd are the (delayed) velocity commands, which drive a kinematic plant.
     ok is False when the controller's output is not finite (nothing is logged then).
     """
-    noise, seen = before_control(k, clock, dp, rng, truth, stages)
+    noise, seen = before_control(k, clock, dp, rng, truth, sensing)
     ok, command = controlled(ctrl_kind, cp, cs, clock[1], ref, row, seen)
     if not ok:
         return False, 0.0, 0.0, noise[0], noise[1], 0.0, 0.0, 0.0
     tau_r, tau_l, v_cmd, omega_cmd, e_pos = after_control(
-        k, clock, limit, stages, truth, (ref[row, 0], ref[row, 1], ref[row, 2]), noise, seen,
-        command, None, acc, log)
+        k, clock, limit, actuation, truth, (ref[row, 0], ref[row, 1], ref[row, 2]), noise,
+        seen, command, None, acc, log)
     return True, tau_r, tau_l, noise[0], noise[1], v_cmd, omega_cmd, e_pos

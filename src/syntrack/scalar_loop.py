@@ -15,7 +15,13 @@ import numpy as np
 from numba import njit, prange
 
 from syntrack import lanes
-from syntrack.closed_loop import LoopParams, StageRows, control_period_at, step_clock
+from syntrack.closed_loop import (
+    ActuationRows,
+    LoopParams,
+    SensingRows,
+    control_period_at,
+    step_clock,
+)
 from syntrack.controllers.layout import N_CTRL_STATE
 from syntrack.divergence import CAUSE_NON_FINITE_CONTROL, CAUSE_NONE, RUNNING, divergence_cause
 from syntrack.metrics import track_recovery
@@ -39,13 +45,14 @@ def simulate_one(ref, k_first, plant_kind, ctrl_kind, params, memory, settings, 
     place (the counters (2,): the next slip and the slip being recovered from, -1: none);
     settings: closed_loop.LoopSettings; acc (2, N_ACC); recovery_s (n_slips,).
     log: (n_steps+1, N_LOG), row k written when settings.record. stages: None when the batch
-    uses no sensor, delay or actuator stage (their code compiled out: closed_loop.StageRows),
-    else True (the robot's StageRows passed to each period).
+    uses no sensor, delay or actuator stage (their code compiled out: see closed_loop's
+    SensingRows), else True (the robot's SensingRows and ActuationRows passed to each period).
     """
     pp, cp, dp, sp, ap = params
     state, cs, counters = memory.state, memory.cs, memory.counters
     streams = memory.rng.copy()  # the robot's own: a per-step row view touches no shared refcount
-    rows = None if stages is None else StageRows(sp, ap, memory.es, memory.delay_buffer)
+    sensing = None if stages is None else SensingRows(sp, memory.es)
+    actuation = None if stages is None else ActuationRows(sp, ap, memory.delay_buffer)
     dt_s, n_steps, slip_steps = settings.dt_s, settings.n_steps, settings.slip_steps
     clock = step_clock(settings)
     limit = pp[P_MAX_WHEEL_TORQUE]
@@ -71,7 +78,7 @@ def simulate_one(ref, k_first, plant_kind, ctrl_kind, params, memory, settings, 
                  (v - l_half * omega) * inv_r)
         ok, tau_r, tau_l, d1, d2, v_cmd, omega_cmd, e_pos = control_period_at(
             k, k - k_first, ref, ctrl_kind, limit, cp, dp, streams, cs, clock, truth, acc,
-            flat_log, rows)
+            flat_log, sensing, actuation)
         if not ok:
             n_valid, cause, diverged_at_s = k, CAUSE_NON_FINITE_CONTROL, k * dt_s
             break

@@ -17,8 +17,9 @@ from __future__ import annotations
 from contextlib import contextmanager
 
 from syntrack.closed_loop import (
+    ActuationRows,
     Command,
-    StageRows,
+    SensingRows,
     after_control,
     before_control,
     period_memory,
@@ -51,12 +52,13 @@ def c_period(controller: CController, command: _VelocityCommand, ref, params, rn
     inputs = controller.inputs
     table = ref.tolist()  # the reference table as Python floats, converted once
     memory = period_memory(rng, params.sp)
-    stages = StageRows(params.sp, params.ap, memory.es, memory.delay_buffer)
+    sensing = SensingRows(params.sp, memory.es)
+    actuation = ActuationRows(params.sp, params.ap, memory.delay_buffer)
     limit, clock, flat_log = params.pp[P_MAX_WHEEL_TORQUE], step_clock(settings), log.reshape(-1)
     dp = params.dp
 
     def period(k, truth):
-        noise, seen = before_control(k, clock, dp, rng, truth, stages)
+        noise, seen = before_control(k, clock, dp, rng, truth, sensing)
         r = table[k]
         inputs[:7] = r
         inputs[7:] = seen
@@ -67,7 +69,7 @@ def c_period(controller: CController, command: _VelocityCommand, ref, params, rn
         limited = (out.tau_right_Nm, out.tau_left_Nm, out.saturated & 1,
                    (out.saturated >> 1) & 1)
         tau_r, tau_l, v_cmd, omega_cmd, e_pos = after_control(
-            k, clock, limit, stages, truth, (r[0], r[1], r[2]), noise, seen, output, limited,
+            k, clock, limit, actuation, truth, (r[0], r[1], r[2]), noise, seen, output, limited,
             acc, flat_log)
         command.v_m_s, command.omega_rad_s = v_cmd, omega_cmd
         return True, tau_r, tau_l, noise[0], noise[1], v_cmd, omega_cmd, e_pos
