@@ -8,7 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from syntrack.controllers.layout import C_G0, C_G1, C_K_THETA, C_K_X, C_K_Y, C_MODEL, C_SHAPE
+from syntrack.controllers.cascade import C_SYN_T_OMEGA, C_SYN_T_V
+from syntrack.controllers.layout import C_K_THETA, C_K_X, C_K_Y, C_MODEL, C_SHAPE
 from syntrack.disturbances import (
     D_ENABLED,
     D_FORCE_MEAN,
@@ -63,8 +64,8 @@ def load_blocks(pp: np.ndarray, cp: np.ndarray, dp: np.ndarray, rng: np.ndarray,
     rw = np.zeros((4, blocks * LANES), dtype=np.uint64)
     for row, column in ((W_X, 0), (W_Y, 1), (W_THETA, 2), (W_V, 3), (W_OMEGA, 4)):
         w[row, :n] = state[:, column]
-    for row, column in ((W_K_X, C_K_X), (W_K_Y, C_K_Y), (W_K_THETA, C_K_THETA), (W_T_V, C_G0),
-                        (W_T_OMEGA, C_G1)):
+    for row, column in ((W_K_X, C_K_X), (W_K_Y, C_K_Y), (W_K_THETA, C_K_THETA), (W_T_V, C_SYN_T_V),
+                        (W_T_OMEGA, C_SYN_T_OMEGA)):
         w[row, :n] = cp[:, column]
     model = cp[:, C_MODEL:C_SHAPE]  # the controller's, in RobotParams.pack's layout
     for rows, p in (((W_MCD, W_R, W_M_V, W_M_W), pp), ((W_C_MCD, W_C_R, W_C_M_V, W_C_M_W),

@@ -15,7 +15,7 @@ Transcendentals: "libm" calls math.sin/cos/hypot per lane, in the scalar loop's 
 robot's results are bit for bit the scalar loop's (tests/test_lanes.py); "poly" uses
 poly_trig's polynomials, which vectorise, and differ from libm by at most 1 ulp per call
 (the difference this makes to whole runs is bounded in tests/test_lanes.py and
-docs/architecture.md). A robot that stops (diverged) is carried along in its lane, frozen in
+docs/reproducibility.md). A robot that stops (diverged) is carried along in its lane, frozen in
 its metrics, until the block ends.
 
 `covers(...)` says which batches this loop runs; every other batch runs the scalar loop.
@@ -32,14 +32,9 @@ from numba import get_num_threads, njit
 from syntrack.actuators import clip_torque
 from syntrack.closed_loop import Applied, Command
 from syntrack.controllers.kinematic import kinematic_law_rates_cs, outer_loop
-from syntrack.controllers.layout import (
-    C_DERIVATIVE,
-    C_SHAPE,
-    CTRL_CASCADE_SYNERGETIC,
-    DERIVATIVE_ANALYTIC,
-)
+from syntrack.controllers.layout import C_DERIVATIVE, C_SHAPE, DERIVATIVE_ANALYTIC
 from syntrack.controllers.shaping import SH_ENABLED
-from syntrack.controllers.synergetic import synergetic_accelerations
+from syntrack.controllers.synergetic import CTRL_CASCADE_SYNERGETIC, synergetic_accelerations
 from syntrack.disturbances import (
     uniform_around,
 )
@@ -102,7 +97,7 @@ def covered_robots(plant_kind: int, ctrl_kind: int, integrator: int, cp: np.ndar
                    stages: np.ndarray) -> np.ndarray:
     """(N,) bool: the robots this loop could run: with the dynamic plant and RK4, the
     cascade-synergetic controller with analytic rates and no shaping, and none of the sensor,
-    delay and actuator stages (stages: simulate.robot_stages)."""
+    delay and actuator stages (stages: packed_batch.robot_stages)."""
     kinds = (plant_kind == PLANT_DYNAMIC and integrator == INTEGRATOR_RK4
              and ctrl_kind == CTRL_CASCADE_SYNERGETIC)
     return (kinds & ~stages & (cp[:, C_DERIVATIVE] == DERIVATIVE_ANALYTIC)
@@ -112,7 +107,7 @@ def covered_robots(plant_kind: int, ctrl_kind: int, integrator: int, cp: np.ndar
 def covers(plant_kind: int, ctrl_kind: int, integrator: int, cp: np.ndarray,
            uses_stages: bool) -> bool:
     """Whether this loop runs a batch: every robot of it is one covered_robots allows (and
-    none uses a stage: uses_stages, any of simulate.robot_stages)."""
+    none uses a stage: uses_stages, any of packed_batch.robot_stages)."""
     return not uses_stages and bool(covered_robots(
         plant_kind, ctrl_kind, integrator, cp, np.zeros(cp.shape[0], dtype=bool)).all())
 

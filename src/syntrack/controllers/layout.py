@@ -10,8 +10,6 @@ Kind codes are declared in each kind's module, next to its kernel; registry.py r
 another class has.
 """
 
-# lanes.py imports the synergetic kind's code from here, until it names synergetic.py
-from syntrack.controllers.synergetic import CTRL_CASCADE_SYNERGETIC  # noqa: F401
 from syntrack.robot import N_ROBOT_PARAMS
 
 PAPER_INNER_BANDWIDTH_RAD_S = 10.0  # 1 / T of the paper's synergetic loop (T = 0.1 s)
@@ -24,7 +22,6 @@ DERIVATIVES = {"analytic": DERIVATIVE_ANALYTIC, "finite-difference": DERIVATIVE_
 C_K_X, C_K_Y, C_K_THETA = 0, 1, 2
 C_G0 = 3  # the first inner-loop slot: slot j of a kind's InnerGains is C_G0 + j
 N_INNER_GAINS = 5
-C_G1 = C_G0 + 1  # lane_block.py's import, until it names cascade.C_SYN_T_OMEGA
 C_DERIVATIVE = C_G0 + N_INNER_GAINS
 C_MODEL = C_DERIVATIVE + 1
 C_SHAPE = C_MODEL + N_ROBOT_PARAMS  # command shaping (shaping.py), N_SHAPING_PARAMS entries
