@@ -48,7 +48,7 @@ def seen_of(x_m: float, y_m: float, qz: float, qw: float, v_m_s: float, omega_ra
     if np.isfinite(qz) and np.isfinite(qw):
         theta = interface.unwrapped(interface.yaw_of(qz, qw), previous_theta_rad)
     state = (float(x_m), float(y_m), float(theta), float(v_m_s), float(omega_rad_s))
-    for value, (name, rule) in zip(state, SEEN_RULES):
+    for value, (name, rule) in zip(state, SEEN_RULES, strict=True):
         problem = rule.problem(value)
         if problem is not None:
             return Seen(state, f"odometry {name}: {problem}")
@@ -75,8 +75,8 @@ class ControlLaw:
         self.reference = reference_table(setup.reference, self.dt_s, self.n_steps)
         self.c = None
         if self.impl != "numba":
-            from syntrack.deploy.config import of_setup
             from syntrack.deploy.binding import CController
+            from syntrack.deploy.config import of_setup
             from syntrack.deploy.sil import IMPLS
             self.c = CController(of_setup(setup), IMPLS[self.impl])
 

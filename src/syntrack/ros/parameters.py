@@ -39,6 +39,7 @@ NODE_PARAMETERS = {
 # parameters every rclpy node declares itself
 ROS_OWN = ("use_sim_time", "start_type_description_service")
 WHEELS = ("left", "right")
+TYPE_NAMES = {int: "an integer", float: "a number", str: "a string", list: "a list of strings"}
 
 
 @dataclass(frozen=True)
@@ -87,8 +88,11 @@ def _typed(name: str, value, kind: type):
         value = float(value)
     if kind is list and isinstance(value, tuple):
         value = list(value)
-    if not isinstance(value, kind) or (kind is int and isinstance(value, bool)):
-        raise UserError(f"parameter {name}: expected a {kind.__name__}, got {value!r}")
+    wrong = not isinstance(value, kind) or (kind is int and isinstance(value, bool))
+    if kind is list and not wrong:
+        wrong = not all(isinstance(item, str) for item in value)
+    if wrong:
+        raise UserError(f"parameter {name}: expected {TYPE_NAMES[kind]}, got {value!r}")
     return value
 
 
