@@ -94,10 +94,11 @@ def running(context, sets=(), params=("-p", "watchdog_wall_s:=0.0"), torque=True
     assert proc.returncode == 0, node.stderr
 
 
-def play(robot, states, first_k: int = 0) -> list[list[float]]:
-    """Lockstep over states at steps first_k, ...; the control rows."""
+def play(robot, states, first_k: int = 0, t0_s: float = 0.0) -> list[list[float]]:
+    """Lockstep over states at steps first_k, ... (stamps t0_s + k dt_s); the control rows."""
     dt_s = sc.load(SCENARIO)[0].dt_s
-    return [robot.step(k * dt_s, state) for k, state in enumerate(states, start=first_k)]
+    return [robot.step(t0_s + k * dt_s, state)
+            for k, state in enumerate(states, start=first_k)]
 
 
 @pytest.mark.parametrize("impl", ["numba", "c-double"])
@@ -198,6 +199,15 @@ def test_a_params_file_sets_scenario_keys_and_the_wheel_order(ros_context, tmp_p
     assert robot.effort == [[c[-2], c[-1]] for c in want]  # right, then left
 
 
+def test_a_robots_clock_starts_the_reference_at_its_first_odometry(ros_context):
+    states = recorded_states()[:5]
+    params = ("-p", "watchdog_wall_s:=0.0", "-p", "reference_origin:=first_odometry")
+    with running(ros_context, params=params) as (robot, node):
+        play(robot, states, t0_s=1.7e9)  # a wall clock's stamps, seconds since 1970
+    assert robot.effort == efforts_of(expected(states))
+    assert node.counts()["bad_input"] == 0
+
+
 def test_the_kinematic_law_commands_cmd_vel(ros_context):
     sets = ['plant="kinematic"', 'controller.kind="kinematic"',
             "disturbance.torque_noise.enabled=false"]
@@ -213,6 +223,7 @@ def test_the_kinematic_law_commands_cmd_vel(ros_context):
     (["-p", "controller.k_x:=fast"], "controller.k_x"),
     (["-p", "watchdog_periods:=0"], "watchdog_periods"),
     (["-p", "wheel_order:=[left,left]"], "wheel_order"),
+    (["-p", "reference_origin:=now"], "reference_origin"),
 ])
 def test_a_bad_parameter_exits_2_with_one_line(params, named):
     done = subprocess.run(node_argv(params=params), capture_output=True, text=True, timeout=120)

@@ -73,6 +73,7 @@ class ControllerNode:
         self.stale = False
         self.done = False
         self.last_t_s: float | None = None  # the stamp of the last odometry
+        self.origin_s: float | None = 0.0 if settings.reference_origin == "stamp_zero" else None
         self.last_wall_s: float | None = None  # when it arrived (monotonic)
         self.theta_rad: float | None = None  # the last heading seen, for the unwrap
         self.bad_streak = False
@@ -109,13 +110,17 @@ class ControllerNode:
                              "the controller's memory is reset")
             self.law.reset()
             self.theta_rad = None
+            if self.settings.reference_origin != "stamp_zero":
+                self.origin_s = None
         self.last_t_s = t_s
+        if self.origin_s is None:
+            self.origin_s = t_s
         if self.stale:
             self.stale = False
             self.log.info(f"fresh odometry at {t_s:.9f} s: control resumes")
         p, q, tw = msg.pose.pose.position, msg.pose.pose.orientation, msg.twist.twist
         seen = seen_of(p.x, p.y, q.z, q.w, tw.linear.x, tw.angular.z, self.theta_rad)
-        k = self.law.step_of(t_s)
+        k = self.law.step_of(t_s - self.origin_s)
         problem = seen.problem or (None if k is not None else
                                    f"stamp {t_s:.9f} s is outside the scenario's reference")
         if problem is not None:

@@ -33,12 +33,17 @@ NODE_PARAMETERS = {
     "watchdog_periods": 3,
     # no odometry received for this long on the wall (steady) clock -> zero effort; 0: off
     "watchdog_wall_s": 1.0,
+    # the stamp of the reference's t = 0: "stamp_zero" (a simulator's clock, which starts at 0)
+    # or "first_odometry" (a real robot's clock: the first odometry's stamp, and again after
+    # time jumps back)
+    "reference_origin": "stamp_zero",
     # exit 0 when neither odometry nor the clock moved for this long (wall clock); 0: never
     "idle_timeout_s": 0.0,
 }
 # parameters every rclpy node declares itself
 ROS_OWN = ("use_sim_time", "start_type_description_service")
 WHEELS = ("left", "right")
+ORIGINS = ("stamp_zero", "first_odometry")
 TYPE_NAMES = {int: "an integer", float: "a number", str: "a string", list: "a list of strings"}
 
 
@@ -53,6 +58,7 @@ class NodeSettings:
     control_topic: str
     reference_topic: str
     wheel_order: tuple[str, ...]
+    reference_origin: str
     watchdog_periods: int
     watchdog_wall_s: float
     idle_timeout_s: float
@@ -108,6 +114,9 @@ def settings_of(own: dict) -> NodeSettings:
     if sorted(order) != sorted(WHEELS):
         raise UserError(f"parameter wheel_order: {list(order)!r} is not an order of "
                         f"{list(WHEELS)!r}")
+    if v["reference_origin"] not in ORIGINS:
+        raise UserError(f"parameter reference_origin: {v['reference_origin']!r} is not one of "
+                        f"{', '.join(ORIGINS)}")
     if v["watchdog_periods"] < 1:
         raise UserError(f"parameter watchdog_periods: expected an integer >= 1, got "
                         f"{v['watchdog_periods']}")
@@ -116,4 +125,5 @@ def settings_of(own: dict) -> NodeSettings:
             raise UserError(f"parameter {name}: expected a number >= 0 (0: off), got {v[name]}")
     return NodeSettings(v["topics.odom"], v["topics.effort"], v["topics.cmd_vel"],
                         v["topics.control"], v["topics.reference"], order,
+                        v["reference_origin"],
                         v["watchdog_periods"], v["watchdog_wall_s"], v["idle_timeout_s"])
