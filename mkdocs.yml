@@ -70,6 +70,7 @@ nav:
   - Realism: realism.md
   - Tuning: tuning.md
   - Deployment: deploy.md
+  - ROS 2: ros2.md
   - Distributed: distributed.md
   - Speed: speed.md
   - The same bits on every machine: reproducibility.md
