@@ -208,6 +208,14 @@ def test_a_robots_clock_starts_the_reference_at_its_first_odometry(ros_context):
     assert node.counts()["bad_input"] == 0
 
 
+def test_the_node_exits_when_the_clock_stops_for_idle_timeout_s(ros_context):
+    params = ("-p", "watchdog_wall_s:=0.0", "-p", "idle_timeout_s:=0.5")
+    with running(ros_context, params=params) as (robot, node):
+        play(robot, recorded_states()[:5])
+        robot.spin_until(lambda: node.proc.poll() is not None, 10.0, "the node to exit")
+    assert node.counts()["steps"] == 5
+
+
 def test_the_kinematic_law_commands_cmd_vel(ros_context):
     sets = ['plant="kinematic"', 'controller.kind="kinematic"',
             "disturbance.torque_noise.enabled=false"]

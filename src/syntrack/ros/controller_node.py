@@ -30,7 +30,13 @@ import json
 import sys
 import time
 
-from syntrack.cli.common import Parser, Terminated, add_scenario_options, load_scenario
+from syntrack.cli.common import (
+    Parser,
+    Terminated,
+    add_scenario_options,
+    load_scenario,
+    sigterm_raises,
+)
 from syntrack.errors import UserError
 from syntrack.ros import interface
 from syntrack.ros.control_law import ZERO_COMMAND, ControlLaw, seen_of
@@ -59,6 +65,7 @@ class ControllerNode:
     """The node's subscriptions, publishers, service and watchdogs around a ControlLaw."""
 
     def __init__(self, node, law: ControlLaw, settings):
+        from builtin_interfaces.msg import Time
         from geometry_msgs.msg import PoseStamped, TwistStamped
         from nav_msgs.msg import Odometry
         from rclpy.clock import Clock, ClockType
@@ -81,6 +88,7 @@ class ControllerNode:
         self.active_wall_s: float | None = None
         qos = QoSProfile(depth=interface.QOS_DEPTH, reliability=ReliabilityPolicy.RELIABLE)
         self._array, self._pose, self._twist = Float64MultiArray, PoseStamped, TwistStamped
+        self._time = Time
         self.control_pub = node.create_publisher(Float64MultiArray, settings.control_topic, qos)
         if law.produces_torque:
             self.effort_pub = node.create_publisher(Float64MultiArray, settings.effort_topic, qos)
@@ -166,8 +174,7 @@ class ControllerNode:
             self.counts.stale += 1
             self.log.warning(f"{why}: zero effort until fresh odometry")
         sec, nanosec = divmod(now_ns, 1_000_000_000)
-        stamp = self._pose().header.stamp
-        stamp.sec, stamp.nanosec = int(sec), int(nanosec)
+        stamp = self._time(sec=int(sec), nanosec=int(nanosec))
         self.publish(now_ns * 1e-9, stamp, ZERO_COMMAND, interface.CONTROL_STALE, None)
 
     def check_clock(self) -> None:
@@ -272,19 +279,15 @@ def _run(args, ros_args: list[str]) -> dict:
 def main(argv: list[str]) -> int:
     """Run the node until idle_timeout_s, SIGINT or SIGTERM: 0; a user's mistake (scenario,
     --set, a parameter's name or type, outside the sandbox): 2 with one line; 1 a failure."""
-    import signal
-
-    previous = signal.signal(signal.SIGTERM, lambda *_: (_ for _ in ()).throw(Terminated()))
     try:
-        args, ros_args = parse(argv)
-        counts = _run(args, ros_args)
+        with sigterm_raises():  # until rclpy.init, which then handles SIGINT and SIGTERM
+            args, ros_args = parse(argv)
+            counts = _run(args, ros_args)
     except (UserError, NotSandboxedError) as exc:
         print(f"{PROG}: {exc}", file=sys.stderr)
         return EXIT_USAGE
     except (KeyboardInterrupt, Terminated):
         return EXIT_OK
-    finally:
-        signal.signal(signal.SIGTERM, previous)
     print(json.dumps({"counts": counts}), flush=True)
     return EXIT_OK
 
