@@ -7,7 +7,8 @@ compiled controller's on the very same inputs.
 
 In-process: `FakeRobot(context)` in a test (inside the sandbox). As a script,
 `python tests/needs_ros/fake_robot.py STATES.json DT_S` plays the states ((n, 5) x, y, theta,
-v, omega) at t_k = k DT_S in lockstep and prints `{"control": [...], "effort": [...]}`.
+v, omega) at t_k = k DT_S in lockstep and prints `{"control": [...], "effort": [...]}` (the
+node started beside it in the same sandbox with `--ros-args -p use_sim_time:=true`).
 """
 
 from __future__ import annotations
