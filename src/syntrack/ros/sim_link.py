@@ -177,21 +177,24 @@ def lockstep_controller(link: SimLink, timeout_s: float):
 
 
 class RealtimeStats:
-    """What a real-time run measured: each period's start [s, perf_counter], each step's
-    round trip (state published -> its command complete) [s], and the counts."""
+    """What a real-time run measured: each period's start from step 1 on [s, perf_counter]
+    (step 0 runs in lockstep), each step's round trip (state published -> its command
+    complete) [s], and the counts."""
 
     def __init__(self) -> None:
         self.starts: list[float] = []
         self.published: dict[int, float] = {}
         self.late = 0  # periods whose own command had not arrived at their end
         self.zero_periods = 0  # periods run with zero effort: no command for stale_periods
+        self.overruns = 0  # periods started a whole period late (the clock restarted there)
 
     def summary(self, link: SimLink, n_periods: int) -> dict:
         periods = [b - a for a, b in zip(self.starts[:-1], self.starts[1:], strict=True)]
         trips = [link.effort_at[k] - t for k, t in self.published.items() if k in link.effort_at]
         return {"periods": n_periods, "late_efforts": self.late,
                 "missing_efforts": n_periods - len(trips),
-                "zero_effort_periods": self.zero_periods, "not_ok_controls": link.not_ok,
+                "zero_effort_periods": self.zero_periods, "overruns": self.overruns,
+                "not_ok_controls": link.not_ok,
                 "loop_period_s": percentiles(periods), "effort_round_trip_s": percentiles(trips)}
 
 
@@ -207,23 +210,35 @@ def percentiles(values: list[float]) -> dict:
     return {"p50": rank(0.50), "p99": rank(0.99), "max": ordered[-1]}
 
 
-def realtime_controller(link: SimLink, stats: RealtimeStats, stale_periods: int):
-    """sim_plant's command_of on the wall clock: step k starts at start + k dt_s; the state is
-    published at once, messages are taken until the period's end, and the latest command that
-    has arrived is applied then (step k's own, or an older one: step k's counted late). After
-    stale_periods periods with no new command at all, zero effort until one comes."""
+def realtime_controller(link: SimLink, stats: RealtimeStats, stale_periods: int,
+                        timeout_s: float):
+    """sim_plant's command_of on the wall clock. Step 0 waits for its command, as in lockstep
+    (ControllerLost after timeout_s: the first messages after discovery can take 0.15 s), and
+    the clock starts when it has come: step k >= 1 starts at that time + (k - 1) dt_s; its
+    state is published at once, messages are taken until the period's end, and the latest
+    command that has arrived is applied then (step k's own, or an older one: step k's counted
+    late). A period that starts a whole period late restarts the clock there (an overrun,
+    counted) rather than running the missed ones back to back. After stale_periods periods
+    with no new command at all, zero effort until one comes."""
     spin, dt_s = link.executor.spin_once, link.dt_s
-    held = {"command": ZERO_COMMAND, "step": -1, "quiet": 0}
+    first = lockstep_controller(link, timeout_s)
+    held = {"command": ZERO_COMMAND, "step": -1, "quiet": 0, "origin": 0.0}
 
     def command_of(k, truth, seen):
-        if not stats.starts:
-            stats.starts.append(time.perf_counter())
-        else:  # wait for the start of period k
-            _spin_until(spin, stats.starts[0] + k * dt_s)
-            stats.starts.append(time.perf_counter())
+        if k == 0:
+            stats.published[0] = time.perf_counter()
+            held["command"], held["step"] = first(0, truth, seen), 0
+            held["origin"] = time.perf_counter() - dt_s  # period k starts at origin + k dt
+            return held["command"]
+        now = time.perf_counter()
+        if now > held["origin"] + (k + 1) * dt_s:  # a whole period behind: start k now
+            held["origin"] = now - k * dt_s
+            stats.overruns += 1
+        _spin_until(spin, held["origin"] + k * dt_s)  # the start of period k
+        stats.starts.append(time.perf_counter())
         stats.published[k] = time.perf_counter()
         link.publish_state(k, truth, seen)
-        _spin_until(spin, stats.starts[0] + (k + 1) * dt_s, lambda: link.complete(k))
+        _spin_until(spin, held["origin"] + (k + 1) * dt_s, lambda: link.complete(k))
         newest = max((j for j in link.controls if link.complete(j)), default=-1)
         if newest != k:
             stats.late += 1

@@ -16,8 +16,10 @@ Modes:
 - lockstep (default): the state of step k (odom, joint_states, then /clock) is published and
   the plant waits for step k's command before it steps; no command within command_timeout_s
   (the controller is lost): one line, exit 1, nothing written.
-- --realtime: a period of dt_s on the wall clock; the latest command at the period's end is
-  applied (a step whose own command had not come is counted late); after stale_periods
+- --realtime: step 0 waits for its command as in lockstep (the first messages after discovery
+  can take 0.15 s), then a period of dt_s on the wall clock; the latest command at the
+  period's end is applied (a step whose own command had not come is counted late; a period
+  that starts a whole period late restarts the clock, an overrun); after stale_periods
   periods without any new command the plant runs on zero effort until one comes, and the run
   goes on to its end. The loop period's and the effort round trip's p50, p99 and max, and the
   counts, go to stderr as one JSON line and, with --out, into DIR/realtime.json.
@@ -79,11 +81,14 @@ def split_ros_args(argv: list[str]) -> tuple[list[str], list[str]]:
 
 
 def warm_up(setup) -> None:
-    """Compile the stages (closed_loop.before_control, after_control) on a throwaway run,
-    before the controller waits on the first step."""
+    """Compile (or load) the stages (closed_loop.before_control, after_control) and the plant's
+    step on a throwaway run, before the controller waits on the first step."""
     scratch = PlantRun(setup)
     with scratch.episode() as episode:
-        period_of(scratch, compiled_controller(scratch))(0, episode.state)
+        _, tau_r, tau_l, d1, d2, *_ = period_of(scratch, compiled_controller(scratch))(
+            0, episode.state)
+        episode.apply(tau_r, tau_l, d1, d2)
+        episode.step()
 
 
 def parameters(node) -> dict:
@@ -156,8 +161,9 @@ def _serve(args, run: PlantRun, out, torque_law: bool) -> int:
                   ("odom", "joint_states", "clock", "effort", "control")}
         link = SimLink(node, executor, topics, p["wheel_order"], run.dt_s, torque_law)
         stats = RealtimeStats() if args.realtime else None
-        command_of = (realtime_controller(link, stats, int(p["stale_periods"])) if stats
-                      else lockstep_controller(link, float(p["command_timeout_s"])))
+        timeout_s = float(p["command_timeout_s"])
+        command_of = (realtime_controller(link, stats, int(p["stale_periods"]), timeout_s)
+                      if stats else lockstep_controller(link, timeout_s))
         try:
             link.wait_matched(float(p["match_timeout_s"]))
             return _run_and_write(args, run, out, command_of, stats, link)
