@@ -1,13 +1,15 @@
 """A small controller node for the sim node's tests (not the real controller node):
-`python tests/needs_ros/sim_test_controller.py SCENARIO [--set KEY=VALUE]... [--answer N]`,
+`python tests/needs_ros/sim_test_controller.py SCENARIO [--set KEY=VALUE]... [--answer N]
+[--disarm-from K]`,
 inside the sim's sandbox.
 
 On each odom stamped t_k it recovers what the sim published (the heading from the quaternion,
 interface.yaw_of, unwrapped against the previous one), runs the scenario's compiled controller
 on it (closed_loop.controlled, the simulator's kernel, on the packed controller row and the
 reference table, as sim_plant.compiled_controller), and publishes syntrack/control, then the
-effort [left, right]. It answers N steps at most (--answer: then it exits, a controller that
-dies), and exits once the last step is answered or no odom came for IDLE_S. Prints one JSON
+effort [left, right]; from step K on (--disarm-from K) the zero command with the status
+CONTROL_DISARMED instead. It answers N steps at most (--answer: then it exits, a controller
+that dies), and exits once the last step is answered or no odom came for IDLE_S. Prints one JSON
 line: the steps answered.
 """
 
@@ -19,10 +21,10 @@ import sys
 import time
 
 from syntrack import scenario as sc
-from syntrack.ros.interface import CONTROL_OK, step_of, unwrapped, yaw_of
+from syntrack.ros.interface import CONTROL_DISARMED, CONTROL_OK, step_of, unwrapped, yaw_of
 from syntrack.ros.sandbox import require_sandbox
 from syntrack.ros.sim_link import lockstep_qos
-from syntrack.ros.sim_plant import PlantRun, compiled_controller
+from syntrack.ros.sim_plant import ZERO_COMMAND, PlantRun, compiled_controller
 from syntrack.scenario import Setup
 
 IDLE_S = 20.0
@@ -33,6 +35,7 @@ def main(argv: list[str]) -> int:
     p.add_argument("scenario")
     p.add_argument("--set", dest="overrides", action="append", default=[])
     p.add_argument("--answer", type=int, default=None)
+    p.add_argument("--disarm-from", type=int, default=None)
     args = p.parse_args(argv)
     scenario, label = sc.load(args.scenario, args.overrides)
     run = PlantRun(Setup.of(scenario, label))
@@ -63,7 +66,10 @@ def main(argv: list[str]) -> int:
         seen = (pose.x, pose.y, state["theta"], message.twist.twist.linear.x,
                 message.twist.twist.angular.z)
         c = command_of(k, None, seen)
-        control_pub.publish(Float64MultiArray(data=[k * run.dt_s, *c, CONTROL_OK]))
+        status = CONTROL_OK
+        if args.disarm_from is not None and k >= args.disarm_from:
+            c, status = ZERO_COMMAND, CONTROL_DISARMED
+        control_pub.publish(Float64MultiArray(data=[k * run.dt_s, *c, status]))
         effort_pub.publish(Float64MultiArray(data=[c.tau_left_cmd_Nm, c.tau_right_cmd_Nm]))
         state["answered"] += 1
         state["last"] = time.perf_counter()

@@ -62,9 +62,9 @@ def sim(scenario_args, *more) -> subprocess.CompletedProcess:
                            *more], capture_output=True, text=True, timeout=TIMEOUT_S)
 
 
-def lockstep(scenario_args, out: Path, *more) -> subprocess.CompletedProcess:
-    """The sim with the test controller, to its end; the sim's process."""
-    peer = controller(scenario_args)
+def lockstep(scenario_args, out: Path, *more, peer_args=()) -> subprocess.CompletedProcess:
+    """The sim with the test controller (and peer_args), to its end; the sim's process."""
+    peer = controller(scenario_args, *peer_args)
     try:
         done = sim(scenario_args, "--out", str(out), "--no-plots", *more)
         answered, _ = peer.communicate(timeout=TIMEOUT_S)
@@ -107,6 +107,28 @@ def test_lockstep_mujoco_eight_gives_syntrack_runs_metrics(tmp_path):
     lockstep(args, tmp_path / "ros")
     ros = json.loads((tmp_path / "ros" / "metrics.json").read_text())
     assert worst_relative(ros, simulator_metrics(args, tmp_path)) < RELATIVE
+
+
+def test_lockstep_kinematic_plant_follows_the_control_messages_velocity(tmp_path):
+    args = ["paper-eight", *SHORT, "--set", "plant=kinematic", "--set",
+            "controller.kind=kinematic", "--set", "disturbance.torque_noise.enabled=false"]
+    lockstep(args, tmp_path / "ros")
+    ros = json.loads((tmp_path / "ros" / "metrics.json").read_text())
+    assert worst_relative(ros, simulator_metrics(args, tmp_path, "transcendentals=libm")) \
+        < RELATIVE
+
+
+def test_a_command_with_a_non_ok_status_is_applied_and_the_run_goes_on(tmp_path):
+    disarm_k = 200
+    lockstep(["paper-eight", *SHORT], tmp_path / "ros", peer_args=["--disarm-from",
+                                                                   str(disarm_k)])
+    rows = (tmp_path / "ros" / "timeseries.csv").read_text().splitlines()
+    header = rows[0].split(",")
+    taus = [header.index(n) for n in ("tau_right_Nm", "tau_left_Nm", "v_cmd_m_s")]
+    values = [[float(row.split(",")[i]) for i in taus] for row in rows[1:]]
+    assert len(values) == 1001
+    assert all(v == [0.0, 0.0, 0.0] for v in values[disarm_k:])
+    assert any(v[0] != 0.0 for v in values[:disarm_k])
 
 
 def test_the_plant_run_with_the_compiled_controller_is_syntrack_run_bit_for_bit(tmp_path):
