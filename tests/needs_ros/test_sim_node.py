@@ -7,8 +7,10 @@ from __future__ import annotations
 
 import json
 import math
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 from syntrack import scenario as sc
@@ -199,3 +201,24 @@ def test_realtime_goes_on_with_zero_effort_when_the_controller_dies(tmp_path):
     # 401 periods, about 100 answered: the rest late, and zero effort after 5 quiet ones
     assert stats["late_efforts"] >= 401 - 100 - 1
     assert stats["zero_effort_periods"] >= 401 - 100 - 5 - 1
+
+
+def test_sigterm_mid_run_exits_143_and_leaves_nothing(tmp_path):
+    args = ["paper-eight", *SHORT]
+    peer = controller(args, "--answer", "50")
+    node = subprocess.Popen([sys.executable, "-m", "syntrack.ros.sim_node", *args, "--out",
+                             str(tmp_path / "ros"), "--no-plots"], stderr=subprocess.PIPE,
+                            text=True)
+    try:
+        deadline = time.monotonic() + 60
+        while not any(tmp_path.iterdir()):  # the staging folder: the run has begun
+            assert time.monotonic() < deadline and node.poll() is None
+            time.sleep(0.05)
+        time.sleep(0.5)  # waiting on step 50's command now
+        node.send_signal(signal.SIGTERM)
+        node.communicate(timeout=30)
+    finally:
+        node.kill()
+        peer.kill()
+    assert node.returncode == 143
+    assert list(tmp_path.iterdir()) == []

@@ -40,11 +40,14 @@ from syntrack.cli.common import (
     EXIT_FAILED,
     EXIT_OK,
     EXIT_USAGE,
+    INTERRUPTS,
     Parser,
     add_output_options,
     add_scenario_options,
     check_out,
+    exit_code,
     load_scenario,
+    sigterm_raises,
     staged,
     writing,
 )
@@ -127,17 +130,20 @@ def main(argv: list[str]) -> int:
     warm_up(setup)
     torque_law = registry.get(scenario.controller.kind).produces_torque
     import rclpy
+    from rclpy.signals import SignalHandlerOptions
 
-    rclpy.init(args=[NODE_NAME, *ros_args])
-    try:
-        return _serve(args, run, out, torque_law)
-    except UserError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return EXIT_USAGE
-    except KeyboardInterrupt:
-        return 130
-    finally:
-        rclpy.try_shutdown()
+    # SIGINT and SIGTERM end the run, the staging folder removed (nothing partial written)
+    with sigterm_raises():
+        rclpy.init(args=[NODE_NAME, *ros_args], signal_handler_options=SignalHandlerOptions.NO)
+        try:
+            return _serve(args, run, out, torque_law)
+        except UserError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return EXIT_USAGE
+        except INTERRUPTS as exc:
+            return exit_code(exc)
+        finally:
+            rclpy.try_shutdown()
 
 
 def _serve(args, run: PlantRun, out, torque_law: bool) -> int:
