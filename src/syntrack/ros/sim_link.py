@@ -5,9 +5,11 @@ sim_plant.period_of, in lockstep (`lockstep_controller`) or on the wall clock
 
 Matching a command to its step: a control message carries t_k (CONTROL_FIELDS' t_s), mapped
 back to k by interface.step_of; the effort (Float64MultiArray) carries no stamp, so the effort
-of a control message is the latest effort once as many efforts as control messages have
-arrived (the controller publishes syntrack/control, then the effort, once per odom; the two
-topics are not ordered against each other, so the effort may come first). A control law that
+of step k's control message is the latest effort once one has arrived since the state of step
+k was published and as many efforts as control messages have arrived in all (the controller
+publishes syntrack/control, then the effort, once per odom; the two topics are not ordered
+against each other, so the effort may come first; an effort the controller published on its
+own before the state, a watchdog's zero, is not taken for step k's). A control law that
 commands no torque (the kinematic law) publishes no effort to wait for: its velocity command
 is the control message's v, omega (what a kinematic plant follows, through the delay line as in
 the simulator). The Command applied: the control message's errors, velocity command and V, and
@@ -84,6 +86,7 @@ class SimLink:
         self.joints.name = list(WHEEL_JOINTS)
         self.controls: dict[int, tuple] = {}  # step -> the control message's data
         self.n_controls = self.n_efforts = 0
+        self.efforts_since_state = 0  # efforts received since the last state was published
         self.effort = (0.0, 0.0)  # the latest effort: (tau_right, tau_left) [N m]
         self.effort_at: dict[int, float] = {}  # step -> when its command was complete [s]
         self.last_step = -1  # the step of the latest control message
@@ -95,16 +98,15 @@ class SimLink:
         self.controls[k] = data
         self.n_controls += 1
         self.last_step = max(self.last_step, k)
-        if not self.torque_law:
-            self.effort_at[k] = time.perf_counter()
-        elif self.n_efforts >= self.n_controls:
+        if self.complete(k):
             self.effort_at.setdefault(k, time.perf_counter())
 
     def _on_effort(self, message) -> None:
         data = message.data
         self.effort = (data[self.right_at], data[self.left_at])
         self.n_efforts += 1
-        if self.n_efforts >= self.n_controls and self.last_step >= 0:
+        self.efforts_since_state += 1
+        if self.complete(self.last_step):
             self.effort_at.setdefault(self.last_step, time.perf_counter())
 
     def matched(self) -> bool:
@@ -126,6 +128,7 @@ class SimLink:
 
     def publish_state(self, k: int, truth, seen) -> None:
         """odom (seen, stamped t_k), joint_states (the true wheels), then /clock (t_k)."""
+        self.efforts_since_state = 0
         sec, nanosec = stamp_of(k * self.dt_s)
         o = self.odom
         o.header.stamp.sec, o.header.stamp.nanosec = sec, nanosec
@@ -142,9 +145,10 @@ class SimLink:
         self.clock_pub.publish(self.clock)
 
     def complete(self, k: int) -> bool:
-        """Whether step k's command has arrived: its control message and (a torque law) the
-        effort after it."""
-        return k in self.controls and (not self.torque_law or self.n_efforts >= self.n_controls)
+        """Whether step k's command has arrived: its control message and (a torque law) its
+        effort (module docstring)."""
+        return k in self.controls and (not self.torque_law or (
+            self.efforts_since_state > 0 and self.n_efforts >= self.n_controls))
 
     def command(self, k: int) -> Command:
         """Step k's closed_loop.Command (complete(k) holds); older control messages dropped."""
