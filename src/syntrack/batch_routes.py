@@ -16,14 +16,12 @@ import numpy as np
 
 from syntrack import lanes
 from syntrack.actuators import Actuator
-from syntrack.divergence import RUNNING
 from syntrack.episode import is_stepped, run_episodes
 from syntrack.errors import UserError
 from syntrack.memory_budget import check_memory
-from syntrack.metrics import N_ACC
 from syntrack.models import INTEGRATORS
 from syntrack.packed_batch import PackedBatch, robot_stages, sensor_row
-from syntrack.results import N_LOG, BatchResult, RunOutcome
+from syntrack.results import BatchResult, RunOutcome
 from syntrack.run_options import TRANSCENDENTALS
 from syntrack.scalar_loop import simulate_windows
 from syntrack.sensors import Sensors
@@ -91,33 +89,12 @@ def computed_with(route: Route, asked: str) -> str:
     return "libm"
 
 
-def _ran(batch: PackedBatch, used: str, drive: Callable[[RunOutcome], np.ndarray]
-         ) -> BatchResult:
-    """The batch's result: its outcome arrays made, written by drive(outcome), which returns
-    the reference table (empty when not recorded)."""
-    n, n_steps, record = batch.n, int(batch.settings.n_steps), batch.settings.record
-    outcome = RunOutcome(
-        log=np.full((n, n_steps + 1, N_LOG) if record else (1, 1, N_LOG), np.nan),
-        acc=np.zeros((n, 2, N_ACC)),
-        recovery_s=np.full((n, batch.settings.slip_steps.shape[0]), np.nan),
-        n_valid=np.zeros(n, dtype=np.int64), cause=np.full(n, RUNNING, dtype=np.int64),
-        diverged_at_s=np.zeros(n))
-    ref_table = drive(outcome)
-    return BatchResult(
-        t_s=np.arange(n_steps + 1) * batch.dt_s if record else np.zeros(0),
-        reference_table=ref_table,
-        log=outcome.log if record else None,
-        acc=outcome.acc,
-        recovery_s=outcome.recovery_s,
-        n_valid=outcome.n_valid,
-        cause=outcome.cause,
-        diverged_at_s=outcome.diverged_at_s,
-        dt_s=float(batch.dt_s),
-        duration_s=float(batch.duration_s),
-        slip_times_s=batch.settings.slip_steps * batch.dt_s,
-        steady_from_s=float(batch.steady_from_s),
-        transcendentals=np.full(n, used),
-    )
+def batch_result(batch: PackedBatch, used: str, drive: Callable[[RunOutcome], np.ndarray]
+                 ) -> BatchResult:
+    """The batch's result: a new outcome (PackedBatch.new_outcome) written by drive(outcome),
+    which returns the reference table (empty when not recorded)."""
+    outcome = batch.new_outcome()
+    return batch.result(outcome, drive(outcome), used)
 
 
 def _run_c_library(reference: Reference, batch: PackedBatch, facts: BatchFacts,
@@ -130,7 +107,7 @@ def _run_c_library(reference: Reference, batch: PackedBatch, facts: BatchFacts,
         run_c_episodes(batch.controller_impl, batch.plants, ref_table, np.int64(batch.ctrl_kind),
                        batch.params, batch.rng, batch.s_init, batch.settings, outcome)
         return ref_table
-    return _ran(batch, used, drive)
+    return batch_result(batch, used, drive)
 
 
 def _run_episodes(reference: Reference, batch: PackedBatch, facts: BatchFacts,
@@ -140,12 +117,12 @@ def _run_episodes(reference: Reference, batch: PackedBatch, facts: BatchFacts,
         run_episodes(batch.plants, ref_table, np.int64(batch.ctrl_kind), batch.params,
                      batch.rng, batch.s_init, batch.settings, outcome)
         return ref_table
-    return _ran(batch, used, drive)
+    return batch_result(batch, used, drive)
 
 
 def _run_compiled(reference: Reference, batch: PackedBatch, facts: BatchFacts, used: str, *,
                   lanes_run: bool) -> BatchResult:
-    return _ran(batch, used, lambda outcome: simulate_windows(
+    return batch_result(batch, used, lambda outcome: simulate_windows(
         reference, np.int64(batch.plant_kind), np.int64(batch.ctrl_kind), batch.params,
         batch.rng, batch.s_init, batch.settings, outcome, bool(facts.stages.any()), lanes_run,
         used))

@@ -14,11 +14,14 @@ import numpy as np
 from syntrack.actuators import A_MAX_WHEEL_SPEED, A_MOTOR, Actuator
 from syntrack.closed_loop import LoopParams, LoopSettings
 from syntrack.disturbances import Slips, TorqueNoise
+from syntrack.divergence import RUNNING
 from syntrack.episode import is_stepped
 from syntrack.errors import UserError
 from syntrack.memory_budget import check_memory
+from syntrack.metrics import N_ACC
 from syntrack.models import COMPILED_PLANTS, INTEGRATORS
 from syntrack.pcg64 import N_STREAMS, SPAWN_KEYS
+from syntrack.results import N_LOG, BatchResult, RunOutcome
 from syntrack.run_options import (
     CONTROLLER_IMPL,
     INITIAL_STATE,
@@ -69,6 +72,38 @@ class PackedBatch:
         return dataclasses.replace(
             self, n=len(idx), params=LoopParams(*(rows[idx] for rows in self.params)),
             rng=self.rng[idx], s_init=self.s_init[idx], plants=[self.plants[i] for i in idx])
+
+    def new_outcome(self) -> RunOutcome:
+        """What a back-end writes, not written yet: the log (N, n_steps + 1, N_LOG) when
+        recorded (else one row), the accumulators (N, 2, N_ACC), the recovery times
+        (N, n_slips) NaN, n_valid, cause RUNNING and diverged_at_s (N,)."""
+        n, n_steps, record = self.n, int(self.settings.n_steps), self.settings.record
+        return RunOutcome(
+            log=np.full((n, n_steps + 1, N_LOG) if record else (1, 1, N_LOG), np.nan),
+            acc=np.zeros((n, 2, N_ACC)),
+            recovery_s=np.full((n, self.settings.slip_steps.shape[0]), np.nan),
+            n_valid=np.zeros(n, dtype=np.int64), cause=np.full(n, RUNNING, dtype=np.int64),
+            diverged_at_s=np.zeros(n))
+
+    def result(self, outcome: RunOutcome, ref_table: np.ndarray, used: str) -> BatchResult:
+        """The batch's BatchResult from its written outcome, the reference table it ran on
+        (empty when not recorded) and what it computed with, "libm" or "poly"."""
+        n_steps, record = int(self.settings.n_steps), self.settings.record
+        return BatchResult(
+            t_s=np.arange(n_steps + 1) * self.dt_s if record else np.zeros(0),
+            reference_table=ref_table,
+            log=outcome.log if record else None,
+            acc=outcome.acc,
+            recovery_s=outcome.recovery_s,
+            n_valid=outcome.n_valid,
+            cause=outcome.cause,
+            diverged_at_s=outcome.diverged_at_s,
+            dt_s=float(self.dt_s),
+            duration_s=float(self.duration_s),
+            slip_times_s=self.settings.slip_steps * self.dt_s,
+            steady_from_s=float(self.steady_from_s),
+            transcendentals=np.full(self.n, used),
+        )
 
 
 def robot_stages(sp: np.ndarray, ap: np.ndarray) -> np.ndarray:

@@ -35,14 +35,16 @@ from syntrack.robot import P_HALF_TRACK, P_MAX_WHEEL_TORQUE, P_WHEEL_RADIUS
 IMPLS = {"c-double": "double", "c-float": "float"}  # controller_impl -> the C build
 
 
-class _VelocityCommand:
-    """The velocity command of the last period (what a kinematic plant follows)."""
+class VelocityCommand:
+    """The velocity command of the last period, what a kinematic plant follows (v [m/s],
+    omega [rad/s]): written by the period, read by CompiledPlantEpisode.step."""
 
-    v_m_s = 0.0
-    omega_rad_s = 0.0
+    def __init__(self) -> None:
+        self.v_m_s = 0.0
+        self.omega_rad_s = 0.0
 
 
-def c_period(controller: CController, command: _VelocityCommand, ref, params, rng, settings, acc,
+def c_period(controller: CController, command: VelocityCommand, ref, params, rng, settings, acc,
              log):
     """episode.compiled_period's contract with the C controller as the controller: the
     stages before and after it are closed_loop's (every stage its robot configures), with the
@@ -81,7 +83,7 @@ class CompiledPlantEpisode:
     """A compiled plant (dynamic or kinematic) stepped from Python: simulate_one's plant step,
     wheel odometry and divergence checks, behind the PlantEpisode interface of episode.py."""
 
-    def __init__(self, plant_kind, pp, dt_s, integrator, initial_state, command: _VelocityCommand):
+    def __init__(self, plant_kind, pp, dt_s, integrator, initial_state, command: VelocityCommand):
         x, y, theta, v, omega = map(float, initial_state)
         self._s = [x, y, theta, v, omega, 0.0, 0.0]
         self._kind, self._pp, self._dt_s, self._integrator = plant_kind, pp, dt_s, integrator
@@ -114,7 +116,9 @@ class CompiledPlantEpisode:
 
 
 @contextmanager
-def _compiled_episode(plant_kind, pp, dt_s, integrator, initial_state, command):
+def compiled_episode(plant_kind, pp, dt_s, integrator, initial_state, command: VelocityCommand):
+    """A context manager yielding a CompiledPlantEpisode (what a stepped plant's
+    start_episode yields)."""
     yield CompiledPlantEpisode(plant_kind, pp, dt_s, integrator, initial_state, command)
 
 
@@ -127,11 +131,11 @@ def run_c_episodes(impl, plants, ref, ctrl_kind, params, rng, s_init, settings,
         robot = robot_params(params, i)
         fields = packed_fields(int(ctrl_kind), robot.cp, st.dt_s, robot.pp[P_MAX_WHEEL_TORQUE])
         controller = CController(fields, IMPLS[impl])
-        command = _VelocityCommand()
+        command = VelocityCommand()
         if is_stepped(plant):
             episode_of = plant.start_episode(st.dt_s, s_init[i])
         else:
-            episode_of = _compiled_episode(plant.kind, robot.pp, st.dt_s, st.integrator,
+            episode_of = compiled_episode(plant.kind, robot.pp, st.dt_s, st.integrator,
                                            s_init[i], command)
         period = c_period(controller, command, ref, robot, rng[i], st, out.acc[i],
                           out.log[i] if st.record else out.log[0])

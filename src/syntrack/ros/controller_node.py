@@ -21,7 +21,7 @@ Safety (each outcome's status in syntrack/control; the counts printed as one JSO
   (the memory reset); it starts armed.
 
 Parameters: parameters.py (the node's own, and scenario keys one to one). It refuses to start
-outside the network sandbox unless SYNTRACK_ROS_NETWORK=host (network.py).
+outside the network sandbox unless SYNTRACK_ROS_NETWORK=host (sandbox.require_network).
 """
 
 from __future__ import annotations
@@ -40,9 +40,8 @@ from syntrack.cli.common import (
 from syntrack.errors import UserError
 from syntrack.ros import interface
 from syntrack.ros.control_law import ZERO_COMMAND, ControlLaw, seen_of
-from syntrack.ros.network import require_network
 from syntrack.ros.parameters import settings_of, split
-from syntrack.ros.sandbox import NotSandboxedError
+from syntrack.ros.sandbox import NotSandboxedError, require_network
 
 NODE_NAME = "syntrack_controller"
 PROG = "syntrack ros controller"

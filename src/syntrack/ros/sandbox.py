@@ -80,6 +80,22 @@ def require_sandbox() -> None:
             f"{DISCOVERY_RANGE_VAR}={DISCOVERY_RANGE}): run it as `scripts/ros_sandbox CMD...`")
 
 
+NETWORK_VAR = "SYNTRACK_ROS_NETWORK"
+HOST_NETWORK = "host"  # NETWORK_VAR's value that lets a node run on the host's network
+
+
+def require_network() -> None:
+    """What a syntrack node calls before rclpy.init: require_sandbox(), unless the user says
+    explicitly, with SYNTRACK_ROS_NETWORK=host, that it runs on a real robot's network
+    (docs/ros2.md); tests, CI, benchmarks and the docs never set it."""
+    if os.environ.get(NETWORK_VAR) != HOST_NETWORK:
+        try:
+            require_sandbox()
+        except NotSandboxedError as exc:
+            raise NotSandboxedError(f"{exc}; on a real robot's network set "
+                                    f"{NETWORK_VAR}={HOST_NETWORK}") from None
+
+
 def main(argv: list[str]) -> int:
     """`python -m syntrack.ros.sandbox CMD...`: replace this process with CMD in a sandbox."""
     if not argv:

@@ -53,7 +53,7 @@ from syntrack.cli.common import (
 )
 from syntrack.errors import UserError
 from syntrack.ros.interface import TOPICS, WHEEL_ORDER
-from syntrack.ros.sandbox import NotSandboxedError, require_sandbox
+from syntrack.ros.sandbox import NotSandboxedError, require_network
 from syntrack.ros.sim_plant import PlantRun, compiled_controller, period_of
 
 PROG = "syntrack ros sim"
@@ -123,7 +123,7 @@ def main(argv: list[str]) -> int:
         setup = Setup.of(scenario, label)
         run = PlantRun(setup)
         out = None if args.out is None else check_out(args.out, args.force)
-        require_sandbox()
+        require_network()
     except (UserError, NotSandboxedError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_USAGE

@@ -17,8 +17,6 @@ No rclpy here.
 
 from __future__ import annotations
 
-from contextlib import contextmanager
-
 import numpy as np
 
 from syntrack.closed_loop import (
@@ -31,26 +29,15 @@ from syntrack.closed_loop import (
     period_memory,
     step_clock,
 )
-from syntrack.deploy.sil import CompiledPlantEpisode
-from syntrack.divergence import RUNNING
+from syntrack.deploy.sil import VelocityCommand, compiled_episode
 from syntrack.episode import is_stepped, robot_params, run_episode
 from syntrack.errors import UserError
-from syntrack.metrics import N_ACC
 from syntrack.packed_batch import pack_batch
-from syntrack.results import N_LOG, BatchResult, RunOutcome
+from syntrack.results import BatchResult
 from syntrack.robot import P_MAX_WHEEL_TORQUE
 from syntrack.trajectories import reference_table
 
 TRANSCENDENTALS_USED = "libm"  # a plant stepped from Python computes with libm
-
-
-class VelocityCommand:
-    """The velocity command of the last period, what a kinematic plant follows (v [m/s],
-    omega [rad/s]); written by the period, read by CompiledPlantEpisode.step."""
-
-    def __init__(self) -> None:
-        self.v_m_s = 0.0
-        self.omega_rad_s = 0.0
 
 
 ZERO_COMMAND = Command(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
@@ -79,11 +66,7 @@ class PlantRun:
         self.settings = st = self.batch.settings
         self.n_steps, self.dt_s = int(st.n_steps), float(st.dt_s)
         self.ref_table = reference_table(setup.reference, self.dt_s, self.n_steps)
-        self.outcome = RunOutcome(
-            log=np.full((1, self.n_steps + 1, N_LOG), np.nan), acc=np.zeros((1, 2, N_ACC)),
-            recovery_s=np.full((1, st.slip_steps.shape[0]), np.nan),
-            n_valid=np.zeros(1, dtype=np.int64), cause=np.full(1, RUNNING, dtype=np.int64),
-            diverged_at_s=np.zeros(1))
+        self.outcome = self.batch.new_outcome()
         self.velocity = VelocityCommand()
 
     def episode(self):
@@ -91,24 +74,12 @@ class PlantRun:
         plant, s_init = self.batch.plants[0], self.batch.s_init[0]
         if is_stepped(plant):
             return plant.start_episode(self.dt_s, s_init)
-        return _compiled_episode(plant.kind, self.robot.pp, self.dt_s, self.settings.integrator,
+        return compiled_episode(plant.kind, self.robot.pp, self.dt_s, self.settings.integrator,
                                  s_init, self.velocity)
 
     def result(self) -> BatchResult:
         """The run's BatchResult (one robot), as simulate_batch gives it."""
-        b, out = self.batch, self.outcome
-        return BatchResult(
-            t_s=np.arange(self.n_steps + 1) * self.dt_s, reference_table=self.ref_table,
-            log=out.log, acc=out.acc, recovery_s=out.recovery_s, n_valid=out.n_valid,
-            cause=out.cause, diverged_at_s=out.diverged_at_s, dt_s=self.dt_s,
-            duration_s=float(b.duration_s), slip_times_s=self.settings.slip_steps * self.dt_s,
-            steady_from_s=float(b.steady_from_s),
-            transcendentals=np.full(1, TRANSCENDENTALS_USED))
-
-
-@contextmanager
-def _compiled_episode(plant_kind, pp, dt_s, integrator, initial_state, velocity):
-    yield CompiledPlantEpisode(plant_kind, pp, dt_s, integrator, initial_state, velocity)
+        return self.batch.result(self.outcome, self.ref_table, TRANSCENDENTALS_USED)
 
 
 def period_of(run: PlantRun, command_of):
