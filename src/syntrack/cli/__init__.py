@@ -21,7 +21,7 @@ import shlex
 import sys
 
 from syntrack.campaign.executor import ClusterFailure
-from syntrack.cli import animate, catalogue, compare, export, montecarlo, run, tune
+from syntrack.cli import animate, catalogue, compare, export, montecarlo, ros, run, tune
 from syntrack.cli.common import (
     EXIT_FAILED,
     EXIT_USAGE,
@@ -34,7 +34,7 @@ from syntrack.cli.common import (
 )
 from syntrack.errors import UserError
 
-COMMANDS = (run, montecarlo, compare, tune, animate, catalogue, export)  # `--help` order
+COMMANDS = (run, montecarlo, compare, tune, animate, catalogue, export, ros)  # `--help` order
 
 
 def build_parser() -> Parser:
