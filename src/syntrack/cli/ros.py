@@ -16,6 +16,7 @@ from pathlib import Path
 from syntrack.cli.common import (
     EXIT_DIVERGED,
     EXIT_OK,
+    OUT_RULE,
     add_command,
     add_output_options,
     add_scenario_options,
@@ -79,7 +80,12 @@ def add_parsers(sub) -> None:
                       --out as `syntrack run` does: scenario.toml, metrics.json,
                       timeseries.csv, figures, and bag/.""")
     add_scenario_options(run)
-    add_output_options(run, suffix="-ros")
+    run.add_argument("--out", type=Path, default=None, help="output folder (default "
+                     + OUT_RULE.format(suffix="-ros").replace("%", "%%") + ")")
+    run.add_argument("--force", action="store_true",
+                     help="replace an existing --out folder as a whole (refused without it), "
+                     "if it holds only files that its manifest.json says syntrack wrote")
+    run.add_argument("--quiet", action="store_true", help="print nothing on success")
     run.add_argument("--realtime", action="store_true",
                      help="the sim steps on a wall-clock timer at the control rate")
     score = add_command(sub, "score", cmd_score, "score a recorded bag like a run: metrics, "
