@@ -59,6 +59,8 @@ nav:
       - animate: commands/animate.md
       - scenarios and show: commands/scenarios.md
       - export-c and export-vectors: commands/export-c.md
+      - ros: commands/ros.md
+      - score: commands/score.md
   - Scenarios:
       - Scenario files: scenario-files.md
       - The scenario schema: scenario-schema.md
