@@ -38,47 +38,6 @@ def _read_bag(path: Path) -> dict[str, tuple[str, list]]:
     return {topic: (types[topic], [m for _, m in found[topic]]) for topic in types}
 
 
-@pytest.mark.ros_host
-def test_ros_help_lists_its_subcommands(capsys):
-    with pytest.raises(SystemExit) as done:
-        main(["ros", "--help"])
-    assert done.value.code == 0
-    text = capsys.readouterr().out
-    for sub in ("controller", "sim", "run"):
-        assert f"    {sub}" in text, sub
-
-
-@pytest.mark.ros_host
-@pytest.mark.parametrize("argv, says", [
-    (["ros"], "required: SUBCOMMAND"),
-    (["ros", "fly", "paper-eight"], "invalid choice"),
-    (["ros", "run"], "required: scenario"),
-    (["ros", "run", "no-such-scenario", "--out", "OUT"], "no-such-scenario"),
-    (["ros", "run", "paper-eight", "--seed", "-1"], "--seed"),
-    (["score"], "required"),
-    (["score", "BAG", "--scenario", "paper-eight", "--wheel-order", "left,left"], "left,left"),
-    (["score", "BAG", "--scenario", "paper-eight", "--out", "OUT"], "no such bag folder"),
-])
-def test_bad_arguments_exit_2_with_one_line(argv, says, tmp_path, capsys):
-    argv = [str(tmp_path / w) if w in ("OUT", "BAG") else w for w in argv]
-    assert main(argv) == 2
-    err = capsys.readouterr().err
-    assert err.count("\n") == 1 and says in err, err
-
-
-@pytest.mark.ros_host
-def test_the_parser_and_help_import_no_ros():
-    code = ("import sys, contextlib, io\nfrom syntrack.cli import build_parser\n"
-            "p = build_parser()\nwith contextlib.suppress(SystemExit), "
-            "contextlib.redirect_stdout(io.StringIO()):\n"
-            "    p.parse_args(['ros', 'run', '--help'])\n"
-            "print(sorted(m for m in sys.modules if m.split('.')[0] in ('rclpy', 'rosbags') "
-            "or m.endswith(('sim_node', 'controller_node', 'recorder', 'score'))))")
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                          check=True)
-    assert done.stdout.strip() == "[]"
-
-
 def test_the_recorder_writes_a_bag_that_rosbags_reads_back(ros_context, tmp_path):
     import rclpy
     from rclpy.experimental import EventsExecutor
@@ -150,3 +109,46 @@ def test_a_failing_node_is_named_in_one_line_and_nothing_is_written(tmp_path, ca
     assert "the sim node" in err and "exit 3" in err and "stand-in failure" in err
     assert not out.exists()
     assert not list(tmp_path.iterdir())
+
+
+# the tests in the ordinary process last: the conftest's hook does not tear down the module
+# of a sandboxed test, so one in the ordinary process right after it, in another module, errs
+@pytest.mark.ros_host
+def test_ros_help_lists_its_subcommands(capsys):
+    with pytest.raises(SystemExit) as done:
+        main(["ros", "--help"])
+    assert done.value.code == 0
+    text = capsys.readouterr().out
+    for sub in ("controller", "sim", "run"):
+        assert f"    {sub}" in text, sub
+
+
+@pytest.mark.ros_host
+@pytest.mark.parametrize("argv, says", [
+    (["ros"], "required: SUBCOMMAND"),
+    (["ros", "fly", "paper-eight"], "invalid choice"),
+    (["ros", "run"], "required: scenario"),
+    (["ros", "run", "no-such-scenario", "--out", "OUT"], "no-such-scenario"),
+    (["ros", "run", "paper-eight", "--seed", "-1"], "--seed"),
+    (["score"], "required"),
+    (["score", "BAG", "--scenario", "paper-eight", "--wheel-order", "left,left"], "left,left"),
+    (["score", "BAG", "--scenario", "paper-eight", "--out", "OUT"], "no such bag folder"),
+])
+def test_bad_arguments_exit_2_with_one_line(argv, says, tmp_path, capsys):
+    argv = [str(tmp_path / w) if w in ("OUT", "BAG") else w for w in argv]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and says in err, err
+
+
+@pytest.mark.ros_host
+def test_the_parser_and_help_import_no_ros():
+    code = ("import sys, contextlib, io\nfrom syntrack.cli import build_parser\n"
+            "p = build_parser()\nwith contextlib.suppress(SystemExit), "
+            "contextlib.redirect_stdout(io.StringIO()):\n"
+            "    p.parse_args(['ros', 'run', '--help'])\n"
+            "print(sorted(m for m in sys.modules if m.split('.')[0] in ('rclpy', 'rosbags') "
+            "or m.endswith(('sim_node', 'controller_node', 'recorder', 'score'))))")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          check=True)
+    assert done.stdout.strip() == "[]"

@@ -155,14 +155,16 @@ def node_words(args, *flags: str) -> list[str]:
 
 
 def _node_main(module: str):
+    """The node module's main, imported now; a missing ros extra is the user's to fix."""
     import importlib
 
+    name = f"syntrack.ros.{module}"
     try:
-        return importlib.import_module(f"syntrack.ros.{module}").main
-    except ImportError as exc:
-        if "rclpy" in str(exc) or "msgs" in str(exc):
-            raise UserError(f"syntrack ros: {ROS_EXTRA}") from None
-        raise
+        return importlib.import_module(name).main
+    except ModuleNotFoundError as exc:
+        if exc.name == name:
+            raise
+        raise UserError(f"syntrack ros: {ROS_EXTRA} ({exc.name} is missing)") from None
 
 
 def cmd_controller(args) -> int:

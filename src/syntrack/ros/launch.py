@@ -36,8 +36,11 @@ MATCH_TIMEOUT_S = 60.0  # a node's start (imports, numba's cache) plus discovery
 QUIET_S = 0.5  # after the sim's exit: no message for this long ends the recording
 QUIET_LIMIT_S = 20.0
 STOP_TIMEOUT_S = 10.0  # the controller's exit after SIGINT, then SIGKILL
-SIM_TOPICS = (itf.ODOM, itf.JOINT_STATES, itf.CLOCK)
-CONTROLLER_TOPICS = (itf.EFFORT, itf.CONTROL)
+# the topics each node surely publishes (a velocity-level controller has no effort topic);
+# its other publishers match in the same discovery exchange, MATCH_GRACE_S at most later
+SIM_TOPICS = (itf.ODOM, itf.CLOCK)
+CONTROLLER_TOPICS = (itf.CONTROL,)
+MATCH_GRACE_S = 0.2
 NODE_MODULES = {"controller": "syntrack.ros.controller_node", "sim": "syntrack.ros.sim_node"}
 
 
@@ -149,6 +152,9 @@ def _wait_matched(executor, recorder, topics, children: list[Child]) -> None:
         if time.monotonic() - start > MATCH_TIMEOUT_S:
             raise ChildFailed(f"the {children[-1].name} node's topics ({', '.join(topics)}) "
                               f"did not reach the recorder within {MATCH_TIMEOUT_S:g} s")
+        executor.spin_once(timeout_sec=0.02)
+    grace_end = time.monotonic() + MATCH_GRACE_S
+    while time.monotonic() < grace_end:
         executor.spin_once(timeout_sec=0.02)
 
 
