@@ -152,3 +152,19 @@ def test_the_parser_and_help_import_no_ros():
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           check=True)
     assert done.stdout.strip() == "[]"
+
+
+@pytest.mark.ros_host
+def test_ros_run_reexecutes_itself_with_the_same_arguments(tmp_path):
+    from syntrack.ros.launch import reexec_words, scenario_sets
+
+    argv = ["ros", "run", "paper-eight", "--set", "duration_s=2", "--seed", "4",
+            "--no-disturbance", "--out", str(tmp_path / "x"), "--realtime", "--force",
+            "--quiet"]
+    args = build_parser().parse_args(argv)
+    again = build_parser().parse_args(reexec_words(args, tmp_path / "x"))
+    assert {k: v for k, v in vars(again).items() if k != "handler"} == {
+        k: v for k, v in vars(args).items() if k != "handler"}
+    assert scenario_sets(args) == [
+        "--set", "duration_s=2", "--set", "seed=4", "--set",
+        "disturbance.torque_noise.enabled=false", "--set", "disturbance.slip.enabled=false"]

@@ -143,3 +143,41 @@ def test_a_bag_without_odometry_exits_2_naming_the_option(tmp_path, simulated, c
     err = capsys.readouterr().err
     assert code == 2
     assert err.count("\n") == 1 and "--odom-topic" in err
+
+
+def _cut(result, n: int, **changed):
+    """The run's first n steps, as a RunResult-like object, signals replaced by `changed`."""
+    signals = {name: values[:n].copy() for name, values in result.signals.items()}
+    for name, (k, value) in changed.items():
+        signals[name][k] = value
+    return _Signals(signals)
+
+
+class _Signals(dict):
+    """Signals as attributes and items, what write_bag reads of a RunResult."""
+
+    def __getattr__(self, name):
+        return self[name]
+
+
+def test_a_bag_that_ends_early_is_scored_over_its_steps(tmp_path, simulated, capfd):
+    write_bag(tmp_path / "bag", _cut(simulated, 300))
+    code, out = _score(tmp_path, tmp_path / "bag", "--no-plots")
+    assert code == 0
+    rows = (out / "timeseries.csv").read_text().splitlines()
+    assert len(rows) == 301
+    metrics = json.loads((out / "metrics.json").read_text())
+    e_pos = np.hypot(simulated.x_ref_m - simulated.x_m, simulated.y_ref_m - simulated.y_m)
+    assert metrics["whole"]["max_position_error_m"] == e_pos[:300].max()
+
+
+def test_a_recorded_state_that_diverged_ends_the_run_there_exit_3(tmp_path, simulated, capfd):
+    write_bag(tmp_path / "bag", _cut(simulated, 300, x_m=(100, math.inf)))
+    out = tmp_path / "scored"
+    code = main(["score", str(tmp_path / "bag"), "--scenario", SCENARIO,
+                 *[w for s in SETS for w in ("--set", s)], "--out", str(out), "--no-plots"])
+    assert code == 3
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["diverged"] is True and metrics["diverged_at_s"] == 100 * simulated.dt_s
+    assert "non-finite" in metrics["divergence_cause"]
+    assert "diverged at t = 0.5 s" in capfd.readouterr().err
