@@ -176,12 +176,23 @@ def cmd_sim(args) -> int:
 
 
 def cmd_run(args) -> int:
+    require_module("rclpy", "ros run")
+    require_module("rosbags", "ros run")
     from syntrack.ros.launch import ros_run
 
     return ros_run(args)
 
 
+def require_module(name: str, command: str) -> None:
+    """A UserError (one line) unless `name` can be imported: the ros extra is missing."""
+    import importlib.util
+
+    if importlib.util.find_spec(name) is None:
+        raise UserError(f"syntrack {command}: {ROS_EXTRA} (no {name})")
+
+
 def cmd_score(args) -> int:
+    require_module("rosbags", "score")
     from syntrack.cli.run import write_run
     from syntrack.ros.score import BagTopics, score_bag
     from syntrack.scenario import Setup
