@@ -22,6 +22,7 @@ from syntrack.cli.common import (
     add_scenario_options,
     checked_out,
     load_scenario,
+    scenario_arguments,
     staged,
     writing,
 )
@@ -29,13 +30,6 @@ from syntrack.errors import UserError
 from syntrack.ros import interface as itf
 
 ROS_EXTRA = "needs the ros extra: pip install 'syntrack[ros]'"
-
-
-def _scenario_and_sets(p: argparse.ArgumentParser) -> None:
-    p.add_argument("scenario", help="a built-in scenario name (see `syntrack scenarios`) or a "
-                   "TOML file")
-    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
-                   help="override a scenario key, dotted, repeatable: --set controller.k_x=2.0")
 
 
 def _ros_args(p: argparse.ArgumentParser) -> None:
@@ -57,20 +51,22 @@ def add_parsers(sub) -> None:
                              """Run the scenario's controller as a ROS 2 node: odom (and
                              joint_states) in, wheel efforts (or cmd_vel), syntrack/control and
                              syntrack/reference out; parameters as ROS parameters.""")
-    _scenario_and_sets(controller)
+    add_scenario_options(controller)
     _ros_args(controller)
     sim = add_command(nodes, "sim", cmd_sim, "the scenario's plant as a simulated robot node",
                       """Run the scenario's plant (with its disturbances, sensors and
                       actuators) as a ROS 2 robot: efforts in; odom, joint_states and /clock
                       out; lockstep (one control period per command) or --realtime. With
                       --out, it writes the run's outputs as `syntrack run` does.""")
-    _scenario_and_sets(sim)
+    add_scenario_options(sim)
     sim.add_argument("--realtime", action="store_true",
                      help="step on a wall-clock timer at the control rate, not lockstep")
     sim.add_argument("--out", type=Path, default=None, help="write scenario.toml, "
                      "metrics.json, timeseries.csv and figures here when the run ends")
     sim.add_argument("--force", action="store_true",
                      help="replace an existing --out folder that syntrack wrote")
+    sim.add_argument("--no-plots", action="store_true", help="write no figures")
+    sim.add_argument("--quiet", action="store_true", help="print nothing on success")
     _ros_args(sim)
     run = add_command(nodes, "run", cmd_run, "controller and sim in one sandbox; a bag and "
                       "the run's outputs",
@@ -138,11 +134,10 @@ def _order(text: str) -> tuple[str, str]:
 
 
 def node_words(args, *flags: str) -> list[str]:
-    """The node's command words of a `ros controller|sim` line: the scenario, its --set, the
-    given flags where set (--realtime, --force, --out DIR) and --ros-args with the rest."""
-    words = [args.scenario]
-    for value in args.overrides:
-        words += ["--set", value]
+    """The node's command words of a `ros controller|sim` line: the scenario with its --set,
+    --seed and --no-disturbance, the given flags where set (--realtime, --out DIR, ...) and
+    --ros-args with the rest."""
+    words = scenario_arguments(args)
     for flag in flags:
         value = getattr(args, flag.lstrip("-").replace("-", "_"))
         if value is True:
@@ -172,7 +167,8 @@ def cmd_controller(args) -> int:
 
 
 def cmd_sim(args) -> int:
-    return _node_main("sim_node")(node_words(args, "--realtime", "--out", "--force"))
+    return _node_main("sim_node")(node_words(args, "--realtime", "--out", "--force",
+                                             "--no-plots", "--quiet"))
 
 
 def cmd_run(args) -> int:

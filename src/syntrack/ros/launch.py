@@ -4,11 +4,12 @@ sandbox, the bag recorder (recorder.py) in this process, and the run's outputs s
 Outside a sandbox the command re-executes itself inside a fresh one (sandbox.sandboxed), after
 its arguments and --out are checked, so that the recorder, the sim and the controller share it.
 In it, in order: the recorder's node subscribes to every topic of interface.TOPIC_TYPES into
-STAGE/bag; the controller starts (`python -m syntrack.ros.controller_node SCENARIO --set ...`)
-and the recorder waits until it has matched the controller's publishers; the sim starts
-(`python -m syntrack.ros.sim_node ... --out STAGE/sim`), the recorder waits until it has
-matched the sim's publishers, and the sim then runs the scenario (it waits for its own peers
-before its first message). When the sim exits 0, the recorder takes what is still in flight
+STAGE/bag; the controller starts (`python -m syntrack.ros.controller_node SCENARIO --set ...
+--ros-args CONTROLLER_ROS_ARGS`) and the recorder waits until it has matched the controller's
+publishers; the sim starts (`python -m syntrack.ros.sim_node ... --out STAGE/sim`), the
+recorder waits until it has matched the sim's publishers, and the sim then runs the scenario
+(it waits for its own peers before its first message). When the sim exits 0 (or 3, the plant
+diverged: its outputs up to then, exit 3), the recorder takes what is still in flight
 (until QUIET_S without a message), the controller is stopped (SIGINT), the sim's run files
 are moved to the top of the staging folder beside bag/, and the folder is published
 (outputs.StagedFolder: never partial). A child that fails or exits early: one line naming it
@@ -27,7 +28,14 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from syntrack.cli.common import EXIT_FAILED, EXIT_OK, checked_out, load_scenario, staged
+from syntrack.cli.common import (
+    EXIT_DIVERGED,
+    EXIT_FAILED,
+    EXIT_OK,
+    checked_out,
+    load_scenario,
+    staged,
+)
 from syntrack.outputs import MANIFEST
 from syntrack.ros import interface as itf
 from syntrack.ros.sandbox import in_sandbox, require_sandbox, sandboxed
@@ -42,6 +50,13 @@ SIM_TOPICS = (itf.ODOM, itf.CLOCK)
 CONTROLLER_TOPICS = (itf.CONTROL,)
 MATCH_GRACE_S = 0.2
 NODE_MODULES = {"controller": "syntrack.ros.controller_node", "sim": "syntrack.ros.sim_node"}
+# the controller's parameters under a simulated robot: its clock is the sim's /clock (without
+# it the sim's stamps from zero look decades old to the watchdog); in lockstep, no wall-clock
+# watchdog (the sim may pause longer than it between steps, and its zero efforts would then
+# arrive between them: docs/ros2.md)
+CONTROLLER_ROS_ARGS = {False: ["--ros-args", "-p", "use_sim_time:=true", "-p",
+                               "watchdog_wall_s:=0.0"],
+                       True: ["--ros-args", "-p", "use_sim_time:=true"]}
 
 
 class ChildFailed(Exception):
@@ -112,13 +127,17 @@ def ros_run(args, node_commands=node_argv) -> int:
              else str(Path(args.scenario).resolve()), *scenario_sets(args)]
     with staged(args, out) as stage, tempfile.TemporaryDirectory(prefix="syntrack-ros-") as logs:
         try:
-            rate = record_run(stage.path, words, args.realtime, setup.n_steps, Path(logs),
-                              node_commands, args.quiet)
+            rate, sim_code = record_run(stage.path, words, args.realtime, setup.n_steps,
+                                        Path(logs), node_commands, args.quiet)
             gather_run_files(stage.path / "sim", stage.path)
         except ChildFailed as exc:
             print(f"syntrack ros run: {exc}", file=sys.stderr)
             return EXIT_FAILED
         stage.publish()
+    if sim_code == EXIT_DIVERGED:
+        print(f"syntrack ros run: {scenario.name} diverged (the sim's metrics.json says when "
+              f"and why); outputs up to then in {out}", file=sys.stderr)
+        return EXIT_DIVERGED
     if not args.quiet:
         mode = "in real time" if args.realtime else "lockstep"
         print(f"{scenario.name}: {setup.n_steps} periods {mode} at {rate:.0f} periods/s -> "
@@ -159,10 +178,11 @@ def _wait_matched(executor, recorder, topics, children: list[Child]) -> None:
 
 
 def record_run(stage: Path, words: list[str], realtime: bool, n_steps: int, logs: Path,
-               node_commands=node_argv, quiet: bool = False) -> float:
+               node_commands=node_argv, quiet: bool = False) -> tuple[float, int]:
     """Run the two nodes and record stage/bag (module docstring); the sim writes stage/sim.
-    Returns the periods per second between the recorder's first and last message. A child
-    that fails: ChildFailed."""
+    Returns the periods per second between the recorder's first and last message and the
+    sim's exit code (EXIT_OK, or EXIT_DIVERGED: the plant diverged, its outputs up to then).
+    A child that fails: ChildFailed."""
     require_sandbox()
     import rclpy
     from rclpy.experimental import EventsExecutor
@@ -179,7 +199,8 @@ def record_run(stage: Path, words: list[str], realtime: bool, n_steps: int, logs
         executor.add_node(node)
         with BagWriter(stage / "bag", itf.TOPIC_TYPES) as bag:
             recorder = Recorder(node, bag)
-            children.append(_start("controller", node_commands("controller", words), logs))
+            children.append(_start("controller", node_commands(
+                "controller", [*words, *CONTROLLER_ROS_ARGS[realtime]]), logs))
             _wait_matched(executor, recorder, CONTROLLER_TOPICS, children)
             sim_words = [*words, *(["--realtime"] if realtime else []), "--out",
                          str(stage / "sim")]
@@ -190,7 +211,7 @@ def record_run(stage: Path, words: list[str], realtime: bool, n_steps: int, logs
                 executor.spin_once(timeout_sec=0.05)
                 if controller.process.poll() is not None:
                     raise controller.failed("exited while the sim ran")
-            if sim.process.returncode != 0:
+            if sim.process.returncode not in (EXIT_OK, EXIT_DIVERGED):
                 raise sim.failed("failed")
             limit = time.monotonic() + QUIET_LIMIT_S
             while recorder.quiet_for_s() < QUIET_S and time.monotonic() < limit:
@@ -203,7 +224,7 @@ def record_run(stage: Path, words: list[str], realtime: bool, n_steps: int, logs
             span_s = ((recorder.last_ns or 0) - (recorder.first_ns or 0)) * 1e-9
         executor.shutdown()
         node.destroy_node()
-        return n_steps / span_s if span_s > 0 else float("nan")
+        return n_steps / span_s if span_s > 0 else float("nan"), sim.process.returncode
     finally:
         for child in children:
             _stop(child)
