@@ -3,9 +3,12 @@ of interface.TOPIC_TYPES) and writes each message as it arrives, its CDR bytes u
 subscriptions: nothing is deserialised), into a bag (bag.BagWriter: rosbag2, MCAP), stamped
 with the time it was received [ns since the epoch, wall clock], as `ros2 bag record` does.
 
-Its subscriptions are reliable, volatile, depth interface.QOS_DEPTH, the lockstep's QoS. The
-recorder is no part of the lockstep: a publisher does not wait for it, so it must have matched
-every publisher before the first message (`matched`), and `counts` says afterwards what it got.
+Its subscriptions are reliable and volatile, as the lockstep's publishers, but keep all (not
+the last QOS_DEPTH): the recorder is no part of the lockstep, and a pause of this process
+(the machine busy) longer than QOS_DEPTH periods would otherwise drop the oldest messages from
+its history, which DDS has already acknowledged to the publisher (measured: 124 steps of every
+topic lost mid-run at 1 700 periods/s on two busy cores). It must have matched every publisher
+before the first message (`matched`); `count` says afterwards what it got.
 rclpy is imported by the functions that need it, never at module level; call
 sandbox.require_sandbox() (or be on a robot) before rclpy.init.
 """
@@ -26,11 +29,13 @@ def message_class(type_name: str):
     return getattr(importlib.import_module(f"{package}.msg"), name)
 
 
-def lockstep_qos():
-    """The lockstep's QoS profile: reliable, volatile, keep the last QOS_DEPTH."""
+def lockstep_qos(keep_all: bool = False):
+    """The lockstep's QoS profile: reliable, volatile, keep the last QOS_DEPTH (or, keep_all,
+    every message until it is taken: the recorder's)."""
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-    return QoSProfile(depth=itf.QOS_DEPTH, history=HistoryPolicy.KEEP_LAST,
+    return QoSProfile(depth=itf.QOS_DEPTH,
+                      history=HistoryPolicy.KEEP_ALL if keep_all else HistoryPolicy.KEEP_LAST,
                       reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.VOLATILE)
 
@@ -47,7 +52,7 @@ class Recorder:
         self.first_ns: int | None = None
         self.last_ns: int | None = None
         self.last_monotonic_s = time.monotonic()
-        qos = lockstep_qos()
+        qos = lockstep_qos(keep_all=True)
         self.subscriptions = {
             topic: node.create_subscription(message_class(type_name), topic,
                                             partial(self._received, topic), qos, raw=True)
