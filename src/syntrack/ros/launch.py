@@ -9,8 +9,9 @@ STAGE/bag; the controller starts (`python -m syntrack.ros.controller_node SCENAR
 publishers; the sim starts (`python -m syntrack.ros.sim_node ... --out STAGE/sim`), the
 recorder waits until it has matched the sim's publishers, and the sim then runs the scenario
 (it waits for its own peers before its first message). When the sim exits 0 (or 3, the plant
-diverged: its outputs up to then, exit 3), the recorder takes what is still in flight
-(until QUIET_S without a message), the controller is stopped (SIGINT), the sim's run files
+diverged: its outputs up to then, exit 3), the recorder waits for the controller's answer to
+the last state, the controller is stopped (SIGINT), the recorder takes what is still in flight
+(until QUIET_S without a message), the sim's run files
 are moved to the top of the staging folder beside bag/, and the folder is published
 (outputs.StagedFolder: never partial). A child that fails or exits early: one line naming it
 and its last line on stderr, exit 1, nothing written.
@@ -180,7 +181,7 @@ def _wait_matched(executor, recorder, topics, children: list[Child]) -> None:
 def record_run(stage: Path, words: list[str], realtime: bool, n_steps: int, logs: Path,
                node_commands=node_argv, quiet: bool = False) -> tuple[float, int]:
     """Run the two nodes and record stage/bag (module docstring); the sim writes stage/sim.
-    Returns the periods per second between the recorder's first and last message and the
+    Returns the periods per second between the first and the last odometry recorded and the
     sim's exit code (EXIT_OK, or EXIT_DIVERGED: the plant diverged, its outputs up to then).
     A child that fails: ChildFailed."""
     require_sandbox()
@@ -213,15 +214,20 @@ def record_run(stage: Path, words: list[str], realtime: bool, n_steps: int, logs
                     raise controller.failed("exited while the sim ran")
             if sim.process.returncode not in (EXIT_OK, EXIT_DIVERGED):
                 raise sim.failed("failed")
+            # the controller's answer to the last state, then the controller stopped (in real
+            # time its watchdog would go on publishing zero efforts), then what is in flight
             limit = time.monotonic() + QUIET_LIMIT_S
-            while recorder.quiet_for_s() < QUIET_S and time.monotonic() < limit:
+            while (recorder.count(itf.CONTROL) < recorder.count(itf.ODOM)
+                   and time.monotonic() < limit):
                 executor.spin_once(timeout_sec=0.05)
             _stop(controller)
+            while recorder.quiet_for_s() < QUIET_S and time.monotonic() < limit:
+                executor.spin_once(timeout_sec=0.05)
             got = recorder.count(itf.ODOM)
             if got < n_steps + 1 and not quiet:
                 print(f"syntrack ros run: the bag holds {got} {itf.ODOM} messages of the run's "
                       f"{n_steps + 1} steps (the recorder missed some)", file=sys.stderr)
-            span_s = ((recorder.last_ns or 0) - (recorder.first_ns or 0)) * 1e-9
+            span_s = (recorder.last_ns.get(itf.ODOM, 0) - recorder.first_ns.get(itf.ODOM, 0)) * 1e-9
         executor.shutdown()
         node.destroy_node()
         return n_steps / span_s if span_s > 0 else float("nan"), sim.process.returncode

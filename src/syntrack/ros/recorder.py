@@ -42,15 +42,15 @@ def lockstep_qos(keep_all: bool = False):
 
 class Recorder:
     """Records `topic_types` ({topic: type name}, interface.TOPIC_TYPES by default) on `node`
-    into `bag`, a BagWriter opened on the same topics. first_ns, last_ns: the receive times
-    [ns] of the first and the latest message (None before one); last_monotonic_s: when the
-    latest arrived (time.monotonic)."""
+    into `bag`, a BagWriter opened on the same topics. first_ns, last_ns: {topic: the receive
+    time [ns] of its first and its latest message} (a topic without one is absent);
+    last_monotonic_s: when the latest message of any topic arrived (time.monotonic)."""
 
     def __init__(self, node, bag: BagWriter, topic_types: dict[str, str] | None = None):
         self.bag = bag
         self.topic_types = dict(itf.TOPIC_TYPES if topic_types is None else topic_types)
-        self.first_ns: int | None = None
-        self.last_ns: int | None = None
+        self.first_ns: dict[str, int] = {}
+        self.last_ns: dict[str, int] = {}
         self.last_monotonic_s = time.monotonic()
         qos = lockstep_qos(keep_all=True)
         self.subscriptions = {
@@ -61,9 +61,8 @@ class Recorder:
     def _received(self, topic: str, cdr: bytes) -> None:
         now = time.time_ns()
         self.bag.write(topic, now, cdr)
-        if self.first_ns is None:
-            self.first_ns = now
-        self.last_ns = now
+        self.first_ns.setdefault(topic, now)
+        self.last_ns[topic] = now
         self.last_monotonic_s = time.monotonic()
 
     def matched(self, topics) -> bool:
