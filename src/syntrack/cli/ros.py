@@ -193,7 +193,7 @@ def cmd_score(args) -> int:
     from syntrack.ros.score import BagTopics, score_bag
     from syntrack.scenario import Setup
 
-    scenario, label = load_scenario(_ScenarioArgs(args))
+    scenario, label = load_scenario(args)  # --scenario, --set (no --seed: set_defaults)
     setup = Setup.of(scenario, label)
     if not args.bag.is_dir():
         raise UserError(f"{args.bag}: no such bag folder")
@@ -220,10 +220,3 @@ def cmd_score(args) -> int:
         return EXIT_DIVERGED
     return EXIT_OK
 
-
-class _ScenarioArgs:
-    """load_scenario's view of score's arguments (its scenario is --scenario)."""
-
-    def __init__(self, args):
-        self.scenario, self.overrides = args.scenario, args.overrides
-        self.seed, self.no_disturbance = None, False
