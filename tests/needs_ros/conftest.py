@@ -85,6 +85,9 @@ def pytest_runtest_protocol(item, nextitem):
                                duration_s if when == "call" else 0.0,
                                output if when == "call" and passed else "")
         item.ihook.pytest_runtest_logreport(report=report)
+    # what runtestprotocol's teardown would do: finish the fixtures of modules the next item
+    # leaves (the child ran this item's own), so a host test after it starts clean
+    item.session._setupstate.teardown_exact(nextitem)
     item.ihook.pytest_runtest_logfinish(nodeid=item.nodeid, location=item.location)
     return True
 

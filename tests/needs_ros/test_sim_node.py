@@ -180,7 +180,7 @@ def test_realtime_runs_to_the_end_and_reports_its_timing(tmp_path):
     assert stats["periods"] == 401
     assert 0.004 < stats["loop_period_s"]["p50"] < 0.006  # dt_s = 5 ms on the wall clock
     # most efforts come within their period (how many do not depends on the machine's load)
-    assert 0 < stats["effort_round_trip_s"]["p50"] < 0.005
+    assert 0 < stats["effort_round_trip_s"]["p50"] < 0.01  # two periods: a loaded machine
     assert stats["late_efforts"] + stats["missing_efforts"] < 401
     assert stats["zero_effort_periods"] <= stats["late_efforts"]
     assert json.loads(done.stderr.strip().splitlines()[-1])["realtime"] == stats

@@ -204,7 +204,7 @@ def record_run(stage: Path, words: list[str], realtime: bool, n_steps: int, logs
                 "controller", [*words, *CONTROLLER_ROS_ARGS[realtime]]), logs))
             _wait_matched(executor, recorder, CONTROLLER_TOPICS, children)
             sim_words = [*words, *(["--realtime"] if realtime else []), "--out",
-                         str(stage / "sim")]
+                         str(stage / "sim"), "--ros-args", "-p", "odom_subscribers:=2"]
             children.append(_start("sim", node_commands("sim", sim_words), logs))
             controller, sim = children
             _wait_matched(executor, recorder, SIM_TOPICS, children)

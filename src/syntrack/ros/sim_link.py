@@ -60,17 +60,20 @@ class SimLink:
 
     topics: {"odom", "joint_states", "clock", "effort", "control"} -> name; wheel_order: the
     effort array's order ("left", "right"); dt_s [s], the control period (stamps -> steps);
-    torque_law: whether the controller commands wheel torques (an effort to wait for).
+    torque_law: whether the controller commands wheel torques (an effort to wait for);
+    odom_subscribers: how many subscriptions on odom make the controller matched (the
+    controller's, and a recorder's where one listens too).
     """
 
     def __init__(self, node, executor, topics: dict, wheel_order, dt_s: float,
-                 torque_law: bool) -> None:
+                 torque_law: bool, odom_subscribers: int = 1) -> None:
         from nav_msgs.msg import Odometry
         from rosgraph_msgs.msg import Clock
         from sensor_msgs.msg import JointState
         from std_msgs.msg import Float64MultiArray
 
         self.node, self.executor, self.dt_s, self.torque_law = node, executor, dt_s, torque_law
+        self.odom_subscribers = odom_subscribers
         self.right_at = list(wheel_order).index("right")
         self.left_at = list(wheel_order).index("left")
         qos = lockstep_qos()
@@ -110,9 +113,9 @@ class SimLink:
             self.effort_at.setdefault(self.last_step, time.perf_counter())
 
     def matched(self) -> bool:
-        """Whether the controller is there: a subscription on odom, a publisher on control and
-        (a torque law) one on the effort."""
-        return (self.odom_pub.get_subscription_count() > 0
+        """Whether the controller is there: odom_subscribers subscriptions on odom, a publisher
+        on control and (a torque law) one on the effort."""
+        return (self.odom_pub.get_subscription_count() >= self.odom_subscribers
                 and self.control_sub.get_publisher_count() > 0
                 and (not self.torque_law or self.effort_sub.get_publisher_count() > 0))
 

@@ -25,7 +25,8 @@ Modes:
   counts, go to stderr as one JSON line and, with --out, into DIR/realtime.json.
 
 ROS parameters (`--ros-args -p NAME:=VALUE` or --params-file): match_timeout_s (30.0),
-command_timeout_s (10.0), stale_periods (10), the topic names odom_topic, joint_states_topic,
+command_timeout_s (10.0), stale_periods (10), odom_subscribers (1; `syntrack ros run` passes 2,
+its recorder listening too), the topic names odom_topic, joint_states_topic,
 clock_topic, effort_topic, control_topic (interface.py's), wheel_order (["left", "right"]).
 """
 
@@ -59,7 +60,10 @@ from syntrack.ros.sim_plant import PlantRun, compiled_controller, period_of
 PROG = "syntrack ros sim"
 NODE_NAME = "syntrack_sim"
 ROS_ARGS = "--ros-args"
+# odom_subscribers: the subscriptions on odom to wait for before step 0 (the controller's,
+# and `syntrack ros run`'s recorder's: 2 there, so that the recorder cannot stand in for it)
 DEFAULTS = {"match_timeout_s": 30.0, "command_timeout_s": 10.0, "stale_periods": 10,
+            "odom_subscribers": 1,
             "wheel_order": list(WHEEL_ORDER),
             **{f"{name}_topic": TOPICS[name]
                for name in ("odom", "joint_states", "clock", "effort", "control")}}
@@ -107,8 +111,9 @@ def parameters(node) -> dict:
     order = list(values["wheel_order"])
     if sorted(order) != ["left", "right"]:
         raise UserError(f"{PROG}: parameter wheel_order: expected left and right, got {order}")
-    if not values["stale_periods"] >= 1:
-        raise UserError(f"{PROG}: parameter stale_periods: expected an integer >= 1")
+    for name in ("stale_periods", "odom_subscribers"):
+        if not values[name] >= 1:
+            raise UserError(f"{PROG}: parameter {name}: expected an integer >= 1")
     return values
 
 
@@ -165,7 +170,8 @@ def _serve(args, run: PlantRun, out, torque_law: bool) -> int:
         p = parameters(node)
         topics = {name: p[f"{name}_topic"] for name in
                   ("odom", "joint_states", "clock", "effort", "control")}
-        link = SimLink(node, executor, topics, p["wheel_order"], run.dt_s, torque_law)
+        link = SimLink(node, executor, topics, p["wheel_order"], run.dt_s, torque_law,
+                       int(p["odom_subscribers"]))
         stats = RealtimeStats() if args.realtime else None
         timeout_s = float(p["command_timeout_s"])
         command_of = (realtime_controller(link, stats, int(p["stale_periods"]), timeout_s)
