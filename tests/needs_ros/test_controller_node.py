@@ -1,4 +1,4 @@
-"""The controller node (`python -m syntrack.ros.controller_node`) against a fake robot
+"""The controller node (`python -m syntrack.cli.ros_controller`) against a fake robot
 (fake_robot.py) in the test's sandbox: its efforts are the compiled controller's on the same
 inputs, bit for bit (and the C library's, double build, are the same), and its safety: the
 watchdog, time jumping back, bad odometry, ~/enable, bad parameters."""
@@ -69,7 +69,7 @@ class Node:
 
 
 def node_argv(sets=(), params=()) -> list[str]:
-    argv = [sys.executable, "-m", "syntrack.ros.controller_node", SCENARIO]
+    argv = [sys.executable, "-m", "syntrack.cli.ros_controller", SCENARIO]
     for assignment in sets:
         argv += ["--set", assignment]
     return [*argv, "--ros-args", "-p", "use_sim_time:=true", *params]

@@ -82,7 +82,7 @@ def _run_args(out: Path):
 
 
 def test_ros_run_records_both_nodes_and_puts_the_run_files_beside_the_bag(tmp_path):
-    from syntrack.ros.launch import ros_run
+    from syntrack.cli.ros_run import ros_run
 
     out = tmp_path / "run"
     assert ros_run(_run_args(out), node_commands=_stand_ins(11)) == 0
@@ -100,7 +100,7 @@ def test_ros_run_records_both_nodes_and_puts_the_run_files_beside_the_bag(tmp_pa
 
 
 def test_a_failing_node_is_named_in_one_line_and_nothing_is_written(tmp_path, capfd):
-    from syntrack.ros.launch import ros_run
+    from syntrack.cli.ros_run import ros_run
 
     out = tmp_path / "run"
     assert ros_run(_run_args(out), node_commands=_stand_ins(11, sim_role="fail")) == 1
@@ -156,7 +156,7 @@ def test_the_parser_and_help_import_no_ros():
 
 @pytest.mark.ros_host
 def test_ros_run_reexecutes_itself_with_the_same_arguments(tmp_path):
-    from syntrack.ros.launch import reexec_words, scenario_sets
+    from syntrack.cli.ros_run import reexec_words, scenario_sets
 
     argv = ["ros", "run", "paper-eight", "--set", "duration_s=2", "--seed", "4",
             "--no-disturbance", "--out", str(tmp_path / "x"), "--realtime", "--force",

@@ -1,4 +1,4 @@
-"""`syntrack ros sim` (syntrack.ros.sim_node) with a small controller node of its own
+"""`syntrack ros sim` (syntrack.cli.ros_sim) with a small controller node of its own
 (sim_test_controller.py, the simulator's compiled controller on what odom says), both in the
 test's sandbox: lockstep gives `syntrack run`'s metrics, on the eq. (9) plant and on MuJoCo;
 a lost controller, a missing one, real time and bad parameters."""
@@ -60,7 +60,7 @@ def controller(scenario_args, *more) -> subprocess.Popen:
 
 
 def sim(scenario_args, *more) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "syntrack.ros.sim_node", *scenario_args,
+    return subprocess.run([sys.executable, "-m", "syntrack.cli.ros_sim", *scenario_args,
                            *more], capture_output=True, text=True, timeout=TIMEOUT_S)
 
 
@@ -206,7 +206,7 @@ def test_realtime_goes_on_with_zero_effort_when_the_controller_dies(tmp_path):
 def test_sigterm_mid_run_exits_143_and_leaves_nothing(tmp_path):
     args = ["paper-eight", *SHORT]
     peer = controller(args, "--answer", "50")
-    node = subprocess.Popen([sys.executable, "-m", "syntrack.ros.sim_node", *args, "--out",
+    node = subprocess.Popen([sys.executable, "-m", "syntrack.cli.ros_sim", *args, "--out",
                              str(tmp_path / "ros"), "--no-plots"], stderr=subprocess.PIPE,
                             text=True)
     try:

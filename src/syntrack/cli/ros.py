@@ -3,8 +3,9 @@ ROS 2 nodes, and a recorded lockstep run) and `syntrack score` (a recorded bag s
 run; rosbags alone, no rclpy).
 
 Nothing here imports rclpy or the nodes at module level: `syntrack --help` and the other
-commands never load ROS 2. The nodes' modules (syntrack.ros.controller_node, sim_node) are
-imported by their commands, which hand them their arguments as words (`main(argv)`).
+commands never load ROS 2. The nodes' programs (cli/ros_controller.py, cli/ros_sim.py,
+cli/ros_run.py, on syntrack.ros's parts) are imported by their commands, which hand them their
+arguments as words (`main(argv)`).
 """
 
 from __future__ import annotations
@@ -149,32 +150,24 @@ def node_words(args, *flags: str) -> list[str]:
     return words
 
 
-def _node_main(module: str):
-    """The node module's main, imported now; a missing ros extra is the user's to fix."""
-    import importlib
-
-    name = f"syntrack.ros.{module}"
-    try:
-        return importlib.import_module(name).main
-    except ModuleNotFoundError as exc:
-        if exc.name == name:
-            raise
-        raise UserError(f"syntrack ros: {ROS_EXTRA} ({exc.name} is missing)") from None
-
-
 def cmd_controller(args) -> int:
-    return _node_main("controller_node")(node_words(args))
+    require_module("rclpy", "ros controller")
+    from syntrack.cli.ros_controller import main
+
+    return main(node_words(args))
 
 
 def cmd_sim(args) -> int:
-    return _node_main("sim_node")(node_words(args, "--realtime", "--out", "--force",
-                                             "--no-plots", "--quiet"))
+    require_module("rclpy", "ros sim")
+    from syntrack.cli.ros_sim import main
+
+    return main(node_words(args, "--realtime", "--out", "--force", "--no-plots", "--quiet"))
 
 
 def cmd_run(args) -> int:
     require_module("rclpy", "ros run")
     require_module("rosbags", "ros run")
-    from syntrack.ros.launch import ros_run
+    from syntrack.cli.ros_run import ros_run
 
     return ros_run(args)
 

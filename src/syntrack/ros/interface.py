@@ -1,6 +1,6 @@
 """What syntrack's ROS 2 nodes say to each other and to a robot: topic names, message layouts,
 quality of service and the lockstep protocol, declared once for the controller node
-(controller_node.py), the simulated robot (sim_node.py), `syntrack ros run`'s recorder and
+(cli/ros_controller.py), the simulated robot (cli/ros_sim.py), `syntrack ros run`'s recorder and
 `syntrack score` (which reads a recorded bag back).
 
 Topics (defaults; each node takes the names as parameters, so a robot's own names work):

@@ -8,8 +8,8 @@ checks, or MuJoCo), with the simulator's slips (run_episode), torque noise and s
 (closed_loop.before_control), delay line, actuators, metrics and log
 (closed_loop.after_control), packed as simulate_batch packs them (packed_batch.pack_batch).
 Only the controller stage is replaced: `period_of(run, command_of)` calls command_of(k, truth,
-seen), the controller's closed_loop.Command at t_k (over ROS: sim_node.py; in a test: the compiled
-controller, closed_loop.controlled), between the two stages. With the compiled controller
+seen), the controller's closed_loop.Command at t_k (over ROS: cli/ros_sim.py; in a test: the
+compiled controller, closed_loop.controlled), between the two stages. With the compiled controller
 there the run is `syntrack run`'s with transcendentals "libm", bit for bit.
 
 No rclpy here.

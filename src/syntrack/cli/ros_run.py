@@ -4,9 +4,9 @@ sandbox, the bag recorder (recorder.py) in this process, and the run's outputs s
 Outside a sandbox the command re-executes itself inside a fresh one (sandbox.sandboxed), after
 its arguments and --out are checked, so that the recorder, the sim and the controller share it.
 In it, in order: the recorder's node subscribes to every topic of interface.TOPIC_TYPES into
-STAGE/bag; the controller starts (`python -m syntrack.ros.controller_node SCENARIO --set ...
+STAGE/bag; the controller starts (`python -m syntrack.cli.ros_controller SCENARIO --set ...
 --ros-args CONTROLLER_ROS_ARGS`) and the recorder waits until it has matched the controller's
-publishers; the sim starts (`python -m syntrack.ros.sim_node ... --out STAGE/sim`), the
+publishers; the sim starts (`python -m syntrack.cli.ros_sim ... --out STAGE/sim`), the
 recorder waits until it has matched the sim's publishers, and the sim then runs the scenario
 (it waits for its own peers before its first message). When the sim exits 0 (or 3, the plant
 diverged: its outputs up to then, exit 3), the recorder waits for the controller's answer to
@@ -50,7 +50,7 @@ STOP_TIMEOUT_S = 10.0  # the controller's exit after SIGINT, then SIGKILL
 SIM_TOPICS = (itf.ODOM, itf.CLOCK)
 CONTROLLER_TOPICS = (itf.CONTROL,)
 MATCH_GRACE_S = 0.2
-NODE_MODULES = {"controller": "syntrack.ros.controller_node", "sim": "syntrack.ros.sim_node"}
+NODE_MODULES = {"controller": "syntrack.cli.ros_controller", "sim": "syntrack.cli.ros_sim"}
 # the controller's parameters under a simulated robot: its clock is the sim's /clock (without
 # it the sim's stamps from zero look decades old to the watchdog); in lockstep, no wall-clock
 # watchdog (the sim may pause longer than it between steps, and its zero efforts would then

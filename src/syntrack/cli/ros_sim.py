@@ -1,7 +1,7 @@
 """`syntrack ros sim SCENARIO`: the scenario's plant as a ROS 2 robot node, its controller
-another node (controller_node.py, or a robot's own).
+another node (cli/ros_controller.py, or a robot's own).
 
-    python -m syntrack.ros.sim_node SCENARIO [--set KEY=VALUE]... [--seed N]
+    python -m syntrack.cli.ros_sim SCENARIO [--set KEY=VALUE]... [--seed N]
         [--no-disturbance] [--realtime] [--out DIR] [--force] [--no-plots] [--quiet]
         [--ros-args ...]
 

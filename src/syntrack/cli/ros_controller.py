@@ -1,5 +1,5 @@
 """`syntrack ros controller SCENARIO`: the scenario's controller, any registered kind, as a ROS 2
-node (`python -m syntrack.ros.controller_node SCENARIO [--set KEY=VALUE]... [--ros-args ...]`).
+node (`python -m syntrack.cli.ros_controller SCENARIO [--set KEY=VALUE]... [--ros-args ...]`).
 
 On each odometry message (interface.ODOM, stamped t_k) it runs the controller of step
 k = interface.step_of(t_k, dt_s) (control_law.ControlLaw: the simulator's numba kernel or the C
