@@ -46,6 +46,7 @@ from syntrack.ros.sandbox import NotSandboxedError, require_network
 NODE_NAME = "syntrack_controller"
 PROG = "syntrack ros controller"
 EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
+SPIN_S = 0.05  # the longest one spin of the executor waits [s] (shorter: the wall-clock check's)
 
 
 class Counts:
@@ -99,8 +100,12 @@ class ControllerNode:
         node.create_timer(law.dt_s, self.check_clock)  # the node's clock: /clock when simulated
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         checks = [s for s in (settings.watchdog_wall_s, settings.idle_timeout_s) if s > 0]
+        self.spin_s = SPIN_S
         if checks:
             node.create_timer(min(checks) / 4, self.check_wall, clock=steady)
+            # the events executor's spin_once runs a due timer only when it returns, so a wait
+            # longer than the check's period would delay the watchdog by up to that wait
+            self.spin_s = min(SPIN_S, min(checks) / 4)
 
     # --- inputs -----------------------------------------------------------------------------
 
@@ -265,7 +270,7 @@ def _run(args, ros_args: list[str]) -> dict:
         executor.add_node(node)
         try:
             while rclpy.ok() and not controller.done:
-                executor.spin_once(timeout_sec=0.05)
+                executor.spin_once(timeout_sec=controller.spin_s)
         except (KeyboardInterrupt, Terminated, ExternalShutdownException):
             pass
         executor.shutdown()
