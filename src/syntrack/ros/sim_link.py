@@ -93,11 +93,16 @@ class SimLink:
         self.effort = (0.0, 0.0)  # the latest effort: (tau_right, tau_left) [N m]
         self.effort_at: dict[int, float] = {}  # step -> when its command was complete [s]
         self.last_step = -1  # the step of the latest control message
+        self.published_step = -1  # the step of the latest state published
         self.not_ok = 0  # control messages with a status other than CONTROL_OK
 
     def _on_control(self, message) -> None:
         data = tuple(message.data)
         k = step_of(data[0], self.dt_s)
+        if k > self.published_step:
+            # no answer to this run's states: a watchdog's zero stamped by the clock of an
+            # earlier run (a restarted sim), which would stand for a step still to come
+            return
         self.controls[k] = data
         self.n_controls += 1
         self.last_step = max(self.last_step, k)
@@ -132,6 +137,7 @@ class SimLink:
     def publish_state(self, k: int, truth, seen) -> None:
         """odom (seen, stamped t_k), joint_states (the true wheels), then /clock (t_k)."""
         self.efforts_since_state = 0
+        self.published_step = k
         sec, nanosec = stamp_of(k * self.dt_s)
         o = self.odom
         o.header.stamp.sec, o.header.stamp.nanosec = sec, nanosec
