@@ -173,13 +173,15 @@ class ControllerNode:
         """Zero effort now (status CONTROL_STALE), stamped with the node's clock; the warning
         and the count once per stale spell."""
         now_ns = self.node.get_clock().now().nanoseconds
+        sec, nanosec = divmod(now_ns, 1_000_000_000)
+        stamp = self._time(sec=int(sec), nanosec=int(nanosec))
+        # the zero first: rclpy's first log call from a line costs some 25 ms (it inspects
+        # the caller's frame), and a stale spell is rare, so it is often that first call
+        self.publish(now_ns * 1e-9, stamp, ZERO_COMMAND, interface.CONTROL_STALE, None)
         if not self.stale:
             self.stale = True
             self.counts.stale += 1
             self.log.warning(f"{why}: zero effort until fresh odometry")
-        sec, nanosec = divmod(now_ns, 1_000_000_000)
-        stamp = self._time(sec=int(sec), nanosec=int(nanosec))
-        self.publish(now_ns * 1e-9, stamp, ZERO_COMMAND, interface.CONTROL_STALE, None)
 
     def check_clock(self) -> None:
         """Each control period of the node's clock: odometry older than watchdog_periods?"""
