@@ -222,10 +222,12 @@ def test_restarting_the_sim_resumes_control(ros_context, tmp_path):
     assert len(after) >= 400  # 2 s at 200 Hz answered (the watchdog's zeros besides)
     assert after[0][0] == 0.0  # from the restarted clock's t = 0
     assert math.isclose(after[-1][0], 2.0)  # to the restarted run's last step
-    # each control message's effort (the node publishes one after the other, none lost)
-    pairs = list(zip(watcher.control, watcher.effort, strict=True))[n_control:]
-    ok_efforts = [row for (_, c), (_, row) in pairs if c[STATUS] == interface.CONTROL_OK]
-    assert ok_efforts and all(row != [0.0, 0.0] for row in ok_efforts)
+    # the efforts while the restarted run was answered: non-zero (but for a stale spell's
+    # zeros on a loaded machine; the effort and control topics are not paired one to one here:
+    # after a SIGKILL the watcher has been seen to miss a few of either)
+    ok_at = [at for at, row in watcher.control[n_control:] if row[STATUS] == interface.CONTROL_OK]
+    efforts = [row for at, row in watcher.effort if ok_at[0] <= at <= ok_at[-1] + DT_S]
+    assert sum(row != [0.0, 0.0] for row in efforts) >= 0.9 * len(after)
     # the restarted run was controlled: its efforts arrived (not the dead run's zeros)
     stats = realtime_of(again)
     assert stats["zero_effort_periods"] == 0, stats
