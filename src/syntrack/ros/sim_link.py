@@ -5,11 +5,13 @@ sim_plant.period_of, in lockstep (`lockstep_controller`) or on the wall clock
 
 Matching a command to its step: a control message carries t_k (CONTROL_FIELDS' t_s), mapped
 back to k by interface.step_of; the effort (Float64MultiArray) carries no stamp, so the effort
-of step k's control message is the latest effort once one has arrived since the state of step
-k was published and as many efforts as control messages have arrived in all (the controller
-publishes syntrack/control, then the effort, once per odom; the two topics are not ordered
-against each other, so the effort may come first; an effort the controller published on its
-own before the state, a watchdog's zero, is not taken for step k's). A control law that
+of step k's control message is the latest effort once one has arrived after that control
+message, or once one has arrived since the state of step k was published and as many efforts
+as control messages have arrived in all (the controller publishes syntrack/control, then the
+effort, once per odom; the two topics are not ordered against each other, so the effort may
+come first, which the counts cover; a lost message would leave the counts apart for good,
+which the order covers; an effort the controller published on its own before the state, a
+watchdog's zero, is not taken for step k's). A control law that
 commands no torque (the kinematic law) publishes no effort to wait for: its velocity command
 is the control message's v, omega (what a kinematic plant follows, through the delay line as in
 the simulator). The Command applied: the control message's errors, velocity command and V, and
@@ -89,6 +91,9 @@ class SimLink:
         self.joints.name = list(WHEEL_JOINTS)
         self.controls: dict[int, tuple] = {}  # step -> the control message's data
         self.n_controls = self.n_efforts = 0
+        self.arrivals = 0  # control and effort messages heard, in the order they came
+        self.control_arrival: dict[int, int] = {}  # step -> its control message's arrival
+        self.effort_arrival = -1  # the latest effort's arrival
         self.efforts_since_state = 0  # efforts received since the last state was published
         self.effort = (0.0, 0.0)  # the latest effort: (tau_right, tau_left) [N m]
         self.effort_at: dict[int, float] = {}  # step -> when its command was complete [s]
@@ -104,6 +109,8 @@ class SimLink:
             # earlier run (a restarted sim), which would stand for a step still to come
             return
         self.controls[k] = data
+        self.control_arrival[k] = self.arrivals
+        self.arrivals += 1
         self.n_controls += 1
         self.last_step = max(self.last_step, k)
         if self.complete(k):
@@ -112,6 +119,8 @@ class SimLink:
     def _on_effort(self, message) -> None:
         data = message.data
         self.effort = (data[self.right_at], data[self.left_at])
+        self.effort_arrival = self.arrivals
+        self.arrivals += 1
         self.n_efforts += 1
         self.efforts_since_state += 1
         if self.complete(self.last_step):
@@ -157,13 +166,15 @@ class SimLink:
         """Whether step k's command has arrived: its control message and (a torque law) its
         effort (module docstring)."""
         return k in self.controls and (not self.torque_law or (
-            self.efforts_since_state > 0 and self.n_efforts >= self.n_controls))
+            self.efforts_since_state > 0 and (self.effort_arrival > self.control_arrival[k]
+                                              or self.n_efforts >= self.n_controls)))
 
     def command(self, k: int) -> Command:
         """Step k's closed_loop.Command (complete(k) holds); older control messages dropped."""
         c = self.controls.pop(k)
+        del self.control_arrival[k]
         for old in [j for j in self.controls if j < k]:
-            del self.controls[old]
+            del self.controls[old], self.control_arrival[old]
         if c[STATUS] != CONTROL_OK:
             self.not_ok += 1
         tau_r, tau_l = self.effort if self.torque_law else (c[7], c[8])
