@@ -62,7 +62,11 @@ def _child_report(item, when: str, outcome: str, longrepr, duration_s: float, ou
 
 @pytest.hookimpl(tryfirst=True)
 def pytest_runtest_protocol(item, nextitem):
-    """Outside a sandbox, run the item in a fresh one and report the child's outcome."""
+    """Outside a sandbox, run the item in a fresh one and report the child's outcome. (pytest
+    calls this hook for every item of the session, so the items of other folders are left
+    alone here.)"""
+    if HERE not in item.path.resolve().parents:
+        return None
     if in_sandbox() or not ros_installed() or item.get_closest_marker(HOST_MARK):
         return None
     item.ihook.pytest_runtest_logstart(nodeid=item.nodeid, location=item.location)
