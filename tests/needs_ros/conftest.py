@@ -18,6 +18,7 @@ collected, and reported as skipped, without the extra.
 from __future__ import annotations
 
 import importlib.util
+import os
 import subprocess
 import sys
 import time
@@ -26,7 +27,11 @@ from pathlib import Path
 import pytest
 from _pytest.reports import TestReport
 
-from syntrack.ros.sandbox import in_sandbox, require_sandbox, sandboxed
+from syntrack.ros.sandbox import NETWORK_VAR, in_sandbox, require_sandbox, sandboxed
+
+# a real robot's opt-out of the sandbox (SYNTRACK_ROS_NETWORK=host) never reaches a test, nor
+# the nodes they start: every ROS process of the suite runs in the network sandbox
+os.environ.pop(NETWORK_VAR, None)
 
 HERE = Path(__file__).resolve().parent
 REASON = "needs the ros extra: pip install 'syntrack[ros]'"
