@@ -12,7 +12,7 @@ $(STAMP): pyproject.toml requirements.lock
 	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info >= (3, 11) else 1)' \
 	  || { echo "syntrack needs Python 3.11 or newer (PYTHON=$(PYTHON))"; exit 1; }
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --quiet --disable-pip-version-check -c requirements.lock -e '.[dev,mujoco,video,cluster,docs,ros]'
+	$(PY) -m pip install --quiet --disable-pip-version-check -c requirements.lock -e '.[dev,mujoco,video,cluster,docs,ros,optimal]'
 	@touch $(STAMP)
 
 demo: $(STAMP)
@@ -30,13 +30,13 @@ test: $(STAMP)
 	SYNTRACK_FORBID_SKIPS=1 $(PY) -m pytest -q
 
 # The suite on `pip install -e '.[dev]'` alone, in its own environment: only the MuJoCo, video,
-# cluster and ROS tests (tests/needs_mujoco/, tests/needs_video/, tests/needs_cluster/,
-# tests/needs_ros/) may skip, each with its reason.
+# cluster, ROS and optimal-control tests (tests/needs_mujoco/, tests/needs_video/,
+# tests/needs_cluster/, tests/needs_ros/, tests/needs_optimal/) may skip, each with its reason.
 CORE_VENV ?= .venv-core
 test-core:
 	@test -x $(CORE_VENV)/bin/python || $(PYTHON) -m venv $(CORE_VENV)
 	$(CORE_VENV)/bin/python -m pip install --quiet --disable-pip-version-check -c requirements.lock -e '.[dev]'
-	SYNTRACK_SKIPS_ONLY_UNDER=tests/needs_mujoco/,tests/needs_video/,tests/needs_cluster/,tests/needs_ros/ $(CORE_VENV)/bin/python -m pytest -q -rs -p no:cacheprovider
+	SYNTRACK_SKIPS_ONLY_UNDER=tests/needs_mujoco/,tests/needs_video/,tests/needs_cluster/,tests/needs_ros/,tests/needs_optimal/ $(CORE_VENV)/bin/python -m pytest -q -rs -p no:cacheprovider
 
 bench: $(STAMP)
 	$(PY) -m pip install --quiet --disable-pip-version-check -c requirements.lock -e '.[dev,mujoco,bench]'
