@@ -219,7 +219,7 @@ def test_export_c_refuses_an_unlimited_torque(tmp_path, capsys):
     assert len(lines) == 1 and lines[0].startswith("error: robot.max_wheel_torque_Nm = inf")
     assert "--allow-unlimited-torque" in lines[0] and not (tmp_path / "fw").exists()
     assert _export(tmp_path, "--allow-unlimited-torque") == 0
-    assert ".max_wheel_torque_Nm = SYN_LITERAL(INFINITY)" in (
+    assert "SYN_LITERAL(INFINITY), /* max_wheel_torque_Nm */" in (
         tmp_path / "fw" / "syntrack_config.h").read_text()
     assert capsys.readouterr().err == ""
 
