@@ -139,3 +139,50 @@ vectors:
 PYTHON ?= ../.venv/bin/python
 tables:
 	PYTHONPATH=../src $(PYTHON) -m syntrack.deploy.c_tables --write
+
+# C++17 (include/syntrack.hpp, the header-only wrapper): `make -C c cpp-test` builds
+# tests/cpp/test_wrapper.cpp (with the docs' example, tests/cpp/example.hpp) warning-free
+# with -fno-exceptions -fno-rtti against each build of the library, g++ and clang++ (when
+# present), and replays paper-eight's vectors through the wrapper and the C API side by side;
+# prints "N passed, N failed". `bench` below also times syn_step through the wrapper.
+.PHONY: cpp-test bench-cpp
+CLANGXX     ?= clang++
+CXXWARN     := -std=c++17 -Wall -Wextra -Wpedantic -Wconversion -Werror -fno-exceptions -fno-rtti
+CXXSTRICT   := -Wsign-conversion -Wshadow -Wold-style-cast  # the test and the wrapper only
+CXXFLAGS_ALL = $(CXXWARN) $(CFLAGS) -ffp-contract=off -Iinclude -Itests/cpp
+CPP_VECTORS := tests/vectors/paper-eight.txt
+CPP_HDRS    := include/syntrack.hpp tests/cpp/example.hpp $(HDRS)
+
+# $(1): build folder (its libsyntrack.a), $(2): C++ compiler, $(3): extra flags
+define cpp_rules
+$(B)/$(1)/test_wrapper: tests/cpp/test_wrapper.cpp $(CPP_HDRS) $(B)/$(1)/libsyntrack.a
+	$(2) $(CXXFLAGS_ALL) $(CXXSTRICT) $(3) tests/cpp/test_wrapper.cpp $(B)/$(1)/libsyntrack.a \
+	  -lm -o $$@
+$(B)/$(1)/bench_cpp: bench/bench_step.c include/syntrack.hpp $(HDRS) $(B)/$(1)/libsyntrack.a
+	$(2) $(CXXFLAGS_ALL) $(3) -x c++ bench/bench_step.c -x none $(B)/$(1)/libsyntrack.a -lm \
+	  -o $$@
+endef
+$(eval $(call cpp_rules,double,$(CXX),))
+$(eval $(call cpp_rules,float,$(CXX),-DSYN_REAL=float))
+$(eval $(call cpp_rules,clang-double,$(CLANGXX),))
+$(eval $(call cpp_rules,clang-float,$(CLANGXX),-DSYN_REAL=float))
+
+cpp-test: $(B)/double/test_wrapper $(B)/float/test_wrapper
+	@set -e; builds="double float"; \
+	if command -v $(CLANGXX) >/dev/null 2>&1; then \
+	  $(MAKE) --no-print-directory $(B)/clang-double/test_wrapper \
+	    $(B)/clang-float/test_wrapper >/dev/null; \
+	  builds="$$builds clang-double clang-float"; \
+	else echo "($(CLANGXX) not found: the clang++ builds are left out)"; fi; \
+	p=0; f=0; for b in $$builds; do \
+	  echo "== C++ $$b"; \
+	  $(B)/$$b/test_wrapper $(CPP_VECTORS) > $(B)/$$b/cpp-test.log 2>&1 || true; \
+	  grep -v '^PASS' $(B)/$$b/cpp-test.log || true; \
+	  p=$$((p + $$(tail -1 $(B)/$$b/cpp-test.log | cut -d' ' -f1))); \
+	  f=$$((f + $$(tail -1 $(B)/$$b/cpp-test.log | cut -d' ' -f3))); \
+	done; echo "$$p passed, $$f failed"; test $$f -eq 0
+
+# syn_step through the C++ wrapper (bench/bench_step.c compiled as C++), both builds.
+bench-cpp: $(B)/double/bench_cpp $(B)/float/bench_cpp
+	$(B)/double/bench_cpp $(B)/double/bench_cpp.json
+	$(B)/float/bench_cpp $(B)/float/bench_cpp.json
