@@ -1,12 +1,20 @@
 /* Time one syn_step: the paper's cascade on the figure-eight (reference and measurements
  * precomputed, so only syn_step is timed), each inner loop and shaping, best of 5 repeats of
  * N steps. Prints ns per step; with a path argument also writes them as JSON.
- * POSIX clock_gettime (the benchmark's only dependency beyond the library). */
+ * POSIX clock_gettime (the benchmark's only dependency beyond the library).
+ * Compiled as C++ (`make -C c bench-cpp`) it times the same steps through the C++ wrapper,
+ * syntrack::Controller::step (syntrack.hpp), instead of syn_step itself. */
 #define _POSIX_C_SOURCE 199309L
 #include <stdio.h>
 #include <time.h>
 
 #include "syntrack.h"
+#ifdef __cplusplus
+#include "syntrack.hpp"
+#define API "syntrack::Controller::step (C++)"
+#else
+#define API "syn_step"
+#endif
 
 #define N 20000
 #define REPEATS 5
@@ -25,8 +33,10 @@ static double now_s(void)
 static double time_kind(syn_kind_t kind, int shaped)
 {
     syn_config_t c;
+#ifndef __cplusplus
     syn_controller_t ctl;
     syn_output_t out;
+#endif
     double best = 1e30;
     int r, k;
     syn_config_default(&c);
@@ -38,16 +48,30 @@ static double time_kind(syn_kind_t kind, int shaped)
     if (kind == SYN_KIND_SYNERGETIC_INTEGRAL || kind == SYN_KIND_SYNERGETIC_BOUNDED) {
         c.model.max_wheel_torque_Nm = SYN_LITERAL(10.0); /* anti-windup and the bound live */
     }
+#ifdef __cplusplus
+    syntrack::Controller ctl = syntrack::Controller::create(c);
+    if (!ctl.ok()) {
+        return -1.0;
+    }
+#else
     if (syn_init(&ctl, &c) != SYN_OK) {
         return -1.0;
     }
+#endif
     for (r = 0; r < REPEATS; r++) {
         double t0 = now_s(), dt;
+#ifdef __cplusplus
+        ctl.reset();
+        for (k = 0; k < N; k++) {
+            sink = ctl.step(refs[k], meas[k]).torques_Nm[0];
+        }
+#else
         syn_reset(&ctl);
         for (k = 0; k < N; k++) {
             (void)syn_step(&ctl, &refs[k], &meas[k], &out);
             sink = out.tau_right_Nm;
         }
+#endif
         dt = (now_s() - t0) / N * 1e9;
         if (dt < best) {
             best = dt;
@@ -77,7 +101,7 @@ int main(int argc, char **argv)
         meas[k].v_m_s = refs[k].v_m_s;
         meas[k].omega_rad_s = refs[k].omega_rad_s;
     }
-    printf("syn_step, %s build, best of %d x %d steps:\n", SYN_SINGLE ? "float" : "double",
+    printf("%s, %s build, best of %d x %d steps:\n", API, SYN_SINGLE ? "float" : "double",
            REPEATS, N);
     if (json) {
         fprintf(json, "{\"precision\": \"%s\"", SYN_SINGLE ? "float" : "double");
