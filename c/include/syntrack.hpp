@@ -33,19 +33,22 @@ inline const char *status_name(syn_status_t status) noexcept
 /* One control period's result. */
 struct Step {
     syn_status_t status;              /* SYN_OK, or why the step was refused */
-    std::array<real, 2> torques_Nm;   /* {right, left} to apply: limited; zero unless ok() */
+    std::array<real, 2> torques_Nm;   /* {right, left} to apply: limited; zero unless ok()
+                                         (and for SYN_KIND_KINEMATIC, which commands
+                                         output.v_c_m_s, output.omega_c_rad_s instead) */
     syn_output_t output;              /* everything syn_step gives: commanded torques, (v_c,
                                          omega_c), errors, V, saturation flags */
     bool ok() const noexcept { return status == SYN_OK; }
 };
 
 /* A controller (syn_controller_t: config and memory) held by value. create() runs syn_init;
- * a controller whose config was refused never steps: step() returns the refusal's status
- * with zero torques. Copying one copies its memory (a snapshot of the controller). */
+ * a controller whose config was refused, or a default-constructed one, never steps: step()
+ * returns that status with zero torques and output. Copying one copies its memory (a
+ * snapshot of the controller); nothing needs releasing. */
 class Controller {
 public:
     /* Validate the config and start from rest; check ok() (or status()) before stepping. */
-    static Controller create(const syn_config_t &config) noexcept
+    [[nodiscard]] static Controller create(const syn_config_t &config) noexcept
     {
         Controller controller;
         controller.status_ = syn_init(&controller.controller_, &config);
@@ -62,8 +65,8 @@ public:
     const char *status_name() const noexcept { return syn_status_name(status_); }
 
     /* One control period (syn_step); refused with status() when the config was. */
-    Step step(const syn_reference_t &reference,
-              const syn_measurement_t &measurement) noexcept
+    [[nodiscard]] Step step(const syn_reference_t &reference,
+                            const syn_measurement_t &measurement) noexcept
     {
         Step result;  /* not zeroed first: syn_step fills the output, zeros on a refusal */
         if (!ok()) {

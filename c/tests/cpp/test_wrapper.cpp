@@ -123,9 +123,10 @@ void reference_of(const double *row, syn_reference_t &r, syn_measurement_t &s)
     s = {at(8), at(9), at(10), at(11), at(12)};
 }
 
-syn_memory_t memory_of(const double *m)
+// The file's memory (layout.py S_*) into a controller's, its other members kept (runner.c's
+// memory_from).
+syn_memory_t memory_of(const double *m, syn_memory_t memory)
 {
-    syn_memory_t memory{};
     memory.prev_v_c_m_s = static_cast<syntrack::real>(m[0]);
     memory.prev_omega_c_rad_s = static_cast<syntrack::real>(m[1]);
     memory.has_prev = m[2] != 0.0;
@@ -167,7 +168,7 @@ void replay(const Vectors &v, const char *name)
         syn_measurement_t measurement;
         reference_of(row.data(), reference, measurement);
         if (k != previous + 1) {  // a gap: every path starts from the file's memory
-            c_api.memory = memory_of(row.data() + MEM_BEFORE);
+            c_api.memory = memory_of(row.data() + MEM_BEFORE, c_api.memory);
             wrapped.restore(c_api.memory);
             example.restore(c_api.memory);
         }
