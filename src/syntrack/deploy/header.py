@@ -16,6 +16,10 @@ would leave them.
 
 from __future__ import annotations
 
+import textwrap
+
+import tomli_w
+
 from syntrack.deploy.c_kinds import enum_names, tables
 from syntrack.deploy.config import MODEL_FIELDS, SHAPING_FIELDS, c_number, integer_fields, of_setup
 
@@ -66,6 +70,25 @@ def initialiser_lines(fields: dict[str, float]) -> list[str]:
     return lines
 
 
+def _toml(value) -> str:
+    """A TOML value on one line (a table inline)."""
+    if isinstance(value, dict):
+        return "{ " + ", ".join(f"{k} = {_toml(v)}" for k, v in value.items()) + " }"
+    return tomli_w.dumps({"v": value})[4:].strip()
+
+
+def made_with_lines(scenario) -> list[str]:
+    """The header comment's record of what the scenario ran the controller on, its
+    [trajectory] and [initial] tables (the firmware has its own reference and start)."""
+    lines = []
+    for name in ("trajectory", "initial"):
+        table = _toml(getattr(scenario, name).model_dump())
+        table = table.replace("*/", "* /").replace("/*", "/ *")  # no comment ends or starts
+        lines += textwrap.wrap(f"{name} = {table}", 92, initial_indent=" *   ",
+                               subsequent_indent=" *       ")
+    return lines
+
+
 def config_header(setup, source: str, version: str) -> str:
     """The text of syntrack_config.h for a scenario's Setup; `source` names what it came from."""
     kind = setup.scenario.controller.kind
@@ -75,6 +98,8 @@ def config_header(setup, source: str, version: str) -> str:
         f" * From: {source} (scenario {setup.scenario.name!r}), controller.kind = {kind!r}.",
         " * Use: static const syn_config_t config = SYNTRACK_CONFIG; then syn_init(&ctl, &config).",
         " * C99 and C++17: one value per member, in syn_config_t's order (each named).",
+        " * Simulated with (the scenario's reference and start; syn_step reads neither):",
+        *made_with_lines(setup.scenario),
         " */",
         "#ifndef SYNTRACK_CONFIG_H",
         "#define SYNTRACK_CONFIG_H",
