@@ -1,0 +1,171 @@
+"""`syntrack identify`: the robot's model from its logs (syntrack.identify), written as a
+scenario fragment with a report; or, with --excitation, a scenario to record such logs."""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from pathlib import Path
+
+from syntrack.cli.common import EXIT_OK, add_command, positive_float, positive_int, staged
+from syntrack.errors import UserError
+from syntrack.outputs import check_out
+
+IDENTIFIED = "identified.toml"
+EXCITATION_MISSING = ("the excitation scenario writer (syntrack.identify.excitation) is not in "
+                      "this syntrack")
+
+
+def add_parsers(sub) -> None:
+    p = add_command(sub, "identify", cmd_identify,
+                    "identify the robot's model from its logs; write identified.toml",
+                    """Estimate the robot's eq. 9 model from logs (syntrack run folders, CSV
+                    files with --columns, rosbag2/MCAP bags with --bag) and write into --out:
+                    identified.toml (a scenario fragment: [robot] and [controller.model]),
+                    report.md, report.json (estimates with their block-bootstrap uncertainty,
+                    skids rejected, held-out prediction errors) and fit.png. With
+                    --excitation SCENARIO: write a scenario whose reference excites what
+                    identification needs. See docs/identification.md.""")
+    p.add_argument("logs", nargs="*", type=Path, metavar="LOG",
+                   help="a `syntrack run` output folder, or a CSV file (with --columns)")
+    p.add_argument("--out", type=Path, required=True, help="output folder")
+    p.add_argument("--force", action="store_true",
+                   help="replace an existing --out folder as a whole (refused without it), "
+                   "if it holds only files that its manifest.json says syntrack wrote")
+    p.add_argument("--quiet", action="store_true", help="print nothing on success")
+    p.add_argument("--no-plots", action="store_true", help="write no fit.png")
+    p.add_argument("--columns", type=Path, metavar="MAP.toml", default=None,
+                   help="the column map of every CSV LOG: which column holds which signal")
+    p.add_argument("--bag", type=Path, action="append", default=[], metavar="BAG",
+                   help="a rosbag2/MCAP bag to identify from (repeatable; the ros extra)")
+    p.add_argument("--odom-topic", default=None, help="the bags' nav_msgs/Odometry topic")
+    p.add_argument("--effort-topic", default=None, help="the bags' wheel effort commands")
+    p.add_argument("--joint-states-topic", default=None, help="the bags' wheel joint states")
+    p.add_argument("--held-out", type=Path, action="append", default=[], metavar="LOG",
+                   help="a log to predict, not fitted (repeatable; default: the last 20 %% of "
+                   "each LOG is held out)")
+    p.add_argument("--prior", default=None, metavar="SCENARIO",
+                   help="the prior robot: a scenario's controller model (default: the first "
+                   "run folder's scenario.toml, else the paper's robot)")
+    p.add_argument("--friction", choices=("none", "viscous", "coulomb", "both"),
+                   default="none", help="wheel friction to fit (default none)")
+    p.add_argument("--window-s", type=positive_float, default=0.05, metavar="S",
+                   help="the Savitzky-Golay window [s] (default 0.05)")
+    p.add_argument("--skid-threshold", type=positive_float, default=None, metavar="M_S",
+                   help="rim-speed residual [m/s] above which a sample is a skid (default: "
+                   "automatic, 6 robust standard deviations, at least 0.02)")
+    p.add_argument("--draws", type=positive_int, default=200,
+                   help="bootstrap draws (default 200)")
+    p.add_argument("--excitation", default=None, metavar="SCENARIO",
+                   help="write a scenario whose reference excites the robot for "
+                   "identification, instead of identifying")
+
+
+def _bag_topics(args) -> dict:
+    given = {"odom": args.odom_topic, "effort": args.effort_topic,
+             "joint_states": args.joint_states_topic}
+    return {k: v for k, v in given.items() if v is not None}
+
+
+def _prior(args, read: list):
+    from syntrack.robot import RobotParams
+
+    if args.prior is not None:
+        import tomllib
+
+        from syntrack import scenario as sc
+        from syntrack.identify.readers import robot_of_scenario
+
+        scenario, label = sc.load(args.prior)
+        return (robot_of_scenario(tomllib.loads(scenario.to_toml()), label),
+                f"--prior {args.prior} (its controller model)")
+    for r in read:
+        if r.prior is not None:
+            return r.prior, f"{r.log.source}/scenario.toml (its controller model)"
+    return RobotParams(), "the paper's robot (no scenario with the logs; --prior gives one)"
+
+
+def _read(args):
+    from syntrack.identify.readers import read_bag_log, read_log
+
+    read = [read_log(path, args.columns) for path in args.logs]
+    read += [read_bag_log(path, _bag_topics(args)) for path in args.bag]
+    held = [read_log(path, args.columns) for path in args.held_out]
+    return read, held
+
+
+def _excitation(args) -> int:
+    out = check_out(args.out, args.force)
+    try:
+        from syntrack.identify.excitation import write_excitation_scenario
+    except ModuleNotFoundError as exc:
+        if exc.name != "syntrack.identify.excitation":
+            raise
+        raise UserError(f"identify --excitation: {EXCITATION_MISSING}") from None
+    with staged(args, out) as stage:
+        written = write_excitation_scenario(args.excitation, stage.path)
+        stage.publish()
+    if not args.quiet:
+        print(f"excitation scenario -> {out / Path(written).name}")
+    return EXIT_OK
+
+
+def cmd_identify(args) -> int:
+    if args.excitation is not None:
+        if args.logs or args.bag:
+            raise UserError("identify --excitation SCENARIO takes no LOG and no --bag")
+        return _excitation(args)
+    if not args.logs and not args.bag:
+        raise UserError("identify: give at least one LOG (a run folder or a CSV file) or --bag")
+    from syntrack.identify.fields import field_notes, fragment_toml
+    from syntrack.identify.pipeline import Options, identify
+    from syntrack.identify.report import report_data, report_markdown
+
+    out = check_out(args.out, args.force)
+    started = time.perf_counter()
+    read, held = _read(args)
+    prior, prior_source = _prior(args, read)
+    options = Options(window_s=args.window_s, friction=args.friction,
+                      skid_threshold_m_s=args.skid_threshold, draws=args.draws)
+    result = identify([r.log for r in read], prior, prior_source, [h.log for h in held],
+                      options)
+    data = report_data(result)
+    values = {name.removeprefix("controller.model."): f["value"]
+              for name, f in data["fields"].items()}
+    flags = {name.removeprefix("controller.model."): f["identified"]
+             for name, f in data["fields"].items()}
+    header = (f"identified by `syntrack identify` from {', '.join(result.sources)}\n"
+              f"prior: {prior_source}\n"
+              "a scenario fragment: apply it with --overlay (or --set each key); the "
+              "uncertainties are in report.json")
+    with staged(args, out) as stage:
+        (stage.path / IDENTIFIED).write_text(
+            fragment_toml(values, flags, field_notes(result.rolling_identified), header))
+        (stage.path / "report.json").write_text(json.dumps(data, indent=1) + "\n")
+        (stage.path / "report.md").write_text(report_markdown(data))
+        if not args.no_plots:
+            from syntrack.identify.figure import save_fit_figure
+
+            save_fit_figure(result, stage.path / "fit.png")
+        stage.publish()
+    if not args.quiet:
+        _summary(data, out, time.perf_counter() - started)
+    return EXIT_OK
+
+
+def _summary(data: dict, out: Path, elapsed_s: float) -> None:
+    print(f"identified from {len(data['sources'])} log(s) in {elapsed_s:.1f} s -> {out}")
+    for name, c in data["combinations"].items():
+        print(f"  {name:22s} {c['value']:.5g} ± {c['std']:.2g}   (prior {c['prior']:.5g})")
+    s = data["samples"]
+    print(f"  skids rejected: {s['rejected_as_skids']} of {s['checked_for_skids']} samples")
+    p = data["prediction"].get("2s", {})
+    if p and p["prior"]["v_rms_m_s"] is not None:
+        print(f"  2 s open-loop RMS, prior -> identified: v {p['prior']['v_rms_m_s']:.3g} -> "
+              f"{p['identified']['v_rms_m_s']:.3g} m/s, omega "
+              f"{p['prior']['omega_rms_rad_s']:.3g} -> {p['identified']['omega_rms_rad_s']:.3g}"
+              " rad/s")
+    if not all(f["identified"] for k, f in data["fields"].items()
+               if k.endswith(("wheel_radius_m", "half_track_m"))):
+        print("  no wheel speeds in the logs: R and l fixed at the prior", file=sys.stderr)
