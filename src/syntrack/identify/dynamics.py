@@ -18,6 +18,7 @@ their statistics.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -142,14 +143,23 @@ def estimate_of(coef_v: np.ndarray, coef_w: np.ndarray, friction: str) -> Dynami
                             float(c_v), float(c_w), **friction_terms)
 
 
-def forward_coefficients(estimate: DynamicsEstimate, with_constants: bool = True):
+def forward_coefficients(estimate: DynamicsEstimate) -> tuple[float, ...]:
     """(a, b, c_v, p, q, c_w) of the forward equations (the module docstring), for the
-    open-loop simulator; constants zero unless `with_constants`."""
+    open-loop simulator."""
     e = estimate
-    k = 1.0 if with_constants else 0.0
-    return (1.0 / e.R_M_v_kgm, e.R_mcd_v_kgm2 / e.R_M_v_kgm, k * e.c_v_m_s2,
+    return (1.0 / e.R_M_v_kgm, e.R_mcd_v_kgm2 / e.R_M_v_kgm, e.c_v_m_s2,
             1.0 / e.R_over_l_M_omega_kgm, -e.R_over_l_mcd_kg / e.R_over_l_M_omega_kgm,
-            k * e.c_omega_rad_s2)
+            e.c_omega_rad_s2)
+
+
+def with_environment(estimate: DynamicsEstimate, radius_m: float, half_track_m: float,
+                     environment: dict[str, float]) -> DynamicsEstimate:
+    """The estimate with its constants those of the environment's mean disturbances
+    (ENVIRONMENT: E[d1] [N], E[d2] [N m]) acting on its robot (R, l given)."""
+    return dataclasses.replace(
+        estimate, c_v_m_s2=-environment["d1_mean_N"] * radius_m / estimate.R_M_v_kgm,
+        c_omega_rad_s2=-environment["d2_mean_Nm"] * radius_m / half_track_m
+        / estimate.R_over_l_M_omega_kgm)
 
 
 def estimate_of_robot(robot) -> DynamicsEstimate:

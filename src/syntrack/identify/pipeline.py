@@ -166,11 +166,16 @@ def identify(logs: list, prior: RobotParams, prior_source: str,
                                     estimates["half_track_m"], roll.skid_threshold_m_s)
     held_oks = [s.interval_ok & m[:-1] & m[1:]
                 for s, m in zip(held_series, held_roll.sample_ok, strict=True)]
-    coefficients = {
-        "prior": dynamics.forward_coefficients(dynamics.estimate_of_robot(prior)),
-        "identified": dynamics.forward_coefficients(est, with_constants=False),
-        "identified_with_environment": dynamics.forward_coefficients(est),
-    }
+    environment = {k: estimates[k] for k in dynamics.ENVIRONMENT}
+    models = {"prior": (prior, environment), "identified": (robot, environment),
+              "identified_without_environment": (robot, None)}
+    coefficients = {}
+    for name, (model, env) in models.items():
+        implied = dynamics.estimate_of_robot(model)
+        if env is not None:
+            implied = dynamics.with_environment(implied, model.wheel_radius_m,
+                                                model.half_track_m, env)
+        coefficients[name] = dynamics.forward_coefficients(implied)
     predictions = {f"{h:g}s": {model: prediction_errors(coef, held_series, held_oks, h)
                                for model, coef in coefficients.items()} for h in HORIZONS_S}
     n_fitted = int(sum(ok.sum() for ok in oks))

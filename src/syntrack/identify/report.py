@@ -17,8 +17,10 @@ report.json's schema (format REPORT_FORMAT; every number SI, units in the names)
                  "fraction_rejected", "skid_threshold_m_s", "bootstrap_blocks"},
      "excitation": {"omega_p95_rad_s", "v_omega_p95_m_s2", "tau_v_range_Nm",
                     "tau_omega_range_Nm"},
-     "prediction": {"0.5s" | "2s": {"prior" | "identified" | "identified_with_environment":
+     "prediction": {"0.5s" | "2s": {"prior" | "identified" | "identified_without_environment":
                     {"v_rms_m_s", "omega_rms_rad_s", "windows"}}},
+         # prior, identified: that robot under the identified environment's mean disturbances
+         # (the same for both: the comparison is of the robots); the last, without them
      "settings": {"window_s", "friction", "instruments", "skid_threshold_m_s"}}
 
 A field's "std" is its bootstrap standard deviation (null where it is fixed at the prior:

@@ -80,8 +80,9 @@ def fit_rolling(series_list: list[Series], prior_radius_m: float, prior_half_tra
                           [np.ones(s.t_s.shape[0], bool) for s in series_list], 0, 0,
                           [np.zeros((s.t_s.shape[0], N_ROLLING_STATS)) for s in series_list])
     stats = [rolling_stats(s) for s in series_list]
-    usable = [~np.r_[s.interval_ok, s.interval_ok[-1]] for s in series_list]  # True: not usable
-    ok = [~u for u in usable]
+    # True at a gap and the log's ends
+    unusable = [~np.r_[s.interval_ok, s.interval_ok[-1]] for s in series_list]
+    ok = [~u for u in unusable]
     radius, half_track = prior_radius_m, prior_half_track_m
     limit = threshold_m_s
     for _ in range(3):
@@ -90,13 +91,13 @@ def fit_rolling(series_list: list[Series], prior_radius_m: float, prior_half_tra
         radius, half_track = geometry_of(total)
         residuals = [rim_residuals(s, radius, half_track) for s in series_list]
         if threshold_m_s is None:
-            pooled = np.concatenate([e[~u] for e, u in zip(residuals, usable, strict=True)])
+            pooled = np.concatenate([e[~u] for e, u in zip(residuals, unusable, strict=True)])
             limit = max(SKID_FLOOR_M_S, SKID_SIGMAS * ROBUST_SIGMA * float(np.median(pooled)))
-        ok = [(e <= limit) & ~u for e, u in zip(residuals, usable, strict=True)]
-    n_checked = int(sum((~u).sum() for u in usable))
-    n_rejected = int(sum(((~o) & ~u).sum() for o, u in zip(ok, usable, strict=True)))
+        ok = [(e <= limit) & ~u for e, u in zip(residuals, unusable, strict=True)]
+    n_checked = int(sum((~u).sum() for u in unusable))
+    n_rejected = int(sum(((~o) & ~u).sum() for o, u in zip(ok, unusable, strict=True)))
     sample_ok = [~dilate(~o & ~u, s.half_window)
-                 for o, u, s in zip(ok, usable, series_list, strict=True)]
+                 for o, u, s in zip(ok, unusable, series_list, strict=True)]
     kept = [np.where(m[:, None], st, 0.0) for st, m in zip(stats, ok, strict=True)]
     return RollingFit(radius, half_track, True, float(limit), sample_ok, n_checked, n_rejected,
                       kept)
