@@ -21,6 +21,7 @@ import numpy as np
 DEFAULT_DRAWS = 200
 DEFAULT_BLOCK_S = 2.0
 SEED = 20260  # fixed: the same logs give the same report
+ROUNDING_FLOOR = 1e-12
 
 
 @dataclass(frozen=True)
@@ -75,6 +76,9 @@ def resampled(blocks: Blocks, refit, draws: int = DEFAULT_DRAWS, seed: int = SEE
             for k in keys}
 
 
-def spread(draws: dict[str, np.ndarray]) -> dict[str, float]:
-    """{quantity: standard deviation over the draws} (finite draws only)."""
-    return {k: float(np.nanstd(v, ddof=1)) for k, v in draws.items()}
+def spread(draws: dict[str, np.ndarray], estimates: dict[str, float]) -> dict[str, float]:
+    """{quantity: standard deviation over the draws} (finite draws only), at least
+    ROUNDING_FLOOR x |its estimate|: noiseless logs leave only rounding, which the draws
+    cannot resolve."""
+    return {k: max(float(np.nanstd(v, ddof=1)), ROUNDING_FLOOR * abs(estimates[k]))
+            for k, v in draws.items()}

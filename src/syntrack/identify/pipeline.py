@@ -150,7 +150,7 @@ def identify(logs: list, prior: RobotParams, prior_source: str,
         {"v": stats_v, "w": stats_w, "rolling": [st[:-1] for st in roll.stats]},
         [s.dt_s for s in series], options.block_s)
     draws = bootstrap.resampled(blocks, refit, options.draws)
-    stds = bootstrap.spread(draws)
+    stds = bootstrap.spread(draws, estimates)
     if not roll.identified:
         for name in FROM_ROLLING:
             stds[name] = None

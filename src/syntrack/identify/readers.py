@@ -127,8 +127,10 @@ def read_mapped_csv(path: Path, column_map: Path) -> ReadLog:
 
 def read_bag_log(path: Path, topics: dict[str, object]) -> ReadLog:
     """A rosbag2/MCAP bag through syntrack.identify.bag (`topics`: BagTopics' fields given)."""
+    import importlib
+
     try:
-        from syntrack.identify import bag
+        bag = importlib.import_module("syntrack.identify.bag")
     except ModuleNotFoundError as exc:
         if exc.name != "syntrack.identify.bag":
             raise
