@@ -5,9 +5,9 @@ omega = (R / l) (w_R - w_L) / 2, fitted by least squares on the filtered signals
 A skid is a sample whose rim-speed residual, |e_v +- l e_omega| [m/s] for either wheel (e_v,
 e_omega: the residuals of the two equations), exceeds the threshold: the one given, or by default
 max(SKID_FLOOR_M_S, SKID_SIGMAS x the residuals' robust standard deviation, 1.4826 x their
-median absolute deviation). Fit, reject, fit again, reject again: the second fit sees no
-skid. A rejected sample takes the filter's half window either side with it (the smoothed
-terms there mix it in).
+median absolute deviation). A robust first guess (medians of the ratios), then three
+rounds of reject and fit: the fits see no skid. A rejected sample takes the filter's half
+window either side with it (the smoothed terms there mix it in).
 
 Without wheel speeds R and l cannot be separated (eq. 9 holds them only in R M_v, R m_c d,
 (R / l) M_omega and (R / l) m_c d): they stay at the prior, and no sample is checked.
@@ -72,6 +72,22 @@ def rim_residuals(series: Series, radius_m: float, half_track_m: float) -> np.nd
     return np.maximum(np.abs(e_v + half_track_m * e_w), np.abs(e_v - half_track_m * e_w))
 
 
+def robust_geometry(series_list: list[Series], unusable: list) -> tuple[float, float]:
+    """(R, l) from the medians of v / s and omega / delta where the wheels turn fast (half the
+    90th percentile of |s|, |delta| or more): the first guess, which skids (wheels spinning
+    at many times the body's speed) cannot drag, as they drag least squares."""
+    ratios = {"v": [], "w": []}
+    for series, bad in zip(series_list, unusable, strict=True):
+        r = series.rolling
+        s = 0.5 * (r["wheel_right_rad_s"] + r["wheel_left_rad_s"])[~bad]
+        delta = 0.5 * (r["wheel_right_rad_s"] - r["wheel_left_rad_s"])[~bad]
+        for key, num, den in (("v", r["v_m_s"][~bad], s), ("w", r["omega_rad_s"][~bad], delta)):
+            fast = np.abs(den) >= 0.5 * np.percentile(np.abs(den), 90)
+            ratios[key].append(num[fast] / den[fast])
+    radius = float(np.median(np.concatenate(ratios["v"])))
+    return radius, radius / float(np.median(np.concatenate(ratios["w"])))
+
+
 def fit_rolling(series_list: list[Series], prior_radius_m: float, prior_half_track_m: float,
                 threshold_m_s: float | None = None) -> RollingFit:
     """The RollingFit of the logs (all with wheel speeds, or R and l stay at the prior)."""
@@ -83,17 +99,17 @@ def fit_rolling(series_list: list[Series], prior_radius_m: float, prior_half_tra
     # True at a gap and the log's ends
     unusable = [~np.r_[s.interval_ok, s.interval_ok[-1]] for s in series_list]
     ok = [~u for u in unusable]
-    radius, half_track = prior_radius_m, prior_half_track_m
+    radius, half_track = robust_geometry(series_list, unusable)
     limit = threshold_m_s
     for _ in range(3):
-        total = sum((st[m].sum(axis=0) for st, m in zip(stats, ok, strict=True)),
-                    np.zeros(N_ROLLING_STATS))
-        radius, half_track = geometry_of(total)
         residuals = [rim_residuals(s, radius, half_track) for s in series_list]
         if threshold_m_s is None:
             pooled = np.concatenate([e[~u] for e, u in zip(residuals, unusable, strict=True)])
             limit = max(SKID_FLOOR_M_S, SKID_SIGMAS * ROBUST_SIGMA * float(np.median(pooled)))
         ok = [(e <= limit) & ~u for e, u in zip(residuals, unusable, strict=True)]
+        total = sum((st[m].sum(axis=0) for st, m in zip(stats, ok, strict=True)),
+                    np.zeros(N_ROLLING_STATS))
+        radius, half_track = geometry_of(total)
     n_checked = int(sum((~u).sum() for u in unusable))
     n_rejected = int(sum(((~o) & ~u).sum() for o, u in zip(ok, unusable, strict=True)))
     sample_ok = [~dilate(~o & ~u, s.half_window)
