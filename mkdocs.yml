@@ -61,6 +61,7 @@ nav:
       - export-c and export-vectors: commands/export-c.md
       - ros: commands/ros.md
       - score: commands/score.md
+      - identify: commands/identify.md
   - Scenarios:
       - Scenario files: scenario-files.md
       - The scenario schema: scenario-schema.md
@@ -71,6 +72,7 @@ nav:
       - Synergetic extensions: synergetic-extensions.md
   - Realism: realism.md
   - Tuning: tuning.md
+  - Identification: identification.md
   - Deployment: deploy.md
   - ROS 2: ros2.md
   - Distributed: distributed.md
