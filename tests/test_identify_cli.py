@@ -136,6 +136,7 @@ def _poor_log(tmp_path):
     ("poor data", "excite the robot too little"),
     ("no logs", "give at least one LOG"),
     ("bag", "--bag"),
+    ("bad wheel joints", "--wheel-joints: expected two names separated by a comma"),
 ])
 def test_bad_input_is_one_line_exit_2(case, expected, runs, tmp_path, capsys):
     out = tmp_path / "out"
@@ -162,6 +163,8 @@ def test_bad_input_is_one_line_exit_2(case, expected, runs, tmp_path, capsys):
         args = [_poor_log(tmp_path)]
     elif case == "bag":
         args = ["--bag", tmp_path / "no-such-bag"]
+    elif case == "bad wheel joints":
+        args = ["--bag", tmp_path / "no-such-bag", "--wheel-joints", "left"]
     code, captured = identify_cli(*args, "--out", out, capsys=capsys)
     assert code == 2
     assert expected in captured.err and len(captured.err.strip().splitlines()) == 1

@@ -3,6 +3,7 @@ scenario fragment with a report; or, with --excitation, a scenario to record suc
 
 from __future__ import annotations
 
+import argparse
 import json
 import sys
 import time
@@ -42,6 +43,10 @@ def add_parsers(sub) -> None:
     p.add_argument("--odom-topic", default=None, help="the bags' nav_msgs/Odometry topic")
     p.add_argument("--effort-topic", default=None, help="the bags' wheel effort commands")
     p.add_argument("--joint-states-topic", default=None, help="the bags' wheel joint states")
+    p.add_argument("--wheel-joints", type=_pair, default=None, metavar="LEFT,RIGHT",
+                   help="the wheel joints' names in the bags' joint states")
+    p.add_argument("--wheel-order", type=_pair, default=None, metavar="FIRST,SECOND",
+                   help="the order of the two efforts in a command: left,right or right,left")
     p.add_argument("--held-out", type=Path, action="append", default=[], metavar="LOG",
                    help="a log to predict, not fitted (repeatable; default: the last 20 %% of "
                    "each LOG is held out)")
@@ -62,9 +67,19 @@ def add_parsers(sub) -> None:
                    "identification, instead of identifying")
 
 
+def _pair(text: str) -> tuple[str, str]:
+    """An argparse type: two comma-separated names."""
+    parts = tuple(part.strip() for part in text.split(","))
+    if len(parts) != 2 or not all(parts):
+        raise argparse.ArgumentTypeError(f"expected two names separated by a comma, got {text!r}")
+    return parts
+
+
 def _bag_topics(args) -> dict:
+    """The BagTopics fields given on the command line (identify.bag's defaults for the rest)."""
     given = {"odom": args.odom_topic, "effort": args.effort_topic,
-             "joint_states": args.joint_states_topic}
+             "joint_states": args.joint_states_topic, "wheel_joints": args.wheel_joints,
+             "wheel_order": args.wheel_order}
     return {k: v for k, v in given.items() if v is not None}
 
 

@@ -135,7 +135,10 @@ def read_bag_log(path: Path, topics: dict[str, object]) -> ReadLog:
         if exc.name != "syntrack.identify.bag":
             raise
         raise UserError(f"--bag {path}: {BAG_MISSING}") from None
-    return ReadLog(bag.read_bag(Path(path), bag.BagTopics(**topics) if topics else None))
+    try:
+        return ReadLog(bag.read_bag(Path(path), bag.BagTopics(**topics) if topics else None))
+    except UserError as exc:
+        raise UserError(f"--bag {path}: {exc}") from None
 
 
 def read_log(path: Path, column_map: Path | None) -> ReadLog:
