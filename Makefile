@@ -41,6 +41,7 @@ test-core:
 bench: $(STAMP)
 	$(PY) -m pip install --quiet --disable-pip-version-check -c requirements.lock -e '.[dev,mujoco,bench]'
 	$(PY) bench/run.py
+	$(PY) bench/identify.py   # two 60 s logs identified (exits 1 above 5 s)
 	$(PY) bench/ros_lockstep.py   # the ROS 2 lockstep rate (root: a network namespace)
 
 lint: $(STAMP)
