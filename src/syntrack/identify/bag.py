@@ -1,0 +1,178 @@
+"""A rosbag2 bag (sqlite3 or MCAP storage) read as a RobotLog, with `rosbags` (the ros extra,
+imported when a bag is read; no rclpy).
+
+Topics (BagTopics; the defaults are those of syntrack's own nodes, ros/interface.py):
+
+- `odom` (nav_msgs/msg/Odometry): v = twist.linear.x, omega = twist.angular.z, timed by
+  header.stamp (the robot's clock);
+- the effort commands (std_msgs/msg/Float64MultiArray, two values in `wheel_order`): the wheel
+  torques [N m]. They carry no stamp, so each is timed by the header.stamp of the latest
+  odometry received before it (the bag's receive times): the state it answered, t_k. The
+  grid is those times; several commands after one odometry message: the last counts (the one
+  held until the next state); commands before the first odometry are left out. The torques
+  are held zero-order over [t_k, t_k+1), as RobotLog says, so v and omega are the odometry at
+  t_k exactly (a lockstep bag of `syntrack ros run` pairs step k's state with step k's
+  command, as the simulator did);
+- `joint_states` (sensor_msgs/msg/JointState), if the bag has it: the wheels' positions [rad]
+  and velocities [rad/s] by joint name (`wheel_joints`, left then right), timed by
+  header.stamp, interpolated linearly onto the grid (exact where the stamps coincide, as in
+  syntrack's bags); the angles unwrapped (a robot that wraps them to (-pi, pi]), so the
+  rolling constraint can be applied to them. A message without velocities (or positions)
+  leaves those out of the log.
+
+The time t_s counts from the first grid time: (stamp - first stamp) [ns] / 1e9. Commands are
+what the controller asked for: on a robot whose drives limit the torque, clip them first.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from syntrack.errors import UserError
+from syntrack.identify.log import RobotLog
+from syntrack.ros import interface as itf
+from syntrack.ros.bag import fully_qualified, read_topics
+
+ROS_EXTRA = "reading bags needs the ros extra: pip install 'syntrack[ros]'"
+
+
+@dataclass(frozen=True)
+class BagTopics:
+    """Topic names (with or without the leading `/`), the wheel joints' names in
+    joint_states (left, right) and the order of the two efforts of a command."""
+
+    odom: str = itf.ODOM
+    effort: str = itf.EFFORT
+    joint_states: str = itf.JOINT_STATES
+    wheel_joints: tuple[str, str] = itf.WHEEL_JOINTS
+    wheel_order: tuple[str, str] = itf.WHEEL_ORDER
+
+    def __post_init__(self) -> None:
+        if sorted(self.wheel_order) != ["left", "right"]:
+            raise UserError(f"wheel order {','.join(self.wheel_order)}: expected left,right "
+                            "or right,left")
+        if len(self.wheel_joints) != 2 or self.wheel_joints[0] == self.wheel_joints[1]:
+            raise UserError(f"wheel joints {','.join(self.wheel_joints)}: expected two "
+                            "different names, LEFT,RIGHT")
+
+
+def _stamp_ns(message) -> int:
+    return int(message.header.stamp.sec) * 1_000_000_000 + int(message.header.stamp.nanosec)
+
+
+def _bag_topic_types(path: Path) -> dict[str, str]:
+    """{fully qualified topic: message type} of every connection of the bag."""
+    from rosbags.rosbag2 import Reader
+
+    with Reader(Path(path)) as reader:
+        return {fully_qualified(c.topic): c.msgtype for c in reader.connections}
+
+
+def _check_topics(path: Path, topics: BagTopics, found: dict) -> None:
+    """One UserError line for a required topic the bag lacks (naming the topics it has), or
+    one of the wrong type."""
+    held = _bag_topic_types(path)
+    wanted = ((topics.odom, itf.TOPIC_TYPES[itf.ODOM], "--odom-topic"),
+              (topics.effort, itf.TOPIC_TYPES[itf.EFFORT], "--effort-topic"),
+              (topics.joint_states, itf.TOPIC_TYPES[itf.JOINT_STATES], None))
+    has = ", ".join(f"{t} ({m})" for t, m in sorted(held.items())) or "none"
+    for topic, msgtype, option in wanted:
+        name = fully_qualified(topic)
+        if name in held and held[name] != msgtype:
+            raise UserError(f"{path}: {name} holds {held[name]}, not {msgtype}")
+        if option is not None and not found[topic]:
+            what = "no such topic" if name not in held else "no messages"
+            raise UserError(f"{path}: {what} {name} ({msgtype}; give its name with {option}); "
+                            f"the bag has: {has}")
+
+
+def _grid(path: Path, odom: list, efforts: list, wheel_order: tuple[str, str]):
+    """(grid stamps [ns] (n,), odometry index per grid point (n,), torques (n, 2) right,
+    left [N m]): each command timed by the latest odometry received before it."""
+    received = np.array([r for r, _ in odom], dtype=np.int64)
+    order = np.argsort(received, kind="stable")
+    stamps = np.array([_stamp_ns(m) for _, m in odom], dtype=np.int64)
+    right, left = wheel_order.index("right"), wheel_order.index("left")
+    latest = {}  # odometry index -> (right, left) of the last command after it
+    for r, m in efforts:
+        data = list(m.data)
+        if len(data) != 2:
+            raise UserError(f"{path}: an effort command holds {len(data)} values, not two "
+                            f"({','.join(wheel_order)})")
+        at = int(np.searchsorted(received[order], r, side="right")) - 1
+        if at >= 0:
+            latest[int(order[at])] = (float(data[right]), float(data[left]))
+    if not latest:
+        raise UserError(f"{path}: no effort command follows an odometry message")
+    index = np.array(sorted(latest, key=lambda i: (received[i], i)), dtype=np.int64)
+    grid_ns = stamps[index]
+    if np.any(np.diff(grid_ns) <= 0):
+        at = int(np.argmin(np.diff(grid_ns) > 0)) + 1
+        raise UserError(f"{path}: the odometry stamps do not increase (command {at} answers "
+                        f"a state stamped {grid_ns[at] * 1e-9:.9f} s, the one before it "
+                        f"{grid_ns[at - 1] * 1e-9:.9f} s)")
+    return grid_ns, index, np.array([latest[i] for i in index])
+
+
+def _wheels(path: Path, joints: list, topics: BagTopics, grid_ns: np.ndarray) -> dict:
+    """RobotLog's wheel signals (right, left) on the grid, from joint_states."""
+    rows_phi, rows_omega, stamps = [], [], []
+    for _, m in joints:
+        names = list(m.name)
+        try:
+            at = [names.index(j) for j in (topics.wheel_joints[1], topics.wheel_joints[0])]
+        except ValueError:
+            raise UserError(f"{path}: {fully_qualified(topics.joint_states)} names no joints "
+                            f"{', '.join(topics.wheel_joints)} (it names {', '.join(names)}; "
+                            "give them with --wheel-joints LEFT,RIGHT)") from None
+        stamps.append(_stamp_ns(m))
+        position, velocity = list(m.position), list(m.velocity)
+        rows_phi.append([position[i] for i in at] if len(position) == len(names) else None)
+        rows_omega.append([velocity[i] for i in at] if len(velocity) == len(names) else None)
+    stamps = np.array(stamps, dtype=np.int64)
+    keep = np.concatenate([np.diff(stamps) > 0, [True]])  # a repeated stamp: the last counts
+    if np.any(np.diff(stamps[keep]) <= 0):
+        raise UserError(f"{path}: the {fully_qualified(topics.joint_states)} stamps do not "
+                        "increase")
+    out = {}
+    grid = (grid_ns - grid_ns[0]).astype(float)
+    t = (stamps[keep] - grid_ns[0]).astype(float)
+    for rows, names in ((rows_phi, ("phi_right_rad", "phi_left_rad")),
+                        (rows_omega, ("omega_wheel_right_rad_s", "omega_wheel_left_rad_s"))):
+        kept = [row for row, k in zip(rows, keep, strict=True) if k]
+        if any(row is None for row in kept):
+            continue
+        table = np.array(kept, dtype=float)
+        if names[0].startswith("phi"):
+            table = np.unwrap(table, axis=0)
+        for j, name in enumerate(names):
+            out[name] = np.interp(grid, t, table[:, j])
+    return out
+
+
+def read_bag(path: Path, topics: BagTopics | None = None) -> RobotLog:
+    """The RobotLog of the bag at `path` (a rosbag2 folder, sqlite3 or MCAP; the module
+    docstring says how its messages become signals). Without rosbags, a bag that is not
+    readable or lacks odometry or effort commands: one-line UserError."""
+    topics = BagTopics() if topics is None else topics
+    try:
+        import rosbags  # noqa: F401
+    except ImportError:
+        raise UserError(ROS_EXTRA) from None
+    path = Path(path)
+    names = (topics.odom, topics.effort, topics.joint_states)
+    found = read_topics(path, names)
+    _check_topics(path, topics, found)
+    odom = found[topics.odom]
+    grid_ns, index, torques = _grid(path, odom, found[topics.effort], topics.wheel_order)
+    twists = [odom[i][1].twist.twist for i in index]
+    wheels = _wheels(path, found[topics.joint_states], topics, grid_ns) if found[
+        topics.joint_states] else {}
+    return RobotLog(
+        source=str(path), t_s=(grid_ns - grid_ns[0]) / 1e9,
+        tau_right_Nm=torques[:, 0], tau_left_Nm=torques[:, 1],
+        v_m_s=np.array([tw.linear.x for tw in twists], dtype=float),
+        omega_rad_s=np.array([tw.angular.z for tw in twists], dtype=float), **wheels)
