@@ -78,6 +78,11 @@ def add_parsers(sub) -> None:
                    "registry's (repeatable; default: the registry's, an unbounded side start "
                    "x/÷ 30)")
     add_tuning_options(p)
+    p.add_argument("--vary-from", default=None, metavar="DIR/report.json",
+                   help="also vary, per run, each controller.model field that `syntrack "
+                   "identify` identified: normal about its value with its std, truncated to "
+                   "the field's valid range (with --overlay DIR/identified.toml for the "
+                   "identified robot)")
     p.add_argument("--check", dest="checks", action="append", default=[],
                    metavar="'SCENARIO [--set KEY=VALUE ...]'",
                    help="repeat the held-out runs on this scenario (a built-in name or a TOML "
@@ -95,7 +100,8 @@ def tune_request(args, gains: str | None = None, ranges: tuple = ()):
                        stat=args.stat, constraints=tuple(args.constraints),
                        varies=tuple(args.varies), runs_per_candidate=args.runs_per_candidate,
                        generations=args.generations, candidates=args.candidates,
-                       holdout=args.holdout, checks=tuple(getattr(args, "checks", ())))
+                       holdout=args.holdout, checks=tuple(getattr(args, "checks", ())),
+                       vary_from=getattr(args, "vary_from", None))
 
 
 def command_line(args, name: str = "tune") -> str:
@@ -103,6 +109,7 @@ def command_line(args, name: str = "tune") -> str:
     words = ["syntrack", name, *scenario_arguments(args)]
     for flag, value in (("--controllers", getattr(args, "controllers", None)),
                         ("--gains", getattr(args, "gains", None)),
+                        ("--vary-from", getattr(args, "vary_from", None)),
                         ("--objective", args.objective), ("--stat", args.stat)):
         if value is not None:
             words += [flag, value]
@@ -148,7 +155,8 @@ def header_lines(prepared) -> list[str]:
               f"  {counted(n_candidates, 'candidate')} x {counted(r.runs_per_candidate, 'run')} "
               f"per generation, at most {counted(r.generations, 'generation')} (numbered from 0,"
               " as in history.csv)"]
-    lines += [f"  varied per run: {v}" for v in r.varies]
+    lines += [f"  varied per run: {v.text}" for v in p.variations]
+    lines += [f"  note: {note}" for note in p.notes]
     checks = f", and on each of {counted(len(p.checks), '--check scenario')}" if p.checks else ""
     lines.append(f"  then held out: {counted(r.holdout, 'fresh run')} (seed {p.scenario.seed}) "
                  f"for the initial and the tuned gains{checks}")

@@ -5,8 +5,8 @@ line): a built-in name or a TOML file with its own overrides; the tune's --set, 
 --no-disturbance do not apply to it. Its controller must be the tuned kind; its other gains
 stay as the check scenario has them. Both gain sets run on the tune's held-out runs (the same
 seeds, so the same noise streams; each `--vary` is re-read against the check scenario, so a
-relative spec is relative to its values there), in one batched call, like the tune's own
-held-out check (validation.held_out).
+relative spec is relative to its values there, and --vary-from's draws are the same), in one
+batched call, like the tune's own held-out check (validation.held_out).
 """
 
 from __future__ import annotations
@@ -51,8 +51,10 @@ def _split(text: str) -> tuple[str, list[str]]:
     return source, overrides
 
 
-def load_check(text: str, kind: str, varies: tuple[str, ...], master_seed: int) -> Check:
-    """Read and check one --check before anything runs (one-line UserError naming it)."""
+def load_check(text: str, kind: str, varies: tuple[str, ...], master_seed: int,
+               learned: tuple[Variation, ...] = ()) -> Check:
+    """Read and check one --check before anything runs (one-line UserError naming it);
+    `learned`: the --vary-from variations, absolute, so the same on the check scenario."""
     source, overrides = _split(text)
     try:
         scenario, label = load(source, overrides)
@@ -61,7 +63,7 @@ def load_check(text: str, kind: str, varies: tuple[str, ...], master_seed: int) 
             raise UserError(f"its controller is {there}, not the tuned {kind}")
         setup = Setup.of(scenario, label)
         setup.transcendentals_used()
-        variations = [parse_variation(v, scenario) for v in varies]
+        variations = [parse_variation(v, scenario) for v in varies] + list(learned)
         check_first_run(setup, variations, master_seed)
     except UserError as exc:
         raise UserError(f"--check {text!r}: {exc}") from None

@@ -19,6 +19,7 @@ from syntrack.tuning.objective import Objective, check_metric, check_stat, parse
 from syntrack.tuning.search import SearchResult, search
 from syntrack.tuning.space import SearchSpace, parse_gain_names, parse_ranges, search_space
 from syntrack.tuning.validation import HeldOut, held_out
+from syntrack.tuning.vary_from import variations_from_report
 
 
 @dataclass(frozen=True)
@@ -36,6 +37,7 @@ class TuneRequest:
     candidates: int | None = None  # pycma's population size (None: its default)
     holdout: int = 1000
     checks: tuple[str, ...] = ()  # --check: SCENARIO [--set KEY=VALUE ...] (checks.py)
+    vary_from: str | None = None  # --vary-from DIR/report.json (vary_from.py)
 
 
 @dataclass(frozen=True)
@@ -48,6 +50,7 @@ class Prepared:
     variations: list[Variation]
     request: TuneRequest
     checks: tuple[Check, ...] = ()
+    notes: tuple[str, ...] = ()  # what --vary-from left out or found amiss, one sentence each
 
 
 @dataclass(frozen=True)
@@ -91,6 +94,13 @@ def prepare(scenario: Scenario, label: str, request: TuneRequest) -> Prepared:
     setup = Setup.of(scenario, label)
     setup.transcendentals_used()  # "poly" where the lanes would not run: refused now
     variations = [parse_variation(v, scenario) for v in r.varies]
+    learned, notes = ([], []) if r.vary_from is None else variations_from_report(
+        r.vary_from, scenario)
+    keys = [v.key for v in variations]
+    for v in learned:
+        if v.key in keys:
+            raise UserError(f"--vary {v.key}: --vary-from {r.vary_from} varies it too")
+    variations += learned
     keys = [v.key for v in variations]
     for key in keys:
         if keys.count(key) > 1:
@@ -101,8 +111,10 @@ def prepare(scenario: Scenario, label: str, request: TuneRequest) -> Prepared:
     for text in r.checks:
         if r.checks.count(text) > 1:
             raise UserError(f"--check {text!r}: given more than once")
-    checks = tuple(load_check(text, kind.name, r.varies, scenario.seed) for text in r.checks)
-    return Prepared(scenario, label, setup, space, objective, variations, request, checks)
+    checks = tuple(load_check(text, kind.name, r.varies, scenario.seed, tuple(learned))
+                   for text in r.checks)
+    return Prepared(scenario, label, setup, space, objective, variations, request, checks,
+                    tuple(notes))
 
 
 def tuned_scenario(scenario: Scenario, gains: dict[str, float], label: str) -> Scenario:
