@@ -1,7 +1,8 @@
 """identify.bag.read_bag: bags written here with rosbags (sqlite3 and MCAP, and with syntrack's
 own BagWriter, the recorder's) read back to the signals written, exactly; a bag without the
-topics, a command of the wrong length and missing wheel joints exit with one line. No rclpy:
-these tests run outside the sandbox (ros_host)."""
+topics, a command of the wrong length and missing wheel joints exit with one line. These need
+no rclpy and run outside the sandbox (ros_host); the last records a `syntrack ros run` of
+the real nodes, in the sandbox, and reads its bag."""
 
 from __future__ import annotations
 
@@ -14,7 +15,7 @@ from syntrack.errors import UserError
 from syntrack.identify.bag import BagTopics, read_bag
 from syntrack.ros import interface as itf
 
-pytestmark = pytest.mark.ros_host
+HOST = pytest.mark.ros_host  # rosbags alone, no rclpy: in the ordinary test process
 N = 40
 DT_NS = 10_000_000  # 10 ms
 START_NS = 5 * 10**9  # the robot's clock at the first state
@@ -115,6 +116,7 @@ def _expect_exact(log, s: dict, wheels: bool = True) -> None:
         assert np.array_equal(log.omega_wheel_left_rad_s, s["omega_wheel"][:, 1])
 
 
+@HOST
 @pytest.mark.parametrize("storage", ["mcap", "sqlite3"])
 def test_a_bag_reads_back_to_the_signals_written_exactly(tmp_path, storage):
     from syntrack.ros.bag import typestore
@@ -126,6 +128,7 @@ def test_a_bag_reads_back_to_the_signals_written_exactly(tmp_path, storage):
     _expect_exact(log, s)
 
 
+@HOST
 def test_the_recorders_writer_gives_a_bag_read_the_same(tmp_path):
     """syntrack ros run's recorder writes through ros.bag.BagWriter (MCAP, raw CDR)."""
     from syntrack.ros.bag import BagWriter, typestore
@@ -138,6 +141,7 @@ def test_the_recorders_writer_gives_a_bag_read_the_same(tmp_path):
     _expect_exact(read_bag(tmp_path / "bag"), s)
 
 
+@HOST
 def test_without_joint_states_the_log_has_no_wheels(tmp_path):
     from syntrack.ros.bag import typestore
 
@@ -148,6 +152,7 @@ def test_without_joint_states_the_log_has_no_wheels(tmp_path):
     assert not log.has_wheel_speeds and log.phi_right_rad is None
 
 
+@HOST
 def test_topic_names_and_wheel_order_are_options(tmp_path):
     from syntrack.ros.bag import typestore
 
@@ -161,6 +166,7 @@ def test_topic_names_and_wheel_order_are_options(tmp_path):
     _expect_exact(read_bag(tmp_path / "bag", topics), s)
 
 
+@HOST
 def test_the_grid_is_the_commands_each_at_the_state_it_answered(tmp_path):
     """A command before the first state is left out; of two after one state the last counts;
     joint_states stamped between the states are interpolated; wrapped angles unwrapped."""
@@ -191,6 +197,36 @@ def test_the_grid_is_the_commands_each_at_the_state_it_answered(tmp_path):
     assert np.array_equal(log.omega_wheel_right_rad_s, np.full(N, 30.0))
 
 
+@HOST
+def test_with_syntrack_control_the_torques_come_stamped_whatever_the_receive_order(tmp_path):
+    """syntrack's controller publishes syntrack/control (t_s, ..., the torques, status) with
+    each effort; a recorder under load may take the effort of step k after the state of
+    k + 1: the control messages' t_s still give each step its own torques. A stale-odometry
+    message (stamped by the node's clock) is left out."""
+    from syntrack.ros.bag import typestore
+
+    store, s = typestore(), _signals(7)
+    messages = _messages(store, s)
+    for k in range(N):
+        values = [0.0] * len(itf.CONTROL_FIELDS)
+        values[0] = s["stamp_ns"][k] * 1e-9
+        values[itf.CONTROL_FIELDS.index("tau_right_cmd_Nm")] = s["tau"][k, 0]
+        values[itf.CONTROL_FIELDS.index("tau_left_cmd_Nm")] = s["tau"][k, 1]
+        messages.append((itf.CONTROL, 1_700_000_000 * 10**9 + k * 3_000_000 + 1000,
+                         _array(store, values)))
+    stale = [0.0] * len(itf.CONTROL_FIELDS)
+    stale[0], stale[-1] = 1.7e9, itf.CONTROL_STALE
+    messages.append((itf.CONTROL, 2 * 10**18, _array(store, stale)))
+    # every effort received late, after the next state: alone, they would pair wrongly
+    messages = [(t, r + 4_000_000 if t == itf.EFFORT else r, m) for t, r, m in messages]
+    _write(tmp_path / "bag", sorted(messages, key=lambda x: x[1]))
+    _expect_exact(read_bag(tmp_path / "bag"), s)
+    _write(tmp_path / "efforts", sorted([m for m in messages if m[0] != itf.CONTROL],
+                                        key=lambda x: x[1]))
+    assert not np.array_equal(read_bag(tmp_path / "efforts").tau_right_Nm[1:], s["tau"][1:, 0])
+
+
+@HOST
 def test_a_bag_without_the_topics_names_the_missing_one_and_those_it_has(tmp_path):
     from syntrack.ros.bag import typestore
 
@@ -207,6 +243,7 @@ def test_a_bag_without_the_topics_names_the_missing_one_and_those_it_has(tmp_pat
         read_bag(tmp_path / "bag", BagTopics(odom="robot/odom"))
 
 
+@HOST
 def test_bad_commands_joints_and_folders_get_one_line(tmp_path):
     from syntrack.ros.bag import typestore
 
@@ -225,8 +262,33 @@ def test_bad_commands_joints_and_folders_get_one_line(tmp_path):
         BagTopics(wheel_order=("left", "left"))
 
 
+@HOST
 def test_without_rosbags_the_error_names_the_extra(tmp_path, monkeypatch):
     monkeypatch.setitem(sys.modules, "rosbags", None)  # import rosbags raises ImportError
     with pytest.raises(UserError, match=r"reading bags needs the ros extra: pip install "
                        r"'syntrack\[ros\]'"):
         read_bag(tmp_path / "bag")
+
+
+def test_a_bag_of_syntrack_ros_run_reads_back_to_its_timeseries(tmp_path):
+    """The real nodes in lockstep, in the sandbox: the recorder's bag gives the run's odometry
+    and commanded torques, step by step, and the wheels of the sim's joint_states."""
+    from syntrack.cli import main
+
+    out = tmp_path / "ros"
+    assert main(["ros", "run", "paper-eight", "--set", "duration_s=0.5", "--set",
+                 "metrics.steady_from_s=0.1", "--quiet", "--out", str(out)]) == 0
+    log = read_bag(out / "bag")
+    table = np.genfromtxt(out / "timeseries.csv", delimiter=",", names=True)
+    n = log.n_samples
+    assert n >= len(table) - 1 >= 100
+    assert np.allclose(log.t_s, table["t_s"][:n], rtol=0, atol=1e-9)  # stamps: whole ns
+    for got, name in ((log.v_m_s, "v_m_s"), (log.omega_rad_s, "omega_rad_s"),
+                      (log.tau_right_Nm, "tau_right_cmd_Nm"),
+                      (log.tau_left_Nm, "tau_left_cmd_Nm")):
+        assert np.array_equal(got, table[name][:n]), name
+    # the sim's wheels roll without slipping: R phi' = v +- l omega (paper robot)
+    radius, half_track = 0.0975, 0.164
+    assert np.allclose(radius * log.omega_wheel_right_rad_s, log.v_m_s + half_track
+                       * log.omega_rad_s, rtol=0, atol=1e-9)
+    assert log.phi_right_rad is not None and log.phi_right_rad[0] == 0.0

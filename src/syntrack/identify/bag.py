@@ -13,6 +13,14 @@ Topics (BagTopics; the defaults are those of syntrack's own nodes, ros/interface
   are held zero-order over [t_k, t_k+1), as RobotLog says, so v and omega are the odometry at
   t_k exactly (a lockstep bag of `syntrack ros run` pairs step k's state with step k's
   command, as the simulator did);
+- `syntrack/control` (std_msgs/msg/Float64MultiArray, interface.CONTROL_FIELDS), where the bag
+  has it (syntrack's controller node publishes it with every effort): in place of the
+  efforts, its torques (tau_right_cmd_Nm, tau_left_cmd_Nm: the effort's values) at its t_s,
+  the stamp of the odometry it answered, so the grid does not hang on the order in which a
+  recorder received two topics (under load it can take the effort of step k after the state
+  of step k + 1). Its stale-odometry messages (CONTROL_STALE, stamped by the node's own clock,
+  with no state of their own) are left out, and so is a message whose t_s is no odometry
+  stamp of the bag (within STAMP_TOLERANCE_S);
 - `joint_states` (sensor_msgs/msg/JointState), if the bag has it: the wheels' positions [rad]
   and velocities [rad/s] by joint name (`wheel_joints`, left then right), timed by
   header.stamp, interpolated linearly onto the grid (exact where the stamps coincide, as in
@@ -37,6 +45,10 @@ from syntrack.ros import interface as itf
 from syntrack.ros.bag import fully_qualified, read_topics
 
 ROS_EXTRA = "reading bags needs the ros extra: pip install 'syntrack[ros]'"
+# syntrack/control's t_s is the stamp as a float: within float64's rounding of epoch seconds
+STAMP_TOLERANCE_S = 1e-6
+TAU_RIGHT, TAU_LEFT, STATUS = (itf.CONTROL_FIELDS.index(name) for name in
+                               ("tau_right_cmd_Nm", "tau_left_cmd_Nm", "status"))
 
 
 @dataclass(frozen=True)
@@ -46,6 +58,7 @@ class BagTopics:
 
     odom: str = itf.ODOM
     effort: str = itf.EFFORT
+    control: str = itf.CONTROL
     joint_states: str = itf.JOINT_STATES
     wheel_joints: tuple[str, str] = itf.WHEEL_JOINTS
     wheel_order: tuple[str, str] = itf.WHEEL_ORDER
@@ -77,12 +90,15 @@ def _check_topics(path: Path, topics: BagTopics, found: dict) -> None:
     held = _bag_topic_types(path)
     wanted = ((topics.odom, itf.TOPIC_TYPES[itf.ODOM], "--odom-topic"),
               (topics.effort, itf.TOPIC_TYPES[itf.EFFORT], "--effort-topic"),
-              (topics.joint_states, itf.TOPIC_TYPES[itf.JOINT_STATES], None))
+              (topics.joint_states, itf.TOPIC_TYPES[itf.JOINT_STATES], None),
+              (topics.control, itf.TOPIC_TYPES[itf.CONTROL], None))
     has = ", ".join(f"{t} ({m})" for t, m in sorted(held.items())) or "none"
     for topic, msgtype, option in wanted:
         name = fully_qualified(topic)
         if name in held and held[name] != msgtype:
             raise UserError(f"{path}: {name} holds {held[name]}, not {msgtype}")
+        if topic == topics.effort and found[topics.control]:
+            continue  # the torques come from syntrack/control
         if option is not None and not found[topic]:
             what = "no such topic" if name not in held else "no messages"
             raise UserError(f"{path}: {what} {name} ({msgtype}; give its name with {option}); "
@@ -115,6 +131,31 @@ def _grid(path: Path, odom: list, efforts: list, wheel_order: tuple[str, str]):
                         f"a state stamped {grid_ns[at] * 1e-9:.9f} s, the one before it "
                         f"{grid_ns[at - 1] * 1e-9:.9f} s)")
     return grid_ns, index, np.array([latest[i] for i in index])
+
+
+def _control_grid(path: Path, odom: list, control: list):
+    """_grid's (grid stamps, odometry index, torques) from syntrack/control messages: each at
+    the odometry whose stamp is its t_s; the last of a stamp counts."""
+    stamps = np.array([_stamp_ns(m) for _, m in odom], dtype=np.int64)
+    order = np.argsort(stamps, kind="stable")
+    sorted_s = stamps[order] * 1e-9
+    latest = {}
+    for _, m in control:
+        data = list(m.data)
+        if len(data) != len(itf.CONTROL_FIELDS):
+            raise UserError(f"{path}: a control message holds {len(data)} values, not the "
+                            f"{len(itf.CONTROL_FIELDS)} of syntrack's CONTROL_FIELDS")
+        if data[STATUS] == itf.CONTROL_STALE:
+            continue
+        after = int(np.searchsorted(sorted_s, data[0]))
+        at = min({max(after - 1, 0), min(after, len(sorted_s) - 1)},
+                 key=lambda i: abs(sorted_s[i] - data[0]))  # the nearest stamp
+        if abs(sorted_s[at] - data[0]) <= STAMP_TOLERANCE_S:
+            latest[int(order[at])] = (float(data[TAU_RIGHT]), float(data[TAU_LEFT]))
+    if not latest:
+        raise UserError(f"{path}: no control message answers an odometry message of the bag")
+    index = np.array(sorted(latest, key=lambda i: (stamps[i], i)), dtype=np.int64)
+    return stamps[index], index, np.array([latest[i] for i in index])
 
 
 def _wheels(path: Path, joints: list, topics: BagTopics, grid_ns: np.ndarray) -> dict:
@@ -156,18 +197,22 @@ def _wheels(path: Path, joints: list, topics: BagTopics, grid_ns: np.ndarray) ->
 def read_bag(path: Path, topics: BagTopics | None = None) -> RobotLog:
     """The RobotLog of the bag at `path` (a rosbag2 folder, sqlite3 or MCAP; the module
     docstring says how its messages become signals). Without rosbags, a bag that is not
-    readable or lacks odometry or effort commands: one-line UserError."""
+    readable or lacks odometry or the torques (effort commands or syntrack/control): one-line
+    UserError."""
     topics = BagTopics() if topics is None else topics
     try:
         import rosbags  # noqa: F401
     except ImportError:
         raise UserError(ROS_EXTRA) from None
     path = Path(path)
-    names = (topics.odom, topics.effort, topics.joint_states)
+    names = (topics.odom, topics.effort, topics.joint_states, topics.control)
     found = read_topics(path, names)
     _check_topics(path, topics, found)
     odom = found[topics.odom]
-    grid_ns, index, torques = _grid(path, odom, found[topics.effort], topics.wheel_order)
+    if found[topics.control]:
+        grid_ns, index, torques = _control_grid(path, odom, found[topics.control])
+    else:
+        grid_ns, index, torques = _grid(path, odom, found[topics.effort], topics.wheel_order)
     twists = [odom[i][1].twist.twist for i in index]
     wheels = _wheels(path, found[topics.joint_states], topics, grid_ns) if found[
         topics.joint_states] else {}
