@@ -91,10 +91,12 @@ def test_a_scenario_whose_robot_is_not_the_identified_one_gets_a_note(tmp_path):
 def test_a_tiny_tune_runs_with_it(tmp_path, capsys):
     out = tmp_path / "tune"
     report = _report(tmp_path)
-    code = main(["tune", *EIGHT, *TINY, "--vary-from", str(report), "--out", str(out)])
+    code = main(["tune", *EIGHT, *TINY, "--vary-from", str(report), "--set", "robot.mass_kg=34",
+                 "--out", str(out)])
     assert code == 0
     err = capsys.readouterr().err
     assert "  varied per run: controller.model.mass_kg=truncated-normal:27+-0.5" in err
+    assert "  note: robot.mass_kg is 34 in the scenario, 27 identified: give --overlay" in err
     written = json.loads((out / "report.json").read_text())
     assert [v.split("=")[0] for v in written["varied"]] == ["controller.model.mass_kg",
                                                            "controller.model.com_offset_m"]

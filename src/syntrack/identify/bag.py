@@ -26,7 +26,9 @@ Topics (BagTopics; the defaults are those of syntrack's own nodes, ros/interface
   header.stamp, interpolated linearly onto the grid (exact where the stamps coincide, as in
   syntrack's bags); the angles unwrapped (a robot that wraps them to (-pi, pi]), so the
   rolling constraint can be applied to them. A message without velocities (or positions)
-  leaves those out of the log.
+  leaves those out of the log. Both wheels count positive forward, as syntrack's simulated
+  robot publishes them (a robot whose left joint turns the other way needs its sign flipped
+  before identification).
 
 The time t_s counts from the first grid time: (stamp - first stamp) [ns] / 1e9. Commands are
 what the controller asked for: on a robot whose drives limit the torque, clip them first.
