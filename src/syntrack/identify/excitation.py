@@ -39,9 +39,10 @@ no torque limit gets the lateral bound alone. The half-width A is the smallest o
 whose peak torque is within 5 % of the largest: a bound on the turn rate (shaping's) caps s,
 and then only a wider eight reaches more torque.
 
-Checked (tests/test_excitation.py) on paper-eight's robot at 10 N m with the paper's torque
-noise: no step saturated in 120 s, peak torque 5.9 N m; with its slips on as well, 3 % of the
-steps saturate, all within 1.2 s after a slip (the recoveries from its 0.7 m jumps).
+Measured on paper-eight's robot at 10 N m with the paper's torque noise: no step saturated in
+120 s, peak torque 5.9 N m (tests/test_excitation.py checks it); with its slips on as well,
+3 % of the steps saturate, all within 1.2 s after a slip (the recoveries from its 0.7 m
+jumps).
 """
 
 from __future__ import annotations
