@@ -258,8 +258,8 @@ def test_bad_commands_joints_and_folders_get_one_line(tmp_path):
     (tmp_path / "empty").mkdir()
     with pytest.raises(UserError, match="not a readable rosbag2 bag"):
         read_bag(tmp_path / "empty")
-    with pytest.raises(UserError, match="wheel order"):
-        BagTopics(wheel_order=("left", "left"))
+    with pytest.raises(UserError, match="wheel order left,left: expected"):
+        read_bag(tmp_path / "three", BagTopics(wheel_order=("left", "left")))
 
 
 @HOST

@@ -1,7 +1,8 @@
 """A rosbag2 bag (sqlite3 or MCAP storage) read as a RobotLog, with `rosbags` (the ros extra,
 imported when a bag is read; no rclpy).
 
-Topics (BagTopics; the defaults are those of syntrack's own nodes, ros/interface.py):
+Topics (ros.score.BagTopics, `syntrack score`'s: the defaults are those of syntrack's own
+nodes, ros/interface.py; its cmd_vel is not read here):
 
 - `odom` (nav_msgs/msg/Odometry): v = twist.linear.x, omega = twist.angular.z, timed by
   header.stamp (the robot's clock);
@@ -36,7 +37,6 @@ what the controller asked for: on a robot whose drives limit the torque, clip th
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -45,6 +45,7 @@ from syntrack.errors import UserError
 from syntrack.identify.log import RobotLog
 from syntrack.ros import interface as itf
 from syntrack.ros.bag import fully_qualified, read_topics
+from syntrack.ros.score import BagTopics  # the topics and wheels of a bag, as score reads them
 
 ROS_EXTRA = "reading bags needs the ros extra: pip install 'syntrack[ros]'"
 # syntrack/control's t_s is the stamp as a float: within float64's rounding of epoch seconds
@@ -53,25 +54,13 @@ TAU_RIGHT, TAU_LEFT, STATUS = (itf.CONTROL_FIELDS.index(name) for name in
                                ("tau_right_cmd_Nm", "tau_left_cmd_Nm", "status"))
 
 
-@dataclass(frozen=True)
-class BagTopics:
-    """Topic names (with or without the leading `/`), the wheel joints' names in
-    joint_states (left, right) and the order of the two efforts of a command."""
-
-    odom: str = itf.ODOM
-    effort: str = itf.EFFORT
-    control: str = itf.CONTROL
-    joint_states: str = itf.JOINT_STATES
-    wheel_joints: tuple[str, str] = itf.WHEEL_JOINTS
-    wheel_order: tuple[str, str] = itf.WHEEL_ORDER
-
-    def __post_init__(self) -> None:
-        if sorted(self.wheel_order) != ["left", "right"]:
-            raise UserError(f"wheel order {','.join(self.wheel_order)}: expected left,right "
-                            "or right,left")
-        if len(self.wheel_joints) != 2 or self.wheel_joints[0] == self.wheel_joints[1]:
-            raise UserError(f"wheel joints {','.join(self.wheel_joints)}: expected two "
-                            "different names, LEFT,RIGHT")
+def _check_wheels(topics: BagTopics) -> None:
+    if sorted(topics.wheel_order) != ["left", "right"]:
+        raise UserError(f"wheel order {','.join(topics.wheel_order)}: expected left,right or "
+                        "right,left")
+    if len(topics.wheel_joints) != 2 or topics.wheel_joints[0] == topics.wheel_joints[1]:
+        raise UserError(f"wheel joints {','.join(topics.wheel_joints)}: expected two different "
+                        "names, LEFT,RIGHT")
 
 
 def _stamp_ns(message) -> int:
@@ -202,6 +191,7 @@ def read_bag(path: Path, topics: BagTopics | None = None) -> RobotLog:
     readable or lacks odometry or the torques (effort commands or syntrack/control): one-line
     UserError."""
     topics = BagTopics() if topics is None else topics
+    _check_wheels(topics)
     try:
         import rosbags  # noqa: F401
     except ImportError:
