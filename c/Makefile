@@ -1,7 +1,8 @@
 # syntrack C library: `make -C c` builds the static libraries (double and float) and the test
-# runners; `make -C c test` replays the golden vectors (both builds, gcc and clang when present)
-# and prints "N passed, N failed". Embedded checks: `cortex-m4f` (size, stack), `qemu-arm`
-# (the float tests on 32-bit ARM Linux); `bench` times syn_step.
+# runners; `make -C c test` replays the golden vectors and runs the unit tests (tests/*.c: misuse,
+# heading sweep, reference generators) in both builds, gcc and clang when present, each also
+# under ASan and UBSan, and prints "N passed, N failed". Embedded checks: `cortex-m4f` (size,
+# stack), `qemu-arm` (the float tests on 32-bit ARM Linux); `bench` times syn_step.
 
 CC       ?= cc
 CLANG    ?= clang
@@ -9,8 +10,14 @@ WARN     := -std=c99 -Wall -Wextra -Wpedantic -Wconversion -Werror
 # -ffp-contract=off: no fused multiply-add, the simulator's rounding (numba contracts nothing)
 CFLAGS   ?= -O2
 ALLFLAGS := $(WARN) $(CFLAGS) -ffp-contract=off -Iinclude
-SRCS     := src/syn_controller.c src/syn_config.c src/syn_reference.c
-HDRS     := include/syntrack.h include/syntrack_kinds.h src/syn_math.h
+SRCS     := src/syn_controller.c src/syn_config.c src/syn_reference.c src/syn_angle.c
+HDRS     := include/syntrack.h include/syntrack_kinds.h src/syn_math.h src/syn_internal.h
+# the unit tests (tests/*.c but the runner), each built and run in every build; the float
+# build's heading test wraps the trigonometric calls to see their arguments
+UNITS    := misuse heading reference
+TRIG_WRAP := -Wl,--wrap=sinf,--wrap=cosf,--wrap=tanf,--wrap=sincosf
+# the sanitizer builds: ASan and UBSan, any finding fatal
+SANITIZE := -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all
 VECTORS  := $(sort $(wildcard tests/vectors/*.txt))
 B        := build
 
@@ -18,7 +25,7 @@ B        := build
 
 all: $(B)/double/libsyntrack.a $(B)/float/libsyntrack.a $(B)/double/runner $(B)/float/runner
 
-# $(1): build folder, $(2): compiler, $(3): extra flags
+# $(1): build folder, $(2): compiler, $(3): extra flags, $(4): the name of the heading test's extra link flags
 define build_rules
 $(B)/$(1)/%.o: src/%.c $(HDRS)
 	@mkdir -p $(B)/$(1)
@@ -27,25 +34,49 @@ $(B)/$(1)/libsyntrack.a: $(patsubst src/%.c,$(B)/$(1)/%.o,$(SRCS))
 	$(AR) rcs $$@ $$^
 $(B)/$(1)/runner: tests/runner.c $(B)/$(1)/libsyntrack.a
 	$(2) $(ALLFLAGS) $(3) tests/runner.c $(B)/$(1)/libsyntrack.a -lm -o $$@
+$(B)/$(1)/%: tests/%.c tests/check.h $(B)/$(1)/libsyntrack.a
+	$(2) $(ALLFLAGS) $(3) $$< $(B)/$(1)/libsyntrack.a -lm $$(if $$(filter heading,$$*),$$($(4))) \
+	  -o $$@
+$(1)-units: $(addprefix $(B)/$(1)/,runner $(UNITS))
+.PHONY: $(1)-units
 endef
-$(eval $(call build_rules,double,$(CC),))
-$(eval $(call build_rules,float,$(CC),-DSYN_REAL=float))
-$(eval $(call build_rules,clang-double,$(CLANG),))
-$(eval $(call build_rules,clang-float,$(CLANG),-DSYN_REAL=float))
+$(eval $(call build_rules,double,$(CC),,))
+$(eval $(call build_rules,float,$(CC),-DSYN_REAL=float,TRIG_WRAP))
+$(eval $(call build_rules,clang-double,$(CLANG),,))
+$(eval $(call build_rules,clang-float,$(CLANG),-DSYN_REAL=float,TRIG_WRAP))
+$(eval $(call build_rules,asan-double,$(CC),$(SANITIZE),))
+$(eval $(call build_rules,asan-float,$(CC),$(SANITIZE) -DSYN_REAL=float,TRIG_WRAP))
+$(eval $(call build_rules,clang-asan-double,$(CLANG),$(SANITIZE),))
+$(eval $(call build_rules,clang-asan-float,$(CLANG),$(SANITIZE) -DSYN_REAL=float,TRIG_WRAP))
 
-# The runner prints its own "N passed, N failed"; this target adds them up over the builds.
-test: $(B)/double/runner $(B)/float/runner
-	@set -e; builds="double float"; \
+# Every build runs the golden vectors (the runner) and the unit tests; each prints its own
+# "N passed, N failed", this target adds them up. The asan builds are the same programs under
+# AddressSanitizer and UndefinedBehaviorSanitizer (gcc, and clang when present): a finding
+# stops the program, which then fails.
+test: double-units float-units asan-double-units asan-float-units
+	@set -e; builds="double float asan-double asan-float"; \
 	if command -v $(CLANG) >/dev/null 2>&1; then \
-	  $(MAKE) --no-print-directory $(B)/clang-double/runner $(B)/clang-float/runner >/dev/null; \
+	  $(MAKE) --no-print-directory clang-double-units clang-float-units >/dev/null; \
 	  builds="$$builds clang-double clang-float"; \
+	  if echo 'int main(void) { return 0; }' | $(CLANG) -fsanitize=address,undefined -x c - \
+	       -o $(B)/sanitizer-probe >/dev/null 2>&1; then \
+	    $(MAKE) --no-print-directory clang-asan-double-units clang-asan-float-units >/dev/null; \
+	    builds="$$builds clang-asan-double clang-asan-float"; \
+	  else echo "($(CLANG) cannot link the sanitizers (libclang-rt): its asan builds are left out)"; fi; \
 	else echo "($(CLANG) not found: the clang builds are left out)"; fi; \
 	p=0; f=0; for b in $$builds; do \
 	  echo "== $$b"; \
-	  $(B)/$$b/runner $(VECTORS) > $(B)/$$b/test.log 2>&1 || true; \
-	  grep -v '^PASS' $(B)/$$b/test.log || true; \
-	  p=$$((p + $$(tail -1 $(B)/$$b/test.log | cut -d' ' -f1))); \
-	  f=$$((f + $$(tail -1 $(B)/$$b/test.log | cut -d' ' -f3))); \
+	  for t in runner $(UNITS); do \
+	    if [ $$t = runner ]; then args="$(VECTORS)"; else args=""; fi; \
+	    if $(B)/$$b/$$t $$args > $(B)/$$b/$$t.log 2>&1; then rc=0; else rc=$$?; fi; \
+	    grep -E '^FAIL|runtime error|Sanitizer|^SUMMARY' $(B)/$$b/$$t.log || true; \
+	    last=$$(tail -1 $(B)/$$b/$$t.log); \
+	    case "$$last" in *" passed, "*" failed") \
+	      p=$$((p + $$(echo "$$last" | cut -d' ' -f1))); \
+	      f=$$((f + $$(echo "$$last" | cut -d' ' -f3)));; \
+	      *) echo "FAIL $$b/$$t: stopped (exit $$rc) before its count"; f=$$((f + 1));; esac; \
+	    if [ $$rc -ne 0 ] && [ "$$f" -eq 0 ]; then f=1; fi; \
+	  done; \
 	done; echo "$$p passed, $$f failed"; test $$f -eq 0
 
 # Shared libraries for the software-in-the-loop binding (syntrack.deploy.binding).

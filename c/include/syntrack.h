@@ -13,8 +13,37 @@
  * function works on the structures it is given). SI units throughout, in the names.
  *
  * Precision: SYN_REAL selects the type, double (default) or float: -DSYN_REAL=float. The
- * double build computes the simulator's values bit for bit; the float build also wraps the
- * measured heading before sinf/cosf (keeping libm off its large-angle path and its stack).
+ * double build computes the simulator's values bit for bit. The float build reduces a heading
+ * outside [-pi, pi] exactly (in fixed point, to 2^-32 turn) before sinf/cosf, so e_theta and
+ * the pose error stay right for |theta| up to 2^31 rad and every sinf/cosf argument lies in
+ * [-pi, pi] (newlib's large-angle reduction, and its stack, are never reached). A float dt_s
+ * is the double's rounding (0.005 s becomes 0.004999999888 s).
+ *
+ * Conventions (the simulator's):
+ *   - Frames: x, y [m] in the world frame, theta [rad] counter-clockwise from +x, of any size
+ *     (a measured heading may accumulate turns); v [m/s] forward, omega [rad/s]
+ *     counter-clockwise. e_x, e_y: the reference's position in the robot's frame (eq. 12).
+ *   - Torques [N m] at the wheels (after any gearbox), positive driving that wheel forward.
+ *     The model's (eq. 9) are tau_v = tau_right + tau_left and tau_omega = tau_right -
+ *     tau_left: M_v v' = tau_v / R + m_c d omega^2, M_w omega' = (l / R) tau_omega
+ *     - m_c d v omega. So tau_right = (tau_v + tau_omega) / 2, tau_left = (tau_v -
+ *     tau_omega) / 2, and tau_right > tau_left turns the robot counter-clockwise.
+ *   - Sampling: call syn_step once every dt_s, at t_k = k dt_s, with the reference sampled at
+ *     t_k and the measurement taken at t_k; apply the torques at once and hold them over
+ *     [t_k, t_k + dt_s) (zero-order hold, no delay between measurement and torque: what the
+ *     simulator does; a real delay is a stage of your own).
+ *   - A config exported by `syntrack export-c` (syntrack_config.h) describes the controller
+ *     only: the trajectory, the initial pose and the plant it was tuned on are not in it.
+ *
+ * Misuse: syn_step refuses (a status other than SYN_OK, and zero torques) a controller whose
+ * last syn_init did not succeed or that was never initialised (SYN_NOT_INITIALISED), a kind
+ * changed after syn_init (SYN_BAD_KIND), a NULL pointer (SYN_BAD_POINTER) and a non-finite
+ * input or result. syn_init refuses each field outside the simulator's rules: NaN, inf (but
+ * where inf means no limit), zero or negative, and values outside the plausible ranges the
+ * simulator declares (dt_s, the model terms, the shaping bandwidth and lateral acceleration,
+ * the torque limits: generated into syntrack_kinds.h). It checks the gains of the selected
+ * kind only (it reads no other), and the shaping fields whether shaping is enabled or not, as
+ * the simulator's Shaping does (bandwidth * dt_s < 2 only when enabled).
  *
  * Use:
  *     syn_controller_t ctl;
@@ -62,7 +91,8 @@ typedef enum {
 
 /* What init and step return: X(STATUS, NAME), SYN_BAD_<FIELD> the first invalid field of the
  * config, NAME what syn_status_name gives. Each gain's status is SYN_BAD_<GROUP>_<MEMBER>
- * (SYN_BAD_PI_KP_V, "pi.kp_v"). */
+ * (SYN_BAD_PI_KP_V, "pi.kp_v"). New statuses are added at the end, so the others keep their
+ * values. */
 #define SYN_STATUSES(X) \
     X(SYN_OK, "ok") \
     X(SYN_BAD_POINTER, "a null pointer") \
@@ -92,7 +122,9 @@ typedef enum {
     SYN_RULE_STATUSES(X) \
     X(SYN_BAD_MAX_WHEEL_TORQUE, "max_wheel_torque_Nm") \
     X(SYN_BAD_INPUT, "a non-finite input")   /* step: a reference or measurement */ \
-    X(SYN_BAD_OUTPUT, "a non-finite output") /* step: the law's command or torque */
+    X(SYN_BAD_OUTPUT, "a non-finite output") /* step: the law's command or torque */ \
+    X(SYN_NOT_INITIALISED, "the controller: not initialised (no successful syn_init)") \
+    SYN_ROBOT_STATUSES(X) /* syn_model_from_robot's parameters: "robot.mass_kg", ... */
 
 #define SYN_STATUS_ENUMERATOR_(status, name) status,
 typedef enum {
@@ -199,24 +231,34 @@ typedef struct {
 typedef struct {
     syn_config_t config;
     syn_memory_t memory;
+    unsigned int initialised; /* SYN_INITIALISED after a successful syn_init (read it with
+                                 syn_is_initialised) */
 } syn_controller_t;
+#define SYN_INITIALISED 0x53594E31u /* "SYN1": unlikely in memory never initialised */
 
-/* Validate every field of *config (the first bad one is returned) and start from rest. */
+/* Validate every field of *config (the first bad one is returned) and start from rest. The
+ * controller is marked uninitialised first: after a refusal syn_step refuses it too. */
 syn_status_t syn_init(syn_controller_t *controller, const syn_config_t *config);
 
-/* Forget the memory (as after syn_init); the config stays. */
+/* 1 when the last syn_init of *controller succeeded, else 0 (and 0 for NULL). */
+int syn_is_initialised(const syn_controller_t *controller);
+
+/* Forget the memory (as after syn_init); the config and the initialised mark stay. */
 void syn_reset(syn_controller_t *controller);
 
-/* One control period. On SYN_BAD_INPUT or SYN_BAD_OUTPUT the output holds zero torques and
- * commands (never NaN) and the memory is left as it was. */
+/* One control period. A status other than SYN_OK (SYN_NOT_INITIALISED, SYN_BAD_KIND,
+ * SYN_BAD_POINTER, SYN_BAD_INPUT, SYN_BAD_OUTPUT) leaves zero torques and commands in the
+ * output (never NaN; nothing is written for a NULL output) and the memory as it was. */
 syn_status_t syn_step(syn_controller_t *controller, const syn_reference_t *reference,
                       const syn_measurement_t *measurement, syn_output_t *output);
 
 /* The field or condition a status names ("k_x", "model.wheel_radius_m", "ok", ...). */
 const char *syn_status_name(syn_status_t status);
 
-/* The model terms from the physical parameters (robot.py's RobotParams; SI units).
- * Returns SYN_BAD_MODEL_* naming the first impossible one (e.g. no chassis mass left). */
+/* The model terms from the physical parameters (robot.py's RobotParams; SI units, each within
+ * the simulator's plausible range). Returns SYN_BAD_ROBOT_<PARAMETER> naming the first bad
+ * one ("robot.chassis_inertia_kgm2"; two wheels weighing the whole robot:
+ * "robot.wheel_mass_kg", as the simulator says). */
 syn_status_t syn_model_from_robot(syn_model_t *model, syn_real_t mass_kg,
                                   syn_real_t wheel_mass_kg, syn_real_t chassis_inertia_kgm2,
                                   syn_real_t wheel_inertia_kgm2,
@@ -228,20 +270,28 @@ syn_status_t syn_model_from_robot(syn_model_t *model, syn_real_t mass_kg,
 void syn_config_default(syn_config_t *config);
 
 /* Reference generators (examples, tests): the paper's square (26) and figure-eight (27)
- * sampled at t_s. theta where the reference stands still is held from *theta_hold_rad, which
- * is updated (start it at 0): call them in time order for one trajectory. */
-void syn_reference_square(syn_reference_t *reference, syn_real_t amplitude_m,
-                          syn_real_t frequency_rad_s, syn_real_t t_s,
-                          syn_real_t *theta_hold_rad);
-void syn_reference_figure_eight(syn_reference_t *reference, syn_real_t amplitude_m,
-                                syn_real_t frequency_rad_s, syn_real_t t_s,
-                                syn_real_t *theta_hold_rad);
+ * sampled at t_s [s]. The time is a double in both builds: pass t_k = k * dt_s computed in
+ * double (k an integer count), not a float sum, so the phase keeps its precision over hours
+ * (a float time is off by its ulp, 4 ms at 36000 s); the float build reduces the phase w t
+ * in double before sinf/cosf. Where the reference speed vanishes the simulator's rule applies
+ * (trajectories.py): theta_r is the heading of p'' (the square at t = 0: -pi/4, with
+ * v_r' = 2 sqrt(2) a w^2, whatever *theta_hold_rad holds), else that of p'''; only where p',
+ * p'' and p''' all vanish is theta_r held from *theta_hold_rad. *theta_hold_rad is then set
+ * to theta_r (start it at 0): call them in time order for one trajectory. A NULL pointer:
+ * SYN_BAD_POINTER, nothing written. */
+syn_status_t syn_reference_square(syn_reference_t *reference, syn_real_t amplitude_m,
+                                  syn_real_t frequency_rad_s, double t_s,
+                                  syn_real_t *theta_hold_rad);
+syn_status_t syn_reference_figure_eight(syn_reference_t *reference, syn_real_t amplitude_m,
+                                        syn_real_t frequency_rad_s, double t_s,
+                                        syn_real_t *theta_hold_rad);
 
-/* The unicycle reference from the position's first three derivatives (the simulator's
- * trajectories.unicycle_reference rule where v_r = 0). */
-void syn_reference_from_derivatives(syn_reference_t *reference, syn_real_t x_m, syn_real_t y_m,
-                                    const syn_real_t dx[3], const syn_real_t dy[3],
-                                    syn_real_t *theta_hold_rad);
+/* The unicycle reference from the position's first three derivatives, dx = (x', x'', x''')
+ * and dy likewise (the simulator's trajectories.unicycle_reference, with its rule where
+ * v_r = 0); SYN_BAD_POINTER for a NULL pointer. */
+syn_status_t syn_reference_from_derivatives(syn_reference_t *reference, syn_real_t x_m,
+                                            syn_real_t y_m, const syn_real_t dx[3],
+                                            const syn_real_t dy[3], syn_real_t *theta_hold_rad);
 
 #ifdef __cplusplus
 }

@@ -141,31 +141,32 @@ typedef struct { /* SYN_KIND_SYNERGETIC_INTEGRAL, SYN_KIND_SYNERGETIC_BOUNDED */
 #define SYN_RULE_STATUSES(X) \
     X(SYN_BAD_PI_FINITE_DIFFERENCE_WITHOUT_FEEDFORWARD, "derivative: finite differences with pi.feedforward = 0")
 
-/* X(KINDS, TEST, GROUP, MEMBER, STATUS): syn_init's checks of the gains, in order,
- * each for the kinds that have it (KINDS: a set of SYN_KIND_BIT); TEST(value) is
- * syn_config.c's positive (finite, > 0) or flag (0 or 1), or an enum's
- * SYN_..._VALID. */
+/* X(KINDS, TEST, GROUP, MEMBER, STATUS, LOW, HIGH): syn_init's checks of the
+ * gains, in order, each for the kinds that have it (KINDS: a set of SYN_KIND_BIT);
+ * TEST(value, LOW, HIGH) is syn_config.c's positive (finite, > 0, within the
+ * plausible range [LOW, HIGH] the field declares: 0 and INFINITY where none), flag
+ * (0 or 1) or choice (an enum's code, LOW .. HIGH). */
 #define SYN_GAIN_CHECKS(X) \
-    X(SYN_KIND_BIT(SYN_KIND_SYNERGETIC), positive, synergetic, T_v_s, SYN_BAD_SYNERGETIC_T_V_S) \
-    X(SYN_KIND_BIT(SYN_KIND_SYNERGETIC), positive, synergetic, T_omega_s, SYN_BAD_SYNERGETIC_T_OMEGA_S) \
-    X(SYN_KIND_BIT(SYN_KIND_PI), positive, pi, kp_v, SYN_BAD_PI_KP_V) \
-    X(SYN_KIND_BIT(SYN_KIND_PI), positive, pi, kp_omega, SYN_BAD_PI_KP_OMEGA) \
-    X(SYN_KIND_BIT(SYN_KIND_PI), positive, pi, ki_v, SYN_BAD_PI_KI_V) \
-    X(SYN_KIND_BIT(SYN_KIND_PI), positive, pi, ki_omega, SYN_BAD_PI_KI_OMEGA) \
-    X(SYN_KIND_BIT(SYN_KIND_PI), flag, pi, feedforward, SYN_BAD_PI_FEEDFORWARD) \
-    X(SYN_KIND_BIT(SYN_KIND_COMPUTED_TORQUE), positive, computed_torque, K_v_rad_s, SYN_BAD_COMPUTED_TORQUE_K_V_RAD_S) \
-    X(SYN_KIND_BIT(SYN_KIND_COMPUTED_TORQUE), positive, computed_torque, K_omega_rad_s, SYN_BAD_COMPUTED_TORQUE_K_OMEGA_RAD_S) \
-    X(SYN_KIND_BIT(SYN_KIND_SMC), positive, smc, lambda_rad_s, SYN_BAD_SMC_LAMBDA_RAD_S) \
-    X(SYN_KIND_BIT(SYN_KIND_SMC), positive, smc, eta_v_m_s2, SYN_BAD_SMC_ETA_V_M_S2) \
-    X(SYN_KIND_BIT(SYN_KIND_SMC), positive, smc, eta_omega_rad_s2, SYN_BAD_SMC_ETA_OMEGA_RAD_S2) \
-    X(SYN_KIND_BIT(SYN_KIND_SMC), positive, smc, boundary_v_m_s, SYN_BAD_SMC_BOUNDARY_V_M_S) \
-    X(SYN_KIND_BIT(SYN_KIND_SMC), positive, smc, boundary_omega_rad_s, SYN_BAD_SMC_BOUNDARY_OMEGA_RAD_S) \
-    X(SYN_KIND_BIT(SYN_KIND_SYNERGETIC_INTEGRAL) | SYN_KIND_BIT(SYN_KIND_SYNERGETIC_BOUNDED), positive, synergetic_integral, T_v_s, SYN_BAD_SYNERGETIC_INTEGRAL_T_V_S) \
-    X(SYN_KIND_BIT(SYN_KIND_SYNERGETIC_INTEGRAL) | SYN_KIND_BIT(SYN_KIND_SYNERGETIC_BOUNDED), positive, synergetic_integral, T_omega_s, SYN_BAD_SYNERGETIC_INTEGRAL_T_OMEGA_S) \
-    X(SYN_KIND_BIT(SYN_KIND_SYNERGETIC_INTEGRAL) | SYN_KIND_BIT(SYN_KIND_SYNERGETIC_BOUNDED), positive, synergetic_integral, lambda_v_rad_s, SYN_BAD_SYNERGETIC_INTEGRAL_LAMBDA_V_RAD_S) \
-    X(SYN_KIND_BIT(SYN_KIND_SYNERGETIC_INTEGRAL) | SYN_KIND_BIT(SYN_KIND_SYNERGETIC_BOUNDED), positive, synergetic_integral, lambda_omega_rad_s, SYN_BAD_SYNERGETIC_INTEGRAL_LAMBDA_OMEGA_RAD_S) \
-    X(SYN_KIND_BIT(SYN_KIND_SYNERGETIC_INTEGRAL) | SYN_KIND_BIT(SYN_KIND_SYNERGETIC_BOUNDED), flag, synergetic_integral, anti_windup, SYN_BAD_SYNERGETIC_INTEGRAL_ANTI_WINDUP) \
-    X(SYN_KIND_BIT(SYN_KIND_SYNERGETIC_BOUNDED), SYN_ATTRACTOR_VALID, synergetic_integral, attractor, SYN_BAD_SYNERGETIC_INTEGRAL_ATTRACTOR)
+    X(SYN_KIND_BIT(SYN_KIND_SYNERGETIC), positive, synergetic, T_v_s, SYN_BAD_SYNERGETIC_T_V_S, SYN_LITERAL(0.0), SYN_LITERAL(INFINITY)) \
+    X(SYN_KIND_BIT(SYN_KIND_SYNERGETIC), positive, synergetic, T_omega_s, SYN_BAD_SYNERGETIC_T_OMEGA_S, SYN_LITERAL(0.0), SYN_LITERAL(INFINITY)) \
+    X(SYN_KIND_BIT(SYN_KIND_PI), positive, pi, kp_v, SYN_BAD_PI_KP_V, SYN_LITERAL(0.0), SYN_LITERAL(INFINITY)) \
+    X(SYN_KIND_BIT(SYN_KIND_PI), positive, pi, kp_omega, SYN_BAD_PI_KP_OMEGA, SYN_LITERAL(0.0), SYN_LITERAL(INFINITY)) \
+    X(SYN_KIND_BIT(SYN_KIND_PI), positive, pi, ki_v, SYN_BAD_PI_KI_V, SYN_LITERAL(0.0), SYN_LITERAL(INFINITY)) \
+    X(SYN_KIND_BIT(SYN_KIND_PI), positive, pi, ki_omega, SYN_BAD_PI_KI_OMEGA, SYN_LITERAL(0.0), SYN_LITERAL(INFINITY)) \
+    X(SYN_KIND_BIT(SYN_KIND_PI), flag, pi, feedforward, SYN_BAD_PI_FEEDFORWARD, 0, 1) \
+    X(SYN_KIND_BIT(SYN_KIND_COMPUTED_TORQUE), positive, computed_torque, K_v_rad_s, SYN_BAD_COMPUTED_TORQUE_K_V_RAD_S, SYN_LITERAL(0.0), SYN_LITERAL(INFINITY)) \
+    X(SYN_KIND_BIT(SYN_KIND_COMPUTED_TORQUE), positive, computed_torque, K_omega_rad_s, SYN_BAD_COMPUTED_TORQUE_K_OMEGA_RAD_S, SYN_LITERAL(0.0), SYN_LITERAL(INFINITY)) \
+    X(SYN_KIND_BIT(SYN_KIND_SMC), positive, smc, lambda_rad_s, SYN_BAD_SMC_LAMBDA_RAD_S, SYN_LITERAL(0.0), SYN_LITERAL(INFINITY)) \
+    X(SYN_KIND_BIT(SYN_KIND_SMC), positive, smc, eta_v_m_s2, SYN_BAD_SMC_ETA_V_M_S2, SYN_LITERAL(0.0), SYN_LITERAL(INFINITY)) \
+    X(SYN_KIND_BIT(SYN_KIND_SMC), positive, smc, eta_omega_rad_s2, SYN_BAD_SMC_ETA_OMEGA_RAD_S2, SYN_LITERAL(0.0), SYN_LITERAL(INFINITY)) \
+    X(SYN_KIND_BIT(SYN_KIND_SMC), positive, smc, boundary_v_m_s, SYN_BAD_SMC_BOUNDARY_V_M_S, SYN_LITERAL(0.0), SYN_LITERAL(INFINITY)) \
+    X(SYN_KIND_BIT(SYN_KIND_SMC), positive, smc, boundary_omega_rad_s, SYN_BAD_SMC_BOUNDARY_OMEGA_RAD_S, SYN_LITERAL(0.0), SYN_LITERAL(INFINITY)) \
+    X(SYN_KIND_BIT(SYN_KIND_SYNERGETIC_INTEGRAL) | SYN_KIND_BIT(SYN_KIND_SYNERGETIC_BOUNDED), positive, synergetic_integral, T_v_s, SYN_BAD_SYNERGETIC_INTEGRAL_T_V_S, SYN_LITERAL(0.0), SYN_LITERAL(INFINITY)) \
+    X(SYN_KIND_BIT(SYN_KIND_SYNERGETIC_INTEGRAL) | SYN_KIND_BIT(SYN_KIND_SYNERGETIC_BOUNDED), positive, synergetic_integral, T_omega_s, SYN_BAD_SYNERGETIC_INTEGRAL_T_OMEGA_S, SYN_LITERAL(0.0), SYN_LITERAL(INFINITY)) \
+    X(SYN_KIND_BIT(SYN_KIND_SYNERGETIC_INTEGRAL) | SYN_KIND_BIT(SYN_KIND_SYNERGETIC_BOUNDED), positive, synergetic_integral, lambda_v_rad_s, SYN_BAD_SYNERGETIC_INTEGRAL_LAMBDA_V_RAD_S, SYN_LITERAL(0.0), SYN_LITERAL(INFINITY)) \
+    X(SYN_KIND_BIT(SYN_KIND_SYNERGETIC_INTEGRAL) | SYN_KIND_BIT(SYN_KIND_SYNERGETIC_BOUNDED), positive, synergetic_integral, lambda_omega_rad_s, SYN_BAD_SYNERGETIC_INTEGRAL_LAMBDA_OMEGA_RAD_S, SYN_LITERAL(0.0), SYN_LITERAL(INFINITY)) \
+    X(SYN_KIND_BIT(SYN_KIND_SYNERGETIC_INTEGRAL) | SYN_KIND_BIT(SYN_KIND_SYNERGETIC_BOUNDED), flag, synergetic_integral, anti_windup, SYN_BAD_SYNERGETIC_INTEGRAL_ANTI_WINDUP, 0, 1) \
+    X(SYN_KIND_BIT(SYN_KIND_SYNERGETIC_BOUNDED), choice, synergetic_integral, attractor, SYN_BAD_SYNERGETIC_INTEGRAL_ATTRACTOR, 0, 1)
 
 /* X(KIND, GROUP, MEMBER, STATUS): with SYN_DERIVATIVE_FINITE_DIFFERENCE the
  * kind needs the flag set (its Python class refuses it off); checked after its
@@ -195,5 +196,53 @@ typedef struct { /* SYN_KIND_SYNERGETIC_INTEGRAL, SYN_KIND_SYNERGETIC_BOUNDED */
     X(synergetic_integral, lambda_omega_rad_s, SYN_LITERAL(20.0)) \
     X(synergetic_integral, anti_windup, 1) \
     X(synergetic_integral, attractor, SYN_ATTRACTOR_TANH)
+
+/* SYN_VALID_<MEMBER>(x): syn_init's test of each real member every kind shares, the
+ * simulator's rule (c_ranges.py): within (finite, > 0, in [low, high]) or
+ * within_or_inf (+inf: no limit), syn_config.c's. */
+#define SYN_VALID_DT_S(x) within((x), SYN_LITERAL(1e-09), SYN_LITERAL(10000.0))
+#define SYN_VALID_K_X(x) within((x), SYN_LITERAL(0.0), SYN_LITERAL(INFINITY))
+#define SYN_VALID_K_Y(x) within((x), SYN_LITERAL(0.0), SYN_LITERAL(INFINITY))
+#define SYN_VALID_K_THETA(x) within((x), SYN_LITERAL(0.0), SYN_LITERAL(INFINITY))
+#define SYN_VALID_MODEL_CHASSIS_MASS_KG(x) within((x), SYN_LITERAL(0.0), SYN_LITERAL(99999.9998))
+#define SYN_VALID_MODEL_COM_OFFSET_M(x) within((x), SYN_LITERAL(1e-06), SYN_LITERAL(100.0))
+#define SYN_VALID_MODEL_WHEEL_RADIUS_M(x) within((x), SYN_LITERAL(0.0001), SYN_LITERAL(10.0))
+#define SYN_VALID_MODEL_HALF_TRACK_M(x) within((x), SYN_LITERAL(0.0001), SYN_LITERAL(100.0))
+#define SYN_VALID_MODEL_LINEAR_INERTIA_KG(x) within((x), SYN_LITERAL(0.001000000002), SYN_LITERAL(2000000100000.0))
+#define SYN_VALID_MODEL_ANGULAR_INERTIA_KGM2(x) within((x), SYN_LITERAL(0.0), SYN_LITERAL(2.000000100102e+16))
+#define SYN_VALID_MODEL_MAX_WHEEL_TORQUE_NM(x) within_or_inf((x), SYN_LITERAL(1e-06), SYN_LITERAL(1000000.0))
+#define SYN_VALID_SHAPING_MAX_SPEED_M_S(x) within_or_inf((x), SYN_LITERAL(0.0), SYN_LITERAL(INFINITY))
+#define SYN_VALID_SHAPING_MAX_TURN_RATE_RAD_S(x) within_or_inf((x), SYN_LITERAL(0.0), SYN_LITERAL(INFINITY))
+#define SYN_VALID_SHAPING_MAX_ACCEL_M_S2(x) within_or_inf((x), SYN_LITERAL(0.0), SYN_LITERAL(INFINITY))
+#define SYN_VALID_SHAPING_MAX_ANGULAR_ACCEL_RAD_S2(x) within_or_inf((x), SYN_LITERAL(0.0), SYN_LITERAL(INFINITY))
+#define SYN_VALID_SHAPING_BANDWIDTH_RAD_S(x) within((x), SYN_LITERAL(0.001), SYN_LITERAL(1000000.0))
+#define SYN_VALID_SHAPING_MAX_LATERAL_ACCEL_M_S2(x) within_or_inf((x), SYN_LITERAL(1e-06), SYN_LITERAL(1000000.0))
+#define SYN_VALID_MAX_WHEEL_TORQUE_NM(x) within_or_inf((x), SYN_LITERAL(1e-06), SYN_LITERAL(1000000.0))
+
+/* X(STATUS, NAME): syn_model_from_robot's statuses, one a physical parameter
+ * (robot.py's RobotParams, its order). */
+#define SYN_ROBOT_STATUSES(X) \
+    X(SYN_BAD_ROBOT_MASS_KG, "robot.mass_kg") \
+    X(SYN_BAD_ROBOT_WHEEL_MASS_KG, "robot.wheel_mass_kg") \
+    X(SYN_BAD_ROBOT_CHASSIS_INERTIA_KGM2, "robot.chassis_inertia_kgm2") \
+    X(SYN_BAD_ROBOT_WHEEL_INERTIA_KGM2, "robot.wheel_inertia_kgm2") \
+    X(SYN_BAD_ROBOT_WHEEL_DIAMETER_INERTIA_KGM2, "robot.wheel_diameter_inertia_kgm2") \
+    X(SYN_BAD_ROBOT_COM_OFFSET_M, "robot.com_offset_m") \
+    X(SYN_BAD_ROBOT_WHEEL_RADIUS_M, "robot.wheel_radius_m") \
+    X(SYN_BAD_ROBOT_HALF_TRACK_M, "robot.half_track_m") \
+    X(SYN_BAD_ROBOT_MAX_WHEEL_TORQUE_NM, "robot.max_wheel_torque_Nm")
+
+/* X(PARAMETER, STATUS, TEST, LOW, HIGH): syn_model_from_robot's checks, in order;
+ * PARAMETER its argument of the field's name, TEST(value, LOW, HIGH) as above. */
+#define SYN_ROBOT_CHECKS(X) \
+    X(mass_kg, SYN_BAD_ROBOT_MASS_KG, within, SYN_LITERAL(0.001), SYN_LITERAL(100000.0)) \
+    X(wheel_mass_kg, SYN_BAD_ROBOT_WHEEL_MASS_KG, within, SYN_LITERAL(0.0001), SYN_LITERAL(10000.0)) \
+    X(chassis_inertia_kgm2, SYN_BAD_ROBOT_CHASSIS_INERTIA_KGM2, within, SYN_LITERAL(1e-08), SYN_LITERAL(1000000.0)) \
+    X(wheel_inertia_kgm2, SYN_BAD_ROBOT_WHEEL_INERTIA_KGM2, within, SYN_LITERAL(1e-10), SYN_LITERAL(10000.0)) \
+    X(wheel_diameter_inertia_kgm2, SYN_BAD_ROBOT_WHEEL_DIAMETER_INERTIA_KGM2, within, SYN_LITERAL(1e-10), SYN_LITERAL(10000.0)) \
+    X(com_offset_m, SYN_BAD_ROBOT_COM_OFFSET_M, within, SYN_LITERAL(1e-06), SYN_LITERAL(100.0)) \
+    X(wheel_radius_m, SYN_BAD_ROBOT_WHEEL_RADIUS_M, within, SYN_LITERAL(0.0001), SYN_LITERAL(10.0)) \
+    X(half_track_m, SYN_BAD_ROBOT_HALF_TRACK_M, within, SYN_LITERAL(0.0001), SYN_LITERAL(100.0)) \
+    X(max_wheel_torque_Nm, SYN_BAD_ROBOT_MAX_WHEEL_TORQUE_NM, within_or_inf, SYN_LITERAL(1e-06), SYN_LITERAL(1000000.0))
 
 #endif /* SYNTRACK_KINDS_H */

@@ -2,69 +2,84 @@
 #include "syntrack.h"
 #include "syn_math.h"
 
-static int positive(syn_real_t x)  /* constraints.POSITIVE: finite and > 0 */
+/* constraints.POSITIVE within a plausible range [low, high] (0 and INFINITY where the
+ * simulator declares none): finite, > 0 and in range */
+static int within(syn_real_t x, syn_real_t low, syn_real_t high)
 {
-    return isfinite(x) && x > SYN_K(0.0);
+    return isfinite(x) && x > SYN_K(0.0) && x >= low && x <= high;
 }
 
-static int positive_or_inf(syn_real_t x)  /* constraints.POSITIVE_OR_INF */
+/* constraints.POSITIVE_OR_INF within a plausible range: +inf (no limit), or within */
+static int within_or_inf(syn_real_t x, syn_real_t low, syn_real_t high)
 {
-    return !isnan(x) && x > SYN_K(0.0);
+    return x == SYN_K(INFINITY) || within(x, low, high);
 }
 
-static int flag(int x)
+static int positive(syn_real_t x, syn_real_t low, syn_real_t high) /* a gain's test */
 {
-    return x == 0 || x == 1;
+    return within(x, low, high);
+}
+
+static int flag(int x, int low, int high) /* 0 or 1 */
+{
+    return x >= low && x <= high;
+}
+
+static int choice(int x, int low, int high) /* an enum's code */
+{
+    return x >= low && x <= high;
 }
 
 static syn_status_t check_model(const syn_model_t *p)
 {
-    if (!positive(p->chassis_mass_kg)) {
+    if (!SYN_VALID_MODEL_CHASSIS_MASS_KG(p->chassis_mass_kg)) {
         return SYN_BAD_MODEL_CHASSIS_MASS;
     }
-    if (!positive(p->com_offset_m)) {
+    if (!SYN_VALID_MODEL_COM_OFFSET_M(p->com_offset_m)) {
         return SYN_BAD_MODEL_COM_OFFSET;
     }
-    if (!positive(p->wheel_radius_m)) {
+    if (!SYN_VALID_MODEL_WHEEL_RADIUS_M(p->wheel_radius_m)) {
         return SYN_BAD_MODEL_WHEEL_RADIUS;
     }
-    if (!positive(p->half_track_m)) {
+    if (!SYN_VALID_MODEL_HALF_TRACK_M(p->half_track_m)) {
         return SYN_BAD_MODEL_HALF_TRACK;
     }
-    if (!positive(p->linear_inertia_kg)) {
+    if (!SYN_VALID_MODEL_LINEAR_INERTIA_KG(p->linear_inertia_kg)) {
         return SYN_BAD_MODEL_LINEAR_INERTIA;
     }
-    if (!positive(p->angular_inertia_kgm2)) {
+    if (!SYN_VALID_MODEL_ANGULAR_INERTIA_KGM2(p->angular_inertia_kgm2)) {
         return SYN_BAD_MODEL_ANGULAR_INERTIA;
     }
-    if (!positive_or_inf(p->max_wheel_torque_Nm)) {
+    if (!SYN_VALID_MODEL_MAX_WHEEL_TORQUE_NM(p->max_wheel_torque_Nm)) {
         return SYN_BAD_MODEL_MAX_WHEEL_TORQUE;
     }
     return SYN_OK;
 }
 
+/* shaping.Shaping's checks: every field, enabled or not (as its __post_init__) */
 static syn_status_t check_shaping(const syn_shaping_t *sh, syn_real_t dt_s)
 {
-    if (!flag(sh->enabled)) {
+    if (!(sh->enabled == 0 || sh->enabled == 1)) {
         return SYN_BAD_SHAPING_ENABLED;
     }
-    if (!positive_or_inf(sh->max_speed_m_s)) {
+    if (!SYN_VALID_SHAPING_MAX_SPEED_M_S(sh->max_speed_m_s)) {
         return SYN_BAD_SHAPING_MAX_SPEED;
     }
-    if (!positive_or_inf(sh->max_turn_rate_rad_s)) {
+    if (!SYN_VALID_SHAPING_MAX_TURN_RATE_RAD_S(sh->max_turn_rate_rad_s)) {
         return SYN_BAD_SHAPING_MAX_TURN_RATE;
     }
-    if (!positive_or_inf(sh->max_accel_m_s2)) {
+    if (!SYN_VALID_SHAPING_MAX_ACCEL_M_S2(sh->max_accel_m_s2)) {
         return SYN_BAD_SHAPING_MAX_ACCEL;
     }
-    if (!positive_or_inf(sh->max_angular_accel_rad_s2)) {
+    if (!SYN_VALID_SHAPING_MAX_ANGULAR_ACCEL_RAD_S2(sh->max_angular_accel_rad_s2)) {
         return SYN_BAD_SHAPING_MAX_ANGULAR_ACCEL;
     }
-    /* shaping.check_step: the follower is unstable from bandwidth * dt = 2 */
-    if (!positive(sh->bandwidth_rad_s) || (sh->enabled && !(sh->bandwidth_rad_s * dt_s < 2))) {
+    /* shaping.check_step, only when enabled: the follower is unstable from bandwidth dt = 2 */
+    if (!SYN_VALID_SHAPING_BANDWIDTH_RAD_S(sh->bandwidth_rad_s)
+        || (sh->enabled && !(sh->bandwidth_rad_s * dt_s < 2))) {
         return SYN_BAD_SHAPING_BANDWIDTH;
     }
-    if (!positive_or_inf(sh->max_lateral_accel_m_s2)) {
+    if (!SYN_VALID_SHAPING_MAX_LATERAL_ACCEL_M_S2(sh->max_lateral_accel_m_s2)) {
         return SYN_BAD_SHAPING_MAX_LATERAL_ACCEL;
     }
     return SYN_OK;
@@ -74,8 +89,8 @@ static syn_status_t check_shaping(const syn_shaping_t *sh, syn_real_t dt_s)
 static syn_status_t check_inner_loop(const syn_config_t *c)
 {
     unsigned int kind = SYN_KIND_BIT(c->kind); /* check_config admits only known kinds */
-#define SYN_CHECK_GAIN_(kinds_, test_, group_, member_, status_) \
-    if ((kind & (kinds_)) && !test_(c->group_.member_)) { \
+#define SYN_CHECK_GAIN_(kinds_, test_, group_, member_, status_, low_, high_) \
+    if ((kind & (kinds_)) && !test_(c->group_.member_, low_, high_)) { \
         return status_; \
     }
     SYN_GAIN_CHECKS(SYN_CHECK_GAIN_)
@@ -90,7 +105,7 @@ static syn_status_t check_inner_loop(const syn_config_t *c)
     return SYN_OK;
 }
 
-static int known_kind(syn_kind_t kind)
+int syn_known_kind_(syn_kind_t kind)
 {
     unsigned int code = (unsigned int)kind; /* a negative kind wraps to a large code */
 #define SYN_KIND_OR_(kind_, name_) | SYN_KIND_BIT(kind_)
@@ -101,19 +116,19 @@ static int known_kind(syn_kind_t kind)
 static syn_status_t check_config(const syn_config_t *c)
 {
     syn_status_t status;
-    if (!known_kind(c->kind)) {
+    if (!syn_known_kind_(c->kind)) {
         return SYN_BAD_KIND;
     }
-    if (!positive(c->dt_s)) {
+    if (!SYN_VALID_DT_S(c->dt_s)) {
         return SYN_BAD_DT_S;
     }
-    if (!positive(c->k_x)) {
+    if (!SYN_VALID_K_X(c->k_x)) {
         return SYN_BAD_K_X;
     }
-    if (!positive(c->k_y)) {
+    if (!SYN_VALID_K_Y(c->k_y)) {
         return SYN_BAD_K_Y;
     }
-    if (!positive(c->k_theta)) {
+    if (!SYN_VALID_K_THETA(c->k_theta)) {
         return SYN_BAD_K_THETA;
     }
     if (!(c->derivative == SYN_DERIVATIVE_ANALYTIC
@@ -138,7 +153,7 @@ static syn_status_t check_config(const syn_config_t *c)
         && c->derivative == SYN_DERIVATIVE_FINITE_DIFFERENCE) {
         return SYN_BAD_SHAPING_WITH_FINITE_DIFFERENCE;
     }
-    if (!positive_or_inf(c->max_wheel_torque_Nm)) {
+    if (!SYN_VALID_MAX_WHEEL_TORQUE_NM(c->max_wheel_torque_Nm)) {
         return SYN_BAD_MAX_WHEEL_TORQUE;
     }
     return SYN_OK;
@@ -147,7 +162,11 @@ static syn_status_t check_config(const syn_config_t *c)
 syn_status_t syn_init(syn_controller_t *controller, const syn_config_t *config)
 {
     syn_status_t status;
-    if (controller == 0 || config == 0) {
+    if (controller == 0) {
+        return SYN_BAD_POINTER;
+    }
+    controller->initialised = 0u; /* until this init succeeds */
+    if (config == 0) {
         return SYN_BAD_POINTER;
     }
     status = check_config(config);
@@ -156,7 +175,13 @@ syn_status_t syn_init(syn_controller_t *controller, const syn_config_t *config)
     }
     controller->config = *config;
     syn_reset(controller);
+    controller->initialised = SYN_INITIALISED;
     return SYN_OK;
+}
+
+int syn_is_initialised(const syn_controller_t *controller)
+{
+    return controller != 0 && controller->initialised == SYN_INITIALISED;
 }
 
 const char *syn_status_name(syn_status_t status)
@@ -194,9 +219,15 @@ syn_status_t syn_model_from_robot(syn_model_t *model, syn_real_t mass_kg,
     model->linear_inertia_kg = mass_kg + SYN_K(2.0) * wheel_inertia_kgm2 / r2;
     model->angular_inertia_kgm2 = inertia + SYN_K(2.0) * l2 * wheel_inertia_kgm2 / r2;
     model->max_wheel_torque_Nm = max_wheel_torque_Nm;
-    if (!positive(mass_kg) || !positive(wheel_mass_kg) || !positive(chassis_inertia_kgm2)
-        || !positive(wheel_inertia_kgm2) || !positive(wheel_diameter_inertia_kgm2)) {
-        return SYN_BAD_MODEL_CHASSIS_MASS;
+    /* RobotParams' checks: each parameter by its rule, then a chassis mass left */
+#define SYN_CHECK_ROBOT_(parameter_, status_, test_, low_, high_) \
+    if (!test_(parameter_, low_, high_)) { \
+        return status_; \
+    }
+    SYN_ROBOT_CHECKS(SYN_CHECK_ROBOT_)
+#undef SYN_CHECK_ROBOT_
+    if (!(m_c > SYN_K(0.0))) { /* two wheels weigh the whole robot: robot.py names m_w */
+        return SYN_BAD_ROBOT_WHEEL_MASS_KG;
     }
     return check_model(model);
 }

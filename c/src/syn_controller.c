@@ -6,15 +6,8 @@
  * torque limit of closed_loop.py (actuators.clip_torque). Each function below names the one
  * it mirrors; a change there must be made here too (the golden vectors catch a difference).
  */
-#include "syntrack.h"
+#include "syn_internal.h"
 #include "syn_math.h"
-
-/* kinematic.wrap_angle: a wrapped to (-pi, pi] */
-static syn_real_t wrap_angle(syn_real_t a)
-{
-    syn_real_t w = a - SYN_TWO_PI * SYN_FLOOR((a + SYN_PI) / SYN_TWO_PI);
-    return w == -SYN_PI ? SYN_PI : w;
-}
 
 /* models.saturate: clip to [-limit, limit]; INFINITY leaves the value */
 static syn_real_t saturate(syn_real_t value, syn_real_t limit)
@@ -254,18 +247,14 @@ static void control_step(const syn_config_t *c, syn_memory_t *m, const syn_refer
                          syn_real_t *tau_omega)
 {
     syn_real_t v = s->v_m_s, omega = s->omega_rad_s;
-#if SYN_SINGLE /* every sinf/cosf argument in [-pi, pi]: off newlib's large-angle reduction,
-                 whose stack alone is over 400 B (docs/deploy.md); a heading already in range
-                 is unchanged */
-    syn_real_t heading = wrap_angle(s->theta_rad);
-#else /* the simulator's operations, bit for bit */
-    syn_real_t heading = s->theta_rad;
-#endif
+    /* float: every sinf/cosf argument in [-pi, pi], off newlib's large-angle reduction (whose
+       stack alone is over 400 B); double: the simulator's theta (syn_angle.c) */
+    syn_real_t heading = syn_heading_reduced_(s->theta_rad);
     syn_real_t cth = SYN_COS(heading), sth = SYN_SIN(heading);
     syn_real_t dx = r->x_m - s->x_m, dy = r->y_m - s->y_m;
     syn_real_t e_x = cth * dx + sth * dy;
     syn_real_t e_y = -sth * dx + cth * dy;
-    syn_real_t e_theta = wrap_angle(r->theta_rad - s->theta_rad);
+    syn_real_t e_theta = syn_heading_error_(r->theta_rad, s->theta_rad);
     syn_real_t v_c = r->v_m_s * SYN_COS(e_theta) + c->k_x * e_x;
     syn_real_t omega_c = r->omega_rad_s + (e_y * r->v_m_s + c->k_y * SYN_SIN(e_theta)) / c->k_theta;
     syn_real_t dv_c = SYN_K(0.0), domega_c = SYN_K(0.0);
@@ -384,6 +373,12 @@ syn_status_t syn_step(syn_controller_t *controller, const syn_reference_t *refer
     zero_output(output);
     if (controller == 0 || reference == 0 || measurement == 0) {
         return SYN_BAD_POINTER;
+    }
+    if (!syn_is_initialised(controller)) { /* never initialised, or its last init failed */
+        return SYN_NOT_INITIALISED;
+    }
+    if (!syn_known_kind_(controller->config.kind)) { /* changed after syn_init */
+        return SYN_BAD_KIND;
     }
     if (!(finite(reference->x_m) && finite(reference->y_m) && finite(reference->theta_rad)
           && finite(reference->v_m_s) && finite(reference->omega_rad_s)

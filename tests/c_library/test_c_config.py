@@ -102,7 +102,7 @@ def test_model_helper_and_defaults_match_the_simulator(tmp_path):
     first, second = subprocess.run([str(exe)], capture_output=True, text=True,
                                    check=True).stdout.splitlines()
     status, *numbers = first.split()
-    assert status == "ok" and second == "model.chassis_mass_kg"
+    assert status == "ok" and second == "robot.wheel_mass_kg"
     p = RobotParams().pack()
     expected = [p[P_CHASSIS_MASS], p[P_LINEAR_INERTIA], p[P_ANGULAR_INERTIA],
                 p[P_LINEAR_INERTIA], p[P_ANGULAR_INERTIA], *CascadePI().gains()]

@@ -161,3 +161,22 @@ def test_a_new_kind_gets_its_c_tables_from_its_declaration(tmp_path, hold_kind):
     out = subprocess.run([str(exe)], capture_output=True, text=True, check=True).stdout
     assert out.splitlines() == [
         "3.5 7 1 ok", "hold.K_double_s", "derivative: finite differences with hold.hold = 0"]
+
+
+@pytest.mark.parametrize("precision", ["double", "float"])
+def test_the_bindings_controller_has_the_headers_size(tmp_path, precision):
+    """syn_controller_t (config, memory and the init mark) as ctypes lays it out: a shorter
+    structure would let syn_init write past it."""
+    (tmp_path / "size.c").write_text(
+        "#include <stddef.h>\n#include <stdio.h>\n#include \"syntrack.h\"\nint main(void)\n{\n"
+        '    printf("%u %u\\n", (unsigned)sizeof(syn_controller_t),\n'
+        "           (unsigned)offsetof(syn_controller_t, initialised));\n    return 0;\n}\n")
+    exe = tmp_path / "size"
+    subprocess.run(["cc", *FLAGS, f"-DSYN_REAL={precision}", f"-I{C_DIR / 'include'}",
+                    str(tmp_path / "size.c"), "-o", str(exe)], check=True)
+    size, offset = map(int, subprocess.run([str(exe)], capture_output=True, text=True,
+                                           check=True).stdout.split())
+    from syntrack.deploy import binding
+
+    Controller = binding._structs(ctypes.c_float if precision == "float" else ctypes.c_double)[-1]
+    assert (ctypes.sizeof(Controller), Controller.initialised.offset) == (size, offset)

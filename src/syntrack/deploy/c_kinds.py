@@ -4,11 +4,16 @@ C port and their codes (deploy/config.py's kind_names()), each kind's `syn_confi
 types (integer_fields()), rules and defaults, and the combinations a kind refuses.
 
 The rule of a member comes from the kind's class field of the same name (registry.gain's rule
-POSITIVE, constraints.FLAG, or a OneOf choice, which becomes a C enum coded by the choice's
-position); a member with no such field (a gain the kind's pack derives, PI's kp_v, the integral
-kinds' lambda_v_rad_s) is positive and finite, as its derivation from positive gains makes it.
+POSITIVE, with its plausible range where one is declared, constraints.FLAG, or a OneOf choice,
+which becomes a C enum coded by the choice's position); a member with no such field (a gain the
+kind's pack derives, PI's kp_v, the integral kinds' lambda_v_rad_s) is positive and finite, as
+its derivation from positive gains makes it.
 A flag the kind's class refuses to be off with `derivative = "finite-difference"` (PI's
 feedforward) is a combination rule: syn_init refuses it too.
+
+The shared members' rules (`ranges()`, c_ranges.py): dt_s, k_x .. k_theta, the model terms,
+the shaping bounds, the torque limit and syn_model_from_robot's physical parameters, each
+positive within the plausible range the simulator declares for it.
 
 c_tables.py writes these into c/include/syntrack_kinds.h; binding.py builds its ctypes structs
 from them and header.py its enum names.
@@ -19,9 +24,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields
 
-from syntrack.constraints import FLAG, POSITIVE, RULE, Number, OneOf, ruled_fields
+from syntrack.constraints import FLAG, POSITIVE, RULE, OneOf, ruled_fields
 from syntrack.controllers import registry
 from syntrack.controllers.registry import UNIT
+from syntrack.deploy.c_ranges import positive_range
 from syntrack.deploy.config import (
     DERIVATIVE_NAMES,
     c_number,
@@ -53,8 +59,10 @@ class CEnum:
 @dataclass(frozen=True)
 class CGain:
     """One gain member of syn_config_t: `group.name` ("pi.kp_v"), the C type, the check syn_init
-    applies ("positive", "flag" or an enum's valid macro), its unit ("" when derived), the
-    default (each kind's default build, packed) and its enum (OneOf members)."""
+    applies ("positive", "flag" or "choice": an enum's code), its unit ("" when derived), the
+    default (each kind's default build, packed), its enum (OneOf members) and the bounds of the
+    check: a positive gain's plausible range (0, inf where none is declared), a flag's 0 .. 1, an
+    enum's codes."""
 
     group: str
     name: str
@@ -63,6 +71,8 @@ class CGain:
     unit: str
     default: float
     enum: CEnum | None = None
+    low: float = 0.0
+    high: float = math.inf
 
     @property
     def path(self) -> str:
@@ -155,19 +165,19 @@ def _gain(kind: registry.ControllerKind, path: str, default: float,
     where = f"c_kinds: {kind.name}'s C member {path}"
     if path in integers:
         if rule == FLAG:
-            return CGain(group, name, True, "flag", "", default)
+            return CGain(group, name, True, "flag", "", default, None, 0, 1)
         if isinstance(rule, OneOf):
             enum = _enum(name, rule)
-            return CGain(group, name, True, enum.valid_macro, "", default, enum)
+            return CGain(group, name, True, "choice", "", default, enum, 0, len(enum.names) - 1)
         raise ValueError(f"{where} is an integer with no FLAG or OneOf field {name!r} to say "
                          "which values are valid")
-    if rule is not None and rule != POSITIVE:
-        kind_of_rule = "a Number" if isinstance(rule, Number) else type(rule).__name__
-        raise ValueError(f"{where}: its field's rule ({kind_of_rule} {rule!r}) has no C check "
-                         "(syn_config.c has positive and flag); add one there and here")
-    if not (math.isfinite(default) and default > 0):
+    low, high, inf_ok = positive_range(rule if rule is not None else POSITIVE, where)
+    if inf_ok:
+        raise ValueError(f"{where}: a gain of inf has no C check (syn_config.c's positive "
+                         "refuses inf)")
+    if not (math.isfinite(default) and low <= default <= high and default > 0):
         raise ValueError(f"{where}: the default {default!r} is not positive and finite")
-    return CGain(group, name, False, "positive", unit, default)
+    return CGain(group, name, False, "positive", unit, default, None, low, high)
 
 
 def _refuses(kind: registry.ControllerKind, **values) -> bool:

@@ -6,7 +6,8 @@ declaration (c_kinds.py: the registry's kinds and rules, deploy/config.py's tabl
 
 The header holds the kind enum, each OneOf gain's enum, the gain structs and X-macro lists
 (X(...) called once per entry) of the gains' members, statuses, checks, combination rules and
-defaults; syntrack.h includes it and expands them into syn_config_t and syn_status_t, and
+defaults, and the plausible ranges of the shared members and the robot's parameters
+(c_ranges.py); syntrack.h includes it and expands them into syn_config_t and syn_status_t, and
 syn_config.c into syn_init's checks, syn_status_name and syn_config_default. The laws
 (syn_controller.c) stay hand-written.
 """
@@ -18,6 +19,8 @@ import textwrap
 from pathlib import Path
 
 from syntrack.deploy.c_kinds import CGain, CTables, tables
+from syntrack.deploy.c_ranges import CRange, ranges, robot_ranges
+from syntrack.deploy.config import c_number
 
 C_DIR = Path(__file__).resolve().parents[3] / "c"
 KINDS_HEADER = C_DIR / "include" / "syntrack_kinds.h"
@@ -93,13 +96,15 @@ def _lists(t: CTables) -> list[str]:
     lines += _macro("SYN_GAIN_STATUSES(X)", [f'X({g.status}, "{g.path}")' for g in gains])
     lines.append("/* X(STATUS, NAME): a kind's combination rules (SYN_FINITE_DIFFERENCE_NEEDS). */")
     lines += _macro("SYN_RULE_STATUSES(X)", [f'X({r.status}, "{r.message}")' for r in rules])
-    lines += ["/* X(KINDS, TEST, GROUP, MEMBER, STATUS): syn_init's checks of the gains, in order,",
-              " * each for the kinds that have it (KINDS: a set of SYN_KIND_BIT); TEST(value) is",
-              " * syn_config.c's positive (finite, > 0) or flag (0 or 1), or an enum's",
-              " * SYN_..._VALID. */"]
+    lines += ["/* X(KINDS, TEST, GROUP, MEMBER, STATUS, LOW, HIGH): syn_init's checks of the",
+              " * gains, in order, each for the kinds that have it (KINDS: a set of SYN_KIND_BIT);",
+              " * TEST(value, LOW, HIGH) is syn_config.c's positive (finite, > 0, within the",
+              " * plausible range [LOW, HIGH] the field declares: 0 and INFINITY where none), flag",
+              " * (0 or 1) or choice (an enum's code, LOW .. HIGH). */"]
     lines += _macro("SYN_GAIN_CHECKS(X)", [
         f"X({' | '.join(f'SYN_KIND_BIT({k.enum_name})' for k in t.kinds_with(g))}, {g.check}, "
-        f"{g.group}, {g.name}, {g.status})" for g in gains])
+        f"{g.group}, {g.name}, {g.status}, {_bound(g, g.low)}, {_bound(g, g.high)})"
+        for g in gains])
     lines += ["/* X(KIND, GROUP, MEMBER, STATUS): with SYN_DERIVATIVE_FINITE_DIFFERENCE the",
               " * kind needs the flag set (its Python class refuses it off); checked after its",
               " * gains. */"]
@@ -108,6 +113,37 @@ def _lists(t: CTables) -> list[str]:
     lines.append("/* X(GROUP, MEMBER, VALUE): syn_config_default's gains, each kind's default. */")
     return lines + _macro("SYN_GAIN_DEFAULTS(X)", [f"X({g.group}, {g.name}, {g.default_c})"
                                                    for g in gains])
+
+
+def _bound(g: CGain, value: float) -> str:
+    return str(int(value)) if g.is_int else _real(value)
+
+
+def _real(value: float) -> str:
+    return f"SYN_LITERAL({c_number(value)})"
+
+
+def _ranges() -> list[str]:
+    lines = ["/* SYN_VALID_<MEMBER>(x): syn_init's test of each real member every kind shares, the",
+             " * simulator's rule (c_ranges.py): within (finite, > 0, in [low, high]) or",
+             " * within_or_inf (+inf: no limit), syn_config.c's. */"]
+    for r in ranges():
+        lines.append(f"#define SYN_VALID_{r.upper}(x) {r.check}((x), {_real(r.low)}, "
+                     f"{_real(r.high)})")
+    robot = robot_ranges()
+    lines += ["", "/* X(STATUS, NAME): syn_model_from_robot's statuses, one a physical parameter",
+              " * (robot.py's RobotParams, its order). */"]
+    lines += _macro("SYN_ROBOT_STATUSES(X)", [f'X({_robot_status(r)}, "{r.path}")'
+                                              for r in robot])
+    lines += ["/* X(PARAMETER, STATUS, TEST, LOW, HIGH): syn_model_from_robot's checks, in order;",
+              " * PARAMETER its argument of the field's name, TEST(value, LOW, HIGH) as above. */"]
+    return lines + _macro("SYN_ROBOT_CHECKS(X)", [
+        f"X({r.name}, {_robot_status(r)}, {r.check}, {_real(r.low)}, {_real(r.high)})"
+        for r in robot])
+
+
+def _robot_status(r: CRange) -> str:
+    return f"SYN_BAD_{r.upper}"
 
 
 def header_text(t: CTables | None = None) -> str:
@@ -126,6 +162,7 @@ def header_text(t: CTables | None = None) -> str:
         *_option_enums(t),
         *_gain_structs(t),
         *_lists(t),
+        *_ranges(),
         "#endif /* SYNTRACK_KINDS_H */",
     ]
     return "\n".join(lines) + "\n"
