@@ -115,14 +115,19 @@ cortex-m4f:
 	@echo "   over its call graph, newlib's libm included)"
 	@python3 tools/m4_report.py $(B)/m4 $(ARM_EABI)
 
-# 32-bit ARM Linux (armhf), float build and its golden-vector test under qemu-arm.
+# 32-bit ARM Linux (armhf), float build: its golden-vector test and the unit tests under qemu-arm.
 ARM_LINUX ?= arm-linux-gnueabihf-
 RUNNER_ARGS ?=  # e.g. --csv FILE: the per-file results as CSV
 qemu-arm:
 	@mkdir -p $(B)/armhf
 	$(ARM_LINUX)gcc $(ALLFLAGS) -DSYN_REAL=float -static $(SRCS) tests/runner.c -lm \
 	  -o $(B)/armhf/runner
+	@for t in $(UNITS); do \
+	  $(ARM_LINUX)gcc $(ALLFLAGS) -DSYN_REAL=float -static $(SRCS) tests/$$t.c -lm \
+	    $$(if [ $$t = heading ]; then echo "$(TRIG_WRAP)"; fi) -o $(B)/armhf/$$t || exit 1; done
 	qemu-arm $(B)/armhf/runner $(RUNNER_ARGS) $(VECTORS)
+	@for t in $(UNITS); do out=$$(qemu-arm $(B)/armhf/$$t) || { echo "$$out"; exit 1; }; \
+	  echo "$$out" | tail -1; done
 
 bench: $(B)/double/libsyntrack.a $(B)/float/libsyntrack.a
 	$(CC) $(ALLFLAGS) bench/bench_step.c $(B)/double/libsyntrack.a -lm -o $(B)/double/bench
