@@ -4,14 +4,16 @@
  * and within 1e-4 rad of the exact wrap of theta_r - theta (the inputs' values, reduced in
  * long double), and the pose error (which needs cos theta, sin theta) within 1e-4 m of the
  * exact one. In the float build every sinf/cosf/sincosf/tanf the library calls is wrapped
- * (-Wl,--wrap) and its argument must stay within [-4, 4]: newlib's large-angle reduction is
- * then unreachable.
+ * (-Wl,--wrap) and its argument must stay within [-4, 4] (the library has its own sine and
+ * cosine, so there is none): newlib's large-angle reduction is unreachable. The float build's
+ * own sine and cosine are checked against long double on [-200, 200] rad.
  */
 #include <math.h>
 #include <string.h>
 
 #include "check.h"
 #include "syntrack.h"
+#include "../src/syn_math.h" /* the float build's own sine and cosine */
 
 #define TWO_PI_L 6.283185307179586476925286766559005768L
 #define PI_L 3.141592653589793238462643383279502884L
@@ -130,9 +132,23 @@ int main(void)
               TOL, worst_pose);
     }
 #if SYN_SINGLE
-    check(n_trig_calls > 0 && largest_arg <= ARG_BOUND,
-          "%ld trigonometric calls, largest |argument| %.3g (bound %.0f)", n_trig_calls,
+    check(largest_arg <= ARG_BOUND,
+          "%ld libm trigonometric calls, largest |argument| %.3g (bound %.0f)", n_trig_calls,
           largest_arg, ARG_BOUND);
+    {
+        double worst = 0.0;
+        int i;
+        for (i = -2000000; i <= 2000000; i++) {
+            float x = (float)i * 1e-4f;
+            double e = fabs((double)syn_sinf(x) - (double)sinl(x))
+                       + fabs((double)syn_cosf(x) - (double)cosl(x));
+            if (e > worst || e != e) {
+                worst = e;
+            }
+        }
+        check(worst <= 4e-7, "syn_sinf, syn_cosf on [-200, 200] rad: largest error %.3g "
+              "(bound 4e-07: 2 ulp of 1 each)", worst);
+    }
     {
         syn_reference_t r;
         syn_real_t hold = SYN_LITERAL(0.0);
