@@ -48,12 +48,17 @@ $(eval $(call build_rules,asan-double,$(CC),$(SANITIZE),))
 $(eval $(call build_rules,asan-float,$(CC),$(SANITIZE) -DSYN_REAL=float,TRIG_WRAP))
 $(eval $(call build_rules,clang-asan-double,$(CLANG),$(SANITIZE),))
 $(eval $(call build_rules,clang-asan-float,$(CLANG),$(SANITIZE) -DSYN_REAL=float,TRIG_WRAP))
+# the paper's kind alone (-DSYN_KINDS_ENABLED, as a firmware builds it), float, sanitized: the
+# misuse test (the other kinds refused)
+ONLY_PAPER := -DSYN_KINDS_ENABLED='SYN_KIND_BIT(SYN_KIND_SYNERGETIC)'
+$(eval $(call build_rules,asan-float-paper-only,$(CC),$(SANITIZE) -DSYN_REAL=float $(ONLY_PAPER),))
 
 # Every build runs the golden vectors (the runner) and the unit tests; each prints its own
 # "N passed, N failed", this target adds them up. The asan builds are the same programs under
 # AddressSanitizer and UndefinedBehaviorSanitizer (gcc, and clang when present): a finding
 # stops the program, which then fails.
-test: double-units float-units asan-double-units asan-float-units
+test: double-units float-units asan-double-units asan-float-units \
+      $(B)/asan-float-paper-only/misuse
 	@set -e; builds="double float asan-double asan-float"; \
 	if command -v $(CLANG) >/dev/null 2>&1; then \
 	  $(MAKE) --no-print-directory clang-double-units clang-float-units >/dev/null; \
@@ -77,7 +82,13 @@ test: double-units float-units asan-double-units asan-float-units
 	      *) echo "FAIL $$b/$$t: stopped (exit $$rc) before its count"; f=$$((f + 1));; esac; \
 	    if [ $$rc -ne 0 ] && [ "$$f" -eq 0 ]; then f=1; fi; \
 	  done; \
-	done; echo "$$p passed, $$f failed"; test $$f -eq 0
+	done; \
+	echo "== asan-float-paper-only (misuse)"; \
+	if $(B)/asan-float-paper-only/misuse > $(B)/asan-float-paper-only/misuse.log 2>&1; then \
+	  p=$$((p + $$(tail -1 $(B)/asan-float-paper-only/misuse.log | cut -d' ' -f1))); \
+	else grep -E '^FAIL|runtime error|Sanitizer|passed, ' $(B)/asan-float-paper-only/misuse.log \
+	  || true; f=$$((f + 1)); fi; \
+	echo "$$p passed, $$f failed"; test $$f -eq 0
 
 # Shared libraries for the software-in-the-loop binding (syntrack.deploy.binding).
 shared: $(B)/double/libsyntrack.so $(B)/float/libsyntrack.so
@@ -92,8 +103,10 @@ $(B)/float/libsyntrack.so: $(SRCS) $(HDRS)
 # what a firmware image grows by with it, libm included) and the stack: every function's
 # (-fstack-usage) and syn_step's worst case over its call graph (tools/m4_report.py).
 ARM_EABI  ?= arm-none-eabi-
-M4_ARCH   := -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -O2 \
-             -ffunction-sections -fdata-sections
+M4_CPU    := -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard
+M4_ARCH   := $(M4_CPU) -O2 -ffunction-sections -fdata-sections
+M4_KINDS  := SYN_KIND_KINEMATIC SYN_KIND_SYNERGETIC SYN_KIND_PI SYN_KIND_COMPUTED_TORQUE \
+             SYN_KIND_SMC SYN_KIND_SYNERGETIC_INTEGRAL SYN_KIND_SYNERGETIC_BOUNDED
 M4_FLAGS  := $(M4_ARCH) -fstack-usage
 cortex-m4f:
 	@mkdir -p $(B)/m4
@@ -111,9 +124,19 @@ cortex-m4f:
 	  $(ARM_EABI)gcc -std=c99 -ffp-contract=off -Iinclude -DSYN_REAL=float $(M4_ARCH) $$with \
 	    --specs=nano.specs --specs=nosys.specs -Wl,--gc-sections bench/m4_image.c \
 	    $(SRCS) -lm -o $(B)/m4/image$$with.elf || exit 1; done
+	@echo "== per-kind images (-DSYN_KINDS_ENABLED: one kind, or all), at -Os and -O2"
+	@for opt in -Os -O2; do for kind in all $(M4_KINDS); do \
+	  if [ $$kind = all ]; then sel=""; else sel="-DSYN_KINDS_ENABLED=SYN_KIND_BIT($$kind)"; fi; \
+	  $(ARM_EABI)gcc -std=c99 -ffp-contract=off -Iinclude -DSYN_REAL=float $(M4_CPU) $$opt \
+	    -ffunction-sections -fdata-sections -DWITH_SYN $$sel --specs=nano.specs \
+	    --specs=nosys.specs -Wl,--gc-sections bench/m4_image.c $(SRCS) -lm \
+	    -o $(B)/m4/kind-$$kind$$opt.elf || exit 1; done; \
+	  $(ARM_EABI)gcc -std=c99 -Iinclude $(M4_CPU) $$opt -ffunction-sections -fdata-sections \
+	    --specs=nano.specs --specs=nosys.specs -Wl,--gc-sections bench/m4_image.c -lm \
+	    -o $(B)/m4/kind-none$$opt.elf || exit 1; done
 	@echo "== report (build/m4/report.json; tools/m4_report.py: sizes, syn_step's worst stack"
-	@echo "   over its call graph, newlib's libm included)"
-	@python3 tools/m4_report.py $(B)/m4 $(ARM_EABI)
+	@echo "   over its call graph, newlib's libm included; the per-kind table)"
+	@python3 tools/m4_report.py $(B)/m4 $(ARM_EABI) $(M4_KINDS)
 
 # 32-bit ARM Linux (armhf), float build: its golden-vector test and the unit tests under qemu-arm.
 ARM_LINUX ?= arm-linux-gnueabihf-

@@ -84,6 +84,19 @@ typedef SYN_REAL syn_real_t;
  * synergetic_integral) and the X-macro lists of their statuses, checks and defaults. */
 #include "syntrack_kinds.h"
 
+/* The kinds a firmware links, chosen at compile time (flash): -DSYN_KINDS_ENABLED=<a set of
+ * SYN_KIND_BIT>, e.g. -DSYN_KINDS_ENABLED="SYN_KIND_BIT(SYN_KIND_SYNERGETIC)" for the paper's
+ * kind alone. syn_init refuses the others (SYN_BAD_KIND); their laws, their gains' checks and
+ * the libm functions only they call are left out of the object code. Default: every kind.
+ * (SYN_KINDS(X) is the generated list of all kinds.) */
+#define SYN_KIND_OR_BIT_(kind_, name_) | SYN_KIND_BIT(kind_)
+#define SYN_ALL_KINDS (0u SYN_KINDS(SYN_KIND_OR_BIT_))
+#ifndef SYN_KINDS_ENABLED
+#define SYN_KINDS_ENABLED SYN_ALL_KINDS
+#endif
+/* 1 when the kind is compiled in (a constant expression for a constant kind) */
+#define SYN_KIND_ENABLED(kind) ((SYN_KIND_BIT(kind) & (unsigned)(SYN_KINDS_ENABLED)) != 0u)
+
 typedef enum {
     SYN_DERIVATIVE_ANALYTIC = 0,          /* v_c', omega_c' through the error dynamics (16) */
     SYN_DERIVATIVE_FINITE_DIFFERENCE = 1  /* one-step backward difference, 0 at the first */

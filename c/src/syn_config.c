@@ -90,13 +90,15 @@ static syn_status_t check_inner_loop(const syn_config_t *c)
 {
     unsigned int kind = SYN_KIND_BIT(c->kind); /* check_config admits only known kinds */
 #define SYN_CHECK_GAIN_(kinds_, test_, group_, member_, status_, low_, high_) \
-    if ((kind & (kinds_)) && !test_(c->group_.member_, low_, high_)) { \
+    if ((kind & (kinds_) & (unsigned)(SYN_KINDS_ENABLED)) \
+        && !test_(c->group_.member_, low_, high_)) { \
         return status_; \
     }
     SYN_GAIN_CHECKS(SYN_CHECK_GAIN_)
 #undef SYN_CHECK_GAIN_
 #define SYN_CHECK_FINITE_DIFFERENCE_(kind_, group_, member_, status_) \
-    if (c->kind == (kind_) && c->derivative == SYN_DERIVATIVE_FINITE_DIFFERENCE \
+    if (SYN_KIND_ENABLED(kind_) && c->kind == (kind_) \
+        && c->derivative == SYN_DERIVATIVE_FINITE_DIFFERENCE \
         && !c->group_.member_) { \
         return status_; \
     }
@@ -108,9 +110,7 @@ static syn_status_t check_inner_loop(const syn_config_t *c)
 int syn_known_kind_(syn_kind_t kind)
 {
     unsigned int code = (unsigned int)kind; /* a negative kind wraps to a large code */
-#define SYN_KIND_OR_(kind_, name_) | SYN_KIND_BIT(kind_)
-    return code < 32u && (SYN_KIND_BIT(code) & (0u SYN_KINDS(SYN_KIND_OR_))) != 0;
-#undef SYN_KIND_OR_
+    return code < 32u && (SYN_KIND_BIT(code) & (unsigned)(SYN_KINDS_ENABLED)) != 0;
 }
 
 static syn_status_t check_config(const syn_config_t *c)

@@ -284,27 +284,39 @@ static void control_step(const syn_config_t *c, syn_memory_t *m, const syn_refer
     if (!c->shaping.enabled && !plain_pi) {
         command_rates(c, m, e_x, e_y, e_theta, r, v, omega, v_c, omega_c, &dv_c, &domega_c);
     }
-    switch (c->kind) {
+    switch (c->kind) { /* a kind compiled out returns at once (syn_init refused it) */
     case SYN_KIND_PI: {
         syn_real_t rr = c->model.wheel_radius_m;
         syn_real_t ff_v = plain_pi ? SYN_K(0.0) : rr * c->model.linear_inertia_kg * dv_c;
         syn_real_t ff_omega = plain_pi ? SYN_K(0.0)
                               : rr / c->model.half_track_m * c->model.angular_inertia_kgm2
                                     * domega_c;
-        pi_torques(c, m, v, omega, v_c, omega_c, ff_v, ff_omega, tau_v, tau_omega);
+        if (SYN_KIND_ENABLED(SYN_KIND_PI)) {
+            pi_torques(c, m, v, omega, v_c, omega_c, ff_v, ff_omega, tau_v, tau_omega);
+        }
         return;
     }
     case SYN_KIND_SYNERGETIC_INTEGRAL:
-        integral_torques(c, m, v, omega, v_c, omega_c, dv_c, domega_c, tau_v, tau_omega);
+        if (SYN_KIND_ENABLED(SYN_KIND_SYNERGETIC_INTEGRAL)) {
+            integral_torques(c, m, v, omega, v_c, omega_c, dv_c, domega_c, tau_v, tau_omega);
+        }
         return;
     case SYN_KIND_SYNERGETIC_BOUNDED:
-        bounded_torques(c, m, v, omega, v_c, omega_c, dv_c, domega_c, tau_v, tau_omega);
+        if (SYN_KIND_ENABLED(SYN_KIND_SYNERGETIC_BOUNDED)) {
+            bounded_torques(c, m, v, omega, v_c, omega_c, dv_c, domega_c, tau_v, tau_omega);
+        }
         return;
     case SYN_KIND_SYNERGETIC: /* synergetic.synergetic_accelerations */
+        if (!SYN_KIND_ENABLED(SYN_KIND_SYNERGETIC)) {
+            return;
+        }
         dv = dv_c - (v - v_c) / c->synergetic.T_v_s;
         domega = domega_c - (omega - omega_c) / c->synergetic.T_omega_s;
         break;
     case SYN_KIND_COMPUTED_TORQUE: /* baselines.backstepping_accelerations */
+        if (!SYN_KIND_ENABLED(SYN_KIND_COMPUTED_TORQUE)) {
+            return;
+        }
         dv = dv_c - c->computed_torque.K_v_rad_s * (v - v_c) + e_x;
         domega = domega_c - c->computed_torque.K_omega_rad_s * (omega - omega_c)
                  + c->k_theta * SYN_SIN(e_theta);
@@ -312,6 +324,9 @@ static void control_step(const syn_config_t *c, syn_memory_t *m, const syn_refer
     case SYN_KIND_SMC: { /* baselines.sliding_accelerations */
         syn_real_t s_v = v - v_c;
         syn_real_t s_omega = omega - omega_c;
+        if (!SYN_KIND_ENABLED(SYN_KIND_SMC)) {
+            return;
+        }
         dv = dv_c - c->smc.lambda_rad_s * s_v
              - c->smc.eta_v_m_s2 * saturate(s_v / c->smc.boundary_v_m_s, SYN_K(1.0));
         domega = domega_c - c->smc.lambda_rad_s * s_omega

@@ -95,11 +95,21 @@ static const real_field_t real_fields[] = {
     FIELD(max_wheel_torque_Nm, INF_OK | LOW | HIGH), /* the plant robot's limit */
 };
 
-static const syn_kind_t kinds[] = {
+static const syn_kind_t all_kinds[] = {
 #define KIND_(kind_, name_) kind_,
     SYN_KINDS(KIND_)
 #undef KIND_
 };
+
+/* the kinds compiled in (SYN_KINDS_ENABLED), set by main */
+static syn_kind_t kinds[N_OF(all_kinds)];
+static size_t n_kinds;
+
+/* a kind compiled in, the first of those asked for */
+static syn_kind_t enabled(syn_kind_t wanted, syn_kind_t other)
+{
+    return SYN_KIND_ENABLED(wanted) ? wanted : other;
+}
 
 static syn_config_t config_of(syn_kind_t kind)
 {
@@ -113,7 +123,7 @@ static syn_config_t config_of(syn_kind_t kind)
 static int refuses(const syn_config_t *c, const char *name)
 {
     syn_controller_t ctl;
-    syn_config_t good = config_of(SYN_KIND_SYNERGETIC);
+    syn_config_t good = config_of(kinds[0]);
     syn_status_t status;
     int ok = syn_init(&ctl, &good) == SYN_OK && syn_is_initialised(&ctl);
     status = syn_init(&ctl, c);
@@ -136,7 +146,7 @@ static void test_real_fields(void)
 {
     static const double always_bad[] = {NAN, -INFINITY, 0.0, -0.0, -1.0, -1e30};
     size_t k, f, v;
-    for (k = 0; k < N_OF(kinds); k++) {
+    for (k = 0; k < n_kinds; k++) {
         for (f = 0; f < N_OF(real_fields); f++) {
             const real_field_t *field = &real_fields[f];
             syn_config_t c = config_of(kinds[k]);
@@ -173,7 +183,7 @@ static void test_gains(void)
     static const int bad_int[] = {2, -1, 1000};
     size_t k, v;
 #define GAIN_(kinds_, test_, group_, member_, ...) \
-    for (k = 0; k < N_OF(kinds); k++) { \
+    for (k = 0; k < n_kinds; k++) { \
         syn_kind_t kind = kinds[k]; \
         syn_config_t c = config_of(kind); \
         int has = (SYN_KIND_BIT(kind) & (kinds_)) != 0; \
@@ -194,32 +204,47 @@ static void test_gains(void)
 #undef GAIN_
 }
 
+/* A kind left out at compile time (-DSYN_KINDS_ENABLED) is refused, naming "kind". */
+static void test_kinds_compiled_out(void)
+{
+    size_t k;
+    for (k = 0; k < N_OF(all_kinds); k++) {
+        syn_config_t c = config_of(all_kinds[k]);
+        check(SYN_KIND_ENABLED(all_kinds[k]) ? accepts(&c) : refuses(&c, "kind"),
+              "kind %d (%s): %s", (int)all_kinds[k],
+              SYN_KIND_ENABLED(all_kinds[k]) ? "compiled in" : "compiled out",
+              SYN_KIND_ENABLED(all_kinds[k]) ? "accepted" : "refused");
+    }
+}
+
 static void test_int_fields_and_combinations(void)
 {
     static const int bad_kind[] = {-1, 7, 31, 32, 33, 1000};
     syn_config_t c;
     size_t i;
     for (i = 0; i < N_OF(bad_kind); i++) {
-        c = config_of(SYN_KIND_SYNERGETIC);
+        c = config_of(kinds[0]);
         SET_INT(&c, offsetof(syn_config_t, kind), bad_kind[i]);
         check(refuses(&c, "kind"), "kind = %d refused", bad_kind[i]);
-        c = config_of(SYN_KIND_SYNERGETIC);
+        c = config_of(kinds[0]);
         SET_INT(&c, offsetof(syn_config_t, derivative), bad_kind[i] == 7 ? 2 : bad_kind[i]);
         check(refuses(&c, "derivative"), "derivative = %d refused", bad_kind[i]);
-        c = config_of(SYN_KIND_SYNERGETIC);
+        c = config_of(kinds[0]);
         c.shaping.enabled = bad_kind[i] == 7 ? 2 : bad_kind[i];
         check(refuses(&c, "shaping.enabled"), "shaping.enabled = %d refused", c.shaping.enabled);
     }
-    c = config_of(SYN_KIND_SYNERGETIC); /* shaping.check_step: only when shaping is enabled */
+    c = config_of(kinds[0]); /* shaping.check_step: only when shaping is enabled */
     c.shaping.bandwidth_rad_s = SYN_LITERAL(400.0);
     check(accepts(&c), "bandwidth * dt = 2 with shaping disabled: accepted (Python's check_step)");
     c.shaping.enabled = 1;
     check(refuses(&c, "shaping.bandwidth_rad_s"), "bandwidth * dt = 2, shaping enabled");
-    c = config_of(SYN_KIND_SYNERGETIC_INTEGRAL);
-    c.synergetic_integral.T_v_s = SYN_LITERAL(0.0);
-    check(refuses(&c, "synergetic_integral.T_v_s"), "the integral kind's T_v_s = 0");
-    c.synergetic_integral.T_v_s = SYN_LITERAL(NAN);
-    check(refuses(&c, "synergetic_integral.T_v_s"), "the integral kind's T_v_s = NaN");
+    if (SYN_KIND_ENABLED(SYN_KIND_SYNERGETIC_INTEGRAL)) {
+        c = config_of(SYN_KIND_SYNERGETIC_INTEGRAL);
+        c.synergetic_integral.T_v_s = SYN_LITERAL(0.0);
+        check(refuses(&c, "synergetic_integral.T_v_s"), "the integral kind's T_v_s = 0");
+        c.synergetic_integral.T_v_s = SYN_LITERAL(NAN);
+        check(refuses(&c, "synergetic_integral.T_v_s"), "the integral kind's T_v_s = NaN");
+    }
 }
 
 /* ---- the controller's state: never initialised, failed init, corrupted after init ---- */
@@ -227,7 +252,7 @@ static void test_init_guard(void)
 {
     static const unsigned char fills[] = {0x00, 0xA5, 0xFF, 0x01};
     syn_controller_t ctl;
-    syn_config_t c = config_of(SYN_KIND_SYNERGETIC);
+    syn_config_t c = config_of(kinds[0]);
     size_t i;
     for (i = 0; i < N_OF(fills); i++) {
         memset(&ctl, fills[i], sizeof ctl);
@@ -259,7 +284,7 @@ static void test_init_guard(void)
 static void test_null_pointers(void)
 {
     syn_controller_t ctl;
-    syn_config_t c = config_of(SYN_KIND_SYNERGETIC);
+    syn_config_t c = config_of(kinds[0]);
     syn_reference_t r = reference();
     syn_measurement_t s = measurement();
     syn_output_t o;
@@ -304,7 +329,7 @@ static void test_inputs(void)
 {
     static const double bad[] = {NAN, INFINITY, -INFINITY};
     syn_controller_t ctl;
-    syn_config_t c = config_of(SYN_KIND_PI); /* a law with memory */
+    syn_config_t c = config_of(enabled(SYN_KIND_PI, kinds[0])); /* PI: a law with memory */
     size_t i, v;
     for (i = 0; i < 12; i++) {
         for (v = 0; v < N_OF(bad); v++) {
@@ -359,10 +384,17 @@ static void test_model_from_robot(void)
 
 int main(void)
 {
+    size_t k;
+    for (k = 0; k < N_OF(all_kinds); k++) {
+        if (SYN_KIND_ENABLED(all_kinds[k])) {
+            kinds[n_kinds++] = all_kinds[k];
+        }
+    }
     printf("syntrack C library %s, %s build: misuse\n", SYN_VERSION,
            SYN_SINGLE ? "float" : "double");
     test_real_fields();
     test_gains();
+    test_kinds_compiled_out();
     test_int_fields_and_combinations();
     test_init_guard();
     test_null_pointers();
