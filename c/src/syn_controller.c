@@ -6,6 +6,7 @@
  * torque limit of closed_loop.py (actuators.clip_torque). Each function below names the one
  * it mirrors; a change there must be made here too (the golden vectors catch a difference).
  */
+#include "syn_angle.h"
 #include "syn_internal.h"
 #include "syn_math.h"
 
@@ -247,14 +248,14 @@ static void control_step(const syn_config_t *c, syn_memory_t *m, const syn_refer
                          syn_real_t *tau_omega)
 {
     syn_real_t v = s->v_m_s, omega = s->omega_rad_s;
-    /* float: every sinf/cosf argument in [-pi, pi], off newlib's large-angle reduction (whose
-       stack alone is over 400 B); double: the simulator's theta (syn_angle.c) */
-    syn_real_t heading = syn_heading_reduced_(s->theta_rad);
+    /* float: theta in [-pi, pi], for the library's own sine and cosine (syn_math.h); double:
+       the simulator's theta (syn_angle.h) */
+    syn_real_t heading = heading_reduced(s->theta_rad);
     syn_real_t cth = SYN_COS(heading), sth = SYN_SIN(heading);
     syn_real_t dx = r->x_m - s->x_m, dy = r->y_m - s->y_m;
     syn_real_t e_x = cth * dx + sth * dy;
     syn_real_t e_y = -sth * dx + cth * dy;
-    syn_real_t e_theta = syn_heading_error_(r->theta_rad, s->theta_rad);
+    syn_real_t e_theta = heading_error(r->theta_rad, s->theta_rad);
     syn_real_t v_c = r->v_m_s * SYN_COS(e_theta) + c->k_x * e_x;
     syn_real_t omega_c = r->omega_rad_s + (e_y * r->v_m_s + c->k_y * SYN_SIN(e_theta)) / c->k_theta;
     syn_real_t dv_c = SYN_K(0.0), domega_c = SYN_K(0.0);

@@ -6,9 +6,13 @@
  * each heading exactly in fixed point, as a fraction of a turn with 32 bits (x / (2 pi) with a
  * 64-bit 1 / (2 pi): exact to 2^-32 turn, 1.5e-9 rad, for |x| < 2^31 rad), subtracts the
  * fractions modulo one turn (unsigned arithmetic wraps exactly) and converts once to radians.
- * Headings already in [-pi, pi] take the simulator's float path, unchanged.
+ * Headings already in [-pi, pi] take the simulator's float path, unchanged. Internal, included
+ * by syn_controller.c only (static: a unity build that includes the library's .c files, such as
+ * bench/plain_c/loop.c, needs no other file).
  */
-#include "syn_internal.h"
+#ifndef SYN_ANGLE_H
+#define SYN_ANGLE_H
+
 #include "syn_math.h"
 
 /* kinematic.wrap_angle: a wrapped to (-pi, pi] */
@@ -74,7 +78,9 @@ static float turns_to_rad(uint32_t turns)
 }
 #endif
 
-syn_real_t syn_heading_error_(syn_real_t theta_r_rad, syn_real_t theta_rad)
+/* e_theta = theta_r - theta wrapped to (-pi, pi] (kinematic.wrap_angle): in double the
+ * simulator's rounding, in float exact to 2^-32 turn for |theta| up to 2^31 rad */
+static syn_real_t heading_error(syn_real_t theta_r_rad, syn_real_t theta_rad)
 {
 #if SYN_SINGLE
     if (!(SYN_FABS(theta_r_rad) <= SYN_PI && SYN_FABS(theta_rad) <= SYN_PI)) {
@@ -84,7 +90,9 @@ syn_real_t syn_heading_error_(syn_real_t theta_r_rad, syn_real_t theta_rad)
     return wrap_angle(theta_r_rad - theta_rad);
 }
 
-syn_real_t syn_heading_reduced_(syn_real_t theta_rad)
+/* theta itself (double: the simulator's argument of cos and sin), or in the float build theta
+ * reduced to [-pi, pi] (unchanged where it is already), so sinf/cosf never see a large angle */
+static syn_real_t heading_reduced(syn_real_t theta_rad)
 {
 #if SYN_SINGLE
     if (!(SYN_FABS(theta_rad) <= SYN_PI)) {
@@ -93,3 +101,5 @@ syn_real_t syn_heading_reduced_(syn_real_t theta_rad)
 #endif
     return theta_rad;
 }
+
+#endif
