@@ -171,6 +171,7 @@ typedef struct {
     char scenario[128];
     char trajectory[32];
     double amplitude_m, frequency_rad_s;
+    double dt_s; /* the file's, a double (a float build's config has it rounded) */
     syn_config_t config;
     int n_rows;
     double (*rows)[N_COLS];
@@ -182,6 +183,7 @@ static int read_vectors(const char *path, vectors_t *v, char *err, size_t n_err)
     char line[4096];
     memset(&v->config, 0, sizeof v->config);
     v->n_rows = 0;
+    v->dt_s = 0.0;
     strcpy(v->scenario, "?");
     strcpy(v->trajectory, "none");
     if (!f) {
@@ -218,6 +220,9 @@ static int read_vectors(const char *path, vectors_t *v, char *err, size_t n_err)
                 snprintf(err, n_err, "unknown config line: %.200s", line);
                 fclose(f);
                 return 0;
+            }
+            if (strcmp(key, "dt_s") == 0) {
+                v->dt_s = strtod(value, 0);
             }
         } else if (strncmp(line, "scenario ", 9) == 0) {
             sscanf(line + 9, "%127s", v->scenario);
@@ -357,7 +362,7 @@ static void check_generator(const vectors_t *v, const char *name)
     for (i = 0; i < v->n_rows; i++) {
         syn_reference_t r;
         double got[N_REF], scale = v->amplitude_m;
-        syn_real_t t = (syn_real_t)(v->rows[i][0] * (double)v->config.dt_s);
+        double t = v->rows[i][0] * v->dt_s; /* t_k = k dt in double, as the header says */
         if (strcmp(v->trajectory, "square") == 0) {
             syn_reference_square(&r, (syn_real_t)v->amplitude_m, (syn_real_t)v->frequency_rad_s,
                                  t, &hold);
