@@ -1,7 +1,7 @@
 /* Internal: the <math.h> functions and constants at the precision of syn_real_t. The float
- * build has sine and cosine of its own (syn_sinf, syn_cosf below) for the bounded arguments it
- * gives them: no libm trigonometry, so newlib's argument reduction (and its 632 B of stack) is
- * not linked at all. */
+ * build has sine, cosine and tanh of its own (syn_sinf, syn_cosf, syn_tanhf below) for the
+ * arguments it gives them: no libm trigonometry, so newlib's argument reduction (and its 632 B
+ * of stack) is not linked at all, nor tanhf and its expm1f. */
 #ifndef SYN_MATH_H
 #define SYN_MATH_H
 
@@ -11,7 +11,7 @@
 #define SYN_COS syn_cosf
 #define SYN_SIN syn_sinf
 #define SYN_FLOOR floorf
-#define SYN_TANH tanhf
+#define SYN_TANH syn_tanhf
 #define SYN_FABS fabsf
 #define SYN_ATAN2 atan2f
 #define SYN_HYPOT hypotf
@@ -91,6 +91,31 @@ static inline float syn_cosf(float x)
     case 2: return -syn_kernel_cosf(r);
     default: return syn_kernel_sinf(r);
     }
+}
+
+/* expm1(y) for 0 <= y <= 18: y = k ln 2 + r with |r| <= ln 2 / 2 (a two-part ln 2, exact for
+ * k <= 26), expm1(r) by its Taylor series to r^8 (within 2e-8 relative), then
+ * 2^k (expm1(r) + 1) - 1 */
+static inline float syn_expm1f(float y)
+{
+    float k = floorf(y * 1.4426950216e+00f + 0.5f);
+    float r = (y - k * 6.9313812256e-01f) - k * 9.0580006145e-06f; /* ln 2: 16 bits + rest */
+    float e = r * (1.0f + r * (0.5f + r * (1.6666667163e-01f + r * (4.1666667908e-02f
+              + r * (8.3333337680e-03f + r * (1.3888889225e-03f + r * (1.9841270114e-04f
+              + r * 2.4801587642e-05f)))))));
+    return k == 0.0f ? e : (float)(1u << (unsigned)k) * (e + 1.0f) - 1.0f;
+}
+
+/* tanh x = expm1(2|x|) / (expm1(2|x|) + 2), its sign x's; +-1 from |x| = 9 (as tanhf) */
+static inline float syn_tanhf(float x)
+{
+    float a = fabsf(x), t;
+    if (!(a < 9.0f)) {
+        return a != a ? x : (x < 0.0f ? -1.0f : 1.0f);
+    }
+    t = syn_expm1f(2.0f * a);
+    t = t / (t + 2.0f);
+    return x < 0.0f ? -t : t;
 }
 #endif
 

@@ -6,7 +6,8 @@
  * exact one. In the float build every sinf/cosf/sincosf/tanf the library calls is wrapped
  * (-Wl,--wrap) and its argument must stay within [-4, 4] (the library has its own sine and
  * cosine, so there is none): newlib's large-angle reduction is unreachable. The float build's
- * own sine and cosine are checked against long double on [-200, 200] rad.
+ * own sine and cosine are checked against long double on [-200, 200] rad, its tanh on
+ * [-12, 12].
  */
 #include <math.h>
 #include <string.h>
@@ -148,6 +149,22 @@ int main(void)
         }
         check(worst <= 4e-7, "syn_sinf, syn_cosf on [-200, 200] rad: largest error %.3g "
               "(bound 4e-07: 2 ulp of 1 each)", worst);
+    }
+    {
+        double worst = 0.0; /* relative */
+        int i;
+        for (i = -1000000; i <= 1000000; i++) {
+            float x = (float)i * 1.2e-5f;
+            double exact = (double)tanhl(x);
+            double e = x == 0.0f ? fabs((double)syn_tanhf(x))
+                                 : fabs((double)syn_tanhf(x) - exact) / fabs(exact);
+            if (e > worst || e != e) {
+                worst = e;
+            }
+        }
+        check(worst <= 5e-7 && syn_tanhf(1e30f) == 1.0f && syn_tanhf(-INFINITY) == -1.0f
+              && syn_tanhf(1e-30f) == 1e-30f,
+              "syn_tanhf on [-12, 12]: largest relative error %.3g (bound 5e-07: 4 ulp)", worst);
     }
     {
         syn_reference_t r;
