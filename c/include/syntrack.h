@@ -17,8 +17,10 @@
  * outside [-pi, pi] exactly (in fixed point, to 2^-32 turn), so e_theta and the pose error stay
  * right for |theta| up to 2^31 rad, and every angle it takes a sine or cosine of lies in
  * [-pi, pi]: it has its own sine and cosine for them (the simulator's poly-path kernels, in
- * float), so no libm trigonometry, nor newlib's large-angle reduction and its stack, is
- * linked. A float dt_s is the double's rounding (0.005 s becomes 0.004999999888 s).
+ * float) and its own tanh, so no libm trigonometry (nor newlib's large-angle reduction and its
+ * stack), tanhf or expm1f is linked; it agrees with the simulator to the golden vectors' float
+ * bound, not bit for bit. A float dt_s is the double's rounding (0.005 s becomes
+ * 0.004999999888 s).
  *
  * Conventions (the simulator's):
  *   - Frames: x, y [m] in the world frame, theta [rad] counter-clockwise from +x, of any size
