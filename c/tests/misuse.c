@@ -33,13 +33,10 @@ static syn_measurement_t measurement(void)
 
 static int zero_output(const syn_output_t *o)
 {
-    syn_output_t zero;
-    memset(&zero, 0, sizeof zero);
-    zero.saturated = 0u;
     return o->tau_right_Nm == 0 && o->tau_left_Nm == 0 && o->tau_right_cmd_Nm == 0
            && o->tau_left_cmd_Nm == 0 && o->v_c_m_s == 0 && o->omega_c_rad_s == 0
            && o->e_x_m == 0 && o->e_y_m == 0 && o->e_theta_rad == 0 && o->lyapunov == 0
-           && o->saturated == zero.saturated;
+           && o->saturated == 0u;
 }
 
 /* syn_step on a controller that must refuse: the status, and zero torques */
