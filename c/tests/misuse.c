@@ -4,8 +4,7 @@
  * never-initialised, a failed-init and a corrupted controller; NULL for every pointer; a
  * non-finite value in every input; syn_model_from_robot's physical parameters. Each refusal
  * must name the field (syn_status_name: the field path, as the simulator's messages do) and
- * leave zero torques. `make -C c test` runs it in every build and under ASan and UBSan.
- */
+ * leave zero torques. `make -C c test` runs it in every build and under ASan and UBSan. */
 #include <math.h>
 #include <stddef.h>
 #include <string.h>
