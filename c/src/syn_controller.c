@@ -6,15 +6,9 @@
  * torque limit of closed_loop.py (actuators.clip_torque). Each function below names the one
  * it mirrors; a change there must be made here too (the golden vectors catch a difference).
  */
-#include "syntrack.h"
+#include "syn_angle.h"
+#include "syn_internal.h"
 #include "syn_math.h"
-
-/* kinematic.wrap_angle: a wrapped to (-pi, pi] */
-static syn_real_t wrap_angle(syn_real_t a)
-{
-    syn_real_t w = a - SYN_TWO_PI * SYN_FLOOR((a + SYN_PI) / SYN_TWO_PI);
-    return w == -SYN_PI ? SYN_PI : w;
-}
 
 /* models.saturate: clip to [-limit, limit]; INFINITY leaves the value */
 static syn_real_t saturate(syn_real_t value, syn_real_t limit)
@@ -254,18 +248,14 @@ static void control_step(const syn_config_t *c, syn_memory_t *m, const syn_refer
                          syn_real_t *tau_omega)
 {
     syn_real_t v = s->v_m_s, omega = s->omega_rad_s;
-#if SYN_SINGLE /* every sinf/cosf argument in [-pi, pi]: off newlib's large-angle reduction,
-                 whose stack alone is over 400 B (docs/deploy.md); a heading already in range
-                 is unchanged */
-    syn_real_t heading = wrap_angle(s->theta_rad);
-#else /* the simulator's operations, bit for bit */
-    syn_real_t heading = s->theta_rad;
-#endif
+    /* float: theta in [-pi, pi], for the library's own sine and cosine (syn_math.h); double:
+       the simulator's theta (syn_angle.h) */
+    syn_real_t heading = heading_reduced(s->theta_rad);
     syn_real_t cth = SYN_COS(heading), sth = SYN_SIN(heading);
     syn_real_t dx = r->x_m - s->x_m, dy = r->y_m - s->y_m;
     syn_real_t e_x = cth * dx + sth * dy;
     syn_real_t e_y = -sth * dx + cth * dy;
-    syn_real_t e_theta = wrap_angle(r->theta_rad - s->theta_rad);
+    syn_real_t e_theta = heading_error(r->theta_rad, s->theta_rad);
     syn_real_t v_c = r->v_m_s * SYN_COS(e_theta) + c->k_x * e_x;
     syn_real_t omega_c = r->omega_rad_s + (e_y * r->v_m_s + c->k_y * SYN_SIN(e_theta)) / c->k_theta;
     syn_real_t dv_c = SYN_K(0.0), domega_c = SYN_K(0.0);
@@ -295,27 +285,39 @@ static void control_step(const syn_config_t *c, syn_memory_t *m, const syn_refer
     if (!c->shaping.enabled && !plain_pi) {
         command_rates(c, m, e_x, e_y, e_theta, r, v, omega, v_c, omega_c, &dv_c, &domega_c);
     }
-    switch (c->kind) {
+    switch (c->kind) { /* a kind compiled out returns at once (syn_init refused it) */
     case SYN_KIND_PI: {
         syn_real_t rr = c->model.wheel_radius_m;
         syn_real_t ff_v = plain_pi ? SYN_K(0.0) : rr * c->model.linear_inertia_kg * dv_c;
         syn_real_t ff_omega = plain_pi ? SYN_K(0.0)
                               : rr / c->model.half_track_m * c->model.angular_inertia_kgm2
                                     * domega_c;
-        pi_torques(c, m, v, omega, v_c, omega_c, ff_v, ff_omega, tau_v, tau_omega);
+        if (SYN_KIND_ENABLED(SYN_KIND_PI)) {
+            pi_torques(c, m, v, omega, v_c, omega_c, ff_v, ff_omega, tau_v, tau_omega);
+        }
         return;
     }
     case SYN_KIND_SYNERGETIC_INTEGRAL:
-        integral_torques(c, m, v, omega, v_c, omega_c, dv_c, domega_c, tau_v, tau_omega);
+        if (SYN_KIND_ENABLED(SYN_KIND_SYNERGETIC_INTEGRAL)) {
+            integral_torques(c, m, v, omega, v_c, omega_c, dv_c, domega_c, tau_v, tau_omega);
+        }
         return;
     case SYN_KIND_SYNERGETIC_BOUNDED:
-        bounded_torques(c, m, v, omega, v_c, omega_c, dv_c, domega_c, tau_v, tau_omega);
+        if (SYN_KIND_ENABLED(SYN_KIND_SYNERGETIC_BOUNDED)) {
+            bounded_torques(c, m, v, omega, v_c, omega_c, dv_c, domega_c, tau_v, tau_omega);
+        }
         return;
     case SYN_KIND_SYNERGETIC: /* synergetic.synergetic_accelerations */
+        if (!SYN_KIND_ENABLED(SYN_KIND_SYNERGETIC)) {
+            return;
+        }
         dv = dv_c - (v - v_c) / c->synergetic.T_v_s;
         domega = domega_c - (omega - omega_c) / c->synergetic.T_omega_s;
         break;
     case SYN_KIND_COMPUTED_TORQUE: /* baselines.backstepping_accelerations */
+        if (!SYN_KIND_ENABLED(SYN_KIND_COMPUTED_TORQUE)) {
+            return;
+        }
         dv = dv_c - c->computed_torque.K_v_rad_s * (v - v_c) + e_x;
         domega = domega_c - c->computed_torque.K_omega_rad_s * (omega - omega_c)
                  + c->k_theta * SYN_SIN(e_theta);
@@ -323,6 +325,9 @@ static void control_step(const syn_config_t *c, syn_memory_t *m, const syn_refer
     case SYN_KIND_SMC: { /* baselines.sliding_accelerations */
         syn_real_t s_v = v - v_c;
         syn_real_t s_omega = omega - omega_c;
+        if (!SYN_KIND_ENABLED(SYN_KIND_SMC)) {
+            return;
+        }
         dv = dv_c - c->smc.lambda_rad_s * s_v
              - c->smc.eta_v_m_s2 * saturate(s_v / c->smc.boundary_v_m_s, SYN_K(1.0));
         domega = domega_c - c->smc.lambda_rad_s * s_omega
@@ -384,6 +389,12 @@ syn_status_t syn_step(syn_controller_t *controller, const syn_reference_t *refer
     zero_output(output);
     if (controller == 0 || reference == 0 || measurement == 0) {
         return SYN_BAD_POINTER;
+    }
+    if (!syn_is_initialised(controller)) { /* never initialised, or its last init failed */
+        return SYN_NOT_INITIALISED;
+    }
+    if (!syn_known_kind_(controller->config.kind)) { /* changed after syn_init */
+        return SYN_BAD_KIND;
     }
     if (!(finite(reference->x_m) && finite(reference->y_m) && finite(reference->theta_rad)
           && finite(reference->v_m_s) && finite(reference->omega_rad_s)
