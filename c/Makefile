@@ -58,7 +58,7 @@ $(eval $(call build_rules,asan-float-paper-only,$(CC),$(SANITIZE) -DSYN_REAL=flo
 # "N passed, N failed", this target adds them up. The asan builds are the same programs under
 # AddressSanitizer and UndefinedBehaviorSanitizer (gcc, and clang when present): a finding
 # stops the program, which then fails.
-test: double-units float-units asan-double-units asan-float-units \
+test: double-units float-units asan-double-units asan-float-units cpp-test \
       $(B)/asan-float-paper-only/misuse
 	@set -e; builds="double float asan-double asan-float"; \
 	if command -v $(CLANG) >/dev/null 2>&1; then \

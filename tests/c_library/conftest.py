@@ -20,26 +20,3 @@ def pytest_collection_modifyitems(config, items):
     for item in items:
         if item.path.resolve().is_relative_to(HERE):
             item.add_marker(skip)
-
-
-def _controller_with_the_init_mark():
-    """Until deploy/binding.py declares syn_controller_t's `initialised` member (the init guard,
-    c/include/syntrack.h), give its Controller the member here: without it ctypes allocates a
-    structure 4 bytes short and syn_init writes past it. Inert once binding.py has it."""
-    import ctypes
-
-    from syntrack.deploy import binding
-
-    original = binding._structs
-
-    def structs(real):
-        *others, controller = original(real)
-        if "initialised" in dict(controller._fields_):
-            return (*others, controller)
-        fields = [*controller._fields_, ("initialised", ctypes.c_uint)]
-        return (*others, type("Controller", (ctypes.Structure,), {"_fields_": fields}))
-
-    binding._structs = structs
-
-
-_controller_with_the_init_mark()

@@ -68,7 +68,8 @@ def _structs(real):
                     ("shaped_init", ctypes.c_int)]
 
     class Controller(ctypes.Structure):
-        _fields_ = [("config", Config), ("memory", Memory)]
+        _fields_ = [("config", Config), ("memory", Memory),
+                    ("initialised", ctypes.c_uint)]
 
     return Config, Reference, Measurement, Output, Controller
 
