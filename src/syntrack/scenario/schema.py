@@ -8,10 +8,19 @@ from __future__ import annotations
 import dataclasses
 import inspect
 import typing
+from pathlib import Path
 from typing import Annotated, Any, Literal
 
 import tomli_w
-from pydantic import BaseModel, ConfigDict, Field, PlainValidator, create_model, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    PlainValidator,
+    ValidationInfo,
+    create_model,
+    model_validator,
+)
 
 from syntrack.actuators import Actuator, DCMotor
 from syntrack.constraints import EACH, FLAG, Flag, OneOf, PlainName, Rule, ruled_fields
@@ -21,6 +30,7 @@ from syntrack.controllers.shaping import Shaping
 from syntrack.disturbances import Slips, TorqueNoise
 from syntrack.errors import UserError
 from syntrack.mujoco_plant import MuJoCoPlant
+from syntrack.paths.reference import PathReference
 from syntrack.robot import RobotParams
 from syntrack.run_options import INITIAL_STATE
 from syntrack.scenario.parts import (
@@ -143,7 +153,27 @@ def _reference_spec(cls) -> type[BaseModel]:
                   _reference_fields(cls), kind=_kind(cls.kind))
 
 
-TRAJECTORY_KINDS = {kind: _reference_spec(cls) for kind, cls in REFERENCES.items()}
+def _waypoints(value):
+    """[[x, y], ...] of numbers -> a tuple of (x, y) floats."""
+    ok = isinstance(value, list | tuple) and all(
+        isinstance(p, list | tuple) and len(p) == 2
+        and all(isinstance(c, int | float) and not isinstance(c, bool) for c in p)
+        for p in value)
+    if not ok:
+        raise ValueError(f"expected a list of [x, y] pairs of numbers, got {value!r}")
+    return tuple((float(x), float(y)) for x, y in value)
+
+
+# [trajectory] kind "path": waypoints (pairs) or a file, and the robot and wheel-speed limit it
+# is planned for, resolved from [robot], [controller.model] and [actuator] where left out
+PathSpec = _table(
+    "PathSpec", (PathReference.__doc__ or "").strip().splitlines()[0],
+    _fields(PathReference, optional=("max_wheel_speed_rad_s",)), kind=_kind(PathReference.kind),
+    waypoints_m=(Annotated[tuple, PlainValidator(_waypoints)], ()), file=(str, ""),
+    robot=(RobotSpec | None, None))
+REFERENCES.setdefault(PathReference.kind, PathReference)  # until scenario.parts lists it
+TRAJECTORY_KINDS = {kind: PathSpec if cls is PathReference else _reference_spec(cls)
+                    for kind, cls in REFERENCES.items()}
 TrajectorySpec = Annotated[typing.Union[tuple(TRAJECTORY_KINDS.values())],  # noqa: UP007
                            Field(discriminator="kind")]
 ExpressionSpec = TRAJECTORY_KINDS["expression"]
@@ -227,6 +257,31 @@ class Scenario(_RunSpec):
                 return self.model_copy(update={"shaping": shaping})
         return self
 
+    @model_validator(mode="after")
+    def _resolve_path(self, info: ValidationInfo) -> Scenario:
+        """A path's limits from the robot the controller believes in and the actuator (where
+        the table leaves them out), and its file relative to the scenario file's folder
+        (validation context "scenario_dir"; else the working folder)."""
+        t = self.trajectory
+        if t.kind != PathReference.kind:
+            return self
+        update = {}
+        folder = (info.context or {}).get("scenario_dir")
+        if t.file and folder is not None and not Path(t.file).is_absolute():
+            update["file"] = str(Path(folder) / t.file)
+        try:
+            act = actuator_of(self.actuator)
+            if t.robot is None:
+                robot = believed_robot(self.robot, self.controller)
+                robot = robot.replace(max_wheel_torque_Nm=min(robot.max_wheel_torque_Nm,
+                                                              act.stall_torque_Nm))
+                update["robot"] = RobotSpec(**robot.to_dict())
+        except UserError:
+            return self  # the robot itself is invalid: Setup.of says why
+        if t.max_wheel_speed_rad_s is None:
+            update["max_wheel_speed_rad_s"] = act.max_wheel_speed_rad_s
+        return self.model_copy(update={"trajectory": t.model_copy(update=update)})
+
     def to_toml(self) -> str:
         """The fully resolved scenario as TOML: running it again reproduces the run."""
         data = self.model_dump()
@@ -236,6 +291,8 @@ class Scenario(_RunSpec):
                 **data["robot"],
                 **{k: v for k, v in data["controller"]["model"].items() if v is not None},
             }
+        if data["trajectory"]["kind"] == PathReference.kind:
+            data["trajectory"]["waypoints_m"] = [list(p) for p in data["trajectory"]["waypoints_m"]]
         if data["trajectory"]["kind"] == "expression" and not data["trajectory"]["constants"]:
             data["trajectory"].pop("constants")
         return tomli_w.dumps(data)
