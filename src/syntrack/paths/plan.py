@@ -28,7 +28,7 @@ from syntrack.trajectories import UnicycleReference, unicycle_reference
 
 CHECK_STEP_S = 1e-3
 MAX_CHECK_SAMPLES = 400_000
-SLOW_DOWN_SLACK = 1.0 + 1e-9  # so that a bound met exactly stays met after rounding
+SLOW_DOWN_SLACK = 1.0 + 1e-3  # 0.1 % slower (0.2 % less torque): covers the times between samples
 
 
 @dataclass(frozen=True)

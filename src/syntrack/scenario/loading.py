@@ -151,14 +151,15 @@ UNION_KINDS = {"trajectory": TRAJECTORY_KINDS, "controller": CONTROLLER_KINDS}
 DEFAULT_KINDS = {"trajectory": "square", "controller": DEFAULT_CONTROLLER}
 
 
-def validate(raw: dict, label: str) -> Scenario:
-    """Validate a raw table into a Scenario, or raise a one-line UserError."""
+def validate(raw: dict, label: str, folder: Path | None = None) -> Scenario:
+    """Validate a raw table into a Scenario, or raise a one-line UserError; `folder`: the
+    scenario file's, which the file names in it are relative to (else the working folder)."""
     data = dict(raw)
     for table, default in DEFAULT_KINDS.items():
         if isinstance(data.get(table), dict) and "kind" not in data[table]:
             data[table] = {"kind": default, **data[table]}
     try:
-        scenario = Scenario.model_validate(data)
+        scenario = Scenario.model_validate(data, context={"scenario_dir": folder})
     except ValidationError as exc:
         key, problem = _describe(exc.errors()[0])
         raise UserError(f"{label}: {key}: {problem}" if key else f"{label}: {problem}") from None
@@ -170,4 +171,5 @@ def load(source: str, overrides: list[str] | None = None) -> tuple[Scenario, str
     """Load a built-in name or a TOML file, apply --set overrides, validate everything."""
     raw, label = read_source(source)
     raw = apply_overrides(raw, overrides or [])
-    return validate(raw, label), label
+    folder = Path(label).resolve().parent if Path(label).is_file() else None
+    return validate(raw, label, folder), label

@@ -1,0 +1,223 @@
+"""The path reference (syntrack.paths): it passes within its tolerance of every waypoint, its
+profile respects every limit at every sample, its derivatives are exact and continuous, and
+a stop-and-turn path stops and turns on the spot at each corner."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from syntrack.errors import UserError
+from syntrack.jet import Jet
+from syntrack.paths.reference import PathReference, read_waypoints
+from syntrack.robot import RobotParams
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+SQUARE = ((0.0, 10.0), (10.0, 0.0), (0.0, -10.0), (-10.0, 0.0))
+TEN_NM = RobotParams(max_wheel_torque_Nm=10.0)
+CORRIDOR, _ = read_waypoints(EXAMPLES / "corridor-loop.csv")
+
+
+def _paths() -> dict[str, PathReference]:
+    return {
+        "square": PathReference(waypoints_m=SQUARE, loop=True, max_speed_m_s=2.0, robot=TEN_NM),
+        "corridor": PathReference(waypoints_m=tuple(map(tuple, CORRIDOR)), loop=True,
+                                  corner_tolerance_m=0.05, max_speed_m_s=1.5,
+                                  max_lateral_accel_m_s2=1.0, robot=TEN_NM),
+        "open-zigzag": PathReference(waypoints_m=((0, 0), (4, 1), (6, -2), (9, 0), (12, 0)),
+                                     max_speed_m_s=1.2, max_accel_m_s2=0.8,
+                                     max_wheel_speed_rad_s=15.0, robot=TEN_NM),
+        "stop-square": PathReference(waypoints_m=SQUARE, loop=True, corners="stop",
+                                     max_speed_m_s=2.0, max_wheel_speed_rad_s=30.0,
+                                     robot=TEN_NM),
+    }
+
+
+PATHS = _paths()
+SMOOTH = [name for name, p in PATHS.items() if p.corners == "smooth"]
+
+
+def _samples(ref: PathReference, laps: float = 1.5):
+    """The reference every 1 ms over its first lap and `laps` steady laps (an open path: to
+    rest and 1 s beyond)."""
+    law = ref.plan.law
+    end = law.end_s + (laps - 1.0) * law.lap_s if law.period_s else law.end_s + 1.0
+    return ref.evaluate(np.arange(0.0, end, 1e-3))
+
+
+@pytest.mark.parametrize("name", sorted(PATHS))
+def test_the_path_passes_within_its_tolerance_of_every_waypoint(name):
+    ref = PATHS[name]
+    r = _samples(ref, laps=1.0)
+    points = np.array(ref.waypoints_m)
+    distance = np.hypot(r.x_m[None, :] - points[:, 0, None], r.y_m[None, :] - points[:, 1, None])
+    tolerance = ref.corner_tolerance_m if ref.corners == "smooth" else 1e-9
+    assert distance.min(axis=1).max() <= tolerance
+
+
+@pytest.mark.parametrize("name", sorted(PATHS))
+def test_the_profile_respects_every_limit_at_every_sample(name):
+    ref = PATHS[name]
+    r = _samples(ref)
+    usage = ref.plan.limits.usage(r.v_m_s, r.omega_rad_s, r.dv_m_s2, r.domega_rad_s2)
+    assert "feedforward torque" in usage
+    for quantity, (value, bound, _) in usage.items():
+        assert value.max() <= bound * (1 + 1e-9), quantity
+    # the acceptance's form: no sample of the feedforward torque above max_wheel_torque_Nm
+    tau_r, tau_l = ref.plan.limits.feedforward_torques(r.v_m_s, r.omega_rad_s, r.dv_m_s2,
+                                                       r.domega_rad_s2)
+    assert max(np.abs(tau_r).max(), np.abs(tau_l).max()) <= 0.8 * 10.0 * (1 + 1e-9)
+
+
+def test_the_limits_bind_a_tight_profile_is_not_needlessly_slow():
+    r = _samples(PATHS["square"])
+    usage = PATHS["square"].plan.limits.usage(r.v_m_s, r.omega_rad_s, r.dv_m_s2,
+                                              r.domega_rad_s2)
+    assert max(v.max() / b for v, b, _ in usage.values()) > 0.99  # some limit is reached
+
+
+@pytest.mark.parametrize("name", sorted(PATHS))
+def test_the_derivatives_the_laws_use_are_continuous(name):
+    """v_r, omega_r, v_r', omega_r' (and the position) change by O(dt) from sample to sample:
+    their largest step shrinks tenfold with a tenfold finer grid (a jump would not)."""
+    ref = PATHS[name]
+    end = ref.plan.law.end_s + 2.0
+    steps = []
+    for dt in (1e-3, 1e-4):
+        r = ref.evaluate(np.arange(0.0, end, dt))
+        theta = np.unwrap(r.theta_rad)
+        steps.append(np.array([np.abs(np.diff(s)).max() for s in
+                               (r.x_m, r.y_m, theta, r.v_m_s, r.omega_rad_s, r.dv_m_s2,
+                                r.domega_rad_s2)]))
+    ratio = steps[1] / np.maximum(steps[0], 1e-300)
+    assert (ratio < 0.15).all(), ratio
+
+
+def _away_from_breakpoints(ref: PathReference, t: np.ndarray, margin_s: float) -> np.ndarray:
+    law = ref.plan.law
+    corners = np.concatenate([law.raw.t_s, law.raw.t_s + law.window_s]) * law.time_scale
+    near = np.abs(t[:, None] - corners[None, :]).min(axis=1) < margin_s
+    return t[~near]
+
+
+OFFSETS = np.arange(-4, 5)
+C1 = np.array([1 / 280, -4 / 105, 1 / 5, -4 / 5, 0.0, 4 / 5, -1 / 5, 4 / 105, -1 / 280])
+H_S = 1e-3
+
+
+@pytest.mark.parametrize("name", SMOOTH)
+def test_the_position_derivatives_match_finite_differences_to_their_order(name):
+    """Within the first lap, away from the time law's breakpoints (where the third derivative
+    of the position jumps, by the bounded jerk), each jet derivative is the 8th-order central
+    difference of the one below it."""
+    ref = PATHS[name]
+    rng = np.random.default_rng(3)
+    t = _away_from_breakpoints(ref, rng.uniform(1.0, ref.plan.law.end_s, 400), 5 * H_S)[:60]
+    assert t.size >= 30
+    centre = ref.position(Jet.variable(t))
+    around = ref.position(Jet.variable((t[:, None] + OFFSETS * H_S).ravel()))
+    for exact, sten in zip(centre, around, strict=True):
+        d = exact.derivatives
+        s = [np.asarray(v).reshape(t.size, 9) for v in sten.derivatives]
+        np.testing.assert_array_equal(s[0][:, 4], d[0])
+        for k in range(3):
+            fd = s[k] @ C1 / H_S
+            scale = np.abs(d[k + 1]).max() + 1e-3
+            np.testing.assert_allclose(d[k + 1], fd, rtol=0, atol=1e-6 * scale,
+                                       err_msg=f"{name}: d{k + 1} vs the FD of d{k}")
+
+
+@pytest.mark.parametrize("name", sorted(PATHS))
+def test_the_unicycle_reference_matches_finite_differences_of_the_pose(name):
+    ref = PATHS[name]
+    h = 1e-4
+    t = np.arange(0.5, ref.plan.law.end_s, 0.0137)
+    r, before, after = ref.evaluate(t), ref.evaluate(t - h), ref.evaluate(t + h)
+    moving = r.v_m_s > 0.05
+    vx, vy = (after.x_m - before.x_m) / (2 * h), (after.y_m - before.y_m) / (2 * h)
+    np.testing.assert_allclose(np.hypot(vx, vy), r.v_m_s, atol=1e-5)
+    wrapped = np.angle(np.exp(1j * (after.theta_rad - before.theta_rad)))
+    np.testing.assert_allclose((wrapped / (2 * h))[moving | (r.v_m_s == 0)],
+                               r.omega_rad_s[moving | (r.v_m_s == 0)], atol=1e-4)
+    np.testing.assert_allclose((after.v_m_s - before.v_m_s) / (2 * h), r.dv_m_s2, atol=1e-3)
+    np.testing.assert_allclose((after.omega_rad_s - before.omega_rad_s) / (2 * h),
+                               r.domega_rad_s2, atol=2e-3 * (1 + np.abs(r.domega_rad_s2).max()))
+
+
+def test_a_loop_repeats_its_steady_lap_exactly():
+    ref = PATHS["corridor"]
+    law = ref.plan.law
+    t = np.linspace(law.end_s, law.end_s + 7.0, 50)
+    one, later = ref.evaluate(t), ref.evaluate(t + 3 * law.lap_s)
+    for name in ("x_m", "y_m", "v_m_s", "omega_rad_s", "dv_m_s2", "domega_rad_s2"):
+        np.testing.assert_allclose(getattr(later, name), getattr(one, name), atol=1e-9)
+
+
+def test_an_open_path_ends_at_rest_at_its_last_waypoint():
+    ref = PATHS["open-zigzag"]
+    r = ref.evaluate([ref.plan.law.end_s, ref.plan.law.end_s + 100.0])
+    np.testing.assert_allclose(r.x_m, 12.0, atol=1e-12)
+    np.testing.assert_allclose(r.y_m, 0.0, atol=1e-12)
+    assert (r.v_m_s == 0).all() and (r.dv_m_s2 == 0).all()
+
+
+def test_a_stop_path_stops_and_turns_on_the_spot_at_each_corner():
+    ref = PATHS["stop-square"]
+    r = _samples(ref, laps=1.0)
+    turning = np.abs(r.omega_rad_s) > 1e-9
+    assert turning.any()
+    assert (r.v_m_s[turning] == 0).all()  # turns on the spot, never while moving
+    corners = np.array(SQUARE)
+    at = np.hypot(r.x_m[turning, None] - corners[:, 0], r.y_m[turning, None] - corners[:, 1])
+    assert at.min(axis=1).max() < 1e-9  # every turn is at a waypoint
+    np.testing.assert_allclose(np.abs(np.diff(np.unwrap(r.theta_rad))).max(), 0.0, atol=0.05)
+
+
+def test_the_start_is_at_rest_with_zero_acceleration():
+    for ref in PATHS.values():
+        r = ref.evaluate([0.0])
+        assert r.v_m_s[0] == 0 and r.dv_m_s2[0] == 0 and r.omega_rad_s[0] == 0
+
+
+def test_a_file_gives_the_same_path_as_its_waypoints(tmp_path):
+    path = tmp_path / "p.csv"
+    path.write_text("t_s,y_m,x_m\n0,0,0\n1,0,5\n2,3,5\n")
+    points, duration = read_waypoints(path)
+    np.testing.assert_array_equal(points, [[0, 0], [5, 0], [5, 3]])
+    assert duration == 2.0
+    a = PathReference(file=str(path), max_speed_m_s=1.0)
+    b = PathReference(waypoints_m=((0, 0), (5, 0), (5, 3)), max_speed_m_s=1.0)
+    t = np.linspace(0, 20, 200)
+    np.testing.assert_array_equal(a.evaluate(t).table(), b.evaluate(t).table())
+
+
+def test_a_files_t_s_slows_the_path_down_to_its_duration(tmp_path):
+    path = tmp_path / "p.csv"
+    path.write_text("x_m,y_m,t_s\n0,0,0\n5,0,30\n5,3,60\n")
+    slow = PathReference(file=str(path), max_speed_m_s=1.0)
+    assert slow.plan.law.end_s == pytest.approx(60.0)
+
+
+@pytest.mark.parametrize(("waypoints", "message"), [
+    (((0, 0), (1, 0), (1, 0), (2, 2)), "are the same point"),
+    (((0, 0), (5, 0), (0, 0.5)), "sharper than corners"),
+    (((0, 0),), "at least 2"),
+])
+def test_bad_waypoints_are_refused_in_one_line(waypoints, message):
+    with pytest.raises(UserError, match=message):
+        PathReference(waypoints_m=waypoints, max_speed_m_s=1.0)
+
+
+def test_a_path_without_a_speed_bound_is_refused():
+    with pytest.raises(UserError, match="speed bound"):
+        PathReference(waypoints_m=SQUARE, loop=True)
+
+
+def test_the_parameterised_square_is_slower_than_the_limits_allow_only_by_the_smoothing():
+    law = PATHS["square"].plan.law
+    assert 1.0 <= law.time_scale < 1.2
+    assert 28.0 < law.lap_s < 36.0  # the paper's square takes 31.4 s a lap
+    assert not math.isnan(law.lap_s)
