@@ -112,7 +112,8 @@ H_S = 1e-3
 def test_the_position_derivatives_match_finite_differences_to_their_order(name):
     """Within the first lap, away from the time law's breakpoints (where the third derivative
     of the position jumps, by the bounded jerk), each jet derivative is the 8th-order central
-    difference of the one below it."""
+    difference of the one below it: to 1e-4 of its scale, since the curve's fifth derivative
+    jumps at the B-spline's knots (the difference then converges as h^4, not h^8)."""
     ref = PATHS[name]
     rng = np.random.default_rng(3)
     t = _away_from_breakpoints(ref, rng.uniform(1.0, ref.plan.law.end_s, 400), 5 * H_S)[:60]
@@ -126,7 +127,7 @@ def test_the_position_derivatives_match_finite_differences_to_their_order(name):
         for k in range(3):
             fd = s[k] @ C1 / H_S
             scale = np.abs(d[k + 1]).max() + 1e-3
-            np.testing.assert_allclose(d[k + 1], fd, rtol=0, atol=1e-6 * scale,
+            np.testing.assert_allclose(d[k + 1], fd, rtol=0, atol=1e-4 * scale,
                                        err_msg=f"{name}: d{k + 1} vs the FD of d{k}")
 
 

@@ -69,11 +69,16 @@ class PathLimits:
         }
         return {name: item for name, item in out.items() if math.isfinite(item[1])}
 
+    def excess(self, v, omega, dv, domega) -> np.ndarray:
+        """At each sample, the largest of (value / bound)^(2 / order) over the bounds: the
+        factor by which u'^2 and u'' would have to shrink there (1 or less: within)."""
+        out = np.zeros(np.shape(v))
+        for value, bound, order in self.usage(v, omega, dv, domega).values():
+            out = np.maximum(out, (value / bound) ** (2.0 / order))
+        return out
+
     def slow_down(self, v, omega, dv, domega) -> float:
         """The least alpha >= 1 such that the reference slowed down by alpha (t -> t / alpha)
         respects every bound at these samples."""
-        alpha = 1.0
-        for value, bound, order in self.usage(v, omega, dv, domega).values():
-            peak = float(np.max(value, initial=0.0)) / bound
-            alpha = max(alpha, peak ** (1.0 / order))
-        return alpha
+        return max(1.0, math.sqrt(float(np.max(self.excess(v, omega, dv, domega),
+                                               initial=0.0))))

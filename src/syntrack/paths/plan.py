@@ -28,6 +28,7 @@ from syntrack.trajectories import UnicycleReference, unicycle_reference
 
 CHECK_STEP_S = 1e-3
 MAX_CHECK_SAMPLES = 400_000
+RELIEF_PASSES = 3
 SLOW_DOWN_SLACK = 1.0 + 1e-3  # 0.1 % slower (0.2 % less torque): covers the times between samples
 
 
@@ -141,6 +142,46 @@ def _stop_profile(pieces: StopPieces, limits: PathLimits, window_s: float) -> Ra
     return RawProfile.join(parts)
 
 
+def _smooth_law(curve: geometry.SmoothCurve, limits: PathLimits, window_s: float) -> TimeLaw:
+    """The smoothed time-optimal law of a smooth path. Where the moving average of the
+    time-optimal profile exceeds a bound (it mixes states within window_s: near a switch of
+    the acceleration, at a speed minimum), the bounds there are tightened by the excess and
+    the profile solved again, RELIEF_PASSES times at most; what is left is removed by the
+    uniform slow-down in plan_path."""
+    from scipy.ndimage import minimum_filter1d
+
+    from syntrack.paths import topp
+
+    u_grid = topp.grid(curve)
+    relief = np.ones_like(u_grid)
+    step = u_grid[1] - u_grid[0]
+    n_lap = int(round(curve.u_end / step))
+    for attempt in range(RELIEF_PASSES + 1):
+        raw, period_start, period = topp.time_optimal(curve, limits, relief)
+        law = TimeLaw(raw, window_s, 1.0, period_start, period,
+                      curve.u_end if curve.loop else 0.0)
+        if attempt == RELIEF_PASSES:
+            return law
+        plan = PathPlan(limits, law, curve, None, np.zeros((0, 2)))
+        t = check_times(law)
+        ref = plan.evaluate(t)
+        excess = limits.excess(ref.v_m_s, ref.omega_rad_s, ref.dv_m_s2, ref.domega_rad_s2)
+        if excess.max() <= 1.0:
+            return law
+        # each sample's excess, at the grid points its window mixes (a lap on from the first,
+        # for a loop's steady laps: the second and third laps alike)
+        sigma, rate = law.progress(t)[:2]
+        index = np.minimum(np.rint(sigma / step).astype(int), len(u_grid) - 1)
+        need = np.ones_like(u_grid)
+        np.minimum.at(need, index, 1.0 / np.maximum(excess, 1.0))
+        if curve.loop:
+            steady = np.minimum(need[n_lap: 2 * n_lap], need[2 * n_lap: 3 * n_lap])
+            need[n_lap: 2 * n_lap] = need[2 * n_lap: 3 * n_lap] = steady
+        reach = int(np.ceil(float(rate.max()) * window_s / step)) + 1
+        relief *= minimum_filter1d(need, 2 * reach + 1, mode="nearest")
+    return law
+
+
 def plan_path(points_m: np.ndarray, loop: bool, corners: str, tolerance_m: float,
               limits: PathLimits, window_s: float, min_duration_s: float = 0.0) -> PathPlan:
     """The planned path through checked waypoints (shape (n, 2)); `min_duration_s`: the
@@ -149,11 +190,8 @@ def plan_path(points_m: np.ndarray, loop: bool, corners: str, tolerance_m: float
         if not math.isfinite(limits.speed_bound_m_s):
             raise UserError("trajectory: a path needs a speed bound: set max_speed_m_s or the "
                             "actuator's max_wheel_speed_rad_s")
-        from syntrack.paths.topp import time_optimal
-
         curve = geometry.smooth_curve(points_m, loop, tolerance_m)
-        raw, period_start, period = time_optimal(curve, limits)
-        law = TimeLaw(raw, window_s, 1.0, period_start, period, curve.u_end if loop else 0.0)
+        law = _smooth_law(curve, limits, window_s)
         pieces = None
     else:
         curve = None

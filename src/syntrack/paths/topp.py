@@ -95,14 +95,24 @@ def coefficients(curve: SmoothCurve, limits: PathLimits, u: np.ndarray):
             np.column_stack(columns_b) if columns_b else empty, np.array(bounds), x_max)
 
 
-def time_optimal(curve: SmoothCurve, limits: PathLimits) -> tuple[RawProfile, float, float]:
-    """The time-optimal raw profile of u: (profile, raw time where the periodic part starts,
-    raw period); an open path from rest to rest (period 0), a loop's first lap from rest and
-    its second lap, the periodic one."""
+def grid(curve: SmoothCurve) -> np.ndarray:
+    """toppra's grid in u: GRID_PER_SPAN points a knot span, over LAPS_SOLVED laps (a loop)."""
     laps = LAPS_SOLVED if curve.loop else 1
     n_lap = max(int(np.ceil(GRID_PER_SPAN * curve.u_end)), 8)
-    u = np.linspace(0.0, curve.u_end * laps, n_lap * laps + 1)
+    return np.linspace(0.0, curve.u_end * laps, n_lap * laps + 1)
+
+
+def time_optimal(curve: SmoothCurve, limits: PathLimits,
+                 relief: np.ndarray | None = None) -> tuple[RawProfile, float, float]:
+    """The time-optimal raw profile of u: (profile, raw time where the periodic part starts,
+    raw period); an open path from rest to rest (period 0), a loop's first lap from rest and
+    its second lap, the periodic one. `relief` (shape of `grid(curve)`, in (0, 1]): a factor
+    on every bound of order 2 (accelerations, torques) and on the bound on u'^2 there."""
+    u = grid(curve)
+    n_lap = (len(u) - 1) // (LAPS_SOLVED if curve.loop else 1)
     a, b, bound, x_max = coefficients(curve, limits, u)
+    if relief is not None:
+        a, b, x_max = a / relief[:, None], b / relief[:, None], x_max * relief
     path = toppra.SplineInterpolator(u, u)  # the identity: u is the path coordinate
     solver = toppra.algorithm.TOPPRA([_PathConstraint(a, b, bound, x_max)], path,
                                      gridpoints=u, solver_wrapper="seidel")
