@@ -64,6 +64,7 @@ nav:
   - Scenarios:
       - Scenario files: scenario-files.md
       - The scenario schema: scenario-schema.md
+  - Paths: paths.md
   - Controllers: controllers.md
   - Theory:
       - Paper notes: paper-notes.md
