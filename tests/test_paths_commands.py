@@ -57,3 +57,13 @@ def test_the_other_commands_accept_a_path_scenario(command, tmp_path):
     if command[0] != "animate":
         manifest = json.loads((out / "manifest.json").read_text())
         assert manifest
+
+
+def test_profile_png_is_written_for_a_path_scenario_and_for_no_other(tmp_path):
+    from syntrack.plotting.profile import PROFILE_NAME, save_scenario_profile
+
+    scenario, _ = load(str(ROOT / "examples" / "path-square.toml"))
+    written = save_scenario_profile(scenario, tmp_path / "path")
+    assert written == [tmp_path / "path" / PROFILE_NAME]
+    assert written[0].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert save_scenario_profile(load("paper-square")[0], tmp_path / "square") == []

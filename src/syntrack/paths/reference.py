@@ -13,6 +13,7 @@ so a path that cannot be followed is refused before anything runs.
 from __future__ import annotations
 
 import csv
+import functools
 import math
 from dataclasses import dataclass, field, fields
 from pathlib import Path
@@ -67,6 +68,18 @@ def read_waypoints(path: Path) -> tuple[np.ndarray, float]:
     return table[:, :2], duration
 
 
+@functools.lru_cache(maxsize=16)
+def _planned(waypoints: tuple, loop: bool, corners: str, tolerance_m: float, limits,
+             window_s: float, min_duration_s: float):
+    """paths.plan.plan_path, once per path and limits: a scenario's reference is built when
+    it is validated and again by the command that runs it."""
+    from syntrack.paths import geometry, plan
+
+    checked = geometry.check_waypoints(np.array(waypoints, dtype=float), loop)
+    return plan.plan_path(checked, loop, corners, tolerance_m, limits, window_s,
+                          min_duration_s)
+
+
 @dataclass(frozen=True)
 class PathReference(Reference):
     """A path through waypoints, time-parameterised under the robot's limits (docs/paths.md).
@@ -102,23 +115,23 @@ class PathReference(Reference):
                                    else dict(robot)))
         object.__setattr__(self, "robot", robot)
         points, duration = self._points()
-        object.__setattr__(self, "waypoints_m", tuple(map(tuple, points.tolist())))
-        from syntrack.paths import geometry, plan
+        waypoints = tuple(map(tuple, points.tolist()))
+        object.__setattr__(self, "waypoints_m", waypoints)  # a file's too: its hash and ==
         from syntrack.paths.limits import PathLimits
 
-        checked = geometry.check_waypoints(points, self.loop)
         limits = PathLimits(robot, self.max_speed_m_s, self.max_accel_m_s2,
                             self.max_lateral_accel_m_s2, self.max_wheel_speed_rad_s,
                             self.feedforward_torque_fraction)
-        object.__setattr__(self, "_plan", plan.plan_path(
-            checked, self.loop, self.corners, self.corner_tolerance_m, limits,
+        object.__setattr__(self, "_plan", _planned(
+            waypoints, self.loop, self.corners, self.corner_tolerance_m, limits,
             self.smoothing_s, duration))
 
     def _points(self) -> tuple[np.ndarray, float]:
-        if self.file and len(self.waypoints_m):
-            raise UserError("trajectory: give waypoints_m or file, not both")
         if self.file:
-            return read_waypoints(Path(self.file))
+            points, duration = read_waypoints(Path(self.file))
+            if len(self.waypoints_m) and not np.array_equal(points, self.waypoints_m):
+                raise UserError("trajectory: give waypoints_m or file, not both")
+            return points, duration
         if not len(self.waypoints_m):
             raise UserError("trajectory: a path needs waypoints_m = [[x, y], ...] or "
                             "file = \"path.csv\"")

@@ -87,3 +87,13 @@ def profile_figure(fig, reference, title: str = "") -> None:
     suptitle(fig, plain(title),
              f"Path profile: {reference.corners} corners, {lap}, feedforward torque within "
              f"{limits.feedforward_torque_fraction:.0%} of {torque:g} N m")
+
+
+def save_scenario_profile(scenario, out_dir: pathlib.Path) -> list[pathlib.Path]:
+    """[PROFILE_NAME] for a scenario whose [trajectory] is a path, [] for any other: what
+    `run` adds to its figures (the plan is cached: built again, it is not planned again)."""
+    if scenario.trajectory.kind != "path":
+        return []
+    from syntrack.scenario import Setup
+
+    return [save_profile_figure(Setup.of(scenario).reference, out_dir, scenario.name)]
