@@ -9,6 +9,7 @@ import json
 import os
 import subprocess
 import sys
+import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -67,3 +68,12 @@ def test_profile_png_is_written_for_a_path_scenario_and_for_no_other(tmp_path):
     assert written == [tmp_path / "path" / PROFILE_NAME]
     assert written[0].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert save_scenario_profile(load("paper-square")[0], tmp_path / "square") == []
+
+
+def test_the_resolved_scenario_plans_the_same_path():
+    from syntrack.scenario import validate
+
+    scenario, label = load(str(ROOT / "examples" / "path-square.toml"))
+    again = validate(tomllib.loads(scenario.to_toml()), "resolved")
+    assert again.trajectory == scenario.trajectory
+    assert Setup.of(again).reference == Setup.of(scenario, label).reference

@@ -29,6 +29,7 @@ from syntrack.trajectories import UnicycleReference, unicycle_reference
 CHECK_STEP_S = 1e-3
 MAX_CHECK_SAMPLES = 400_000
 RELIEF_PASSES = 3
+TURN_ACCEL_SHARE = 0.8
 SLOW_DOWN_SLACK = 1.0 + 1e-3  # 0.1 % slower (0.2 % less torque): covers the times between samples
 
 
@@ -126,8 +127,13 @@ def _stop_profile(pieces: StopPieces, limits: PathLimits, window_s: float) -> Ra
     two_tau = 2.0 * limits.torque_bound_Nm
     speed = limits.speed_bound_m_s
     accel = min(limits.max_accel_m_s2, two_tau / (r.wheel_radius_m * r.linear_inertia_kg))
-    turn_rate = r.wheel_radius_m * limits.max_wheel_speed_rad_s / r.half_track_m
-    turn_accel = two_tau * r.half_track_m / (r.wheel_radius_m * r.angular_inertia_kgm2)
+    # a turn on the spot at rate w needs tau_v = -R m_c d w^2 as well (eq. 9): at the end of
+    # its ramp, w and w' both peak; TURN_ACCEL_SHARE of the torque goes to w', the rest to w^2
+    mcd = r.chassis_mass_kg * r.com_offset_m
+    turn_rate = min(r.wheel_radius_m * limits.max_wheel_speed_rad_s / r.half_track_m,
+                    math.sqrt(two_tau * (1.0 - TURN_ACCEL_SHARE) / (r.wheel_radius_m * mcd)))
+    turn_accel = (TURN_ACCEL_SHARE * two_tau * r.half_track_m
+                  / (r.wheel_radius_m * r.angular_inertia_kgm2))
     ends = np.append(pieces.start[1:], pieces.total)
     parts = []
     for is_leg, size in zip(pieces.is_leg, ends - pieces.start, strict=True):
