@@ -3,10 +3,11 @@ examples/corridor-loop.csv, at 10 N m per wheel, 1.5 m/s and 1 m/s^2 lateral.
 
     .venv/bin/python bench/paths.py [--check]
 
-Times `PathReference(...)`, which plans the path: the checks, the quintic B-spline, toppra's
-time-optimal profile over three laps and its relief passes, the smoothing and the slow-down
-checked every 1 ms over the first lap and one steady lap. Best of several repeats, after a
-first one that loads scipy and toppra. The issue's bound: 1 s (--check: exit 1 above it).
+Times `PathReference(...)`, which plans the path (its cache cleared first): the checks, the
+quintic B-spline, toppra's time-optimal profile over three laps and its relief passes, the
+smoothing and the slow-down checked every 1 ms over the first lap and one steady lap. Best
+of several repeats, after a first one that loads scipy and toppra. The issue's bound: 1 s
+(--check: exit 1 above it).
 """
 
 from __future__ import annotations
@@ -21,13 +22,14 @@ CSV = Path(__file__).resolve().parents[1] / "examples" / "corridor-loop.csv"
 
 def plan_seconds(repeats: int = 5) -> tuple[float, int, float]:
     """(best wall time [s], waypoints, lap time [s])."""
-    from syntrack.paths.reference import PathReference, read_waypoints
+    from syntrack.paths.reference import PathReference, planned_path, read_waypoints
     from syntrack.robot import RobotParams
 
     points, _ = read_waypoints(CSV)
     waypoints = tuple(map(tuple, points.tolist()))
 
     def plan():
+        planned_path.cache_clear()  # plan it, not find it planned
         return PathReference(waypoints_m=waypoints, loop=True, corner_tolerance_m=0.05,
                              max_speed_m_s=1.5, max_lateral_accel_m_s2=1.0,
                              robot=RobotParams(max_wheel_torque_Nm=10.0))

@@ -222,3 +222,27 @@ def test_the_parameterised_square_is_slower_than_the_limits_allow_only_by_the_sm
     assert 1.0 <= law.time_scale < 1.2
     assert 28.0 < law.lap_s < 36.0  # the paper's square takes 31.4 s a lap
     assert not math.isnan(law.lap_s)
+
+
+@pytest.mark.parametrize("case", [
+    dict(waypoints_m=((0, 0), (5, 0))),
+    dict(waypoints_m=((0, 0), (0.01, 0))),
+    dict(waypoints_m=((0, 0), (1, 0), (2, 0), (7, 0))),
+    dict(waypoints_m=((0, 0), (4, 0), (2, 3)), loop=True),
+    dict(waypoints_m=((0, 0), (0.05, 0), (0.05, 0.05)), loop=True),
+    dict(waypoints_m=((0, 0), (4, 0), (4, 4), (0, 4), (0, 0)), loop=True),
+    dict(waypoints_m=((0, 0), (1000, 0), (1000, 1000))),
+    dict(waypoints_m=((0, 0), (2, 0), (4, 0), (4, 2), (0, 2)), loop=True, corners="stop",
+         max_wheel_speed_rad_s=20.0),
+], ids=["one-leg", "1-cm", "collinear", "triangle", "5-cm-loop", "closed-by-repeat", "1-km",
+        "stop-collinear"])
+def test_small_large_and_degenerate_paths_plan_and_stay_within_their_limits(case):
+    ref = PathReference(max_speed_m_s=1.0, robot=TEN_NM, **case)
+    r = _samples(ref, laps=1.0)
+    assert np.isfinite(r.table()).all()
+    for quantity, (value, bound, _) in ref.plan.limits.usage(
+            r.v_m_s, r.omega_rad_s, r.dv_m_s2, r.domega_rad_s2).items():
+        assert value.max() <= bound * (1 + 1e-9), quantity
+    points = np.array(ref.waypoints_m)
+    distance = np.hypot(r.x_m[None, :] - points[:, 0, None], r.y_m[None, :] - points[:, 1, None])
+    assert distance.min(axis=1).max() <= ref.corner_tolerance_m

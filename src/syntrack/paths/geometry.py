@@ -116,16 +116,18 @@ class _Shifted:
 def _control_polygon(p: np.ndarray, loop: bool, spacing_m: np.ndarray) -> tuple[np.ndarray,
                                                                                np.ndarray]:
     """Control points: each leg i divided into ceil(length / spacing_m[i]) equal parts (at
-    least 3 on an open path's end legs, so that it starts and ends straight); and the index of
-    each waypoint's control point."""
+    least 3 on an open path's end legs, so that it starts and ends straight, and DEGREE + 1
+    control points in all); and the index of each waypoint's control point."""
     n = len(p)
     ends = np.roll(p, -1, axis=0) if loop else p[1:]
     starts = p if loop else p[:-1]
     rows, index = [], []
+    # a quintic needs DEGREE + 1 control points at least (a loop's wrap takes DEGREE of them)
+    least = math.ceil((DEGREE + 1) / len(starts)) if loop else 1
     for i, (a, b) in enumerate(zip(starts, ends, strict=True)):
-        parts = max(1, math.ceil(np.hypot(*(b - a)) / spacing_m[i] - 1e-9))
+        parts = max(least, math.ceil(np.hypot(*(b - a)) / spacing_m[i] - 1e-9))
         if not loop and i in (0, len(starts) - 1):
-            parts = max(parts, 3)
+            parts = max(parts, DEGREE if len(starts) == 1 else 3)
         index.append(len(rows))
         rows.extend(a + (b - a) * (j / parts) for j in range(parts))
     if not loop:
@@ -176,18 +178,21 @@ def _leg_lengths(p: np.ndarray, loop: bool) -> np.ndarray:
 def _closest(spline, u_end: float, loop: bool, index: np.ndarray,
              p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """For each waypoint: the u near its control point where the curve is closest, and the
-    distance [m] (the curve sampled SAMPLES_PER_SPAN times per knot span, 4 spans around)."""
-    offsets = np.linspace(-3.0, 3.0, 6 * SAMPLES_PER_SPAN + 1)
+    distance [m] (the curve sampled SAMPLES_PER_SPAN times per knot span, 3 spans either
+    side, then twice more, finer, around the closest sample)."""
     # control point j's basis function is centred at u = j (a loop, see _Shifted) or
     # u = j - (k - 1) / 2 (an open path's clamped knots): search around it
     centre = index + (0.0 if loop else -0.5 * (DEGREE - 1))
-    u = centre[:, None] + offsets[None, :]
-    u = np.mod(u, u_end) if loop else np.clip(u, 0.0, u_end)
-    xy = spline(u.ravel()).reshape(*u.shape, 2)
-    d = np.hypot(xy[..., 0] - p[:, None, 0], xy[..., 1] - p[:, None, 1])
-    best = np.argmin(d, axis=1)
-    rows = np.arange(len(p))
-    return u[rows, best], d[rows, best]
+    half, rows, n = 3.0, np.arange(len(p)), 6 * SAMPLES_PER_SPAN + 1
+    for _ in range(3):
+        offsets = np.linspace(-half, half, n)
+        u = centre[:, None] + offsets[None, :]
+        u = np.mod(u, u_end) if loop else np.clip(u, 0.0, u_end)
+        xy = spline(u.ravel()).reshape(*u.shape, 2)
+        d = np.hypot(xy[..., 0] - p[:, None, 0], xy[..., 1] - p[:, None, 1])
+        best = np.argmin(d, axis=1)
+        centre, half = u[rows, best], 2.0 * half / (n - 1)
+    return centre, d[rows, best]
 
 
 @dataclass(frozen=True)

@@ -69,7 +69,7 @@ def read_waypoints(path: Path) -> tuple[np.ndarray, float]:
 
 
 @functools.lru_cache(maxsize=16)
-def _planned(waypoints: tuple, loop: bool, corners: str, tolerance_m: float, limits,
+def planned_path(waypoints: tuple, loop: bool, corners: str, tolerance_m: float, limits,
              window_s: float, min_duration_s: float):
     """paths.plan.plan_path, once per path and limits: a scenario's reference is built when
     it is validated and again by the command that runs it."""
@@ -122,7 +122,7 @@ class PathReference(Reference):
         limits = PathLimits(robot, self.max_speed_m_s, self.max_accel_m_s2,
                             self.max_lateral_accel_m_s2, self.max_wheel_speed_rad_s,
                             self.feedforward_torque_fraction)
-        object.__setattr__(self, "_plan", _planned(
+        object.__setattr__(self, "_plan", planned_path(
             waypoints, self.loop, self.corners, self.corner_tolerance_m, limits,
             self.smoothing_s, duration))
 
