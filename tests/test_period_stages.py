@@ -139,15 +139,16 @@ def test_the_controllers_own_limit_acts_only_without_delay_and_actuators():
 def test_the_log_row_puts_each_value_in_the_column_of_its_name():
     command = Command(*(10.0 + i for i in range(len(Command._fields))))
     applied = Applied(*(20.0 + i for i in range(len(Applied._fields))))
-    truth, seen = (1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0), (31.0, 32.0, 33.0)
+    truth, seen = (1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0), (31.0, 32.0, 33.0)
     noise, e_pos = (41.0, 42.0), 50.0
     stride, at = 3, 2  # a column of a work array, as the SIMD lanes keep theirs
     out = np.full(at + N_LOG * stride, -1.0)
-    write_log_row(out, at, stride, truth, seen, command, applied, noise, e_pos)
+    write_log_row(out, at, stride, truth, seen, command, applied, noise, e_pos, truth[5:])
     row = dict(zip(LOG_SIGNALS, out[at::stride], strict=True))
     expected = {**command._asdict(), **applied._asdict(), "x_m": 1.0, "y_m": 2.0,
                 "theta_rad": 3.0, "v_m_s": 4.0, "omega_rad_s": 5.0, "x_est_m": 31.0,
                 "y_est_m": 32.0, "theta_est_rad": 33.0, "d1_N": 41.0, "d2_Nm": 42.0,
-                "position_error_m": 50.0}
+                "position_error_m": 50.0, "phi_right_rad": 6.0, "phi_left_rad": 7.0,
+                "omega_wheel_right_rad_s": 8.0, "omega_wheel_left_rad_s": 9.0}
     assert row == expected
     assert np.all(np.delete(out, np.s_[at::stride]) == -1.0)  # nothing else written

@@ -226,7 +226,8 @@ def after_control(k, clock, limit, actuation, truth, pose_r, noise, seen, comman
                        tau_r_cmd, tau_l_cmd, saturated)
     if record:
         write_log_row(log, k * N_LOG, 1, truth, seen, command,
-                      Applied(tau_r, tau_l, volt_r, volt_l, sat_r, sat_l), noise, e_pos)
+                      Applied(tau_r, tau_l, volt_r, volt_l, sat_r, sat_l), noise, e_pos,
+                      (truth[5], truth[6], truth[7], truth[8]))
     return tau_r, tau_l, v_cmd, omega_cmd, e_pos
 
 

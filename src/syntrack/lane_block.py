@@ -42,8 +42,11 @@ LANES = 32
  W_MCD, W_R, W_L_OVER_R, W_M_V, W_M_W,  # the plant's model terms
  W_C_MCD, W_C_R, W_C_R_OVER_L, W_C_M_V, W_C_M_W,  # the controller's model
  W_LIMIT, W_NOISE_ON, W_FORCE_MEAN, W_TORQUE_MEAN, W_HALF_WIDTH,
- W_RUNNING, W_OK, W_CODE, W_E_POS) = range(29)
-W_ACC = 29  # 2 windows x N_ACC rows
+ W_RUNNING, W_OK, W_CODE, W_E_POS,
+ # the wheels (advanced lane by lane, only when recorded): angles, the plant's geometry, and
+ # the distance the step travelled (the integral of v, written by the SIMD loop)
+ W_PHI_R, W_PHI_L, W_HALF_TRACK, W_INV_R, W_TRAVEL) = range(34)
+W_ACC = 34  # 2 windows x N_ACC rows
 W_LOG = W_ACC + 2 * N_ACC  # N_LOG rows, the step's log row, copied out when recorded
 N_W = W_LOG + N_LOG
 # rows of a block's PCG64 torque-noise streams (uint64)
@@ -62,7 +65,8 @@ def load_blocks(pp: np.ndarray, cp: np.ndarray, dp: np.ndarray, rng: np.ndarray,
     blocks = -(-n // LANES)
     w = np.zeros((N_W, blocks * LANES))
     rw = np.zeros((4, blocks * LANES), dtype=np.uint64)
-    for row, column in ((W_X, 0), (W_Y, 1), (W_THETA, 2), (W_V, 3), (W_OMEGA, 4)):
+    for row, column in ((W_X, 0), (W_Y, 1), (W_THETA, 2), (W_V, 3), (W_OMEGA, 4),
+                        (W_PHI_R, 5), (W_PHI_L, 6)):
         w[row, :n] = state[:, column]
     for row, column in ((W_K_X, C_K_X), (W_K_Y, C_K_Y), (W_K_THETA, C_K_THETA), (W_T_V, C_SYN_T_V),
                         (W_T_OMEGA, C_SYN_T_OMEGA)):
@@ -76,6 +80,8 @@ def load_blocks(pp: np.ndarray, cp: np.ndarray, dp: np.ndarray, rng: np.ndarray,
         w[rows[3], :n] = p[:, P_ANGULAR_INERTIA]
     w[W_L_OVER_R, :n] = pp[:, P_HALF_TRACK] / pp[:, P_WHEEL_RADIUS]
     w[W_C_R_OVER_L, :n] = model[:, P_WHEEL_RADIUS] / model[:, P_HALF_TRACK]
+    w[W_HALF_TRACK, :n] = pp[:, P_HALF_TRACK]
+    w[W_INV_R, :n] = 1.0 / pp[:, P_WHEEL_RADIUS]  # as the scalar loop's 1 / R
     w[W_LIMIT, :n] = pp[:, P_MAX_WHEEL_TORQUE]
     w[W_NOISE_ON, :n] = dp[:, D_ENABLED] != 0.0
     for row, column in ((W_FORCE_MEAN, D_FORCE_MEAN), (W_TORQUE_MEAN, D_TORQUE_MEAN),
@@ -109,6 +115,8 @@ def store_blocks(w: np.ndarray, rw: np.ndarray, rng: np.ndarray, state: np.ndarr
     n = state.shape[0]
     rows = w.reshape(w.shape[0], N_W, LANES).transpose(1, 0, 2).reshape(N_W, -1)[:, :n]
     state[:, :5] = rows[W_X:W_OMEGA + 1].T
+    state[:, 5] = rows[W_PHI_R]
+    state[:, 6] = rows[W_PHI_L]
     acc[...] = rows[W_ACC:W_ACC + 2 * N_ACC].T.reshape(acc.shape)
     words = rw.reshape(rw.shape[0], 4, LANES).transpose(1, 0, 2).reshape(4, -1)[:, :n]
     rng[:, STREAM_TORQUE_NOISE, 0] = words[R_HI]

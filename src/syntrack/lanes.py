@@ -53,7 +53,9 @@ from syntrack.lane_block import (
     W_C_R_OVER_L,
     W_E_POS,
     W_FORCE_MEAN,
+    W_HALF_TRACK,
     W_HALF_WIDTH,
+    W_INV_R,
     W_K_THETA,
     W_K_X,
     W_K_Y,
@@ -66,12 +68,15 @@ from syntrack.lane_block import (
     W_NOISE_ON,
     W_OK,
     W_OMEGA,
+    W_PHI_L,
+    W_PHI_R,
     W_R,
     W_RUNNING,
     W_T_OMEGA,
     W_T_V,
     W_THETA,
     W_TORQUE_MEAN,
+    W_TRAVEL,
     W_V,
     W_X,
     W_Y,
@@ -84,11 +89,20 @@ from syntrack.models import (
     PLANT_DYNAMIC,
     inverse_dynamics_of,
     step_dynamic_travel_of,
+    wheel_angles_after,
+    wheel_speeds_of,
     wheel_torques,
 )
 from syntrack.pcg64 import pcg64_step, uint64_to_unit
 from syntrack.poly_trig import hypot
-from syntrack.results import N_LOG, write_log_row
+from syntrack.results import (
+    LOG_OMEGA,
+    LOG_THETA,
+    LOG_V,
+    N_LOG,
+    write_log_row,
+    write_wheel_signals,
+)
 
 TRANSCENDENTALS = ("libm", "poly")
 
@@ -148,11 +162,11 @@ def _lane_period(x, y, theta, v, omega, gains, c_model, model, limit, noisy, noi
     tau_l, sat_l = clip_torque(tau_l_cmd, limit)
     e_pos = hypot(x_r - x, y_r - y, poly)
     # the plant: eq. (9) by RK4, torques and noise held over the step
-    nx, ny, ntheta, nv, nomega, _ = step_dynamic_travel_of(
+    nx, ny, ntheta, nv, nomega, travel = step_dynamic_travel_of(
         mcd, r, l_over_r, m_v, m_w, x, y, theta, v, omega, tau_r + tau_l, tau_r - tau_l, d1,
         d2, dt_s, INTEGRATOR_RK4, poly)
     return (nx, ny, ntheta, nv, nomega, new_hi, new_lo, ok, e_x, e_y, e_theta, v_c, omega_c,
-            lyap, tau_r, tau_l, tau_r_cmd, tau_l_cmd, sat_r, sat_l, d1, d2, e_pos)
+            lyap, tau_r, tau_l, tau_r_cmd, tau_l_cmd, sat_r, sat_l, d1, d2, e_pos, travel)
 
 
 @njit(cache=True, error_model="numpy", forceinline=True)
@@ -193,8 +207,8 @@ def _lanes_period(w, rw, nl, t_s, dt_s, draw, steady, step_s, ref_k, poly_flag):
         stream = (rw[R_HI * L + j], rw[R_LO * L + j], rw[R_INC_HI * L + j],
                   rw[R_INC_LO * L + j])
         (nx, ny, ntheta, nv, nomega, new_hi, new_lo, ok, e_x, e_y, e_theta, v_c, omega_c,
-         lyap, tau_r, tau_l, tau_r_cmd, tau_l_cmd, sat_r, sat_l, d1, d2,
-         e_pos) = _lane_period(x, y, theta, v, omega, gains, c_model, model,
+         lyap, tau_r, tau_l, tau_r_cmd, tau_l_cmd, sat_r, sat_l, d1, d2, e_pos,
+         travel) = _lane_period(x, y, theta, v, omega, gains, c_model, model,
                                w[W_LIMIT * L + j], noisy, noise, stream, dt_s, ref_k, poly)
         live = ok & (w[W_RUNNING * L + j] != 0.0)
         saturated = (sat_r | sat_l) != 0
@@ -216,10 +230,11 @@ def _lanes_period(w, rw, nl, t_s, dt_s, draw, steady, step_s, ref_k, poly_flag):
          w[st + 6 * L], w[st + 7 * L], w[st + 8 * L], w[st + 9 * L],
          w[st + 10 * L]) = _accumulated(live & steady, old, t_s, step_s, e_pos, e_theta, tau_r,
                                         tau_l, tau_r_cmd, tau_l_cmd, saturated)
-        # the step's log row (see the docstring)
+        # the step's log row (see the docstring; its wheels are advance_block's)
         write_log_row(w, W_LOG * L + j, L, (x, y, theta, v, omega), (x, y, theta),
                       Command(e_x, e_y, e_theta, v_c, omega_c, lyap, tau_r_cmd, tau_l_cmd),
-                      Applied(tau_r, tau_l, 0.0, 0.0, sat_r, sat_l), (d1, d2), e_pos)
+                      Applied(tau_r, tau_l, 0.0, 0.0, sat_r, sat_l), (d1, d2), e_pos, None)
+        w[W_TRAVEL * L + j] = travel
         w[W_OK * L + j] = 1.0 if ok else 0.0
         w[W_E_POS * L + j] = e_pos
         w[W_X * L + j] = nx
@@ -229,6 +244,23 @@ def _lanes_period(w, rw, nl, t_s, dt_s, draw, steady, step_s, ref_k, poly_flag):
         w[W_OMEGA * L + j] = nomega
         rw[R_HI * L + j] = new_hi
         rw[R_LO * L + j] = new_lo
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _log_wheels(w, j):
+    """Lane j's wheels at the step just taken (the scalar loop's, bit for bit): its speeds and
+    angles into the log row, the angles then advanced by the step's travel and turn (the row's
+    theta before it, W_THETA's after). Lane by lane and only when recorded: nothing the
+    metrics need, so the SIMD loop does none of it."""
+    L = LANES
+    theta_before = w[(W_LOG + LOG_THETA) * L + j]
+    l_half, inv_r = w[W_HALF_TRACK * L + j], w[W_INV_R * L + j]
+    phi_r, phi_l = w[W_PHI_R * L + j], w[W_PHI_L * L + j]
+    speed_r, speed_l = wheel_speeds_of(w[(W_LOG + LOG_V) * L + j],
+                                       w[(W_LOG + LOG_OMEGA) * L + j], l_half, inv_r)
+    write_wheel_signals(w, W_LOG * L + j, L, (phi_r, phi_l, speed_r, speed_l))
+    w[W_PHI_R * L + j], w[W_PHI_L * L + j] = wheel_angles_after(
+        phi_r, phi_l, w[W_TRAVEL * L + j], w[W_THETA * L + j] - theta_before, l_half, inv_r)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -278,6 +310,7 @@ def advance_block(i0, w, rw, n, ref, k_first, counters, slip_steps, slip_dx_m, s
                 n_running -= 1
                 continue
             if record:
+                _log_wheels(w, j)
                 for s in range(N_LOG):
                     log[i, k, s] = w[(W_LOG + s) * L + j]
             p = pending[j]

@@ -50,6 +50,25 @@ def body_to_wheel(v_m_s, omega_rad_s, wheel_radius_m, half_track_m):
     return right, left
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def wheel_speeds_of(v_m_s, omega_rad_s, half_track_m, inv_wheel_radius):
+    """The true wheel speeds (right, left) [rad/s] of a plant's state, body_to_wheel with 1 / R
+    given (inv_wheel_radius [1/m]): what every compiled plant's loop logs and its actuators see."""
+    return ((v_m_s + half_track_m * omega_rad_s) * inv_wheel_radius,
+            (v_m_s - half_track_m * omega_rad_s) * inv_wheel_radius)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def wheel_angles_after(phi_right_rad, phi_left_rad, travel_m, turn_rad, half_track_m,
+                       inv_wheel_radius):
+    """The wheel angles (right, left) [rad] after a plant step that travelled travel_m [m] (its
+    integral of v) and turned turn_rad [rad] (its change of theta, the integral of omega):
+    each wheel's speed, eqs. (5)-(6), integrated by the plant's own integrator."""
+    arc = half_track_m * turn_rad
+    return (phi_right_rad + (travel_m + arc) * inv_wheel_radius,
+            phi_left_rad + (travel_m - arc) * inv_wheel_radius)
+
+
 @njit(cache=True, error_model="numpy")
 def wheel_torques(tau_v, tau_omega):
     """(tau_v, tau_omega) -> (tau_R, tau_L) [N m]: tau_v = tau_R + tau_L, tau_w = tau_R - tau_L."""

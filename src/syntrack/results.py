@@ -48,23 +48,32 @@ LOG_SIGNALS = (
     "x_est_m",  # the pose the controller saw (the true pose unless sensing estimates it)
     "y_est_m",
     "theta_est_rad",
+    # the wheels, true values (not the encoders' readings, which sensor noise and quantisation
+    # alter only inside the estimator); right = (v + l omega) / R, left = (v - l omega) / R with
+    # the plant's own R and l, eqs. (5)-(6) (omega > 0 turns left: the right wheel is faster)
+    "phi_right_rad",  # wheel angle: the integral of its speed from 0 at t = 0 (slips turn none)
+    "phi_left_rad",
+    "omega_wheel_right_rad_s",
+    "omega_wheel_left_rad_s",
 )
 (LOG_X, LOG_Y, LOG_THETA, LOG_V, LOG_OMEGA, LOG_EX, LOG_EY, LOG_ETHETA, LOG_VC, LOG_OMEGAC,
  LOG_TAU_R, LOG_TAU_L, LOG_TAU_R_CMD, LOG_TAU_L_CMD, LOG_D1, LOG_D2, LOG_V_LYAP,
  LOG_E_POS, LOG_VOLT_R, LOG_VOLT_L, LOG_SAT_R, LOG_SAT_L, LOG_X_EST, LOG_Y_EST,
- LOG_THETA_EST) = range(len(LOG_SIGNALS))
+ LOG_THETA_EST, LOG_PHI_R, LOG_PHI_L, LOG_WHEEL_R, LOG_WHEEL_L) = range(len(LOG_SIGNALS))
 N_LOG = len(LOG_SIGNALS)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def write_log_row(out, at, stride, truth, seen, command, applied, noise, e_pos):
+def write_log_row(out, at, stride, truth, seen, command, applied, noise, e_pos, wheels):
     """A step's log row, the one declaration of what each LOG_SIGNALS column holds: signal s
     stored at out[at + s * stride] (row k of a log (n, N_LOG) flattened: at = k * N_LOG,
     stride 1; a lane of the SIMD loop's work array: lane_block.W_LOG's rows). The values, as
     closed_loop's stages pass them: truth (x, y, theta, v, omega, ...) the true state, seen
     (x, y, theta, ...) the controller's view of it, command a closed_loop.Command, applied a
-    closed_loop.Applied, noise (d1, d2), e_pos the position error. Straight-line stores (a
-    loop here would keep the lanes' loop from vectorising)."""
+    closed_loop.Applied, noise (d1, d2), e_pos the position error, wheels None or
+    write_wheel_signals' (None, a compile-time choice: the SIMD lanes write them after their
+    vectorised loop, only when recorded). Straight-line stores (a loop here would keep the
+    lanes' loop from vectorising)."""
     out[at + LOG_X * stride] = truth[0]
     out[at + LOG_Y * stride] = truth[1]
     out[at + LOG_THETA * stride] = truth[2]
@@ -90,6 +99,18 @@ def write_log_row(out, at, stride, truth, seen, command, applied, noise, e_pos):
     out[at + LOG_X_EST * stride] = seen[0]
     out[at + LOG_Y_EST * stride] = seen[1]
     out[at + LOG_THETA_EST * stride] = seen[2]
+    if wheels is not None:
+        write_wheel_signals(out, at, stride, wheels)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def write_wheel_signals(out, at, stride, wheels):
+    """The wheel columns of a log row (write_log_row's out, at, stride): wheels (phi_right,
+    phi_left [rad], omega_wheel_right, omega_wheel_left [rad/s])."""
+    out[at + LOG_PHI_R * stride] = wheels[0]
+    out[at + LOG_PHI_L * stride] = wheels[1]
+    out[at + LOG_WHEEL_R * stride] = wheels[2]
+    out[at + LOG_WHEEL_L * stride] = wheels[3]
 
 
 REFERENCE_SIGNALS = {

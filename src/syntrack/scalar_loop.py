@@ -25,9 +25,9 @@ from syntrack.closed_loop import (
 from syntrack.controllers.layout import N_CTRL_STATE
 from syntrack.divergence import CAUSE_NON_FINITE_CONTROL, CAUSE_NONE, RUNNING, divergence_cause
 from syntrack.metrics import track_recovery
-from syntrack.models import step_compiled_plant
+from syntrack.models import step_compiled_plant, wheel_angles_after, wheel_speeds_of
 from syntrack.robot import P_HALF_TRACK, P_MAX_WHEEL_TORQUE, P_WHEEL_RADIUS
-from syntrack.sensors import N_ESTIMATOR_STATE, SEN_DELAY, SEN_ESTIMATE
+from syntrack.sensors import N_ESTIMATOR_STATE, SEN_DELAY
 from syntrack.trajectories import N_REF, REF_THETA, reference_window, windows
 
 N_RUN_STATE = 7  # what simulate_one carries between windows: x, y, theta, v, omega, wheels
@@ -61,8 +61,6 @@ def simulate_one(ref, k_first, plant_kind, ctrl_kind, params, memory, settings, 
     wheel_r, wheel_l = state[5], state[6]
     inv_r = 1.0 / pp[P_WHEEL_RADIUS]
     l_half = pp[P_HALF_TRACK]
-    # the true wheel angles matter only to the encoders
-    odometry = stages is not None and sp[SEN_ESTIMATE] != 0.0
     n_slips = slip_steps.shape[0]
     next_slip = counters[0]
     pending = counters[1]
@@ -74,8 +72,8 @@ def simulate_one(ref, k_first, plant_kind, ctrl_kind, params, memory, settings, 
             y += settings.slip_dy_m
             pending = next_slip
             next_slip += 1
-        truth = (x, y, theta, v, omega, wheel_r, wheel_l, (v + l_half * omega) * inv_r,
-                 (v - l_half * omega) * inv_r)
+        speed_r, speed_l = wheel_speeds_of(v, omega, l_half, inv_r)
+        truth = (x, y, theta, v, omega, wheel_r, wheel_l, speed_r, speed_l)
         ok, tau_r, tau_l, d1, d2, v_cmd, omega_cmd, e_pos = control_period_at(
             k, k - k_first, ref, ctrl_kind, limit, cp, dp, streams, cs, clock, truth, acc,
             flat_log, sensing, actuation)
@@ -91,10 +89,8 @@ def simulate_one(ref, k_first, plant_kind, ctrl_kind, params, memory, settings, 
         x, y, theta, v, omega, travel = step_compiled_plant(
             plant_kind, pp, x, y, theta, v, omega, tau_r, tau_l, d1, d2, v_cmd, omega_cmd, dt_s,
             settings.integrator)
-        if odometry:
-            turn = l_half * (theta - theta_before)
-            wheel_r += (travel + turn) * inv_r
-            wheel_l += (travel - turn) * inv_r
+        wheel_r, wheel_l = wheel_angles_after(wheel_r, wheel_l, travel, theta - theta_before,
+                                              l_half, inv_r)
         code = divergence_cause(x, y, theta, v, omega)
         if code != CAUSE_NONE:
             n_valid, cause, diverged_at_s = k + 1, code, (k + 1) * dt_s

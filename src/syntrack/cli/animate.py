@@ -11,6 +11,7 @@ from syntrack.cli.common import (
     EXIT_OK,
     OUT_RULE,
     add_command,
+    add_overlay_option,
     integer_at_least,
     load_scenario,
     out_of,
@@ -74,6 +75,8 @@ def add_parsers(sub) -> None:
     add_movie_options(p)
     p.add_argument("--grid", action="store_true",
                    help="compare folders: one panel per controller instead of one plane")
+    add_overlay_option(p, "a scenario only: merge a TOML scenario fragment onto it before "
+                       "--set, repeatable, as for `syntrack run`")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="a scenario only: override a key, as for `syntrack run`")
     p.add_argument("--seed", type=seed_arg, default=None, help="a scenario only: random seed")
@@ -96,9 +99,9 @@ def cmd_animate(args) -> int:
         check_target(args.out, args.force)
     started = time.perf_counter()
     if Path(args.source).is_dir():
-        if args.overrides or args.seed is not None or args.no_disturbance:
-            raise UserError(f"{args.source}: --set, --seed and --no-disturbance apply to a "
-                            "scenario, not to an output folder")
+        if args.overlays or args.overrides or args.seed is not None or args.no_disturbance:
+            raise UserError(f"{args.source}: --overlay, --set, --seed and --no-disturbance "
+                            "apply to a scenario, not to an output folder")
         source = sources.load_folder(Path(args.source))
     else:
         sources.check_not_a_missing_folder(args.source)

@@ -80,9 +80,22 @@ def add_command(sub, name: str, handler, summary: str,
     return p
 
 
+OVERLAY_HELP = ("merge a TOML scenario fragment onto the scenario, before --set (tables key by "
+                "key: [controller.model] mass_kg = 30 changes that key alone; its keys refused "
+                "as in a scenario file), repeatable, applied in order: --overlay "
+                "identified.toml")
+
+
+def add_overlay_option(p: argparse.ArgumentParser, help_text: str = OVERLAY_HELP) -> None:
+    """--overlay FILE, repeatable (args.overlays, in order): what load_scenario merges."""
+    p.add_argument("--overlay", dest="overlays", action="append", default=[], metavar="FILE",
+                   help=help_text)
+
+
 def add_scenario_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("scenario", help="a built-in scenario name (see `syntrack scenarios`) or a "
                    "TOML file")
+    add_overlay_option(p)
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override a scenario key, dotted, repeatable: --set controller.k_x=2.0")
     p.add_argument("--seed", type=seed_arg, default=None, help="random seed (integer >= 0)")
@@ -91,8 +104,8 @@ def add_scenario_options(p: argparse.ArgumentParser) -> None:
 
 
 OUT_RULE = ("runs/NAME{suffix}, where NAME is the scenario's name followed by -no-disturbance, "
-            "-seed-N and, for a --set of any key but name, -HASH (the first 8 hex digits of "
-            "the sha256 of the resolved scenario.toml it writes), in that order")
+            "-seed-N and, for an --overlay or a --set of any key but name, -HASH (the first 8 "
+            "hex digits of the sha256 of the resolved scenario.toml it writes), in that order")
 
 
 def add_output_options(p: argparse.ArgumentParser, suffix: str = "") -> None:
@@ -173,8 +186,8 @@ def positive_float(text: str) -> float:
 
 
 def load_scenario(args, extra: list[str] | tuple = ()):
-    """The scenario named on the command line with its --set, --seed, --no-disturbance and
-    then `extra` overrides (later ones win)."""
+    """The scenario named on the command line with its --overlay files merged in order, then
+    its --set, --seed, --no-disturbance and `extra` overrides (later ones win)."""
     from syntrack import scenario as sc
 
     overrides = list(args.overrides)
@@ -182,12 +195,24 @@ def load_scenario(args, extra: list[str] | tuple = ()):
         overrides.append(f"seed={args.seed}")
     if args.no_disturbance:
         overrides += ["disturbance.torque_noise.enabled=false", "disturbance.slip.enabled=false"]
-    return sc.load(args.scenario, [*overrides, *extra])
+    return sc.load(args.scenario, [*overrides, *extra], overlays(args))
+
+
+def overlays(args) -> list[str]:
+    """The --overlay files as given, in order (none for a parser without the option)."""
+    return list(getattr(args, "overlays", []))
+
+
+def overlay_arguments(args, resolved: bool = False) -> list[str]:
+    """The --overlay options as command words, each file as given or (resolved) absolute."""
+    return [w for path in overlays(args)
+            for w in ("--overlay", str(Path(path).resolve()) if resolved else path)]
 
 
 def scenario_arguments(args) -> list[str]:
-    """The scenario and its --set, --seed and --no-disturbance as given, as command words."""
-    words = [args.scenario]
+    """The scenario and its --overlay, --set, --seed and --no-disturbance as given, as command
+    words."""
+    words = [args.scenario, *overlay_arguments(args)]
     for value in args.overrides:
         words += ["--set", value]
     if args.seed is not None:
@@ -210,13 +235,14 @@ def scenario_sha256(scenario) -> str:
 
 def out_name(args, scenario, suffix: str = "") -> str:
     """The default output folder's name (OUT_RULE): the same command gives the same name, and
-    a command that changes the scenario (--no-disturbance, --seed, --set) another one."""
+    a command that changes the scenario (--no-disturbance, --seed, --overlay, --set) another
+    one."""
     parts = [scenario.name]
     if args.no_disturbance:
         parts.append("no-disturbance")
     if args.seed is not None:
         parts.append(f"seed-{args.seed}")
-    if any(o.partition("=")[0].strip() != "name" for o in args.overrides):
+    if overlays(args) or any(o.partition("=")[0].strip() != "name" for o in args.overrides):
         parts.append(scenario_sha256(scenario)[:8])
     return "-".join(parts) + suffix
 

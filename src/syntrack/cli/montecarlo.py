@@ -29,6 +29,7 @@ from syntrack.cli.common import (
     invoked,
     load_scenario,
     out_of,
+    overlay_arguments,
     positive_int,
     signal_name,
     signals_ignored,
@@ -274,7 +275,7 @@ def _study_summary(args, setup, variations, rows_path: Path,
         return summary, []
     overrides = replay_overrides(setup, variations,
                                  [worst["values"][v.key] for v in variations], worst["seed"])
-    worst["replay"] = ["syntrack", "run", args.scenario,
+    worst["replay"] = ["syntrack", "run", args.scenario, *overlay_arguments(args),
                        *(["--no-disturbance"] if args.no_disturbance else []),
                        *[a for o in [*args.overrides, *overrides] for a in ("--set", o)]]
     return summary, overrides

@@ -20,6 +20,7 @@ from syntrack.cli.common import (
     OUT_RULE,
     add_command,
     add_output_options,
+    add_overlay_option,
     add_scenario_options,
     checked_out,
     load_scenario,
@@ -97,6 +98,7 @@ def add_parsers(sub) -> None:
     score.add_argument("--scenario", required=True, help="the scenario whose reference, "
                        "robot, actuators and metrics window score the bag (a built-in name or "
                        "a TOML file)")
+    add_overlay_option(score)
     score.add_argument("--set", dest="overrides", action="append", default=[],
                        metavar="KEY=VALUE", help="override a scenario key, dotted, repeatable")
     score.set_defaults(seed=None, no_disturbance=False)

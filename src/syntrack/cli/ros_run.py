@@ -35,6 +35,7 @@ from syntrack.cli.common import (
     EXIT_OK,
     checked_out,
     load_scenario,
+    overlay_arguments,
     staged,
 )
 from syntrack.outputs import MANIFEST
@@ -125,7 +126,8 @@ def ros_run(args, node_commands=node_argv) -> int:
         sys.stderr.flush()
         os.execvp(argv[0], argv)
     words = [args.scenario if not Path(args.scenario).is_file()
-             else str(Path(args.scenario).resolve()), *scenario_sets(args)]
+             else str(Path(args.scenario).resolve()), *overlay_arguments(args, resolved=True),
+             *scenario_sets(args)]
     with staged(args, out) as stage, tempfile.TemporaryDirectory(prefix="syntrack-ros-") as logs:
         try:
             rate, sim_code = record_run(stage.path, words, args.realtime, setup.n_steps,

@@ -29,7 +29,7 @@ from syntrack.deploy.binding import SYN_OK, CController
 from syntrack.deploy.config import packed_fields
 from syntrack.divergence import divergence_cause  # the compiled loop's own checks
 from syntrack.episode import is_stepped, robot_params, run_episode
-from syntrack.models import step_compiled_plant
+from syntrack.models import step_compiled_plant, wheel_angles_after, wheel_speeds_of
 from syntrack.robot import P_HALF_TRACK, P_MAX_WHEEL_TORQUE, P_WHEEL_RADIUS
 
 IMPLS = {"c-double": "double", "c-float": "float"}  # controller_impl -> the C build
@@ -94,8 +94,7 @@ class CompiledPlantEpisode:
     @property
     def state(self):
         x, y, theta, v, omega, wr, wl = self._s
-        return (x, y, theta, v, omega, wr, wl, (v + self._l * omega) * self._inv_r,
-                (v - self._l * omega) * self._inv_r)
+        return (x, y, theta, v, omega, wr, wl, *wheel_speeds_of(v, omega, self._l, self._inv_r))
 
     def jump(self, dx_m, dy_m):
         self._s[0] += dx_m
@@ -109,9 +108,8 @@ class CompiledPlantEpisode:
         x, y, theta_new, v, omega, travel = step_compiled_plant(
             self._kind, self._pp, x, y, theta, v, omega, *self._input, self._command.v_m_s,
             self._command.omega_rad_s, self._dt_s, self._integrator)
-        turn = self._l * (theta_new - theta)
-        self._s = [x, y, theta_new, v, omega, wr + (travel + turn) * self._inv_r,
-                   wl + (travel - turn) * self._inv_r]
+        self._s = [x, y, theta_new, v, omega, *wheel_angles_after(
+            wr, wl, travel, theta_new - theta, self._l, self._inv_r)]
         return int(divergence_cause(x, y, theta_new, v, omega))
 
 

@@ -1,5 +1,6 @@
-"""Reading scenarios: built-in names and files, `--set` overrides, and validation, with every
-pydantic error turned into one line naming the file, the key and the problem.
+"""Reading scenarios: built-in names and files, `--overlay` fragments, `--set` overrides, and
+validation, with every pydantic error turned into one line naming the file, the key and the
+problem.
 """
 
 from __future__ import annotations
@@ -58,6 +59,47 @@ def read_source(source: str) -> tuple[dict, str]:
         return tomllib.loads(text), label
     except tomllib.TOMLDecodeError as exc:
         raise UserError(f"{label}: TOML syntax error: {exc}") from None
+
+
+def read_overlay(path: str | Path) -> dict:
+    """The TOML table of an --overlay file (a scenario fragment); a missing, unreadable or
+    malformed file: a one-line UserError naming it. No scenario key names a file, so none of
+    its values is a path to resolve against the fragment's folder."""
+    label = f"--overlay {path}"
+    path = Path(path)
+    if path.is_dir():
+        raise UserError(f"{label}: is a directory, not a TOML file")
+    if not path.is_file():
+        raise UserError(f"{label}: no such file")
+    try:
+        return tomllib.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError) as exc:
+        raise UserError(f"{label}: cannot read: {exc}") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise UserError(f"{label}: TOML syntax error: {exc}") from None
+
+
+def merged(base: dict, overlay: dict) -> dict:
+    """base with overlay's keys set, a table of both merged key by key, at every depth (an
+    overlay's [controller.model] mass_kg changes that key alone); neither is changed."""
+    import copy
+
+    out = dict(base)
+    for key, value in overlay.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = merged(out[key], value)
+        else:
+            out[key] = copy.deepcopy(value)
+    return out
+
+
+def _sets(table: dict, loc: tuple) -> bool:
+    """Whether the raw table sets the key at loc (a path of keys) or a table above it."""
+    for part in loc:
+        if not isinstance(table, dict) or part not in table:
+            return False
+        table = table[part]
+    return True
 
 
 def parse_override(assignment: str) -> tuple[list[str], Any]:
@@ -151,8 +193,12 @@ UNION_KINDS = {"trajectory": TRAJECTORY_KINDS, "controller": CONTROLLER_KINDS}
 DEFAULT_KINDS = {"trajectory": "square", "controller": DEFAULT_CONTROLLER}
 
 
-def validate(raw: dict, label: str) -> Scenario:
-    """Validate a raw table into a Scenario, or raise a one-line UserError."""
+def validate(raw: dict, label: str, layers: list[tuple[dict, str]] | tuple = (),
+             set_keys: list[list[str]] | tuple = ()) -> Scenario:
+    """Validate a raw table into a Scenario, or raise a one-line UserError naming `label`, or
+    the label of the last of `layers` ((table, label): the --overlay fragments merged into raw,
+    in order) that sets the key at fault, unless one of set_keys (the --set keys applied after
+    them, each a list of parts) set it."""
     data = dict(raw)
     for table, default in DEFAULT_KINDS.items():
         if isinstance(data.get(table), dict) and "kind" not in data[table]:
@@ -160,14 +206,27 @@ def validate(raw: dict, label: str) -> Scenario:
     try:
         scenario = Scenario.model_validate(data)
     except ValidationError as exc:
-        key, problem = _describe(exc.errors()[0])
+        error = exc.errors()[0]
+        key, problem = _describe(error)
+        loc = _model_at(tuple(error["loc"]))[1]
+        if not any(tuple(k) == loc[:len(k)] for k in set_keys):
+            label = next((own for table, own in reversed(layers) if loc and _sets(table, loc)),
+                         label)
         raise UserError(f"{label}: {key}: {problem}" if key else f"{label}: {problem}") from None
     Setup.of(scenario, label).check_memory()  # every component's own checks run here
     return scenario
 
 
-def load(source: str, overrides: list[str] | None = None) -> tuple[Scenario, str]:
-    """Load a built-in name or a TOML file, apply --set overrides, validate everything."""
+def load(source: str, overrides: list[str] | None = None,
+         overlays: list[str | Path] | tuple = ()) -> tuple[Scenario, str]:
+    """Load a built-in name or a TOML file, merge the --overlay files into it in order
+    (`merged`), apply the --set overrides, validate everything."""
     raw, label = read_source(source)
+    layers = []
+    for path in overlays:
+        table = read_overlay(path)
+        raw = merged(raw, table)
+        layers.append((table, f"--overlay {path}"))
     raw = apply_overrides(raw, overrides or [])
-    return validate(raw, label), label
+    set_keys = [parse_override(a)[0] for a in overrides or []]
+    return validate(raw, label, layers, set_keys), label
