@@ -12,7 +12,7 @@ from syntrack import lanes, scenario
 from syntrack.controllers import CascadeSynergetic, KinematicController
 from syntrack.disturbances import Slips, TorqueNoise
 from syntrack.models import DynamicPlant, KinematicPlant
-from syntrack.results import LOG_SIGNALS
+from syntrack.results import LOG_SIGNALS, SIGNALS
 from syntrack.robot import RobotParams
 from syntrack.sensors import Sensors
 from syntrack.simulate import simulate
@@ -115,3 +115,13 @@ def test_the_c_library_in_the_loop_logs_the_same_wheels(disturbed):
     for name in WHEELS:
         np.testing.assert_array_equal(c[name], numba[name], err_msg=name)
     assert np.any(c.phi_left_rad != 0.0)
+
+
+def test_the_run_page_lists_every_column_in_order():
+    from pathlib import Path
+
+    page = (Path(__file__).resolve().parents[1] / "docs/commands/run.md").read_text()
+    table = page.split("## The columns of timeseries.csv")[1].split("\n## ")[0]
+    listed = [name for line in table.splitlines() if line.startswith("| `")
+              for name in line.split("|")[1].replace("`", "").replace(" ", "").split(",")]
+    assert tuple(listed) == SIGNALS
