@@ -2,8 +2,11 @@
 which only appends columns leaves every old one byte for byte as it was.
 
     .venv/bin/python tests/golden_old_columns.py [--no-mujoco | --mujoco-only] [--case CASE]
+        [--against REV]
 
-Runs each case of tests/golden.py (as `hashes` does) and compares with tests/data/golden.json:
+Runs each case of tests/golden.py (as `hashes` does) and compares with tests/data/golden.json
+(with --against REV: that file as git commit REV holds it, e.g. f48962e, the last before the
+wheel columns, once golden.json holds the hashes with them):
 every pinned file but timeseries.csv by its sha256 as it is, timeseries.csv by the sha256 of
 its bytes with the ADDED columns (the last ones of each line, whose names the header must end
 with) cut off. Prints `same: CASE` or `DIFFERENT: CASE (files)` per case; exits 1 on any
@@ -16,6 +19,8 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import io
+import json
+import subprocess
 import sys
 import tempfile
 from pathlib import Path
@@ -62,10 +67,16 @@ if __name__ == "__main__":
              if not ("--no-mujoco" in args and case in MUJOCO_CASES)
              and not ("--mujoco-only" in args and case not in MUJOCO_CASES)
              and (not picked or case in picked)]
+    expected = EXPECTED
+    if "--against" in args:
+        rev = args[args.index("--against") + 1]
+        expected = json.loads(subprocess.run(
+            ["git", "show", f"{rev}:tests/data/golden.json"], capture_output=True, text=True,
+            check=True, cwd=Path(__file__).resolve().parent).stdout)
     failed = False
     for case in cases:
         found = old_hashes(case)
-        differing = [name for name, h in found.items() if EXPECTED.get(case, {}).get(name) != h]
+        differing = [name for name, h in found.items() if expected.get(case, {}).get(name) != h]
         failed = failed or bool(differing)
         print(f"DIFFERENT: {case} ({', '.join(differing)})" if differing else f"same: {case}",
               flush=True)

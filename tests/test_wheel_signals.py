@@ -122,6 +122,6 @@ def test_the_run_page_lists_every_column_in_order():
 
     page = (Path(__file__).resolve().parents[1] / "docs/commands/run.md").read_text()
     table = page.split("## The columns of timeseries.csv")[1].split("\n## ")[0]
-    listed = [name for line in table.splitlines() if line.startswith("| `")
-              for name in line.split("|")[1].replace("`", "").replace(" ", "").split(",")]
+    listed = [name for line in table.splitlines() if line.startswith("- `")
+              for name in line[2:].split(":")[0].replace("`", "").replace(" ", "").split(",")]
     assert tuple(listed) == SIGNALS
