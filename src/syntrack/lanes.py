@@ -9,7 +9,8 @@ ymm/zmm registers; the blocks run on numba's number of threads. The laws are the
 kernels the scalar loop runs (kinematic.outer_loop, kinematic_law_rates_cs,
 synergetic_accelerations, models.inverse_dynamics_of, models.step_dynamic_travel_of,
 metrics.accumulate_of, pcg64.pcg64_step), inlined into the lane loop; what is per robot and
-branchy (a slip's recovery, a divergence, the log) is done lane by lane after it.
+branchy (a slip's recovery, a divergence, the log and, when recorded, its wheels) is done lane
+by lane after it.
 
 Transcendentals: "libm" calls math.sin/cos/hypot per lane, in the scalar loop's order, so a
 robot's results are bit for bit the scalar loop's (tests/test_lanes.py); "poly" uses
