@@ -46,8 +46,10 @@ def write_run(result, scenario, out: Path, plots: bool) -> list[Path]:
     result.write_csv(written[2])
     if plots:
         from syntrack.plotting import save_figures, wheels_of
+        from syntrack.plotting.profile import save_scenario_profile
 
         written += save_figures(result, out, title=scenario.name, wheels=wheels_of(scenario))
+        written += save_scenario_profile(scenario, out)
     return written
 
 

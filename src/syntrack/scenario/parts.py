@@ -12,6 +12,7 @@ from types import SimpleNamespace
 
 from syntrack.actuators import Actuator, DCMotor
 from syntrack.constraints import ruled_fields
+from syntrack.paths.reference import PathReference
 from syntrack.robot import RobotParams
 from syntrack.run_options import (
     CONTROLLER_IMPL,
@@ -26,7 +27,7 @@ from syntrack.run_options import (
 from syntrack.trajectories import Circle, ExpressionReference, FigureEight, Line, Square
 
 REFERENCES = {cls.kind: cls for cls in  # [trajectory] kinds
-              (Square, FigureEight, Circle, Line, ExpressionReference)}
+              (Square, FigureEight, Circle, Line, ExpressionReference, PathReference)}
 # simulate_batch's options that a scenario sets, by name, with simulate's rules: the top-level
 # keys, and the [metrics] table (the schema generates both from these)
 RUN_OPTIONS = {"duration_s": DURATION_S, "dt_s": DT_S, "integrator": INTEGRATOR, "seed": SEED,

@@ -171,7 +171,6 @@ PathSpec = _table(
     _fields(PathReference, optional=("max_wheel_speed_rad_s",)), kind=_kind(PathReference.kind),
     waypoints_m=(Annotated[tuple, PlainValidator(_waypoints)], ()), file=(str, ""),
     robot=(RobotSpec | None, None))
-REFERENCES.setdefault(PathReference.kind, PathReference)  # until scenario.parts lists it
 TRAJECTORY_KINDS = {kind: PathSpec if cls is PathReference else _reference_spec(cls)
                     for kind, cls in REFERENCES.items()}
 TrajectorySpec = Annotated[typing.Union[tuple(TRAJECTORY_KINDS.values())],  # noqa: UP007
