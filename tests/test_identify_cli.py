@@ -14,6 +14,9 @@ from syntrack.identify.fields import ROBOT_FIELDS
 from syntrack.identify.synthetic import simulated, write_run_folder
 from syntrack.results import SIGNALS
 
+WHEEL_COLUMNS = ("phi_right_rad", "phi_left_rad", "omega_wheel_right_rad_s",
+                 "omega_wheel_left_rad_s")
+
 PRIOR = ["controller.model.mass_kg=31.0", "controller.model.chassis_inertia_kgm2=0.9",
          "controller.model.com_offset_m=0.07"]
 
@@ -29,7 +32,8 @@ def runs(tmp_path_factory):
     bare = root / "no-wheels"
     bare.mkdir()
     (bare / "scenario.toml").write_text(scenario.to_toml())
-    write_float_columns_csv(bare / "timeseries.csv", {n: signals[0][n] for n in SIGNALS})
+    write_float_columns_csv(bare / "timeseries.csv", {n: signals[0][n] for n in SIGNALS
+                                                      if n not in WHEEL_COLUMNS})
     return {"folders": folders, "bare": bare, "robot": robot, "signals": signals}
 
 
