@@ -10,8 +10,8 @@ WARN     := -std=c99 -Wall -Wextra -Wpedantic -Wconversion -Werror
 # -ffp-contract=off: no fused multiply-add, the simulator's rounding (numba contracts nothing)
 CFLAGS   ?= -O2
 ALLFLAGS := $(WARN) $(CFLAGS) -ffp-contract=off -Iinclude
-SRCS     := src/syn_controller.c src/syn_config.c src/syn_reference.c
-HDRS     := include/syntrack.h include/syntrack_kinds.h src/syn_math.h src/syn_internal.h \
+SRCS     := src/syn_controller.c src/syn_config.c src/syn_reference.c src/syn_table.c
+HDRS     := include/syntrack.h include/syntrack_kinds.h include/syntrack_table.h src/syn_math.h src/syn_internal.h \
             src/syn_angle.h
 # the unit tests (tests/*.c but the runner), each built and run in every build; the float
 # build's heading test wraps the trigonometric calls to see their arguments

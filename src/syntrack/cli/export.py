@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import argparse
 import math
 import os
 import shlex
@@ -17,6 +18,7 @@ from syntrack.cli.common import (
     load_scenario,
     scenario_arguments,
 )
+from syntrack.deploy.reference_table import MAX_TABLE_BYTES, TABLE_HEADER
 from syntrack.errors import UserError
 
 CONFIG_HEADER = "syntrack_config.h"
@@ -36,6 +38,14 @@ def add_parsers(sub) -> None:
                    "stages, which the C library does not have (a note on stderr names them)")
     c.add_argument("--allow-unlimited-torque", action="store_true",
                    help="export robot.max_wheel_torque_Nm = inf as INFINITY (no torque limit)")
+    c.add_argument("--reference-table", action=argparse.BooleanOptionalAction, default=None,
+                   help="also write syntrack_reference.h, the reference sampled at the control "
+                   "rate (syntrack_table.h's lookup; docs/paths.md); default: for a path "
+                   "reference only")
+    c.add_argument("--max-table-bytes", type=_count, default=MAX_TABLE_BYTES,
+                   help="refuse a reference table larger than this in a double build (default "
+                   f"{MAX_TABLE_BYTES}: 256 KiB, room beside a firmware in a microcontroller's "
+                   "flash)")
 
     v = add_command(sub, "export-vectors", cmd_export_vectors,
                     "write golden vectors for the C library's tests",
@@ -105,13 +115,43 @@ def cmd_export_c(args) -> int:
         raise UserError("robot.max_wheel_torque_Nm = inf: the exported controller would "
                         "command any torque; set the motors' limit (--set "
                         "robot.max_wheel_torque_Nm=10), or --allow-unlimited-torque")
+    table = _reference_table(setup, args)
     text = config_header(setup, args.scenario, version())
     args.out.mkdir(parents=True, exist_ok=True)
     _write(args.out / CONFIG_HEADER, text, args.force)
+    if table is not None:
+        from syntrack.deploy.reference_table import describe, table_header
+
+        source = f"{args.scenario} (scenario {setup.scenario.name!r})"
+        _write(args.out / TABLE_HEADER, table_header(table, source, version()), args.force)
+        print(f"note: {describe(table)}", file=sys.stderr)
     if left_out:
         print(f"note: {CONFIG_HEADER} leaves out {', '.join(left_out)} (--controller-only: "
               "not in the C library)", file=sys.stderr)
     return EXIT_OK
+
+
+def _reference_table(setup, args):
+    """The scenario's sampled reference (deploy/reference_table.py) when it is to be written,
+    refused above --max-table-bytes; None when it is not written."""
+    from syntrack.deploy.reference_table import table_of
+    from syntrack.paths.reference import PathReference
+
+    wanted = args.reference_table
+    if wanted is None:
+        wanted = isinstance(setup.reference, PathReference)
+    if not wanted:
+        return None
+    table = table_of(setup.reference, float(setup.scenario.dt_s), int(setup.n_steps))
+    size = table.size_bytes("double")
+    if size > args.max_table_bytes:
+        what = {"loop": "the first lap and one steady lap", "rest": "the path to its end",
+                "stop": "the run"}[table.end]
+        raise UserError(f"{TABLE_HEADER}: {size} bytes ({table.n_samples} samples of {what} "
+                        f"at dt_s = {table.dt_s:g} s) is over --max-table-bytes "
+                        f"{args.max_table_bytes}; the table is at the control rate, so only a "
+                        "shorter run, path or lap makes it smaller (or raise the limit)")
+    return table
 
 
 def cmd_export_vectors(args) -> int:
