@@ -20,6 +20,12 @@ Safety (each outcome's status in syntrack/control; the counts printed as one JSO
 - `~/enable` (std_srvs/srv/SetBool) disarms (zero effort, CONTROL_DISARMED) and arms it again
   (the memory reset); it starts armed.
 
+A nav_msgs/Path on interface.PATH (`plan`, Nav2's) replaces the reference: it is planned when
+it arrives, from the robot's last odometry position, under the scenario's path settings
+(ros/path_follow.py), and followed from the next control period, its time starting at 0 there;
+a path that cannot be planned is logged (one line) and ignored, the reference kept. Time
+jumping back returns to the scenario's reference.
+
 Parameters: parameters.py (the node's own, and scenario keys one to one). It refuses to start
 outside the network sandbox unless SYNTRACK_ROS_NETWORK=host (sandbox.require_network).
 """
@@ -51,11 +57,13 @@ SPIN_S = 0.05  # the longest one spin of the executor waits [s] (shorter: the wa
 
 class Counts:
     """What the node counted: control steps run, stale spells, bad inputs, bad outputs, resets
-    (time jumping back), repeated stamps dropped, steps disarmed."""
+    (time jumping back), repeated stamps dropped, steps disarmed, paths followed and paths
+    ignored."""
 
     def __init__(self):
         self.steps = self.stale = self.bad_input = self.bad_output = 0
         self.resets = self.repeated = self.disarmed = 0
+        self.paths = self.bad_paths = 0
 
     def as_dict(self) -> dict:
         return dict(vars(self))
@@ -67,7 +75,7 @@ class ControllerNode:
     def __init__(self, node, law: ControlLaw, settings):
         from builtin_interfaces.msg import Time
         from geometry_msgs.msg import PoseStamped, TwistStamped
-        from nav_msgs.msg import Odometry
+        from nav_msgs.msg import Odometry, Path
         from rclpy.clock import Clock, ClockType
         from rclpy.qos import QoSProfile, ReliabilityPolicy
         from std_msgs.msg import Float64MultiArray
@@ -83,6 +91,7 @@ class ControllerNode:
         self.origin_s: float | None = 0.0 if settings.reference_origin == "stamp_zero" else None
         self.last_wall_s: float | None = None  # when it arrived (monotonic)
         self.theta_rad: float | None = None  # the last heading seen, for the unwrap
+        self.robot_xy_m: tuple[float, float] | None = None  # the last position seen
         self.bad_streak = False
         self.clock_seen_ns: int | None = None
         self.active_wall_s: float | None = None
@@ -96,6 +105,7 @@ class ControllerNode:
             self.cmd_vel_pub = node.create_publisher(TwistStamped, settings.cmd_vel_topic, qos)
         self.reference_pub = node.create_publisher(PoseStamped, settings.reference_topic, qos)
         node.create_subscription(Odometry, settings.odom_topic, self.on_odom, qos)
+        node.create_subscription(Path, settings.path_topic, self.on_path, qos)
         node.create_service(SetBool, "~/enable", self.on_enable)
         node.create_timer(law.dt_s, self.check_clock)  # the node's clock: /clock when simulated
         steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -121,7 +131,10 @@ class ControllerNode:
             self.log.warning(f"time jumped back from {self.last_t_s:.9f} s to {t_s:.9f} s: "
                              "the controller's memory is reset")
             self.law.reset()
-            self.theta_rad = None
+            self.theta_rad = self.robot_xy_m = None
+            if self.law.path is not None:
+                self.law.unfollow()
+                self.log.warning("the path is dropped: back to the scenario's reference")
             if self.settings.reference_origin != "stamp_zero":
                 self.origin_s = None
         self.last_t_s = t_s
@@ -144,6 +157,7 @@ class ControllerNode:
             return
         self.bad_streak = False
         self.theta_rad = seen.state[2]
+        self.robot_xy_m = seen.state[:2]
         if not self.armed:
             self.counts.disarmed += 1
             self.publish(t_s, stamp, ZERO_COMMAND, interface.CONTROL_DISARMED, k)
@@ -157,6 +171,22 @@ class ControllerNode:
             self.publish(t_s, stamp, command, interface.CONTROL_BAD_OUTPUT, k)
             return
         self.publish(t_s, stamp, command, interface.CONTROL_OK, k)
+
+    def on_path(self, msg) -> None:
+        from syntrack.ros.path_follow import PathFollowing, path_points, received_reference
+
+        try:
+            reference = received_reference(self.law.scenario_reference, path_points(msg.poses),
+                                           self.robot_xy_m, self.settings.path_max_start_gap_m)
+            path = PathFollowing.of(reference, self.law.dt_s)
+        except UserError as exc:
+            self.counts.bad_paths += 1
+            self.log.error(f"path of {len(msg.poses)} poses ignored: {exc}")
+            return
+        self.law.follow(path)
+        self.counts.paths += 1
+        self.log.info(f"path of {len(msg.poses)} poses planned: {path.duration_s:.6g} s to its "
+                      "end, followed from the next control period")
 
     def on_enable(self, request, response):
         if request.data and not self.armed:

@@ -7,7 +7,8 @@ controllers.dispatch.control_step, with the controller's memory cs carried from 
 next), or "c-double" / "c-float", the C library's syn_step (deploy/binding.CController,
 configured by deploy/config.packed_fields, filled as deploy/sil.c_period fills it). Its
 reference is the simulator's: trajectories.reference_table of the scenario's trajectory, row k
-for the step k of a stamp (interface.step_of).
+for the step k of a stamp (interface.step_of), until a received path replaces it (`follow`,
+path_follow.PathFollowing: its own rows from the step it starts at; `unfollow` goes back).
 
 `seen_of` turns an odometry message's numbers into the state the controller sees, and says what
 is wrong with it (non-finite, or outside run_options.INITIAL_STATE's rules, which are where a
@@ -24,6 +25,7 @@ import numpy as np
 from syntrack.closed_loop import Command, controlled
 from syntrack.controllers.layout import N_CTRL_STATE
 from syntrack.ros import interface
+from syntrack.ros.path_follow import PathFollowing
 from syntrack.run_options import INITIAL_STATE
 from syntrack.trajectories import reference_table
 
@@ -73,6 +75,8 @@ class ControlLaw:
         self.cs = np.zeros(N_CTRL_STATE)
         # (n_steps + 1, N_REF): the scenario's check_memory bounds its log, which is wider
         self.reference = reference_table(setup.reference, self.dt_s, self.n_steps)
+        self.scenario_reference = setup.reference
+        self.path: PathFollowing | None = None
         self.c = None
         if self.impl != "numba":
             from syntrack.deploy.binding import CController
@@ -86,21 +90,46 @@ class ControlLaw:
         if self.c is not None:
             self.c.lib.syn_init(ctypes.byref(self.c.controller), ctypes.byref(self.c.config))
 
+    def follow(self, path: PathFollowing) -> None:
+        """Follow a received path from now on, its time 0 at the next step (`start_path`);
+        the controller's memory goes on."""
+        self.path = path
+
+    def unfollow(self) -> None:
+        """Back to the scenario's reference (a time jump back: a simulator's reset)."""
+        self.path = None
+
+    def start_path(self, k: int) -> None:
+        """Put a newly received path's time 0 at step k (no effect once it has started)."""
+        if self.path is not None and self.path.start_k is None:
+            self.path.start_k = k
+
     def step_of(self, t_s: float) -> int | None:
-        """The reference row of a stamp t_s [s]: interface.step_of, or None outside 0 ..
-        n_steps (a time the scenario's reference does not cover)."""
+        """The step of a stamp t_s [s]: interface.step_of, or None outside 0 .. n_steps (a
+        time the scenario's reference does not cover) or, following a path, before it
+        started (a path covers every later time: at rest after its end)."""
         k = interface.step_of(t_s, self.dt_s)
+        if self.path is not None:
+            start = self.path.start_k
+            return k if k >= (0 if start is None else start) else None
         return k if 0 <= k <= self.n_steps else None
+
+    def _table_row(self, k: int) -> tuple[np.ndarray, int]:
+        if self.path is not None:
+            self.start_path(k)
+            return self.path.rows, self.path.row_of(k)
+        return self.reference, k
 
     def step(self, k: int, seen: tuple) -> tuple[bool, Command]:
         """The controller's command at step k on the seen state (x, y, theta, v, omega): (ok,
-        Command), ok False when it is not finite (the memory is then reset)."""
+        Command), ok False when it is not finite (the memory is then reset). A path not yet
+        started starts at k."""
+        table, row = self._table_row(k)
         if self.c is None:
-            ok, command = controlled(self.kind, self.cp, self.cs, self.dt_s, self.reference, k,
-                                     seen)
+            ok, command = controlled(self.kind, self.cp, self.cs, self.dt_s, table, row, seen)
             command = Command(*command)
         else:
-            self.c.inputs[:7] = self.reference[k]
+            self.c.inputs[:7] = table[row]
             self.c.inputs[7:] = seen
             out = self.c.output
             ok = self.c.step_inputs() == 0
@@ -114,6 +143,6 @@ class ControlLaw:
         return True, command
 
     def reference_pose(self, k: int) -> tuple[float, float, float]:
-        """(x_r, y_r, theta_r) [m, m, rad] of row k."""
-        row = self.reference[k]
-        return float(row[0]), float(row[1]), float(row[2])
+        """(x_r, y_r, theta_r) [m, m, rad] at step k."""
+        table, row = self._table_row(k)
+        return float(table[row, 0]), float(table[row, 1]), float(table[row, 2])

@@ -19,7 +19,10 @@ Topics (defaults; each node takes the names as parameters, so a robot's own name
 - `syntrack/control` (std_msgs/msg/Float64MultiArray), from the controller: CONTROL_FIELDS,
   its Command at t_k (closed_loop.Command) and a status;
 - `syntrack/reference` (geometry_msgs/msg/PoseStamped), from the controller: the reference
-  pose at t_k.
+  pose at t_k;
+- `plan` (nav_msgs/msg/Path), to the controller: a path to follow (Nav2's planner_server
+  publishes its plans on `plan`), its poses' x, y in the odometry frame, re-planned under the
+  scenario's limits when it arrives (ros/path_follow.py; not recorded: not in TOPIC_TYPES).
 
 Lockstep (a simulated robot): the sim publishes odom and joint_states of step k, then /clock;
 the controller, on odom stamped t_k, computes step k and publishes syntrack/control, then the
@@ -47,6 +50,8 @@ EFFORT = "effort_controller/commands"
 CMD_VEL = "cmd_vel"
 CONTROL = "syntrack/control"
 REFERENCE = "syntrack/reference"
+PATH = "plan"
+PATH_TYPE = "nav_msgs/msg/Path"
 TOPICS = {"odom": ODOM, "joint_states": JOINT_STATES, "clock": CLOCK, "effort": EFFORT,
           "cmd_vel": CMD_VEL, "control": CONTROL, "reference": REFERENCE}
 # the message type of each topic, as rosbags and `ros2 topic` name them

@@ -1,5 +1,5 @@
 """The controller node's ROS parameters: its own (topic names, wheel order, watchdog, idle
-timeout) and, one to one, the scenario's keys.
+timeout, a received path's largest start gap) and, one to one, the scenario's keys.
 
 Every parameter the node is given (`--ros-args -p NAME:=VALUE` or `--params-file FILE`) that is
 not one of NODE_PARAMETERS (nor one ROS declares itself, ROS_OWN) is a scenario key, dotted as
@@ -28,6 +28,7 @@ NODE_PARAMETERS = {
     "topics.cmd_vel": interface.CMD_VEL,
     "topics.control": interface.CONTROL,
     "topics.reference": interface.REFERENCE,
+    "topics.path": interface.PATH,
     "wheel_order": list(interface.WHEEL_ORDER),
     # odometry older than this many control periods, by the node's clock -> zero effort
     "watchdog_periods": 3,
@@ -39,6 +40,8 @@ NODE_PARAMETERS = {
     "reference_origin": "stamp_zero",
     # exit 0 when neither odometry nor the clock moved for this long (wall clock); 0: never
     "idle_timeout_s": 0.0,
+    # a received path that starts farther than this from the robot is ignored [m]
+    "path_max_start_gap_m": 1.0,
 }
 # parameters every rclpy node declares itself
 ROS_OWN = ("use_sim_time", "start_type_description_service")
@@ -57,11 +60,13 @@ class NodeSettings:
     cmd_vel_topic: str
     control_topic: str
     reference_topic: str
+    path_topic: str
     wheel_order: tuple[str, ...]
     reference_origin: str
     watchdog_periods: int
     watchdog_wall_s: float
     idle_timeout_s: float
+    path_max_start_gap_m: float
 
 
 def toml_value(name: str, value) -> str:
@@ -123,7 +128,10 @@ def settings_of(own: dict) -> NodeSettings:
     for name in ("watchdog_wall_s", "idle_timeout_s"):
         if not (math.isfinite(v[name]) and v[name] >= 0.0):
             raise UserError(f"parameter {name}: expected a number >= 0 (0: off), got {v[name]}")
+    gap = v["path_max_start_gap_m"]
+    if not (math.isfinite(gap) and gap > 0.0):
+        raise UserError(f"parameter path_max_start_gap_m: expected a number > 0, got {gap}")
     return NodeSettings(v["topics.odom"], v["topics.effort"], v["topics.cmd_vel"],
-                        v["topics.control"], v["topics.reference"], order,
+                        v["topics.control"], v["topics.reference"], v["topics.path"], order,
                         v["reference_origin"],
-                        v["watchdog_periods"], v["watchdog_wall_s"], v["idle_timeout_s"])
+                        v["watchdog_periods"], v["watchdog_wall_s"], v["idle_timeout_s"], gap)
