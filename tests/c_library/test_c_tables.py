@@ -152,6 +152,7 @@ def test_a_new_kind_gets_its_c_tables_from_its_declaration(tmp_path, hold_kind):
     include = tmp_path / "include"
     include.mkdir()
     shutil.copy(C_DIR / "include" / "syntrack.h", include)
+    shutil.copy(C_DIR / "include" / "syntrack_table.h", include)  # c/src/syn_table.c's
     (include / "syntrack_kinds.h").write_text(text)
     (tmp_path / "main.c").write_text(NEW_KIND)
     exe = tmp_path / "new-kind"
