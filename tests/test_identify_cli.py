@@ -10,12 +10,10 @@ import pytest
 from syntrack import scenario as sc
 from syntrack.cli import main
 from syntrack.csv_text import write_float_columns_csv
+from syntrack.errors import UserError
 from syntrack.identify.fields import ROBOT_FIELDS
-from syntrack.identify.synthetic import simulated, write_run_folder
+from syntrack.identify.synthetic import WHEEL_COLUMNS, simulated, write_run_folder
 from syntrack.results import SIGNALS
-
-WHEEL_COLUMNS = ("phi_right_rad", "phi_left_rad", "omega_wheel_right_rad_s",
-                 "omega_wheel_left_rad_s")
 
 PRIOR = ["controller.model.mass_kg=31.0", "controller.model.chassis_inertia_kgm2=0.9",
          "controller.model.com_offset_m=0.07"]
@@ -42,13 +40,6 @@ def identify_cli(*args, capsys):
     return code, capsys.readouterr()
 
 
-def fragment_overrides(path) -> list[str]:
-    """identified.toml as --set assignments (until --overlay takes the file itself)."""
-    data = tomllib.loads(path.read_text())
-    return [f"robot.{k}={v!r}" for k, v in data["robot"].items()] + [
-        f"controller.model.{k}={v!r}" for k, v in data["controller"]["model"].items()]
-
-
 def test_identify_writes_a_fragment_that_loads_and_a_report_with_the_fields(runs, tmp_path,
                                                                             capsys):
     out = tmp_path / "id"
@@ -64,8 +55,9 @@ def test_identify_writes_a_fragment_that_loads_and_a_report_with_the_fields(runs
     assert data["robot"] == data["controller"]["model"]
     assert text.count("  # identified: ") == 2 * 5
     assert text.count("  # fixed at the prior: ") == 2 * 3
-    scenario, _ = sc.load("paper-eight", fragment_overrides(out / "identified.toml"))
-    assert scenario.robot.mass_kg == data["robot"]["mass_kg"]
+    scenario, _ = sc.load("paper-eight", overlays=[out / "identified.toml"])
+    assert scenario.robot.model_dump().items() >= data["robot"].items()
+    assert scenario.controller.model.model_dump().items() >= data["controller"]["model"].items()
     report = json.loads((out / "report.json").read_text())
     truth = runs["robot"]
     for name in ROBOT_FIELDS:
@@ -184,3 +176,32 @@ def test_the_excitation_refusal_names_the_fix(tmp_path, capsys):
                                   tmp_path / "o", capsys=capsys)
     assert code == 2 and "syntrack identify --excitation SCENARIO" in captured.err
     assert "95th percentile of |omega| is 0 rad/s" in captured.err
+
+
+def test_every_topic_a_bag_is_read_by_is_an_option_passed_through(tmp_path, monkeypatch):
+    """Each BagTopics field that identify.bag reads (all but cmd_vel) has its option, and
+    what is given reaches the reader, for --bag and for a bag's folder given as a LOG."""
+    from dataclasses import fields
+
+    from syntrack.identify import readers
+    from syntrack.ros.score import BagTopics
+
+    given = {}
+
+    def reader(path, topics, label="--bag "):
+        given[label] = topics
+        raise UserError("stop here")
+
+    monkeypatch.setattr(readers, "read_bag_log", reader)
+    bag = tmp_path / "bag"
+    bag.mkdir()
+    (bag / readers.BAG_METADATA).write_text("rosbag2_bagfile_information: {}\n")
+    options = {"odom": "o", "effort": "e", "control": "c", "joint_states": "j"}
+    args = [arg for key, name in options.items()
+            for arg in (f"--{key.replace('_', '-')}-topic", name)]
+    args += ["--wheel-joints", "l,r", "--wheel-order", "right,left"]
+    expected = {**options, "wheel_joints": ("l", "r"), "wheel_order": ("right", "left")}
+    assert set(expected) == {f.name for f in fields(BagTopics)} - {"cmd_vel"}
+    assert main(["identify", "--bag", str(bag), *args, "--out", str(tmp_path / "a")]) == 2
+    assert main(["identify", str(bag), *args, "--out", str(tmp_path / "b")]) == 2
+    assert given == {"--bag ": expected, "": expected}

@@ -6,6 +6,7 @@ the real nodes, in the sandbox, and reads its bag."""
 
 from __future__ import annotations
 
+import json
 import sys
 
 import numpy as np
@@ -258,7 +259,7 @@ def test_bad_commands_joints_and_folders_get_one_line(tmp_path):
     (tmp_path / "empty").mkdir()
     with pytest.raises(UserError, match="not a readable rosbag2 bag"):
         read_bag(tmp_path / "empty")
-    with pytest.raises(UserError, match="wheel order left,left: expected"):
+    with pytest.raises(UserError, match="--wheel-order left,left: expected"):
         read_bag(tmp_path / "three", BagTopics(wheel_order=("left", "left")))
 
 
@@ -292,3 +293,66 @@ def test_a_bag_of_syntrack_ros_run_reads_back_to_its_timeseries(tmp_path):
     assert np.allclose(radius * log.omega_wheel_right_rad_s, log.v_m_s + half_track
                        * log.omega_rad_s, rtol=0, atol=1e-9)
     assert log.phi_right_rad is not None and log.phi_right_rad[0] == 0.0
+
+
+@pytest.fixture(scope="module")
+def renamed_bag(tmp_path_factory):
+    """A bag of a 40 s paper-eight run (its odometry, joint states and syntrack/control, no
+    efforts) under a robot's own topic and joint names; and the run's robot."""
+    from syntrack.identify.synthetic import simulated
+    from syntrack.ros.bag import typestore
+
+    _, robot, (signals,) = simulated("paper-eight", ["duration_s=40"], [1])
+    store, path = typestore(), tmp_path_factory.mktemp("renamed") / "bag"
+    stamps = START_NS + np.round(signals["t_s"] * 1e9).astype(np.int64)
+    tau_at = [itf.CONTROL_FIELDS.index(n) for n in ("tau_right_cmd_Nm", "tau_left_cmd_Nm")]
+    messages = []
+    for k, stamp in enumerate(stamps):
+        received = 1_700_000_000 * 10**9 + k * 3_000_000
+        control = [0.0] * len(itf.CONTROL_FIELDS)
+        control[0] = stamp * 1e-9
+        control[tau_at[0]], control[tau_at[1]] = (signals["tau_right_Nm"][k],
+                                                  signals["tau_left_Nm"][k])
+        messages += [
+            (itf.ODOM, received, _odometry(store, int(stamp), signals["v_m_s"][k],
+                                           signals["omega_rad_s"][k])),
+            (itf.JOINT_STATES, received + 500, _joints(
+                store, int(stamp), ("l", "r"),
+                [signals["phi_left_rad"][k], signals["phi_right_rad"][k]],
+                [signals["omega_wheel_left_rad_s"][k], signals["omega_wheel_right_rad_s"][k]])),
+            (itf.CONTROL, received + 1000, _array(store, control))]
+    _write(path, messages, names={itf.ODOM: "robot/odom", itf.JOINT_STATES: "robot/joints",
+                                  itf.CONTROL: "robot/control"})
+    return path, robot
+
+
+@HOST
+def test_identify_takes_every_topic_option_and_a_bag_as_a_log(renamed_bag, tmp_path, capsys):
+    """`syntrack identify` passes --odom-topic, --joint-states-topic, --control-topic and
+    --wheel-joints to the reader; a bag's folder is a LOG (and a --held-out LOG) too; a bag
+    whose torques are on a topic not named gets one line naming the options."""
+    from syntrack.cli import main
+
+    bag, robot = renamed_bag
+    options = ["--odom-topic", "robot/odom", "--joint-states-topic", "/robot/joints",
+               "--wheel-joints", "l,r", "--draws", "20", "--no-plots", "--quiet"]
+    out = tmp_path / "id"
+    code = main(["identify", "--bag", str(bag), "--control-topic", "robot/control",
+                 *options, "--out", str(out)])
+    assert code == 0, capsys.readouterr().err
+    fields = json.loads((out / "report.json").read_text())["fields"]
+    for name in ("wheel_radius_m", "half_track_m", "mass_kg"):
+        f = fields[f"controller.model.{name}"]
+        assert f["identified"] and abs(f["value"] / getattr(robot, name) - 1) < 0.01, name
+    assert main(["identify", str(bag), "--held-out", str(bag), "--control-topic",
+                 "robot/control", *options, "--out", str(tmp_path / "log")]) == 0
+    capsys.readouterr()
+    assert main(["identify", "--bag", str(bag), *options, "--out", str(tmp_path / "no")]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and err.startswith(f"error: --bag {bag}: no such")
+    assert "--effort-topic, or syntrack's /syntrack/control with --control-topic" in err
+    assert "/robot/control (std_msgs/msg/Float64MultiArray)" in err
+    assert main(["identify", "--bag", str(bag), "--control-topic", "robot/odom", *options,
+                 "--out", str(tmp_path / "no")]) == 2
+    assert "(give the topic's name with --control-topic)" in capsys.readouterr().err
+    assert not (tmp_path / "no").exists()

@@ -12,6 +12,7 @@ from pathlib import Path
 from syntrack.cli.common import EXIT_OK, add_command, positive_float, positive_int, staged
 from syntrack.errors import UserError
 from syntrack.outputs import check_out
+from syntrack.ros.interface import TOPICS, WHEEL_JOINTS, WHEEL_ORDER
 
 IDENTIFIED = "identified.toml"
 EXCITATION_MISSING = ("the excitation scenario writer (syntrack.identify.excitation) is not in "
@@ -29,7 +30,8 @@ def add_parsers(sub) -> None:
                     --excitation SCENARIO: write a scenario whose reference excites what
                     identification needs. See docs/identification.md.""")
     p.add_argument("logs", nargs="*", type=Path, metavar="LOG",
-                   help="a `syntrack run` output folder, or a CSV file (with --columns)")
+                   help="a `syntrack run` output folder, a rosbag2 bag's folder (as --bag), "
+                   "or a CSV file (with --columns)")
     p.add_argument("--out", type=Path, required=True, help="output folder")
     p.add_argument("--force", action="store_true",
                    help="replace an existing --out folder as a whole (refused without it), "
@@ -40,13 +42,20 @@ def add_parsers(sub) -> None:
                    help="the column map of every CSV LOG: which column holds which signal")
     p.add_argument("--bag", type=Path, action="append", default=[], metavar="BAG",
                    help="a rosbag2/MCAP bag to identify from (repeatable; the ros extra)")
-    p.add_argument("--odom-topic", default=None, help="the bags' nav_msgs/Odometry topic")
-    p.add_argument("--effort-topic", default=None, help="the bags' wheel effort commands")
-    p.add_argument("--joint-states-topic", default=None, help="the bags' wheel joint states")
+    for key, what in (("odom", "the bags' nav_msgs/Odometry: v and omega"),
+                      ("effort", "the bags' wheel effort commands (Float64MultiArray)"),
+                      ("control", "syntrack's controller's commands: where a bag has them, "
+                       "its torques in place of the efforts"),
+                      ("joint_states", "the bags' sensor_msgs/JointState: the wheels, if "
+                       "there")):
+        p.add_argument(f"--{key.replace('_', '-')}-topic", dest=f"{key}_topic", default=None,
+                       metavar="NAME", help=f"{what} (default {TOPICS[key]})")
     p.add_argument("--wheel-joints", type=_pair, default=None, metavar="LEFT,RIGHT",
-                   help="the wheel joints' names in the bags' joint states")
+                   help="the wheel joints' names in the bags' joint states (default "
+                   f"{','.join(WHEEL_JOINTS)})")
     p.add_argument("--wheel-order", type=_pair, default=None, metavar="FIRST,SECOND",
-                   help="the order of the two efforts in a command: left,right or right,left")
+                   help="the order of the two efforts in a command: left,right or right,left "
+                   f"(default {','.join(WHEEL_ORDER)})")
     p.add_argument("--held-out", type=Path, action="append", default=[], metavar="LOG",
                    help="a log to predict, not fitted (repeatable; default: the last 20 %% of "
                    "each LOG is held out)")
@@ -78,8 +87,8 @@ def _pair(text: str) -> tuple[str, str]:
 def _bag_topics(args) -> dict:
     """The BagTopics fields given on the command line (identify.bag's defaults for the rest)."""
     given = {"odom": args.odom_topic, "effort": args.effort_topic,
-             "joint_states": args.joint_states_topic, "wheel_joints": args.wheel_joints,
-             "wheel_order": args.wheel_order}
+             "control": args.control_topic, "joint_states": args.joint_states_topic,
+             "wheel_joints": args.wheel_joints, "wheel_order": args.wheel_order}
     return {k: v for k, v in given.items() if v is not None}
 
 
@@ -104,9 +113,10 @@ def _prior(args, read: list):
 def _read(args):
     from syntrack.identify.readers import read_bag_log, read_log
 
-    read = [read_log(path, args.columns) for path in args.logs]
-    read += [read_bag_log(path, _bag_topics(args)) for path in args.bag]
-    held = [read_log(path, args.columns) for path in args.held_out]
+    topics = _bag_topics(args)
+    read = [read_log(path, args.columns, topics) for path in args.logs]
+    read += [read_bag_log(path, topics) for path in args.bag]
+    held = [read_log(path, args.columns, topics) for path in args.held_out]
     return read, held
 
 

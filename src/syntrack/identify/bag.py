@@ -56,11 +56,11 @@ TAU_RIGHT, TAU_LEFT, STATUS = (itf.CONTROL_FIELDS.index(name) for name in
 
 def _check_wheels(topics: BagTopics) -> None:
     if sorted(topics.wheel_order) != ["left", "right"]:
-        raise UserError(f"wheel order {','.join(topics.wheel_order)}: expected left,right or "
+        raise UserError(f"--wheel-order {','.join(topics.wheel_order)}: expected left,right or "
                         "right,left")
     if len(topics.wheel_joints) != 2 or topics.wheel_joints[0] == topics.wheel_joints[1]:
-        raise UserError(f"wheel joints {','.join(topics.wheel_joints)}: expected two different "
-                        "names, LEFT,RIGHT")
+        raise UserError(f"--wheel-joints {','.join(topics.wheel_joints)}: expected two "
+                        "different names, LEFT,RIGHT")
 
 
 def _stamp_ns(message) -> int:
@@ -76,24 +76,29 @@ def _bag_topic_types(path: Path) -> dict[str, str]:
 
 
 def _check_topics(path: Path, topics: BagTopics, found: dict) -> None:
-    """One UserError line for a required topic the bag lacks (naming the topics it has), or
-    one of the wrong type."""
+    """One UserError line for a required topic the bag lacks (naming the topics it has and
+    the option that names it), or one of the wrong type (naming its option). The options are
+    `syntrack identify`'s."""
     held = _bag_topic_types(path)
-    wanted = ((topics.odom, itf.TOPIC_TYPES[itf.ODOM], "--odom-topic"),
-              (topics.effort, itf.TOPIC_TYPES[itf.EFFORT], "--effort-topic"),
-              (topics.joint_states, itf.TOPIC_TYPES[itf.JOINT_STATES], None),
-              (topics.control, itf.TOPIC_TYPES[itf.CONTROL], None))
+    wanted = ((topics.odom, itf.TOPIC_TYPES[itf.ODOM], "--odom-topic", True),
+              (topics.effort, itf.TOPIC_TYPES[itf.EFFORT], "--effort-topic", True),
+              (topics.joint_states, itf.TOPIC_TYPES[itf.JOINT_STATES], "--joint-states-topic",
+               False),
+              (topics.control, itf.TOPIC_TYPES[itf.CONTROL], "--control-topic", False))
     has = ", ".join(f"{t} ({m})" for t, m in sorted(held.items())) or "none"
-    for topic, msgtype, option in wanted:
+    for topic, msgtype, option, required in wanted:
         name = fully_qualified(topic)
         if name in held and held[name] != msgtype:
-            raise UserError(f"{path}: {name} holds {held[name]}, not {msgtype}")
+            raise UserError(f"{path}: {name} holds {held[name]}, not {msgtype} (give the "
+                            f"topic's name with {option})")
         if topic == topics.effort and found[topics.control]:
             continue  # the torques come from syntrack/control
-        if option is not None and not found[topic]:
+        if required and not found[topic]:
             what = "no such topic" if name not in held else "no messages"
-            raise UserError(f"{path}: {what} {name} ({msgtype}; give its name with {option}); "
-                            f"the bag has: {has}")
+            alternative = (f", or syntrack's {fully_qualified(topics.control)} with "
+                           "--control-topic" if topic == topics.effort else "")
+            raise UserError(f"{path}: {what} {name} ({msgtype}; give its name with {option}"
+                            f"{alternative}); the bag has: {has}")
 
 
 def _grid(path: Path, odom: list, efforts: list, wheel_order: tuple[str, str]):

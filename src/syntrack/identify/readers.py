@@ -1,5 +1,6 @@
 """Reading logs for identification: syntrack run folders, CSV files with a column map, and
-rosbag2/MCAP bags (syntrack.identify.bag, imported only when a bag is read). Each becomes a
+rosbag2/MCAP bags (syntrack.identify.bag, imported only when a bag is read: `--bag BAG`, or a
+LOG that is a bag's folder). Each becomes a
 `RobotLog`; a run folder also gives the prior (the controller's model of its scenario.toml).
 
 The column map (a TOML file, `--columns MAP.toml`) names, for each RobotLog signal, the CSV
@@ -29,6 +30,7 @@ from syntrack.robot import RobotParams
 
 RUN_SERIES = "timeseries.csv"  # what `syntrack run` writes
 RUN_SCENARIO = "scenario.toml"
+BAG_METADATA = "metadata.yaml"  # what a rosbag2 bag's folder holds
 MAP_TABLES = ("columns", "scale")
 BAG_MISSING = ("the bag reader (syntrack.identify.bag) is not in this syntrack; read the bag "
                "into a CSV file and give it with --columns MAP.toml")
@@ -80,8 +82,8 @@ def read_run_folder(folder: Path) -> ReadLog:
     omega and, where logged, the wheel angles and speeds) and scenario.toml (the prior)."""
     series, scenario = folder / RUN_SERIES, folder / RUN_SCENARIO
     if not series.is_file():
-        raise UserError(f"{folder}: no {RUN_SERIES}; give a `syntrack run` output folder, a "
-                        "CSV file with --columns MAP.toml, or a bag with --bag")
+        raise UserError(f"{folder}: no {RUN_SERIES} (nor {BAG_METADATA}); give a `syntrack run` "
+                        "output folder, a CSV file with --columns MAP.toml, or a rosbag2 bag")
     with series.open(encoding="utf-8") as f:
         header = set(f.readline().strip().split(","))
     wanted = {name: name for name in REQUIRED}
@@ -125,8 +127,9 @@ def read_mapped_csv(path: Path, column_map: Path) -> ReadLog:
     return ReadLog(RobotLog(str(path), **{k: v * scale.get(k, 1.0) for k, v in signals.items()}))
 
 
-def read_bag_log(path: Path, topics: dict[str, object]) -> ReadLog:
-    """A rosbag2/MCAP bag through syntrack.identify.bag (`topics`: BagTopics' fields given)."""
+def read_bag_log(path: Path, topics: dict[str, object], label: str = "--bag ") -> ReadLog:
+    """A rosbag2/MCAP bag through syntrack.identify.bag (`topics`: BagTopics' fields given);
+    its errors start with `label` and the path (the option that named it)."""
     import importlib
 
     try:
@@ -134,16 +137,22 @@ def read_bag_log(path: Path, topics: dict[str, object]) -> ReadLog:
     except ModuleNotFoundError as exc:
         if exc.name != "syntrack.identify.bag":
             raise
-        raise UserError(f"--bag {path}: {BAG_MISSING}") from None
+        raise UserError(f"{label}{path}: {BAG_MISSING}") from None
     try:
         return ReadLog(bag.read_bag(Path(path), bag.BagTopics(**topics) if topics else None))
     except UserError as exc:
-        raise UserError(f"--bag {path}: {exc}") from None
+        text = str(exc).removeprefix(f"{Path(path)}: ")  # read_bag's lines name the bag
+        raise UserError(f"{label}{path}: {text}") from None
 
 
-def read_log(path: Path, column_map: Path | None) -> ReadLog:
-    """A LOG argument: a run folder, or a CSV file (which needs the column map)."""
+def read_log(path: Path, column_map: Path | None,
+             topics: dict[str, object] | None = None) -> ReadLog:
+    """A LOG argument: a run folder, a rosbag2 bag's folder (its BAG_METADATA and no
+    RUN_SERIES; read as read_bag_log, with `topics`), or a CSV file (which needs the column
+    map)."""
     if path.is_dir():
+        if (path / BAG_METADATA).is_file() and not (path / RUN_SERIES).is_file():
+            return read_bag_log(path, topics or {}, label="")
         return read_run_folder(path)
     if not path.is_file():
         raise UserError(f"{path}: no such file or folder")
