@@ -55,16 +55,29 @@ def _array(store, values):
         data=np.asarray(values, dtype=float))
 
 
-def write_bag(path, result, control: bool = True) -> None:
+def _joint_states(store, t_s, result, k, positions: bool):
+    return store.types["sensor_msgs/msg/JointState"](
+        header=_header(store, t_s), name=list(itf.WHEEL_JOINTS),
+        position=np.array([result.phi_left_rad[k], result.phi_right_rad[k]] if positions
+                          else []),
+        velocity=np.array([result.omega_wheel_left_rad_s[k], result.omega_wheel_right_rad_s[k]]),
+        effort=np.zeros(0))
+
+
+def write_bag(path, result, control: bool = True, joints: str | None = None) -> None:
     """A bag of the run's log as the nodes would publish it: odom (the true pose, the heading
     as a quaternion), syntrack/control (its Command) and the efforts [left, right], each at
-    receive times 1 ms apart in the lockstep's order."""
+    receive times 1 ms apart in the lockstep's order; joints "positions" (the sim's
+    joint_states: the wheels' angles and speeds) or "velocities" (the speeds alone): with
+    joint_states after each odometry."""
     from syntrack.ros.bag import BagWriter, typestore
 
     store = typestore()
     topics = {itf.ODOM: itf.TOPIC_TYPES[itf.ODOM], itf.EFFORT: itf.TOPIC_TYPES[itf.EFFORT]}
     if control:
         topics[itf.CONTROL] = itf.TOPIC_TYPES[itf.CONTROL]
+    if joints is not None:
+        topics[itf.JOINT_STATES] = itf.TOPIC_TYPES[itf.JOINT_STATES]
     fields = [result[name] for name in itf.CONTROL_FIELDS[1:-1]]
     with BagWriter(path, topics) as bag:
         for k, t_s in enumerate(result.t_s):
@@ -72,6 +85,10 @@ def write_bag(path, result, control: bool = True) -> None:
             odom = _odometry(store, t_s, result.x_m[k], result.y_m[k], result.theta_rad[k],
                              result.v_m_s[k], result.omega_rad_s[k])
             bag.write(itf.ODOM, received, store.serialize_cdr(odom, itf.TOPIC_TYPES[itf.ODOM]))
+            if joints is not None:
+                bag.write(itf.JOINT_STATES, received + 500, store.serialize_cdr(
+                    _joint_states(store, t_s, result, k, joints == "positions"),
+                    itf.TOPIC_TYPES[itf.JOINT_STATES]))
             if control:
                 values = [t_s, *(f[k] for f in fields), itf.CONTROL_OK]
                 bag.write(itf.CONTROL, received + 1000, store.serialize_cdr(
@@ -113,6 +130,28 @@ def test_a_bag_of_a_run_scores_to_its_metrics_bit_for_bit(tmp_path, simulated):
     header = (out / "timeseries.csv").read_text().splitlines()[0].split(",")
     assert header[:3] == ["t_s", "x_m", "y_m"]
     assert len((out / "timeseries.csv").read_text().splitlines()) == simulated.t_s.size + 1
+
+
+@pytest.mark.parametrize("joints", ["positions", "velocities"])
+def test_the_wheels_are_logged_from_joint_states(tmp_path, simulated, joints, capfd):
+    """The sim's joint_states give the log's wheel angles and speeds, exactly; without
+    positions the angles are 0, and a note says so."""
+    write_bag(tmp_path / "bag", simulated, joints=joints)
+    out = tmp_path / "scored"
+    assert main(["score", str(tmp_path / "bag"), "--scenario", SCENARIO,
+                 *[w for s in SETS for w in ("--set", s)], "--out", str(out),
+                 "--no-plots"]) == 0
+    table = np.genfromtxt(out / "timeseries.csv", delimiter=",", names=True)
+    for name in ("omega_wheel_right_rad_s", "omega_wheel_left_rad_s"):
+        assert np.array_equal(table[name], simulated[name]), name
+    note = "no wheel positions in joint_states: the wheel angles are logged as 0"
+    err = capfd.readouterr().err
+    for name in ("phi_right_rad", "phi_left_rad"):
+        if joints == "positions":
+            assert np.array_equal(table[name], simulated[name]), name
+            assert simulated[name][-1] != 0.0 and note not in err
+        else:
+            assert not table[name].any() and note in err
 
 
 def test_without_syntrack_control_the_errors_come_from_the_reference(tmp_path, simulated):

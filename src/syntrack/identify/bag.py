@@ -23,13 +23,11 @@ nodes, ros/interface.py; its cmd_vel is not read here):
   with no state of their own) are left out, and so is a message whose t_s is no odometry
   stamp of the bag (within STAMP_TOLERANCE_S);
 - `joint_states` (sensor_msgs/msg/JointState), if the bag has it: the wheels' positions [rad]
-  and velocities [rad/s] by joint name (`wheel_joints`, left then right), timed by
-  header.stamp, interpolated linearly onto the grid (exact where the stamps coincide, as in
-  syntrack's bags); the angles unwrapped (a robot that wraps them to (-pi, pi]), so the
-  rolling constraint can be applied to them. A message without velocities (or positions)
-  leaves those out of the log. Both wheels count positive forward, as syntrack's simulated
-  robot publishes them (a robot whose left joint turns the other way needs its sign flipped
-  before identification).
+  and velocities [rad/s] by joint name (`wheel_joints`, left then right), interpolated onto
+  the grid as ros/joint_states.py says (the angles unwrapped, so the rolling constraint can
+  be applied to them). A message without velocities (or positions) leaves those out of the
+  log. Both wheels count positive forward (a robot whose left joint turns the other way
+  needs its sign flipped before identification).
 
 The time t_s counts from the first grid time: (stamp - first stamp) [ns] / 1e9. Commands are
 what the controller asked for: on a robot whose drives limit the torque, clip them first.
@@ -45,6 +43,7 @@ from syntrack.errors import UserError
 from syntrack.identify.log import RobotLog
 from syntrack.ros import interface as itf
 from syntrack.ros.bag import fully_qualified, read_topics
+from syntrack.ros.joint_states import stamp_ns, wheel_signals
 from syntrack.ros.score import BagTopics  # the topics and wheels of a bag, as score reads them
 
 ROS_EXTRA = "reading bags needs the ros extra: pip install 'syntrack[ros]'"
@@ -61,10 +60,6 @@ def _check_wheels(topics: BagTopics) -> None:
     if len(topics.wheel_joints) != 2 or topics.wheel_joints[0] == topics.wheel_joints[1]:
         raise UserError(f"--wheel-joints {','.join(topics.wheel_joints)}: expected two "
                         "different names, LEFT,RIGHT")
-
-
-def _stamp_ns(message) -> int:
-    return int(message.header.stamp.sec) * 1_000_000_000 + int(message.header.stamp.nanosec)
 
 
 def _bag_topic_types(path: Path) -> dict[str, str]:
@@ -106,7 +101,7 @@ def _grid(path: Path, odom: list, efforts: list, wheel_order: tuple[str, str]):
     left [N m]): each command timed by the latest odometry received before it."""
     received = np.array([r for r, _ in odom], dtype=np.int64)
     order = np.argsort(received, kind="stable")
-    stamps = np.array([_stamp_ns(m) for _, m in odom], dtype=np.int64)
+    stamps = np.array([stamp_ns(m) for _, m in odom], dtype=np.int64)
     right, left = wheel_order.index("right"), wheel_order.index("left")
     latest = {}  # odometry index -> (right, left) of the last command after it
     for r, m in efforts:
@@ -132,7 +127,7 @@ def _grid(path: Path, odom: list, efforts: list, wheel_order: tuple[str, str]):
 def _control_grid(path: Path, odom: list, control: list):
     """_grid's (grid stamps, odometry index, torques) from syntrack/control messages: each at
     the odometry whose stamp is its t_s; the last of a stamp counts."""
-    stamps = np.array([_stamp_ns(m) for _, m in odom], dtype=np.int64)
+    stamps = np.array([stamp_ns(m) for _, m in odom], dtype=np.int64)
     order = np.argsort(stamps, kind="stable")
     sorted_s = stamps[order] * 1e-9
     latest = {}
@@ -152,42 +147,6 @@ def _control_grid(path: Path, odom: list, control: list):
         raise UserError(f"{path}: no control message answers an odometry message of the bag")
     index = np.array(sorted(latest, key=lambda i: (stamps[i], i)), dtype=np.int64)
     return stamps[index], index, np.array([latest[i] for i in index])
-
-
-def _wheels(path: Path, joints: list, topics: BagTopics, grid_ns: np.ndarray) -> dict:
-    """RobotLog's wheel signals (right, left) on the grid, from joint_states."""
-    rows_phi, rows_omega, stamps = [], [], []
-    for _, m in joints:
-        names = list(m.name)
-        try:
-            at = [names.index(j) for j in (topics.wheel_joints[1], topics.wheel_joints[0])]
-        except ValueError:
-            raise UserError(f"{path}: {fully_qualified(topics.joint_states)} names no joints "
-                            f"{', '.join(topics.wheel_joints)} (it names {', '.join(names)}; "
-                            "give them with --wheel-joints LEFT,RIGHT)") from None
-        stamps.append(_stamp_ns(m))
-        position, velocity = list(m.position), list(m.velocity)
-        rows_phi.append([position[i] for i in at] if len(position) == len(names) else None)
-        rows_omega.append([velocity[i] for i in at] if len(velocity) == len(names) else None)
-    stamps = np.array(stamps, dtype=np.int64)
-    keep = np.concatenate([np.diff(stamps) > 0, [True]])  # a repeated stamp: the last counts
-    if np.any(np.diff(stamps[keep]) <= 0):
-        raise UserError(f"{path}: the {fully_qualified(topics.joint_states)} stamps do not "
-                        "increase")
-    out = {}
-    grid = (grid_ns - grid_ns[0]).astype(float)
-    t = (stamps[keep] - grid_ns[0]).astype(float)
-    for rows, names in ((rows_phi, ("phi_right_rad", "phi_left_rad")),
-                        (rows_omega, ("omega_wheel_right_rad_s", "omega_wheel_left_rad_s"))):
-        kept = [row for row, k in zip(rows, keep, strict=True) if k]
-        if any(row is None for row in kept):
-            continue
-        table = np.array(kept, dtype=float)
-        if names[0].startswith("phi"):
-            table = np.unwrap(table, axis=0)
-        for j, name in enumerate(names):
-            out[name] = np.interp(grid, t, table[:, j])
-    return out
 
 
 def read_bag(path: Path, topics: BagTopics | None = None) -> RobotLog:
@@ -211,8 +170,14 @@ def read_bag(path: Path, topics: BagTopics | None = None) -> RobotLog:
     else:
         grid_ns, index, torques = _grid(path, odom, found[topics.effort], topics.wheel_order)
     twists = [odom[i][1].twist.twist for i in index]
-    wheels = _wheels(path, found[topics.joint_states], topics, grid_ns) if found[
-        topics.joint_states] else {}
+    wheels = {}
+    if found[topics.joint_states]:
+        try:
+            wheels = wheel_signals(found[topics.joint_states],
+                                   fully_qualified(topics.joint_states), topics.wheel_joints,
+                                   grid_ns)
+        except UserError as exc:
+            raise UserError(f"{path}: {exc}") from None
     return RobotLog(
         source=str(path), t_s=(grid_ns - grid_ns[0]) / 1e9,
         tau_right_Nm=torques[:, 0], tau_left_Nm=torques[:, 1],

@@ -13,10 +13,12 @@ the same function of them.
 What a bag does not hold, and how the log is filled: the true pose (only the state as the
 controller saw it: with sensor noise or an estimator, the true pose's columns and the errors
 are those of the odometry, and the metrics follow it); the torque noise d1, d2 (0); the wheel
-angles (not needed). theta_rad comes back from the quaternion (within a few ulp). A run that
-ends early (the bag stops) is scored over the steps it holds; a recorded state that counts as
-diverged (divergence.divergence_cause) ends the run there as the simulator's would, and a
-controller status CONTROL_BAD_OUTPUT ends it as a non-finite control.
+angles where joint_states holds no positions (0; with them, `wheel_angles`: the positions at
+each step's time, as ros/joint_states.py reads them). theta_rad comes back from the
+quaternion (within a few ulp). A run that ends early (the bag stops) is scored over the steps
+it holds; a recorded state that counts as diverged (divergence.divergence_cause) ends the run
+there as the simulator's would, and a controller status CONTROL_BAD_OUTPUT ends it as a
+non-finite control.
 """
 
 from __future__ import annotations
@@ -35,6 +37,7 @@ from syntrack.robot import P_HALF_TRACK, P_MAX_WHEEL_TORQUE, P_WHEEL_RADIUS
 from syntrack.ros import interface as itf
 from syntrack.ros.bag import read_topics
 from syntrack.ros.bag_series import StepSeries, step_series
+from syntrack.ros.joint_states import ANGLES, stamp_ns, wheel_signals
 from syntrack.sensors import SEN_DELAY
 from syntrack.trajectories import reference_table
 
@@ -60,10 +63,11 @@ class BagTopics:
 
 
 @njit(cache=True, error_model="numpy")
-def replay_steps(ref, clock, limit, sp, ap, delay_buffer, state, wheel_speeds, command,
-                 status, slip_steps, recovery_threshold_m, acc, log, recovery_s):
+def replay_steps(ref, clock, limit, sp, ap, delay_buffer, state, wheel_angles, wheel_speeds,
+                 command, status, slip_steps, recovery_threshold_m, acc, log, recovery_s):
     """after_control and track_recovery for steps k = 0 .. n - 1 of a bag's series (StepSeries'
-    arrays, n rows); returns (n_valid, cause, diverged_at_s). ref (n_steps + 1, N_REF); clock:
+    arrays, n rows; wheel_angles (n, 2) right, left [rad]); returns (n_valid, cause,
+    diverged_at_s). ref (n_steps + 1, N_REF); clock:
     closed_loop.step_clock's; limit: the plant's wheel torque limit [N m]; sp, ap: the robot's
     sensor and actuator rows, delay_buffer its delay line; acc (2, N_ACC), log (n_steps + 1,
     N_LOG) and recovery_s (n_slips,) written."""
@@ -82,7 +86,8 @@ def replay_steps(ref, clock, limit, sp, ap, delay_buffer, state, wheel_speeds, c
             pending = next_slip
             next_slip += 1
         seen = (x, y, theta, v, omega)
-        truth = (x, y, theta, v, omega, 0.0, 0.0, wheel_speeds[k, 0], wheel_speeds[k, 1])
+        truth = (x, y, theta, v, omega, wheel_angles[k, 0], wheel_angles[k, 1],
+                 wheel_speeds[k, 0], wheel_speeds[k, 1])
         c = command[k]
         cmd = Command(c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7])
         e_pos = after_control(k, clock, limit, actuation, truth, (ref[k, 0], ref[k, 1],
@@ -92,9 +97,29 @@ def replay_steps(ref, clock, limit, sp, ap, delay_buffer, state, wheel_speeds, c
     return state.shape[0], CAUSE_NONE, 0.0
 
 
-def scored(series: StepSeries, batch, reference: np.ndarray) -> RunResult:
+def wheel_angles(messages: dict, topics: BagTopics, n: int, dt_s: float,
+                 start_s: float | None) -> np.ndarray | None:
+    """(n, 2) right, left [rad]: the wheels' joint_states positions at the steps' times
+    start + k dt_s (start: start_s, else the first odometry stamp, as bag_series'), or None
+    where the bag's joint_states hold no positions (messages: read_topics' of
+    topics.names())."""
+    joints = messages[topics.joint_states]
+    if not joints or n == 0:
+        return None
+    start_ns = (stamp_ns(messages[topics.odom][0][1]) if start_s is None
+                else round(start_s * 1e9))
+    grid_ns = start_ns + np.round(np.arange(n) * dt_s * 1e9).astype(np.int64)
+    signals = wheel_signals(joints, topics.joint_states, topics.wheel_joints, grid_ns)
+    if ANGLES[0] not in signals:
+        return None
+    return np.column_stack([signals[name] for name in ANGLES])
+
+
+def scored(series: StepSeries, batch, reference: np.ndarray,
+           angles: np.ndarray | None = None) -> RunResult:
     """The RunResult of a bag's series on the scenario's packed batch (packed_batch.pack_batch
-    of one robot, recorded) and reference table (n_steps + 1, N_REF)."""
+    of one robot, recorded) and reference table (n_steps + 1, N_REF); angles: the wheels'
+    (wheel_angles'; None: 0)."""
     pp, _, _, sp, ap = (rows[0] for rows in batch.params)
     settings = batch.settings
     n_steps = int(settings.n_steps)
@@ -104,7 +129,9 @@ def scored(series: StepSeries, batch, reference: np.ndarray) -> RunResult:
     delay_buffer = np.zeros((max(1, int(sp[SEN_DELAY])), 4))  # as closed_loop.period_memory
     n_valid, cause, diverged_at_s = replay_steps(
         reference, step_clock(settings), pp[P_MAX_WHEEL_TORQUE], sp, ap, delay_buffer,
-        np.ascontiguousarray(series.state), np.ascontiguousarray(series.wheel_speeds),
+        np.ascontiguousarray(series.state),
+        np.zeros_like(series.wheel_speeds) if angles is None else np.ascontiguousarray(angles),
+        np.ascontiguousarray(series.wheel_speeds),
         np.ascontiguousarray(series.command), np.ascontiguousarray(series.status),
         settings.slip_steps, settings.recovery_threshold_m, acc[0], log[0], recovery_s[0])
     result = BatchResult(
@@ -136,4 +163,8 @@ def score_bag(bag: Path, setup, topics: BagTopics = BagTopics(),
     if series.state.shape[0] < setup.n_steps + 1:
         series.notes.append(f"the bag ends at step {series.state.shape[0] - 1} of "
                             f"{setup.n_steps}: the metrics are those of its steps")
-    return scored(series, batch, reference), series.notes
+    angles = wheel_angles(messages, topics, series.state.shape[0], s.dt_s, start_s)
+    if angles is None:
+        series.notes.append(f"no wheel positions in {topics.joint_states}: the wheel angles "
+                            "are logged as 0")
+    return scored(series, batch, reference, angles), series.notes
