@@ -1,7 +1,7 @@
 """Reading logs for identification: syntrack run folders, CSV files with a column map, and
 rosbag2/MCAP bags (syntrack.identify.bag, imported only when a bag is read: `--bag BAG`, or a
-LOG that is a bag's folder). Each becomes a
-`RobotLog`; a run folder also gives the prior (the controller's model of its scenario.toml).
+LOG that is a bag's folder). Each becomes a `RobotLog`; a run folder also gives the prior
+(the controller's model of its scenario.toml).
 
 The column map (a TOML file, `--columns MAP.toml`) names, for each RobotLog signal, the CSV
 column that holds it, and optionally a factor that turns the column into the signal's unit:
