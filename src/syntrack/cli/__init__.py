@@ -23,7 +23,7 @@ import shlex
 import sys
 
 from syntrack.campaign.executor import ClusterFailure
-from syntrack.cli import animate, catalogue, compare, export, montecarlo, ros, run, tune
+from syntrack.cli import animate, bound, catalogue, compare, export, montecarlo, ros, run, tune
 from syntrack.cli.common import (
     EXIT_FAILED,
     EXIT_USAGE,
@@ -36,7 +36,8 @@ from syntrack.cli.common import (
 )
 from syntrack.errors import UserError
 
-COMMANDS = (run, montecarlo, compare, tune, animate, catalogue, export, ros)  # `--help` order
+# in `--help` order
+COMMANDS = (run, montecarlo, compare, tune, bound, animate, catalogue, export, ros)
 
 
 def build_parser() -> Parser:

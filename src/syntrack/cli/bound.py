@@ -1,0 +1,101 @@
+"""`syntrack bound`: a scenario's clairvoyant optimum under the robot's limits (the optimal
+extra: CasADi and IPOPT), against every torque controller on the same realisation."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from syntrack.cli.common import (
+    EXIT_FAILED,
+    EXIT_OK,
+    add_command,
+    add_scenario_options,
+    checked_out,
+    load_scenario,
+    positive_float,
+    positive_int,
+    staged,
+    writing,
+)
+from syntrack.cli.compiling import compile_notice
+from syntrack.optimal import DEFAULT_MAX_ITERATIONS, DEFAULT_REGULARISATION, DEFAULT_TOLERANCE
+
+
+def non_negative_float(text: str) -> float:
+    """An argparse type: a finite number >= 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = None
+    if value is None or not value >= 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"expected a finite number >= 0, got {text!r}")
+    return value
+
+
+def add_parsers(sub) -> None:
+    p = add_command(sub, "bound", cmd_bound,
+                    "the clairvoyant optimum of a scenario's run (the optimal extra)",
+                    """Solve the scenario's run as an optimal-control problem (CasADi, IPOPT):
+                    the wheel torques that minimise the steady position error, knowing the
+                    slips and the torque noise in advance, under the torque and wheel-speed
+                    limits; check it against every torque controller on the same realisation
+                    and replay it through the simulator's plant. Writes scenario.toml,
+                    bound.json and trajectory.csv into --out. A locally optimal, non-causal
+                    yardstick, not a certified lower bound.""")
+    add_scenario_options(p)
+    p.add_argument("--tol", type=positive_float, default=DEFAULT_TOLERANCE,
+                   help="IPOPT's convergence tolerance (default %(default)g)")
+    p.add_argument("--max-iter", type=positive_int, default=DEFAULT_MAX_ITERATIONS,
+                   help="IPOPT's iteration limit (default %(default)d)")
+    p.add_argument("--regularisation", type=non_negative_float,
+                   default=DEFAULT_REGULARISATION, metavar="WEIGHT",
+                   help="the effort's weight in the objective, m^2 per N^2 m^2 s (default "
+                   "%(default)g)")
+    p.add_argument("--out", type=Path, default=None,
+                   help="output folder (default runs/NAME-bound, NAME as `syntrack run` makes "
+                   "it)")
+    p.add_argument("--force", action="store_true",
+                   help="replace an existing --out folder as a whole (only one syntrack wrote)")
+    p.add_argument("--quiet", action="store_true", help="print nothing on success")
+
+
+def cmd_bound(args) -> int:
+    from syntrack.optimal import import_casadi
+
+    casadi = import_casadi()  # the extra first: one line, exit 2, before any work
+    with compile_notice("bound", args.quiet):
+        return _bound(args, casadi)
+
+
+def _bound(args, casadi) -> int:
+    from syntrack.optimal.report import write_bound
+    from syntrack.optimal.scenario_bound import bound
+
+    scenario, label = load_scenario(args)
+    out = checked_out(args, scenario, "-bound")
+    with staged(args, out) as stage:
+        b = bound(casadi, scenario, label, args.regularisation, args.tol, args.max_iter)
+        failure = b.failure()
+        if failure is not None:
+            print(f"syntrack bound: {scenario.name}: {failure}; nothing was written",
+                  file=sys.stderr)
+            return EXIT_FAILED
+        with writing(out):
+            write_bound(b, scenario, stage.path)
+        stage.publish()
+    if not args.quiet:
+        s = b.solution
+        print(f"{scenario.name}: optimum steady RMSE {b.steady_rmse_m:.4g} m (IPOPT "
+              f"{s.status}, tol {args.tol:g}, {s.iterations} iterations, {s.solve_s:.1f} s "
+              f"solving) -> {out}")
+        print(f"  replayed through the simulator's plant: steady sum {b.replayed_tracking_m2:.9g}"
+              f" m^2 against the solver's {b.solver_tracking_m2:.9g} m^2 "
+              f"({b.consistency:.1e} relative)")
+        for c in sorted(b.controllers, key=lambda c: c.steady_rmse_m):
+            print(f"  {c.label:<28} steady RMSE {c.steady_rmse_m:.4g} m  "
+                  f"({c.steady_rmse_m / b.steady_rmse_m:.2f}x the optimum)")
+        print("  a locally optimal, non-causal yardstick (it sees the slips coming), not a "
+              "certified lower bound")
+    return EXIT_OK

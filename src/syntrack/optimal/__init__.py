@@ -1,0 +1,28 @@
+"""The clairvoyant optimum of a scenario's run (`syntrack bound`): the torques, chosen knowing
+the slips and the torque noise in advance, that minimise the steady-window metric the scenario
+reports, under the robot's torque and wheel-speed limits; solved by CasADi and IPOPT (the
+optimal extra, imported only inside the functions that need it).
+
+One module per concept: `plant_step` (eq. 9's RK4 step as a CasADi Function, the
+simulator's arithmetic), `problem` (the finite-horizon problem and its multiple-shooting
+solve), `replay` (the solver's torques replayed through the simulator's own compiled plant
+step), `scenario_bound` (a scenario's problem, its warm start from the best controller, the
+checks), `report` (bound.json and trajectory.csv).
+"""
+
+# the solver's defaults (here, where the command line reads them without importing the solver)
+DEFAULT_REGULARISATION = 1e-6  # [m^2 / (N^2 m^2 s)]: the effort's weight against the error
+DEFAULT_TOLERANCE = 1e-9  # IPOPT's tol (its scaled NLP error)
+DEFAULT_MAX_ITERATIONS = 1000
+EXTRA_MISSING = "syntrack bound needs the optimal extra: pip install 'syntrack[optimal]'"
+
+
+def import_casadi():
+    """The casadi module; UserError (exit 2, one line) when the optimal extra is missing."""
+    try:
+        import casadi
+    except ImportError:
+        from syntrack.errors import UserError
+
+        raise UserError(EXTRA_MISSING) from None
+    return casadi

@@ -1,0 +1,110 @@
+"""What `syntrack bound` writes: bound.json (the optimum, the solver, the checks, the
+controllers against it) and trajectory.csv (the optimum replayed, in timeseries.csv's
+columns, those that apply)."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from syntrack.csv_text import write_float_columns_csv
+from syntrack.optimal.scenario_bound import CONSISTENCY_RTOL, Bound
+from syntrack.results import REFERENCE_SIGNALS, SIGNALS
+from syntrack.robot import P_HALF_TRACK, P_WHEEL_RADIUS
+
+MEANING = ("a locally optimal, non-causal yardstick: the torques are chosen knowing the slips "
+           "and the torque noise of this realisation in advance (the optimum moves before a "
+           "slip), under the robot's torque and wheel-speed limits; IPOPT's local optimum "
+           "from the best controller's trajectory, not a certified lower bound")
+FORMULATION = ("min over the wheel torques held per control period of sum_{t_k >= steady_from_s}"
+               " |p_r(t_k) - p(t_k)|^2 + weight * sum_k (tau_R^2 + tau_L^2) dt, subject to eq. 9 "
+               "stepped by RK4 at dt_s (the true robot), the slips as pose jumps at their "
+               "samples, the seed's torque noise as a known input, |tau| <= "
+               "max_wheel_torque_Nm and |wheel speed| <= max_wheel_speed_rad_s; multiple "
+               "shooting, IPOPT (MUMPS), exact Hessian")
+
+
+def _finite(value: float) -> float | None:
+    return float(value) if math.isfinite(value) else None
+
+
+def summary(b: Bound, scenario) -> dict:
+    """bound.json's content."""
+    p, s = b.problem, b.solution
+    tracking, effort = p.costs(b.replayed_states, s.torques)
+    r, half_track = p.robot_row[P_WHEEL_RADIUS], p.robot_row[P_HALF_TRACK]
+    v, omega = b.replayed_states[:, 3], b.replayed_states[:, 4]
+    wheel_speed = np.maximum(np.abs(v + half_track * omega), np.abs(v - half_track * omega)) / r
+    return {
+        "scenario": scenario.name,
+        "seed": scenario.seed,
+        "steady_from_s": scenario.metrics.steady_from_s,
+        "max_wheel_torque_Nm": _finite(p.max_wheel_torque_Nm),
+        "max_wheel_speed_rad_s": _finite(p.max_wheel_speed_rad_s),
+        "steady_rmse_m": b.steady_rmse_m,
+        "meaning": MEANING,
+        "formulation": FORMULATION,
+        "regularisation_weight_m2_per_N2m2s": p.regularisation,
+        "steady": b.steady,
+        "whole": b.whole,
+        "max_abs_wheel_speed_rad_s": float(wheel_speed.max()),
+        "cost": {
+            "solver_tracking_sum_m2": b.solver_tracking_m2,
+            "replayed_tracking_sum_m2": b.replayed_tracking_m2,
+            "replay_relative_difference": b.consistency,
+            "replay_tolerance": CONSISTENCY_RTOL,
+            "replay_consistent": b.consistent,
+            "effort_N2m2s": effort,
+            "objective_m2": p.objective(tracking, effort),
+            "solver_objective_m2": s.objective_m2,
+            "steady_samples": p.steady_count,
+        },
+        "solver": {
+            "name": "IPOPT through CasADi, multiple shooting",
+            "status": s.status,
+            "success": s.success,
+            "iterations": s.iterations,
+            "tolerance": s.options["tol"],
+            "options": s.options,
+            "solve_s": s.solve_s,
+            "build_s": s.build_s,
+            "periods": p.n_periods,
+        },
+        "warm_start": b.warm.label,
+        "controllers": [
+            {"label": c.label, "kind": c.kind, "diverged": c.result.diverged,
+             "steady_rmse_m": _finite(c.steady_rmse_m),
+             "ratio_to_bound": _finite(c.steady_rmse_m / b.steady_rmse_m)}
+            for c in b.controllers],
+        "check_bound_below_every_controller": not b.beaten_by,
+    }
+
+
+def trajectory_columns(b: Bound) -> dict[str, np.ndarray]:
+    """The optimum replayed, in SIGNALS order: time, state, reference, the applied torques
+    (zero at the last sample, whose torques never act), the noise and the position error."""
+    p, n = b.problem, b.problem.n_periods
+    warm = b.warm.result
+    held = np.vstack([b.solution.torques, np.zeros((1, 2))])
+    noise = np.vstack([p.noise, np.zeros((1, 2))])
+    columns = {"t_s": np.arange(n + 1) * p.dt_s}
+    for i, name in enumerate(("x_m", "y_m", "theta_rad", "v_m_s", "omega_rad_s")):
+        columns[name] = b.replayed_states[:, i]
+    for name in REFERENCE_SIGNALS:
+        columns[name] = np.asarray(warm[name], float)
+    columns.update(tau_right_Nm=held[:, 0], tau_left_Nm=held[:, 1], d1_N=noise[:, 0],
+                   d2_Nm=noise[:, 1], position_error_m=b.replayed_error_m)
+    return {name: np.ascontiguousarray(columns[name], dtype=float)
+            for name in SIGNALS if name in columns}
+
+
+def write_bound(b: Bound, scenario, folder: Path) -> list[Path]:
+    """Write scenario.toml, bound.json and trajectory.csv into folder."""
+    written = [folder / "scenario.toml", folder / "bound.json", folder / "trajectory.csv"]
+    written[0].write_text(scenario.to_toml())
+    written[1].write_text(json.dumps(summary(b, scenario), indent=2) + "\n")
+    write_float_columns_csv(written[2], trajectory_columns(b))
+    return written
