@@ -1,0 +1,90 @@
+"""`syntrack bound` on a short scenario: the optimum is below every torque controller on the
+same realisation, its torques replayed through the simulator's plant give the solver's cost,
+what it writes, and the mistakes it refuses (exit 2) or the solves it fails (exit 1)."""
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from syntrack.cli import main
+from syntrack.results import SIGNALS
+
+# 8 s, the steady window from 2 s, a slip at 4 s, the paper's noise, 10 N m per wheel
+SHORT = ["paper-eight", "--set", "duration_s=8", "--set", "metrics.steady_from_s=2",
+         "--set", "robot.max_wheel_torque_Nm=10"]
+WHEEL_SPEED_LIMIT = ["--set", "actuator.max_wheel_speed_rad_s=9"]
+
+
+@pytest.fixture(scope="module")
+def short_bound(tmp_path_factory):
+    """The command's output folder on SHORT, with a wheel-speed limit."""
+    out = tmp_path_factory.mktemp("bound") / "out"
+    assert main(["bound", *SHORT, *WHEEL_SPEED_LIMIT, "--quiet", "--out", str(out)]) == 0
+    return out
+
+
+def test_the_optimum_is_below_every_torque_controller(short_bound, casadi):
+    report = json.loads((short_bound / "bound.json").read_text())
+    kinds = {c["kind"] for c in report["controllers"]}
+    assert {"cascade-synergetic", "cascade-pi", "cascade-computed-torque"} <= kinds
+    assert "kinematic-ideal" not in kinds  # no torques, another plant: the limits do not bind it
+    assert report["check_bound_below_every_controller"]
+    for c in report["controllers"]:
+        assert report["steady_rmse_m"] < c["steady_rmse_m"], c
+    assert report["solver"]["success"] and report["solver"]["tolerance"] == 1e-9
+    assert report["warm_start"] == min(report["controllers"],
+                                       key=lambda c: c["steady_rmse_m"])["label"]
+
+
+def test_the_replay_reproduces_the_solvers_cost_and_keeps_the_limits(short_bound, casadi):
+    report = json.loads((short_bound / "bound.json").read_text())
+    cost = report["cost"]
+    assert cost["replay_consistent"] and cost["replay_relative_difference"] <= 1e-6
+    series = pd.read_csv(short_bound / "trajectory.csv")
+    assert list(series.columns) == [s for s in SIGNALS if s in series.columns]
+    assert len(series) == 8 / 0.005 + 1
+    steady = series["t_s"] >= 2.0 - 1e-12
+    error = np.hypot(series["x_ref_m"] - series["x_m"], series["y_ref_m"] - series["y_m"])
+    np.testing.assert_allclose(error, series["position_error_m"], rtol=1e-12, atol=1e-15)
+    assert np.sqrt(np.mean(error[steady] ** 2)) == pytest.approx(report["steady_rmse_m"],
+                                                                 rel=1e-12)
+    assert np.sum(error[steady] ** 2) == pytest.approx(cost["solver_tracking_sum_m2"], rel=1e-6)
+    torques = series[["tau_right_Nm", "tau_left_Nm"]].to_numpy()
+    assert np.abs(torques).max() <= 10.0
+    assert report["max_abs_wheel_speed_rad_s"] <= 9.0 + 1e-9
+
+
+def test_the_realisation_is_the_scenarios_own(short_bound, casadi):
+    """The noise in trajectory.csv is what `syntrack run` logs for the same scenario."""
+    from syntrack import scenario as sc
+
+    scenario, label = sc.load("paper-eight", [*SHORT[2::2], *WHEEL_SPEED_LIMIT[1::2]])
+    run = sc.Setup.of(scenario, label).simulate()
+    series = pd.read_csv(short_bound / "trajectory.csv")
+    np.testing.assert_array_equal(series["d1_N"].to_numpy()[:-1], run.d1_N[:-1])
+    np.testing.assert_array_equal(series["d2_Nm"].to_numpy()[:-1], run.d2_Nm[:-1])
+
+
+@pytest.mark.parametrize("argv,says", [
+    (["--tol", "-1"], "--tol"),
+    (["--max-iter", "0"], "--max-iter"),
+    (["--regularisation", "nan"], "--regularisation"),
+    (["--set", "integrator=euler"], "rk4"),
+    (["--set", "actuator.motor=true"], "motor"),
+])
+def test_bad_options_exit_2_in_one_line(argv, says, tmp_path, capsys, casadi):
+    out = tmp_path / "out"
+    assert main(["bound", *SHORT, *argv, "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and says in err and "Traceback" not in err, err
+    assert not out.exists()
+
+
+def test_a_solve_that_does_not_converge_fails_and_writes_nothing(tmp_path, capsys, casadi):
+    out = tmp_path / "out"
+    assert main(["bound", *SHORT, "--max-iter", "2", "--out", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert "IPOPT did not converge" in err and "nothing was written" in err, err
+    assert list(tmp_path.iterdir()) == []

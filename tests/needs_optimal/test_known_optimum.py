@@ -1,0 +1,75 @@
+"""The optimal-control problem on a case with a known answer: a straight-line recovery along
+the track, where eq. 9 with equal wheel torques and no turning torque is a double integrator
+that RK4 steps exactly, so the problem is a bound-constrained linear least-squares problem
+that scipy solves exactly (lsq_linear, bounded-variable least squares)."""
+
+import numpy as np
+from scipy.optimize import lsq_linear
+
+from syntrack.optimal.problem import TrackingProblem, solve
+from syntrack.robot import P_LINEAR_INERTIA, P_WHEEL_RADIUS, RobotParams
+
+DT_S, N, STEADY = 0.05, 60, 10
+LIMIT_NM = 1.0  # per wheel: 0.75 m/s^2 at most, so the limit binds while catching up
+D1_N = 0.3
+SPEED_M_S = 0.5
+SLIP_STEP, SLIP_DX_M = 30, -0.2
+WEIGHT = 1e-3
+
+
+def _problem() -> TrackingProblem:
+    robot = RobotParams(max_wheel_torque_Nm=LIMIT_NM)
+    t = np.arange(N + 1) * DT_S
+    jumps = np.zeros((N + 1, 2))
+    jumps[SLIP_STEP, 0] = SLIP_DX_M
+    return TrackingProblem(
+        dt_s=DT_S, robot_row=robot.pack(), initial_state=np.zeros(5),
+        reference_xy_m=np.column_stack([SPEED_M_S * t, np.zeros(N + 1)]),
+        noise=np.column_stack([np.full(N, D1_N), np.zeros(N)]), jumps_m=jumps,
+        steady_step=STEADY, max_wheel_torque_Nm=LIMIT_NM, max_wheel_speed_rad_s=np.inf,
+        regularisation=WEIGHT)
+
+
+def _least_squares(problem: TrackingProblem) -> tuple[np.ndarray, np.ndarray]:
+    """The optimal torque per wheel u_k (both wheels alike) and the x_k it gives, exactly:
+    x = x_free + G u, with x_(k+1) = x_k + dt v_k + dt^2 a_k / 2, v_(k+1) = v_k + dt a_k,
+    a_k = (2 u_k / R - d1) / M_v.
+    """
+    p = problem.robot_row
+    gain, drift = 2.0 / (p[P_WHEEL_RADIUS] * p[P_LINEAR_INERTIA]), -D1_N / p[P_LINEAR_INERTIA]
+    x_free, g = np.zeros(N + 1), np.zeros((N + 1, N))
+    x, v = 0.0, 0.0
+    gx, gv = np.zeros(N), np.zeros(N)
+    for k in range(N):
+        x, v = x + DT_S * v + 0.5 * DT_S**2 * drift, v + DT_S * drift
+        gx = gx + DT_S * gv
+        gx[k] += 0.5 * DT_S**2 * gain
+        gv = gv.copy()
+        gv[k] += DT_S * gain
+        x_free[k + 1] = x + problem.jumps_m[: k + 2, 0].sum()
+        g[k + 1] = gx
+    rows = slice(STEADY, N + 1)
+    a = np.vstack([g[rows], np.sqrt(2.0 * WEIGHT * DT_S) * np.eye(N)])
+    b = np.r_[problem.reference_xy_m[rows, 0] - x_free[rows], np.zeros(N)]
+    u = lsq_linear(a, b, bounds=(-LIMIT_NM, LIMIT_NM), method="bvls", tol=1e-14).x
+    return u, x_free + g @ u
+
+
+def test_straight_line_recovery_matches_the_exact_least_squares_optimum(casadi):
+    problem = _problem()
+    exact, exact_x = _least_squares(problem)
+    assert np.sum(np.abs(exact) >= LIMIT_NM - 1e-9) >= 5  # the torque limit binds
+    warm_states = np.zeros((N + 1, 5))
+    warm_states[:, 0] = problem.reference_xy_m[:, 0]
+    solution = solve(casadi, problem, warm_states, np.zeros((N, 2)), tolerance=1e-12)
+    assert solution.success, solution.status
+    np.testing.assert_allclose(solution.torques[:, 0], exact, atol=1e-6)
+    np.testing.assert_allclose(solution.torques[:, 1], exact, atol=1e-6)
+    np.testing.assert_allclose(solution.states[:, [1, 2, 4]], 0.0, atol=1e-9)  # no turning
+    np.testing.assert_allclose(solution.states[:, 0], exact_x, atol=1e-8)
+    tracking, effort = problem.costs(solution.states, solution.torques)
+    exact_states = np.zeros((N + 1, 5))
+    exact_states[:, 0] = exact_x
+    exact_objective = problem.objective(
+        *problem.costs(exact_states, np.column_stack([exact, exact])))
+    np.testing.assert_allclose(problem.objective(tracking, effort), exact_objective, rtol=1e-8)
