@@ -56,6 +56,7 @@ nav:
       - compare: commands/compare.md
       - montecarlo: commands/montecarlo.md
       - tune: commands/tune.md
+      - bound: commands/bound.md
       - animate: commands/animate.md
       - scenarios and show: commands/scenarios.md
       - export-c and export-vectors: commands/export-c.md
@@ -69,6 +70,7 @@ nav:
       - Paper notes: paper-notes.md
       - Baselines: baselines.md
       - Synergetic extensions: synergetic-extensions.md
+      - The optimal yardstick: optimal.md
   - Realism: realism.md
   - Tuning: tuning.md
   - Deployment: deploy.md
