@@ -14,14 +14,15 @@ from syntrack.results import SIGNALS
 # 8 s, the steady window from 2 s, a slip at 4 s, the paper's noise, 10 N m per wheel
 SHORT = ["paper-eight", "--set", "duration_s=8", "--set", "metrics.steady_from_s=2",
          "--set", "robot.max_wheel_torque_Nm=10"]
-WHEEL_SPEED_LIMIT = ["--set", "actuator.max_wheel_speed_rad_s=9"]
+WHEEL_SPEED_LIMIT = ["--set", "actuator.max_wheel_speed_rad_s=25"]
 
 
 @pytest.fixture(scope="module")
 def short_bound(tmp_path_factory):
-    """The command's output folder on SHORT, with a wheel-speed limit."""
+    """The command's output folder on SHORT, with a wheel-speed limit and the recovery table."""
     out = tmp_path_factory.mktemp("bound") / "out"
-    assert main(["bound", *SHORT, *WHEEL_SPEED_LIMIT, "--quiet", "--out", str(out)]) == 0
+    assert main(["bound", *SHORT, *WHEEL_SPEED_LIMIT, "--recovery", "--recovery-horizon", "2",
+                 "--quiet", "--out", str(out)]) == 0
     return out
 
 
@@ -53,7 +54,7 @@ def test_the_replay_reproduces_the_solvers_cost_and_keeps_the_limits(short_bound
     assert np.sum(error[steady] ** 2) == pytest.approx(cost["solver_tracking_sum_m2"], rel=1e-6)
     torques = series[["tau_right_Nm", "tau_left_Nm"]].to_numpy()
     assert np.abs(torques).max() <= 10.0
-    assert report["max_abs_wheel_speed_rad_s"] <= 9.0 + 1e-9
+    assert 24.0 < report["max_abs_wheel_speed_rad_s"] <= 25.0 + 1e-9  # the limit binds
 
 
 def test_the_realisation_is_the_scenarios_own(short_bound, casadi):
@@ -67,12 +68,26 @@ def test_the_realisation_is_the_scenarios_own(short_bound, casadi):
     np.testing.assert_array_equal(series["d2_Nm"].to_numpy()[:-1], run.d2_Nm[:-1])
 
 
+def test_the_recovery_optima_are_below_every_controllers_recovery(short_bound, casadi):
+    table = json.loads((short_bound / "recovery.json").read_text())
+    assert table["jump_m"] == pytest.approx(0.5 * 2**0.5) and table["horizon_s"] == 2.0
+    best, fastest = table["minimum_ise"], table["minimum_time_s"]
+    assert best["success"] and 0 < fastest <= best["recovery_s"]
+    assert len(table["controllers"]) >= 7
+    for c in table["controllers"]:
+        assert best["ise_m2_s"] < c["ise_m2_s"] and c["ise_ratio"] > 1, c
+        assert c["recovery_s"] is None or fastest < c["recovery_s"], c
+    assert "| minimum time |" in (short_bound / "recovery.md").read_text()
+
+
 @pytest.mark.parametrize("argv,says", [
     (["--tol", "-1"], "--tol"),
     (["--max-iter", "0"], "--max-iter"),
     (["--regularisation", "nan"], "--regularisation"),
     (["--set", "integrator=euler"], "rk4"),
     (["--set", "actuator.motor=true"], "motor"),
+    (["--recovery-horizon", "2"], "--recovery"),
+    (["--recovery", "--set", "actuator.max_wheel_speed_rad_s=5"], "rad/s at the wheels"),
 ])
 def test_bad_options_exit_2_in_one_line(argv, says, tmp_path, capsys, casadi):
     out = tmp_path / "out"

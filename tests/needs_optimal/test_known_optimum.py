@@ -73,3 +73,27 @@ def test_straight_line_recovery_matches_the_exact_least_squares_optimum(casadi):
     exact_objective = problem.objective(
         *problem.costs(exact_states, np.column_stack([exact, exact])))
     np.testing.assert_allclose(problem.objective(tracking, effort), exact_objective, rtol=1e-8)
+
+
+def test_minimum_time_to_close_a_gap_is_full_torque_all_the_way(casadi):
+    """From rest, 0.5 m behind a reference at rest: the error falls below 0.1 m first at the
+    sample n where full torque (both wheels at the limit, a = 2 tau / (R M_v)) has carried the
+    robot past 0.4 m, x_n = a (n dt)^2 / 2 (RK4 is exact for a held acceleration)."""
+    from syntrack.models import INTEGRATORS
+    from syntrack.optimal.recovery import minimum_periods
+
+    robot = RobotParams(max_wheel_torque_Nm=LIMIT_NM)
+    p = robot.pack()
+    n_max, gap_m, threshold_m = 40, 0.5, 0.1
+    problem = TrackingProblem(
+        dt_s=DT_S, robot_row=p, initial_state=np.zeros(5),
+        reference_xy_m=np.tile([gap_m, 0.0], (n_max + 1, 1)), noise=np.zeros((n_max, 2)),
+        jumps_m=np.zeros((n_max + 1, 2)), steady_step=0, max_wheel_torque_Nm=LIMIT_NM,
+        max_wheel_speed_rad_s=np.inf)
+    accel = 2.0 * LIMIT_NM / (p[P_WHEEL_RADIUS] * p[P_LINEAR_INERTIA])
+    reach = 0.5 * accel * (np.arange(n_max + 1) * DT_S) ** 2
+    expected = int(np.flatnonzero(gap_m - reach < threshold_m)[0])
+    assert 10 < expected < n_max and gap_m - reach[expected - 1] > threshold_m + 1e-3
+    found = minimum_periods(casadi, problem, threshold_m, np.zeros((n_max + 1, 5)),
+                            np.zeros((n_max, 2)), n_max, INTEGRATORS["rk4"], 1e-9, 1000)
+    assert found == expected

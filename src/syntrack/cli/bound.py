@@ -20,6 +20,7 @@ from syntrack.cli.common import (
     writing,
 )
 from syntrack.cli.compiling import compile_notice
+from syntrack.errors import UserError
 from syntrack.optimal import DEFAULT_MAX_ITERATIONS, DEFAULT_REGULARISATION, DEFAULT_TOLERANCE
 
 
@@ -53,6 +54,11 @@ def add_parsers(sub) -> None:
                    default=DEFAULT_REGULARISATION, metavar="WEIGHT",
                    help="the effort's weight in the objective, m^2 per N^2 m^2 s (default "
                    "%(default)g)")
+    p.add_argument("--recovery", action="store_true",
+                   help="also bound the recovery from one slip alone (minimum ISE, minimum "
+                   "time) against each controller's: recovery.json, recovery.md")
+    p.add_argument("--recovery-horizon", type=positive_float, default=None, metavar="S",
+                   help="with --recovery: the ISE's window after the jump [s] (default 4)")
     p.add_argument("--out", type=Path, default=None,
                    help="output folder (default runs/NAME-bound, NAME as `syntrack run` makes "
                    "it)")
@@ -73,7 +79,13 @@ def _bound(args, casadi) -> int:
     from syntrack.optimal.report import write_bound
     from syntrack.optimal.scenario_bound import bound
 
+    if args.recovery_horizon is not None and not args.recovery:
+        raise UserError("bound: --recovery-horizon needs --recovery")
     scenario, label = load_scenario(args)
+    if args.recovery:
+        from syntrack.optimal.recovery import check_recovery
+
+        check_recovery(scenario, label)
     out = checked_out(args, scenario, "-bound")
     with staged(args, out) as stage:
         b = bound(casadi, scenario, label, args.regularisation, args.tol, args.max_iter)
@@ -82,8 +94,27 @@ def _bound(args, casadi) -> int:
             print(f"syntrack bound: {scenario.name}: {failure}; nothing was written",
                   file=sys.stderr)
             return EXIT_FAILED
+        recovery = None
+        if args.recovery:
+            from syntrack.optimal.recovery import (
+                DEFAULT_HORIZON_S,
+                recovery_failure,
+                recovery_table,
+            )
+            from syntrack.optimal.scenario_bound import controller_scenarios
+
+            recovery = recovery_table(
+                casadi, scenario, label,
+                {name: s for name, _, s in controller_scenarios(scenario, label)},
+                args.recovery_horizon or DEFAULT_HORIZON_S, args.regularisation, args.tol,
+                args.max_iter)
+            failure = recovery_failure(recovery)
+            if failure is not None:
+                print(f"syntrack bound: {scenario.name}: {failure}; nothing was written",
+                      file=sys.stderr)
+                return EXIT_FAILED
         with writing(out):
-            write_bound(b, scenario, stage.path)
+            write_bound(b, scenario, stage.path, recovery)
         stage.publish()
     if not args.quiet:
         s = b.solution
@@ -96,6 +127,10 @@ def _bound(args, casadi) -> int:
         for c in sorted(b.controllers, key=lambda c: c.steady_rmse_m):
             print(f"  {c.label:<28} steady RMSE {c.steady_rmse_m:.4g} m  "
                   f"({c.steady_rmse_m / b.steady_rmse_m:.2f}x the optimum)")
+        if recovery is not None:
+            from syntrack.optimal.report import recovery_markdown
+
+            print("\n".join(recovery_markdown(recovery, scenario.name).splitlines()[4:]))
         print("  a locally optimal, non-causal yardstick (it sees the slips coming), not a "
               "certified lower bound")
     return EXIT_OK

@@ -101,10 +101,38 @@ def trajectory_columns(b: Bound) -> dict[str, np.ndarray]:
             for name in SIGNALS if name in columns}
 
 
-def write_bound(b: Bound, scenario, folder: Path) -> list[Path]:
-    """Write scenario.toml, bound.json and trajectory.csv into folder."""
+def recovery_markdown(table: dict, title: str) -> str:
+    """recovery.json's table (recovery.recovery_table) as markdown."""
+    def cell(value, digits=4):
+        return "not recovered" if value is None else f"{value:.{digits}g}"
+
+    best = table["minimum_ise"]
+    lines = [f"# {title}: the recovery from one slip", "",
+             f"A lateral jump of {table['jump_m']:.3g} m on a straight line at "
+             f"{table['speed_m_s']:.3g} m/s (the scenario's mean reference speed), no torque "
+             f"noise; ISE over the {table['horizon_s']:g} s after the jump, recovery time to "
+             f"an error below {table['recovery_threshold_m']:g} m. The minimum-ISE and "
+             "minimum-time rows are optima under the limits (IPOPT, local), causal: the robot "
+             "is on the reference when the jump comes.", "",
+             "| recovery | ISE [m^2 s] | x the minimum ISE | recovery time [s] |",
+             "|---|---:|---:|---:|",
+             f"| minimum ISE | {cell(best['ise_m2_s'])} | 1 | {cell(best['recovery_s'])} |",
+             f"| minimum time | – | – | {cell(table['minimum_time_s'])} |"]
+    for c in table["controllers"]:
+        lines.append(f"| {c['label']} | {cell(c['ise_m2_s'])} | {c['ise_ratio']:.3g} | "
+                     f"{cell(c['recovery_s'])} |")
+    return "\n".join(lines) + "\n"
+
+
+def write_bound(b: Bound, scenario, folder: Path, recovery: dict | None = None) -> list[Path]:
+    """Write scenario.toml, bound.json and trajectory.csv into folder, and recovery.json and
+    recovery.md when a recovery table is given."""
     written = [folder / "scenario.toml", folder / "bound.json", folder / "trajectory.csv"]
     written[0].write_text(scenario.to_toml())
     written[1].write_text(json.dumps(summary(b, scenario), indent=2) + "\n")
     write_float_columns_csv(written[2], trajectory_columns(b))
+    if recovery is not None:
+        written += [folder / "recovery.json", folder / "recovery.md"]
+        written[3].write_text(json.dumps(recovery, indent=2) + "\n")
+        written[4].write_text(recovery_markdown(recovery, scenario.name))
     return written

@@ -60,17 +60,22 @@ def refusal(scenario: Scenario) -> str | None:
     return None
 
 
+def controller_scenarios(scenario: Scenario, label: str) -> list[tuple[str, str, Scenario]]:
+    """(label, kind, the scenario with it) of every registered torque controller
+    (compare.scenario_for) and of the scenario's own, if it applies torques and is none of
+    them (labelled SCENARIO_CONTROLLER)."""
+    entries = [(name, name, scenario_for(scenario, name, label))
+               for name in default_controllers(scenario) if registry.get(name).produces_torque]
+    own = Setup.of(scenario, label).controller
+    if own.produces_torque and all(own != Setup.of(s, label).controller for _, _, s in entries):
+        entries.insert(0, (SCENARIO_CONTROLLER, scenario.controller.kind, scenario))
+    return entries
+
+
 def controller_runs(scenario: Scenario, label: str) -> list[ControllerRun]:
-    """Every registered torque controller and the scenario's own (if it applies torques and
-    is none of them, labelled SCENARIO_CONTROLLER), each run once, recorded, on the
-    scenario's seed."""
-    setups = [(name, name, Setup.of(scenario_for(scenario, name, label), label))
-              for name in default_controllers(scenario) if registry.get(name).produces_torque]
-    own = Setup.of(scenario, label)
-    if own.controller.produces_torque and all(own.controller != s.controller
-                                              for _, _, s in setups):
-        setups.insert(0, (SCENARIO_CONTROLLER, scenario.controller.kind, own))
-    return [ControllerRun(name, kind, setup.simulate()) for name, kind, setup in setups]
+    """Each of controller_scenarios run once, recorded, on the scenario's seed."""
+    return [ControllerRun(name, kind, Setup.of(s, label).simulate())
+            for name, kind, s in controller_scenarios(scenario, label)]
 
 
 def tracking_problem(scenario: Scenario, label: str, example: ControllerRun,
