@@ -3,7 +3,7 @@ extra: CasADi and IPOPT), against every torque controller on the same realisatio
 
 from __future__ import annotations
 
-import argparse
+import math
 import sys
 from pathlib import Path
 
@@ -24,17 +24,6 @@ from syntrack.errors import UserError
 from syntrack.optimal import DEFAULT_MAX_ITERATIONS, DEFAULT_REGULARISATION, DEFAULT_TOLERANCE
 
 
-def non_negative_float(text: str) -> float:
-    """An argparse type: a finite number >= 0."""
-    try:
-        value = float(text)
-    except ValueError:
-        value = None
-    if value is None or not value >= 0 or value == float("inf"):
-        raise argparse.ArgumentTypeError(f"expected a finite number >= 0, got {text!r}")
-    return value
-
-
 def add_parsers(sub) -> None:
     p = add_command(sub, "bound", cmd_bound,
                     "the clairvoyant optimum of a scenario's run (the optimal extra)",
@@ -50,7 +39,7 @@ def add_parsers(sub) -> None:
                    help="IPOPT's convergence tolerance (default %(default)g)")
     p.add_argument("--max-iter", type=positive_int, default=DEFAULT_MAX_ITERATIONS,
                    help="IPOPT's iteration limit (default %(default)d)")
-    p.add_argument("--regularisation", type=non_negative_float,
+    p.add_argument("--regularisation", type=float,
                    default=DEFAULT_REGULARISATION, metavar="WEIGHT",
                    help="the effort's weight in the objective, m^2 per N^2 m^2 s (default "
                    "%(default)g)")
@@ -79,6 +68,9 @@ def _bound(args, casadi) -> int:
     from syntrack.optimal.report import write_bound
     from syntrack.optimal.scenario_bound import bound
 
+    if not (math.isfinite(args.regularisation) and args.regularisation >= 0):
+        raise UserError(f"bound: --regularisation: expected a finite number >= 0, got "
+                        f"{args.regularisation!r}")
     if args.recovery_horizon is not None and not args.recovery:
         raise UserError("bound: --recovery-horizon needs --recovery")
     scenario, label = load_scenario(args)

@@ -7,7 +7,8 @@ One module per concept: `plant_step` (eq. 9's RK4 step as a CasADi Function, the
 simulator's arithmetic), `problem` (the finite-horizon problem and its multiple-shooting
 solve), `replay` (the solver's torques replayed through the simulator's own compiled plant
 step), `scenario_bound` (a scenario's problem, its warm start from the best controller, the
-checks), `report` (bound.json and trajectory.csv).
+checks), `recovery` (the recovery from one slip alone: minimum ISE and minimum time),
+`report` (bound.json, trajectory.csv, recovery.json and recovery.md).
 """
 
 # the solver's defaults (here, where the command line reads them without importing the solver)
