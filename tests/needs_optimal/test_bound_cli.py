@@ -103,3 +103,27 @@ def test_a_solve_that_does_not_converge_fails_and_writes_nothing(tmp_path, capsy
     err = capsys.readouterr().err
     assert "IPOPT did not converge" in err and "nothing was written" in err, err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_an_existing_out_is_refused_before_any_work_and_force_replaces_it(casadi, tmp_path,
+                                                                         capsys, monkeypatch):
+    def must_not_run(*args, **kwargs):
+        raise AssertionError("the bound ran although --out was refused")
+
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "bound.json").write_text("an earlier bound")
+    with monkeypatch.context() as patched:
+        patched.setattr("syntrack.optimal.scenario_bound.bound", must_not_run)
+        assert main(["bound", *SHORT, "--out", str(out)]) == 2
+        # --force replaces only a folder syntrack wrote (its manifest.json lists it)
+        assert main(["bound", *SHORT, "--quiet", "--force", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.splitlines()
+    assert "--force replaces it" in err[0] and "not a syntrack output folder" in err[1], err
+    assert sorted(p.name for p in out.iterdir()) == ["bound.json"]
+    assert (out / "bound.json").read_text() == "an earlier bound"
+    replaced = tmp_path / "replaced"
+    assert main(["bound", *SHORT, "--quiet", "--out", str(replaced)]) == 0
+    assert main(["bound", *SHORT, "--quiet", "--force", "--out", str(replaced)]) == 0
+    assert sorted(p.name for p in replaced.iterdir()) == [
+        "bound.json", "manifest.json", "scenario.toml", "trajectory.csv"]
