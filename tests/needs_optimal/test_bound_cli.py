@@ -19,10 +19,11 @@ WHEEL_SPEED_LIMIT = ["--set", "actuator.max_wheel_speed_rad_s=25"]
 
 @pytest.fixture(scope="module")
 def short_bound(tmp_path_factory):
-    """The command's output folder on SHORT, with a wheel-speed limit and the recovery table."""
+    """The command's output folder on SHORT, with a wheel-speed limit, the recovery table and
+    the slip-blind optimum."""
     out = tmp_path_factory.mktemp("bound") / "out"
     assert main(["bound", *SHORT, *WHEEL_SPEED_LIMIT, "--recovery", "--recovery-horizon", "2",
-                 "--quiet", "--out", str(out)]) == 0
+                 "--slip-blind", "--quiet", "--out", str(out)]) == 0
     return out
 
 
@@ -66,6 +67,22 @@ def test_the_realisation_is_the_scenarios_own(short_bound, casadi):
     series = pd.read_csv(short_bound / "trajectory.csv")
     np.testing.assert_array_equal(series["d1_N"].to_numpy()[:-1], run.d1_N[:-1])
     np.testing.assert_array_equal(series["d2_Nm"].to_numpy()[:-1], run.d2_Nm[:-1])
+
+
+def test_the_slip_blind_optimum_lies_between_the_optimum_and_the_controllers(short_bound,
+                                                                             casadi):
+    """Without foresight of the slip (at 4 s) it does worse than the clairvoyant optimum, and
+    here still better than every controller; its replay gives its segments' cost."""
+    report = json.loads((short_bound / "bound.json").read_text())
+    blind = report["slip_blind"]
+    assert [(s["first_sample"], s["last_sample"]) for s in blind["segments"]] == [(0, 800),
+                                                                                   (800, 1600)]
+    assert all(s["success"] for s in blind["segments"])
+    assert blind["replay_relative_difference"] <= 1e-6
+    assert report["steady_rmse_m"] < blind["steady_rmse_m"]
+    assert blind["steady"]["max_position_error_m"] >= 0.5 * 2**0.5 - 1e-3  # the whole jump
+    for c in report["controllers"]:
+        assert blind["steady_rmse_m"] < c["steady_rmse_m"], c
 
 
 def test_the_recovery_optima_are_below_every_controllers_recovery(short_bound, casadi):

@@ -43,6 +43,9 @@ def add_parsers(sub) -> None:
                    default=DEFAULT_REGULARISATION, metavar="WEIGHT",
                    help="the effort's weight in the objective, m^2 per N^2 m^2 s (default "
                    "%(default)g)")
+    p.add_argument("--slip-blind", action="store_true",
+                   help="also solve the run cut at its slips, each segment as if no further "
+                   "slip came (the optimum without foresight of the slips): in bound.json")
     p.add_argument("--recovery", action="store_true",
                    help="also bound the recovery from one slip alone (minimum ISE, minimum "
                    "time) against each controller's: recovery.json, recovery.md")
@@ -54,6 +57,20 @@ def add_parsers(sub) -> None:
     p.add_argument("--force", action="store_true",
                    help="replace an existing --out folder as a whole (only one syntrack wrote)")
     p.add_argument("--quiet", action="store_true", help="print nothing on success")
+
+
+def blind_failure(blind) -> str | None:
+    """Why a slip-blind solve is not valid (one line), or None."""
+    from syntrack.optimal.scenario_bound import CONSISTENCY_RTOL
+
+    failed = [s for s in blind.blind.segments if not s[3]]
+    if failed:
+        return (f"the slip-blind segment from sample {failed[0][0]} did not converge "
+                f"({failed[0][2]})")
+    if blind.consistency > CONSISTENCY_RTOL:
+        return (f"the slip-blind replay differs from its solutions by {blind.consistency:.2g} "
+                f"relative, over {CONSISTENCY_RTOL:g}")
+    return None
 
 
 def cmd_bound(args) -> int:
@@ -86,6 +103,18 @@ def _bound(args, casadi) -> int:
             print(f"syntrack bound: {scenario.name}: {failure}; nothing was written",
                   file=sys.stderr)
             return EXIT_FAILED
+        blind = None
+        if args.slip_blind:
+            from syntrack.models import INTEGRATORS
+            from syntrack.optimal.scenario_bound import slip_blind
+
+            blind = slip_blind(casadi, b, INTEGRATORS[scenario.integrator], args.tol,
+                               args.max_iter)
+            failure = blind_failure(blind)
+            if failure is not None:
+                print(f"syntrack bound: {scenario.name}: {failure}; nothing was written",
+                      file=sys.stderr)
+                return EXIT_FAILED
         recovery = None
         if args.recovery:
             from syntrack.optimal.recovery import (
@@ -106,7 +135,7 @@ def _bound(args, casadi) -> int:
                       file=sys.stderr)
                 return EXIT_FAILED
         with writing(out):
-            write_bound(b, scenario, stage.path, recovery)
+            write_bound(b, scenario, stage.path, recovery, blind)
         stage.publish()
     if not args.quiet:
         s = b.solution
@@ -119,6 +148,13 @@ def _bound(args, casadi) -> int:
         for c in sorted(b.controllers, key=lambda c: c.steady_rmse_m):
             print(f"  {c.label:<28} steady RMSE {c.steady_rmse_m:.4g} m  "
                   f"({c.steady_rmse_m / b.steady_rmse_m:.2f}x the optimum)")
+        if blind is not None:
+            print(f"  slip-blind optimum (no foresight of the slips): steady RMSE "
+                  f"{blind.steady_rmse_m:.4g} m, {len(blind.blind.segments)} segments, "
+                  f"{blind.blind.solve_s:.1f} s solving")
+            for c in b.controllers:
+                if c.steady_rmse_m < blind.steady_rmse_m:
+                    print(f"  note: {c.label} is below the slip-blind optimum (it is no bound)")
         if recovery is not None:
             from syntrack.optimal.report import recovery_markdown
 

@@ -12,6 +12,7 @@ import numpy as np
 
 from syntrack.csv_text import write_float_columns_csv
 from syntrack.optimal.scenario_bound import CONSISTENCY_RTOL, Bound
+from syntrack.optimal.slip_blind import LOOKAHEAD_S
 from syntrack.results import REFERENCE_SIGNALS, SIGNALS
 from syntrack.robot import P_HALF_TRACK, P_WHEEL_RADIUS
 
@@ -19,6 +20,11 @@ MEANING = ("a locally optimal, non-causal yardstick: the torques are chosen know
            "and the torque noise of this realisation in advance (the optimum moves before a "
            "slip), under the robot's torque and wheel-speed limits; IPOPT's local optimum "
            "from the best controller's trajectory, not a certified lower bound")
+SLIP_BLIND_MEANING = ("the run cut at its slips, each segment solved as if no further slip came "
+                      "(looking lookahead_s past its end) from where the simulator's plant "
+                      "took the robot: no foresight of the slips, but of the torque noise; no "
+                      "bound for a causal controller, the share of the gap that foresight of "
+                      "the slips makes")
 FORMULATION = ("min over the wheel torques held per control period of sum_{t_k >= steady_from_s}"
                " |p_r(t_k) - p(t_k)|^2 + weight * sum_k (tau_R^2 + tau_L^2) dt, subject to eq. 9 "
                "stepped by RK4 at dt_s (the true robot), the slips as pose jumps at their "
@@ -124,12 +130,36 @@ def recovery_markdown(table: dict, title: str) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_bound(b: Bound, scenario, folder: Path, recovery: dict | None = None) -> list[Path]:
-    """Write scenario.toml, bound.json and trajectory.csv into folder, and recovery.json and
-    recovery.md when a recovery table is given."""
+def blind_summary(blind, b: Bound) -> dict:
+    """bound.json's "slip_blind" section, of a slip_blind.SlipBlindRun."""
+    return {
+        "meaning": SLIP_BLIND_MEANING,
+        "steady_rmse_m": blind.steady_rmse_m,
+        "steady": blind.steady,
+        "solver_tracking_sum_m2": blind.solver_tracking_m2,
+        "replayed_tracking_sum_m2": blind.replayed_tracking_m2,
+        "replay_relative_difference": blind.consistency,
+        "lookahead_s": LOOKAHEAD_S,
+        "solve_s": blind.blind.solve_s,
+        "segments": [{"first_sample": s[0], "last_sample": s[1], "status": s[2],
+                      "success": s[3], "iterations": s[4]} for s in blind.blind.segments],
+        "controllers": [{"label": c.label, "steady_rmse_m": _finite(c.steady_rmse_m),
+                         "ratio": _finite(c.steady_rmse_m / blind.steady_rmse_m)}
+                        for c in b.controllers],
+    }
+
+
+def write_bound(b: Bound, scenario, folder: Path, recovery: dict | None = None,
+                blind=None) -> list[Path]:
+    """Write scenario.toml, bound.json and trajectory.csv into folder, recovery.json and
+    recovery.md when a recovery table is given, and bound.json's "slip_blind" section when a
+    slip-blind run (slip_blind.SlipBlindRun) is."""
     written = [folder / "scenario.toml", folder / "bound.json", folder / "trajectory.csv"]
     written[0].write_text(scenario.to_toml())
-    written[1].write_text(json.dumps(summary(b, scenario), indent=2) + "\n")
+    content = summary(b, scenario)
+    if blind is not None:
+        content["slip_blind"] = blind_summary(blind, b)
+    written[1].write_text(json.dumps(content, indent=2) + "\n")
     write_float_columns_csv(written[2], trajectory_columns(b))
     if recovery is not None:
         written += [folder / "recovery.json", folder / "recovery.md"]

@@ -154,6 +154,24 @@ class Bound:
         return None
 
 
+def warm_start(run: ControllerRun, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """A controller's run as a warm start: its states (n + 1, 5) and applied torques (n, 2)."""
+    r = run.result
+    return (np.column_stack([r.x_m, r.y_m, r.theta_rad, r.v_m_s, r.omega_rad_s]),
+            np.column_stack([r.tau_right_Nm[:n], r.tau_left_Nm[:n]]))
+
+
+def slip_blind(casadi, b: Bound, integrator: int, tolerance: float, max_iterations: int):
+    """The slip-blind optimum (slip_blind.py) of the bound's problem, from the same warm
+    start, replayed: a slip_blind.SlipBlindRun."""
+    from syntrack.optimal.slip_blind import replayed, solve_slip_blind
+
+    p = b.problem
+    blind = solve_slip_blind(casadi, p, *warm_start(b.warm, p.n_periods), integrator,
+                             tolerance, max_iterations)
+    return replayed(p, blind, integrator, b.warm.result.theta_ref_rad)
+
+
 def bound(casadi, scenario: Scenario, label: str, regularisation: float, tolerance: float,
           max_iterations: int, print_level: int = 0) -> Bound:
     """Run the controllers, formulate the scenario's problem, solve it from the best
@@ -174,9 +192,7 @@ def bound(casadi, scenario: Scenario, label: str, regularisation: float, toleran
                 and np.array_equal(c.result.d2_Nm[:m], problem.noise[:m, 1])):
             raise RuntimeError(f"bound: {c.label}'s torque noise differs from {warm.label}'s")
     r = warm.result
-    warm_states = np.column_stack([r.x_m, r.y_m, r.theta_rad, r.v_m_s, r.omega_rad_s])
-    warm_torques = np.column_stack([r.tau_right_Nm[:n], r.tau_left_Nm[:n]])
-    solution = solve(casadi, problem, warm_states, warm_torques, tolerance, max_iterations,
+    solution = solve(casadi, problem, *warm_start(warm, n), tolerance, max_iterations,
                      print_level)
     solver_tracking, _ = problem.costs(solution.states, solution.torques)
     states, e_pos, steady, whole = replay(problem, solution.torques,
