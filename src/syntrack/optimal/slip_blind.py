@@ -1,11 +1,13 @@
 """The optimum that does not see the slips coming: the run cut at its slips into segments,
 each solved as if no further slip would come (problem.TrackingProblem from the state the
-previous segment left, the jump applied at its start), its torques kept up to the next slip.
+simulator's plant reached, the jump applied at its start), its torques kept up to the next
+slip.
 
 Each segment's problem looks LOOKAHEAD_S past its end (on the reference, with the noise, but
 without the next jump), so that it plans as a controller that expects no slip would, rather
-than letting go of the robot at its last sample. Before the steady window a segment counts
-every one of its samples (it tracks, as a controller would, instead of drifting off). It still
+than letting go of the robot at its last sample. Nothing before the steady window counts, so
+the first segment starts at the last slip at or before the window's first sample (or at 0);
+until then the robot follows the warm start's torques (the best controller's run). It still
 knows the torque noise in advance; the slips it learns only when they happen. So it sits
 between the clairvoyant optimum and the causal controllers: neither a lower bound for them nor
 an optimum of any causal policy, but the share of the gap that foresight of the slips makes.
@@ -72,15 +74,15 @@ def replayed(p: TrackingProblem, blind: SlipBlind, integrator: int,
 
 def segment_problem(p: TrackingProblem, first: int, last: int, start_state) -> TrackingProblem:
     """Samples first .. last of p as their own problem from start_state (before the jump at
-    `first`, which it applies), with no jump after it; counted from the steady window's start,
-    or every sample if the segment ends before it."""
+    `first`, which it applies), with no jump after it, counted from the steady window's start
+    (first <= p.steady_step <= last, or first >= p.steady_step)."""
     jumps = np.zeros((last - first + 1, 2))
     jumps[0] = p.jumps_m[first]
     steady = p.steady_step - first
     return TrackingProblem(
         dt_s=p.dt_s, robot_row=p.robot_row, initial_state=np.asarray(start_state, float),
         reference_xy_m=p.reference_xy_m[first:last + 1], noise=p.noise[first:last],
-        jumps_m=jumps, steady_step=steady if 0 <= steady <= last - first else 0,
+        jumps_m=jumps, steady_step=max(0, steady),
         max_wheel_torque_Nm=p.max_wheel_torque_Nm,
         max_wheel_speed_rad_s=p.max_wheel_speed_rad_s, regularisation=p.regularisation)
 
@@ -94,10 +96,17 @@ def solve_slip_blind(casadi, p: TrackingProblem, warm_states: np.ndarray,
     warm_torques (n, 2), e.g. a controller's run."""
     n = p.n_periods
     slips = [int(k) for k in np.flatnonzero(np.any(p.jumps_m != 0.0, axis=1)) if 0 < k < n]
-    bounds = [0, *slips, n]
+    start = max([0, *(k for k in slips if k <= p.steady_step)])
+    bounds = [start, *(k for k in slips if k > start), n]
     lookahead = round(lookahead_s / p.dt_s)
     torques, states = np.zeros((n, 2)), np.zeros((n + 1, 5))
-    state = np.asarray(p.initial_state, float)
+    torques[:start] = warm_torques[:start]
+    replay_states(p.robot_row, np.asarray(p.initial_state, float),
+                  np.ascontiguousarray(torques[:start]), np.ascontiguousarray(p.noise[:start]),
+                  np.ascontiguousarray(p.jumps_m[:start + 1]), p.dt_s, np.int64(integrator),
+                  states[:start + 1])  # every slip up to `start` applied
+    state = states[start].copy()
+    state[:2] -= p.jumps_m[start]  # before the jump at `start`: the segment applies it
     segments, solve_s = [], 0.0
     for first, kept in zip(bounds[:-1], bounds[1:], strict=True):
         last = min(n, kept + lookahead)
@@ -107,13 +116,20 @@ def solve_slip_blind(casadi, p: TrackingProblem, warm_states: np.ndarray,
         torques[first:kept] = solution.torques[:kept - first]
         states[first:kept + 1] = solution.states[:kept - first + 1]
         # the next segment starts where the simulator's plant takes the robot, not the solver
-        kept_part = segment_problem(p, first, kept, state)
-        stepped = np.empty((kept - first + 1, 5))
-        replay_states(kept_part.robot_row, kept_part.initial_state,
-                      np.ascontiguousarray(torques[first:kept]),
-                      np.ascontiguousarray(kept_part.noise), kept_part.jumps_m, kept_part.dt_s,
-                      np.int64(integrator), stepped)
-        state = stepped[-1]
+        state = _stepped(p, first, kept, state, torques, integrator)[-1]
         segments.append((first, kept, solution.status, solution.success, solution.iterations))
         solve_s += solution.solve_s
     return SlipBlind(torques, states, segments, solve_s)
+
+
+def _stepped(p: TrackingProblem, first: int, last: int, start_state, torques: np.ndarray,
+             integrator: int) -> np.ndarray:
+    """The states (last - first + 1, 5) that torques[first:last] give through the
+    simulator's plant from start_state at `first` (before its jump, which is applied), with
+    no jump after it."""
+    part = segment_problem(p, first, last, start_state)
+    out = np.empty((last - first + 1, 5))
+    replay_states(part.robot_row, part.initial_state, np.ascontiguousarray(torques[first:last]),
+                  np.ascontiguousarray(part.noise), part.jumps_m, part.dt_s,
+                  np.int64(integrator), out)
+    return out
