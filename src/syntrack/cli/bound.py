@@ -59,6 +59,12 @@ def add_parsers(sub) -> None:
     p.add_argument("--quiet", action="store_true", help="print nothing on success")
 
 
+def failed(scenario, why: str) -> int:
+    """Say why the solve is no valid yardstick (one line) and that nothing was written."""
+    print(f"syntrack bound: {scenario.name}: {why}; nothing was written", file=sys.stderr)
+    return EXIT_FAILED
+
+
 def blind_failure(blind) -> str | None:
     """Why a slip-blind solve is not valid (one line), or None."""
     from syntrack.optimal.scenario_bound import CONSISTENCY_RTOL
@@ -100,9 +106,7 @@ def _bound(args, casadi) -> int:
         b = bound(casadi, scenario, label, args.regularisation, args.tol, args.max_iter)
         failure = b.failure()
         if failure is not None:
-            print(f"syntrack bound: {scenario.name}: {failure}; nothing was written",
-                  file=sys.stderr)
-            return EXIT_FAILED
+            return failed(scenario, failure)
         blind = None
         if args.slip_blind:
             from syntrack.models import INTEGRATORS
@@ -112,9 +116,7 @@ def _bound(args, casadi) -> int:
                                args.max_iter)
             failure = blind_failure(blind)
             if failure is not None:
-                print(f"syntrack bound: {scenario.name}: {failure}; nothing was written",
-                      file=sys.stderr)
-                return EXIT_FAILED
+                return failed(scenario, failure)
         recovery = None
         if args.recovery:
             from syntrack.optimal.recovery import (
@@ -131,9 +133,7 @@ def _bound(args, casadi) -> int:
                 args.max_iter)
             failure = recovery_failure(recovery)
             if failure is not None:
-                print(f"syntrack bound: {scenario.name}: {failure}; nothing was written",
-                      file=sys.stderr)
-                return EXIT_FAILED
+                return failed(scenario, failure)
         with writing(out):
             write_bound(b, scenario, stage.path, recovery, blind)
         stage.publish()

@@ -8,6 +8,7 @@ does, and the steady window's metrics accumulated by the simulator's kernel
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
@@ -34,6 +35,26 @@ def replay_states(robot_row, initial_state, torques, noise, jumps_m, dt_s, integ
         x, y, theta, v, omega, _ = step_compiled_plant(
             PLANT_DYNAMIC, robot_row, x, y, theta, v, omega, torques[k, 0], torques[k, 1],
             noise[k, 0], noise[k, 1], 0.0, 0.0, dt_s, integrator)
+
+
+@dataclass(frozen=True, eq=False)
+class Replayed:
+    """A solution replayed: the replay's steady-window metrics (metrics.json's "steady"), and
+    the steady sums [m^2] of the solver's states and of the replay."""
+
+    steady: dict
+    solver_tracking_m2: float
+    replayed_tracking_m2: float
+
+    @property
+    def steady_rmse_m(self) -> float:
+        return float(self.steady["rmse_position_m"])
+
+    @property
+    def consistency(self) -> float:
+        """|replayed - solver's| / solver's steady sum."""
+        return abs(self.replayed_tracking_m2 - self.solver_tracking_m2) / max(
+            abs(self.solver_tracking_m2), np.finfo(float).tiny)
 
 
 def replay(problem, torques: np.ndarray, integrator: int, reference_theta_rad: np.ndarray):

@@ -23,7 +23,7 @@ from syntrack.controllers import registry
 from syntrack.errors import UserError
 from syntrack.models import INTEGRATORS
 from syntrack.optimal.problem import TrackingProblem, solve
-from syntrack.optimal.replay import replay
+from syntrack.optimal.replay import Replayed, replay
 from syntrack.packed_batch import pack_batch
 from syntrack.results import RunResult
 from syntrack.robot import P_MAX_WHEEL_TORQUE
@@ -102,32 +102,19 @@ def tracking_problem(scenario: Scenario, label: str, example: ControllerRun,
 
 
 @dataclass(frozen=True, eq=False)
-class Bound:
+class Bound(Replayed):
     """The optimum found and its checks: problem, solution (problem.Solution), the replay
-    (states (n + 1, 5), position error (n + 1,), steady and whole metrics), the solver's and
-    the replay's tracking sums [m^2], the controllers it was checked against and the one it
-    started from (warm)."""
+    (steady metrics and both steady sums, see replay.Replayed; states (n + 1, 5), position
+    error (n + 1,) and whole-run metrics), the controllers it was checked against and the one
+    it started from (warm)."""
 
     problem: TrackingProblem
     solution: object
     replayed_states: np.ndarray
     replayed_error_m: np.ndarray
-    steady: dict
     whole: dict
-    solver_tracking_m2: float
-    replayed_tracking_m2: float
     controllers: list[ControllerRun]
     warm: ControllerRun
-
-    @property
-    def steady_rmse_m(self) -> float:
-        return float(self.steady["rmse_position_m"])
-
-    @property
-    def consistency(self) -> float:
-        """|replayed - solver's| / solver's tracking sum."""
-        return abs(self.replayed_tracking_m2 - self.solver_tracking_m2) / max(
-            abs(self.solver_tracking_m2), np.finfo(float).tiny)
 
     @property
     def consistent(self) -> bool:
@@ -198,5 +185,7 @@ def bound(casadi, scenario: Scenario, label: str, regularisation: float, toleran
     states, e_pos, steady, whole = replay(problem, solution.torques,
                                           INTEGRATORS[scenario.integrator], r.theta_ref_rad)
     replayed = float(np.sum(e_pos[problem.steady_step:] ** 2))
-    return Bound(problem, solution, states, e_pos, steady, whole, solver_tracking, replayed,
-                 runs, warm)
+    return Bound(steady=steady, solver_tracking_m2=solver_tracking,
+                 replayed_tracking_m2=replayed, problem=problem, solution=solution,
+                 replayed_states=states, replayed_error_m=e_pos, whole=whole, controllers=runs,
+                 warm=warm)

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from syntrack.optimal.problem import TrackingProblem, solve
-from syntrack.optimal.replay import replay, replay_states
+from syntrack.optimal.replay import Replayed, replay, replay_states
 
 LOOKAHEAD_S = 2.0  # [s] past a segment's end, planned as if no slip came
 
@@ -43,25 +43,11 @@ class SlipBlind:
 
 
 @dataclass(frozen=True, eq=False)
-class SlipBlindRun:
+class SlipBlindRun(Replayed):
     """A SlipBlind replayed through the simulator's plant (replay.replay) on the whole
-    problem: its steady metrics, and the steady sums [m^2] of the segments' solutions and of
-    the replay."""
+    problem (replay.Replayed: the solver's states are the segments' solutions)."""
 
     blind: SlipBlind
-    steady: dict
-    solver_tracking_m2: float
-    replayed_tracking_m2: float
-
-    @property
-    def steady_rmse_m(self) -> float:
-        return float(self.steady["rmse_position_m"])
-
-    @property
-    def consistency(self) -> float:
-        """|replayed - solutions'| / solutions' steady sum."""
-        return abs(self.replayed_tracking_m2 - self.solver_tracking_m2) / max(
-            abs(self.solver_tracking_m2), np.finfo(float).tiny)
 
 
 def replayed(p: TrackingProblem, blind: SlipBlind, integrator: int,
@@ -69,7 +55,9 @@ def replayed(p: TrackingProblem, blind: SlipBlind, integrator: int,
     """The SlipBlindRun of `blind` on p."""
     _, e_pos, steady, _ = replay(p, blind.torques, integrator, reference_theta_rad)
     chained, _ = p.costs(blind.states, blind.torques)
-    return SlipBlindRun(blind, steady, chained, float(np.sum(e_pos[p.steady_step:] ** 2)))
+    return SlipBlindRun(steady=steady, solver_tracking_m2=chained,
+                        replayed_tracking_m2=float(np.sum(e_pos[p.steady_step:] ** 2)),
+                        blind=blind)
 
 
 def segment_problem(p: TrackingProblem, first: int, last: int, start_state) -> TrackingProblem:
