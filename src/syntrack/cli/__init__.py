@@ -1,5 +1,5 @@
-"""The `syntrack` command: one module per command (run, montecarlo, compare, tune, animate,
-catalogue, export, ros with `score`), each adding its parsers; common.py holds what they
+"""The `syntrack` command: one module per command (run, montecarlo, compare, tune, bound,
+animate, catalogue, export, ros with `score`), each adding its parsers; common.py holds what they
 share. ros.py imports syntrack.ros's nodes only inside its commands: no other command, and
 not --help, imports rclpy.
 
@@ -23,7 +23,18 @@ import shlex
 import sys
 
 from syntrack.campaign.executor import ClusterFailure
-from syntrack.cli import animate, catalogue, compare, export, identify, montecarlo, ros, run, tune
+from syntrack.cli import (
+    animate,
+    bound,
+    catalogue,
+    compare,
+    export,
+    identify,
+    montecarlo,
+    ros,
+    run,
+    tune,
+)
 from syntrack.cli.common import (
     EXIT_FAILED,
     EXIT_USAGE,
@@ -36,8 +47,8 @@ from syntrack.cli.common import (
 )
 from syntrack.errors import UserError
 
-# `--help` order
-COMMANDS = (run, montecarlo, compare, tune, animate, catalogue, export, ros, identify)
+# in `--help` order
+COMMANDS = (run, montecarlo, compare, tune, bound, animate, catalogue, export, ros, identify)
 
 
 def build_parser() -> Parser:
