@@ -1,5 +1,5 @@
 """The `syntrack` command: one module per command (run, montecarlo, compare, tune, bound,
-animate, catalogue, export, ros with `score`), each adding its parsers; common.py holds what they
+animate, catalogue, export, ros with `score`, identify), each adding its parsers; common.py holds what they
 share. ros.py imports syntrack.ros's nodes only inside its commands: no other command, and
 not --help, imports rclpy.
 
