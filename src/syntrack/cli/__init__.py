@@ -1,7 +1,7 @@
 """The `syntrack` command: one module per command (run, montecarlo, compare, tune, bound,
-animate, catalogue, export, ros with `score`, identify), each adding its parsers; common.py holds what they
-share. ros.py imports syntrack.ros's nodes only inside its commands: no other command, and
-not --help, imports rclpy.
+animate, catalogue, export, ros with `score`, identify), each adding its parsers; common.py
+holds what they share. ros.py imports syntrack.ros's nodes only inside its commands: no other
+command, and not --help, imports rclpy.
 
 Exit codes: 0 success, 1 the cluster failed the work (a task given up by Dask because its
 workers died running it, or the scheduler lost; one line),
