@@ -13,12 +13,14 @@ from syntrack.controllers.cascade import (
     TorqueController,
 )
 from syntrack.controllers.dispatch import control_step
+from syntrack.controllers.nmpc_kind import CascadeNMPC
 from syntrack.controllers.registry import ControllerKind, InnerGains, register
 from syntrack.controllers.synergetic_bounded import CascadeSynergeticBounded
 from syntrack.controllers.synergetic_integral import CascadeSynergeticIntegral
 
 __all__ = [
     "CascadeComputedTorque",
+    "CascadeNMPC",
     "CascadePI",
     "CascadeSMC",
     "CascadeSynergetic",

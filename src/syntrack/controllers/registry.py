@@ -165,6 +165,11 @@ class ControllerKind:
     controller class, built by field name. fixed: field values the kind fixes (not keys of its
     table). compare_name: the name `compare` lists it under (None: not in compare's default
     set); compare_rank orders that set. doc: one line for the schema and the help.
+    python_period: None for a kind the compiled dispatch runs (controllers/dispatch.py, the
+    numba loop, its SIMD lanes); for a kind whose controller runs in Python each control
+    period (cascade-nmpc: a CasADi solve), "module:function", the factory of its controller
+    side, imported only when such a run starts (syntrack.nmpc.loop). Such a kind has no
+    dispatch branch (its code gives NaN torques there) and no C port (`in_c_library`).
     """
 
     name: str
@@ -175,6 +180,18 @@ class ControllerKind:
     fixed: dict = field(default_factory=dict)
     compare_name: str | None = None
     compare_rank: int = 100
+    python_period: str | None = None
+
+    @property
+    def in_fast_loop(self) -> bool:
+        """Whether the compiled loop (numba, and where lanes.covers says so its SIMD lanes)
+        runs the kind; False for a kind stepped from Python (`python_period`)."""
+        return self.python_period is None
+
+    @property
+    def in_c_library(self) -> bool:
+        """Whether the C library implements the kind (its InnerGains names a syn_kind_t)."""
+        return self.inner_gains.c_kind is not None
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -219,8 +236,9 @@ _KINDS: dict[str, ControllerKind] = {}  # by name and by alias, in registration 
 
 def register(kind: ControllerKind) -> ControllerKind:
     """Add a kind; refuses a name already taken, a code another class has, a code that differs
-    from the class's `kind`, a gain without a unit (each gain says its unit and scale) and a
-    class without its `inner_gains` declaration."""
+    from the class's `kind`, a gain without a unit (each gain says its unit and scale), a
+    class without its `inner_gains` declaration and a kind stepped from Python that claims a
+    C port."""
     for name in kind.names:
         if name in _KINDS:
             raise ValueError(f"controller kind {name!r} is registered twice")
@@ -237,6 +255,9 @@ def register(kind: ControllerKind) -> ControllerKind:
     if not isinstance(getattr(kind.cls, "inner_gains", None), InnerGains):
         raise ValueError(f"{kind.name}: the class {kind.cls.__name__} declares no inner_gains: "
                          "give it inner_gains = registry.InnerGains(slots, ...)")
+    if kind.python_period is not None and (kind.in_c_library or ":" not in kind.python_period):
+        raise ValueError(f"{kind.name}: a kind stepped from Python names its period factory "
+                         "'module:function' and has no C port (c_kind None)")
     for name in kind.names:
         _KINDS[name] = kind
     return kind
