@@ -7,10 +7,18 @@ applies no torques); every other controller on the scenario's plant (the dynamic
 MuJoCo: `--set plant=mujoco`). Run i of every controller uses the seed
 `montecarlo.run_seed(S, i)`, S the scenario's seed, so each row aggregates runs that
 `syntrack run SCENARIO --set controller.kind=K --seed SEED` repeats one by one.
+
+A kind stepped from Python (the registry's `python_period`: cascade-nmpc, not in the default
+set, asked for with --controllers) runs its seeds in syntrack.nmpc.loop, on the same packed
+batch, plant, noise, slips and metrics; its rows add the median and p99 wall time of one solve
+(`Comparison.compute`, written to compute.json too), and say that it is not in the C library
+or the fast loop. The table gains those columns only when such a kind is compared.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import json
 import math
 from dataclasses import dataclass
 
@@ -35,6 +43,13 @@ SUMMARY_METRICS = (
     ("whole.control_effort_N2m2s", "effort [N^2 m^2 s]"),
     ("max_recovery_time_s", "slowest recovery [s]"),
 )
+COMPUTE_KEYS = ("solve_time_ms.p50", "solve_time_ms.p99", "solves", "failed_solves")
+PYTHON_STEPPED = "stepped from Python each period: not in the C library or the fast loop"
+
+
+def python_stepped(name: str) -> bool:
+    """Whether kind `name` runs in Python (registry python_period), not the compiled loop."""
+    return not registry.get(name).in_fast_loop
 
 
 def _refused_when_shaped(name: str) -> bool:
@@ -72,13 +87,35 @@ def title(scenario: Scenario) -> str:
     return f"{scenario.name}, {limit}"
 
 
-def scenario_for(scenario: Scenario, name: str, label: str) -> Scenario:
-    """The scenario with controller `name` (common gains and model kept) and its plant: the
-    kinematic plant, without torque noise, for `kinematic-ideal`, else the scenario's (dynamic
-    if it was kinematic)."""
+def parse_gains(items: list[str] | None, names: list[str]) -> dict[str, dict]:
+    """--gain KIND.NAME=VALUE items -> {kind: {gain name: value}}, each kind one of `names`
+    (the compared ones); the values are checked when the kind's scenario is (scenario_for)."""
+    out: dict[str, dict] = {}
+    for item in items or ():
+        key, eq, text = item.partition("=")
+        kind, dot, gain_name = key.rpartition(".")
+        if not (eq and dot and kind and gain_name):
+            raise UserError(f"--gain: expected KIND.NAME=VALUE, got {item!r}")
+        if kind not in names:
+            raise UserError(f"--gain: {kind!r} is not one of the compared controllers "
+                            f"({', '.join(names)})")
+        try:
+            value = json.loads(text)
+        except ValueError:
+            value = text
+        out.setdefault(kind, {})[gain_name] = value
+    return out
+
+
+def scenario_for(scenario: Scenario, name: str, label: str, gains: dict | None = None
+                 ) -> Scenario:
+    """The scenario with controller `name` (common gains and model kept, `gains` its own
+    table's values) and its plant: the kinematic plant, without torque noise, for
+    `kinematic-ideal`, else the scenario's (dynamic if it was kinematic)."""
     raw = scenario.model_dump()
     old = raw["controller"]
-    new = {"kind": name, "k_x": old["k_x"], "k_y": old["k_y"], "k_theta": old["k_theta"]}
+    new = {"kind": name, "k_x": old["k_x"], "k_y": old["k_y"], "k_theta": old["k_theta"],
+           **(gains or {})}
     kinematic = not registry.get(name).produces_torque
     if not kinematic and "model" in old:
         new["model"] = {k: v for k, v in old["model"].items() if v is not None}
@@ -101,6 +138,7 @@ class Comparison:
     rows: dict[str, list[dict]]
     examples: dict[str, RunResult]
     torque_free: set[str]  # controllers on the kinematic plant: no torque metrics
+    compute: dict[str, dict] = dataclasses.field(default_factory=dict)  # COMPUTE_KEYS, by name
 
     def table(self) -> list[dict]:
         """One row per controller: mean and std over the runs of every metric."""
@@ -123,45 +161,61 @@ class Comparison:
             row["unrecovered_runs"] = sum(r["unrecovered_slips"] > 0 for r in ok)
             if row["unrecovered_runs"]:  # censored: a mean of the recovered ones looks better
                 row["max_recovery_time_s.mean"] = row["max_recovery_time_s.std"] = math.nan
+            if self.compute:  # only then: the compiled kinds' table stays as it was
+                times = self.compute.get(name, {})
+                row |= {k: times.get(k, math.nan) for k in COMPUTE_KEYS}
+                row["runs_in"] = PYTHON_STEPPED if name in self.compute else "compiled loop"
             out.append(row)
         return out
 
 
 def run_comparison(scenario: Scenario, label: str, names: list[str], n_runs: int,
-                   executor=None) -> Comparison:
+                   executor=None, gains: dict | None = None) -> Comparison:
     """Simulate n_runs seeds of the scenario for each controller (metrics in the loop). With
     an (entered) executor (campaign.executor), every controller's runs after the first (which
-    is recorded here, for the figures) are slices run there together: the same rows."""
+    is recorded here, for the figures) are slices run there together: the same rows. gains:
+    parse_gains', each kind's own gains set."""
     if isinstance(n_runs, bool) or not isinstance(n_runs, int) or n_runs < 1:
         raise UserError(f"--runs: expected an integer >= 1, got {n_runs!r}")
     seeds = [run_seed(scenario.seed, i) for i in range(n_runs)]
-    rows, examples, torque_free = {}, {}, set()
-    setups = {name: Setup.of(scenario_for(scenario, name, label), label) for name in names}
+    rows, examples = {}, {}
+    gains = gains or {}
+    setups = {name: Setup.of(scenario_for(scenario, name, label, gains.get(name)), label)
+              for name in names}
     for name, setup in setups.items():  # "poly" where a controller's runs cannot: before any
         try:
             setup.transcendentals_used()
         except UserError as exc:
             raise UserError(f"{name}: {exc}") from None
-    for name, setup in setups.items():
-        first = setup.simulate_batch(record=True, seed=seeds[0])  # recorded for the figures
+    stepped = [n for n in names if python_stepped(n)]
+    compiled = [n for n in names if n not in stepped]
+    compute = {}
+    for name in stepped:  # every seed here, one after the other
+        from syntrack.nmpc.loop import simulate_setup
+
+        batch, times = simulate_setup(setups[name], record=True, seed=seeds)
+        examples[name], rows[name] = batch.run(0), batch.metric_rows()
+        compute[name] = times.summary()
+    for name in compiled:
+        first = setups[name].simulate_batch(record=True, seed=seeds[0])  # for the figures
         examples[name] = first.run(0)
         rows[name] = first.metric_rows()
-        if not setup.controller.produces_torque:
-            torque_free.add(name)
-    if n_runs > 1:
-        rest = [{"seed": seeds[1:]} for _ in names]
+    torque_free = {n for n in names if not setups[n].controller.produces_torque}
+    if n_runs > 1 and compiled:
+        rest = [{"seed": seeds[1:]} for _ in compiled]
         if executor is None:
             batches = [setups[n].simulate_batch(record=False, **c)
-                       for n, c in zip(names, rest, strict=True)]
+                       for n, c in zip(compiled, rest, strict=True)]
         else:
             from syntrack.campaign.batches import simulate
 
-            batches = simulate(executor, [setups[n] for n in names], rest, lambda b, part: (
-                f"the comparison of {scenario.name} with seed {scenario.seed}: {names[b]}, runs "
-                f"{part.start + 1}..{part.stop}"))
-        for name, batch in zip(names, batches, strict=True):
+            batches = simulate(executor, [setups[n] for n in compiled], rest, lambda b, part: (
+                f"the comparison of {scenario.name} with seed {scenario.seed}: {compiled[b]}, "
+                f"runs {part.start + 1}..{part.stop}"))
+        for name, batch in zip(compiled, batches, strict=True):
             rows[name] += batch.metric_rows()
-    return Comparison(names, seeds, rows, examples, torque_free)
+    examples = {n: examples[n] for n in names}  # the figures' order
+    return Comparison(names, seeds, rows, examples, torque_free, compute)
 
 
 def _fmt(row: dict, key: str) -> str:
@@ -189,7 +243,20 @@ def markdown(comparison: Comparison, title: str) -> str:
         cells = [_fmt(row, k) for k in keys]
         lines.append(f"| {row['controller']} | {row['diverged']} | {row['unrecovered_slips']} | "
                      + " | ".join(cells) + " |")
-    return "\n".join(lines) + "\n"
+    return "\n".join(lines + compute_lines(comparison)) + "\n"
+
+
+def compute_lines(comparison: Comparison) -> list[str]:
+    """The markdown section on the kinds stepped from Python: their solve times; [] if none."""
+    if not comparison.compute:
+        return []
+    lines = ["", f"Kinds {PYTHON_STEPPED}; wall time of one solve on this machine:", "",
+             "| controller | median solve [ms] | p99 solve [ms] | solves | failed solves |",
+             "|---|---:|---:|---:|---:|"]
+    for name, t in comparison.compute.items():
+        lines.append(f"| {name} | {t['solve_time_ms.p50']:.3g} | {t['solve_time_ms.p99']:.3g} | "
+                     f"{t['solves']} | {t['failed_solves']} |")
+    return lines
 
 
 def summary_lines(comparison: Comparison) -> list[str]:
@@ -197,12 +264,22 @@ def summary_lines(comparison: Comparison) -> list[str]:
     table = comparison.table()
     width = max(len(n) for n in comparison.names)
     head = f"  {'controller':<{width}}" + "".join(f" {label:>26}" for _, label in SUMMARY_METRICS)
-    lines = [head]
+    timed = bool(comparison.compute)
+    lines = [head + (f" {'solve p50 / p99 [ms]':>22}" if timed else "")]
     for row in table:
         cells = "".join(f" {_fmt(row, k):>26}" for k, _ in SUMMARY_METRICS)
+        if timed:
+            t = comparison.compute.get(row["controller"])
+            cells += f" {'–' if t is None else _solve_cell(t):>22}"
         flag = f"  ({row['diverged']} diverged)" if row["diverged"] else ""
         lines.append(f"  {row['controller']:<{width}}{cells}{flag}")
+    if timed:
+        lines.append(f"  ({', '.join(comparison.compute)}: {PYTHON_STEPPED})")
     return lines
+
+
+def _solve_cell(times: dict) -> str:
+    return f"{times['solve_time_ms.p50']:.3g} / {times['solve_time_ms.p99']:.3g}"
 
 
 # --- compare --tune: each controller tuned with the same budget, then held out together ----
@@ -210,7 +287,13 @@ def summary_lines(comparison: Comparison) -> list[str]:
 
 def tunable(scenario: Scenario, names: list[str]) -> list[str]:
     """The controllers `compare --tune` tunes: those that apply torques (kinematic-ideal runs
-    on another plant, without torque noise, limits or masses, so no common budget reaches it)."""
+    on another plant, without torque noise, limits or masses, so no common budget reaches it).
+    A kind stepped from Python (cascade-nmpc, never in the default set) is refused: a tune
+    runs thousands of runs, each a solve per period."""
+    for n in names:
+        if python_stepped(n):
+            raise UserError(f"compare --tune: {n} is {PYTHON_STEPPED}, too slow to tune; "
+                            "compare it without --tune")
     return [n for n in names if registry.get(n).produces_torque]
 
 

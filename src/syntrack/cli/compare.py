@@ -48,6 +48,9 @@ def add_parsers(sub) -> None:
                      help=_CompareHelp())
     cmp.add_argument("--runs", type=positive_int, default=None,
                      help="seeds per controller (default 1; not with --tune)")
+    cmp.add_argument("--gain", action="append", default=None, metavar="KIND.NAME=VALUE",
+                     help="one gain of one compared controller (repeatable; not with --tune), "
+                     "e.g. cascade-nmpc.horizon_s=1.5; the others keep their defaults")
     cmp.add_argument("--max-wheel-torque", type=positive_float, default=None, metavar="NM",
                      help="the same per-wheel torque limit [N m] for every controller")
     cmp.add_argument("--tune", action="store_true",
@@ -60,13 +63,23 @@ def add_parsers(sub) -> None:
                        "counts as a --set)")
 
 
-def _write_table(folder, scenario, rows: list[dict], markdown: str) -> None:
-    """scenario.toml, comparison.csv (one row per controller) and comparison.md."""
+def _write_table(folder, scenario, rows: list[dict], markdown: str,
+                 compute: dict | None = None) -> None:
+    """scenario.toml, comparison.csv (one row per controller) and comparison.md; and where
+    a kind stepped from Python ran, compute.json (its solve times, compare.COMPUTE_KEYS)."""
+    import json
+
     import pandas as pd
 
     (folder / "scenario.toml").write_text(scenario.to_toml())
     pd.DataFrame(rows).to_csv(folder / "comparison.csv", index=False)
     (folder / "comparison.md").write_text(markdown)
+    if compute:
+        from syntrack.compare import PYTHON_STEPPED
+
+        (folder / "compute.json").write_text(json.dumps(
+            {name: {**times, "runs_in": PYTHON_STEPPED} for name, times in compute.items()},
+            indent=2) + "\n")
 
 
 def cmd_compare(args) -> int:
@@ -84,6 +97,8 @@ def _compare(args) -> int:
         if args.runs is not None:
             raise UserError("compare --tune: --runs is not used (the tuned controllers are "
                             "compared on --holdout runs)")
+        if args.gain:
+            raise UserError("compare --tune: --gain is not used (every gain is tuned)")
         return cmd_compare_tuned(args, names)
     given = [f"--{d.replace('_', '-')}" for d, default in TUNING_DESTS.items()
              if getattr(args, d) != default]
@@ -92,15 +107,16 @@ def _compare(args) -> int:
     args.runs = 1 if args.runs is None else args.runs
     scenario, label = load_scenario(args)
     names = names or compare.default_controllers(scenario)
+    gains = compare.parse_gains(args.gain, names)
     runner, out = executor_and_out(args, scenario, "-compare")
     with staged(args, out, runner) as stage:
         started = time.perf_counter()
-        comparison = compare.run_comparison(scenario, label, names, args.runs, runner)
+        comparison = compare.run_comparison(scenario, label, names, args.runs, runner, gains)
         elapsed = time.perf_counter() - started
         title = compare.title(scenario)
         with writing(out):
             _write_table(stage.path, scenario, comparison.table(),
-                         compare.markdown(comparison, title))
+                         compare.markdown(comparison, title), comparison.compute)
             if not args.no_plots:
                 from syntrack.plotting import save_comparison_figures
 
