@@ -27,7 +27,10 @@ from syntrack.results import SIGNALS
 
 EXAMPLES = sorted((Path(__file__).resolve().parents[1] / "examples").glob("*.toml"))
 SOURCES = [*sc.builtin_scenarios(), *map(str, EXAMPLES)]
-KINDS = sorted(registry.names())  # every registered kind and alias
+# every registered kind and alias the compiled loop runs; a kind stepped from Python
+# (cascade-nmpc, the optimal extra) is tested in tests/needs_optimal/test_nmpc.py
+KINDS = sorted(n for k in registry.kinds() if k.in_fast_loop for n in k.names)
+PYTHON_STEPPED = {n for k in registry.kinds() if not k.in_fast_loop for n in k.names}
 INTEGRATORS = sorted(models.INTEGRATORS)
 KINEMATIC_KINDS = {n for k in registry.kinds() if not k.produces_torque for n in k.names}
 SHORT = ["duration_s=20.0", "metrics.steady_from_s=10.0"]
@@ -180,7 +183,7 @@ def test_the_cases_cover_every_source_kind_and_integrator():
             if s not in mujoco or k in KINEMATIC_KINDS}
     assert covered == want
     assert set(INTEGRATORS) == {"rk4", "euler"}
-    assert set(KINDS) == set(sc.CONTROLLER_KINDS) >= {
+    assert set(KINDS) | PYTHON_STEPPED == set(sc.CONTROLLER_KINDS) >= {
         "cascade-synergetic", "cascade-synergetic-fd", "cascade-pi", "cascade-computed-torque",
         "cascade-smc", "kinematic"}
     assert {"paper-square", "paper-eight"} <= set(SOURCES) and len(EXAMPLES) >= 3

@@ -25,6 +25,7 @@ from syntrack.controllers.layout import (
 from syntrack.controllers.registry import InnerGains, PackedOptions
 from syntrack.controllers.shaping import Shaping
 from syntrack.deploy import config
+from syntrack.errors import UserError
 from syntrack.robot import RobotParams
 
 KINDS = registry.kinds()
@@ -62,12 +63,15 @@ SLOTS = {
                                                               float(c.anti_windup))],
     "cascade-synergetic-bounded": lambda c: _integral(c) + [
         ("options", float(c.anti_windup) + 2.0 * (c.attractor == "rational"))],
+    "cascade-nmpc": lambda c: [(n, float(getattr(c, n))) for n in (  # read in Python only
+        "horizon_s", "nodes", "hold_periods", "heading_weight_m2", "torque_weight_m2_per_Nm2")],
 }
 
 
 def _settings(kind) -> list[dict]:
     """Defaults, every gain off its default with another model, and the other settings."""
-    gains = {g.name: g.default * (1.1 + 0.013 * i) for i, g in enumerate(kind.gains)}
+    gains = {g.name: g.default * (1.1 + 0.013 * i) if not g.rule.integer else g.default + 1
+             for i, g in enumerate(kind.gains)}
     if kind.produces_torque:
         gains["model"] = RobotParams(max_wheel_torque_Nm=12.5, wheel_radius_m=0.04)
     out = [{}, gains]
@@ -128,7 +132,12 @@ def test_the_defaults_are_the_papers_and_the_tuning_rules():
 @pytest.mark.parametrize("kind", KINDS, ids=IDS)
 def test_the_c_configuration_names_the_declared_slots(kind):
     gains = kind.inner_gains
-    assert kind.code in config.c_ports()  # every built-in kind has a C port
+    if not kind.in_c_library:  # cascade-nmpc, stepped from Python: refused, one line
+        assert kind.code not in config.c_ports() and not kind.in_fast_loop
+        with pytest.raises(UserError, match="has no C implementation"):
+            config.config_fields(kind.build(), 0.005, 10.0)
+        return
+    assert kind.code in config.c_ports()  # every other built-in kind has a C port
     assert config.kind_names()[kind.code] == gains.c_kind
     assert config.inner_gains()[kind.code] == gains.c_members
     ctrl = kind.build(**_settings(kind)[1])

@@ -84,7 +84,8 @@ def test_each_gain_declares_unit_default_range_and_scale(kind):
 def test_components_are_built_by_field_name(kind):
     """Every gain set to its own value lands in the field of that name."""
     plant = "dynamic" if kind.produces_torque else "kinematic"
-    values = {g.name: g.default * (1.1 + 0.01 * i) for i, g in enumerate(kind.gains)}
+    values = {g.name: g.default * (1.1 + 0.01 * i) if not g.rule.integer else g.default + 1 + i
+              for i, g in enumerate(kind.gains)}
     sets = [f"plant={plant}", f"controller.kind={kind.name}",
             "disturbance.torque_noise.enabled=false"]
     s, label = sc.load("paper-eight", sets + [f"controller.{k}={v!r}" for k, v in values.items()])
@@ -102,12 +103,16 @@ def _step(code, cp, state=(0.3, -0.2, 0.4, 0.5, 0.1)):
 def test_every_registered_code_reaches_its_own_branch():
     """Same inputs, each code: finite and pairwise different outputs (no code falls through to
     another's law); a code with no branch gives NaN commands and torques. The model has a
-    torque limit: without one, cascade-synergetic-bounded is cascade-synergetic-integral."""
+    torque limit: without one, cascade-synergetic-bounded is cascade-synergetic-integral. A
+    kind stepped from Python (cascade-nmpc) has no branch: NaN there, never another's law."""
     model = RobotParams(max_wheel_torque_Nm=20.0)
     outs = {}
     for kind in KINDS:
         ctrl = kind.build(**({"model": model} if kind.produces_torque else {}))
         out = _step(kind.code, ctrl.pack())
+        if not kind.in_fast_loop:
+            assert all(math.isnan(x) for x in out[3:7]), kind.name
+            continue
         assert all(math.isfinite(x) for x in out), kind.name
         outs[kind.code] = out[5:7]
     assert len(set(outs.values())) == len(outs), outs

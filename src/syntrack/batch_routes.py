@@ -1,7 +1,8 @@
 """Which back-end runs a batch, and why: the route table ROUTES, a row per back-end and one for
 the mixed batch's split, asked in order (the first row whose condition holds runs the batch).
 simulate_batch (through simulate_routed) and transcendentals_used read the same table. The
-back-ends: the C library in the loop (deploy.sil.run_c_episodes), the episode driver of the
+back-ends: a controller kind stepped from Python (nmpc.loop.run_python_episodes), the C
+library in the loop (deploy.sil.run_c_episodes), the episode driver of the
 plants stepped from Python (episode.run_episodes), the SIMD lanes (lanes.simulate_lanes) and
 the scalar compiled loop (scalar_loop.simulate_windows runs both of these last).
 """
@@ -16,6 +17,7 @@ import numpy as np
 
 from syntrack import lanes
 from syntrack.actuators import Actuator
+from syntrack.controllers import registry
 from syntrack.episode import is_stepped, run_episodes
 from syntrack.errors import UserError
 from syntrack.memory_budget import check_memory
@@ -168,8 +170,20 @@ def _merged_into(merged: BatchResult | None, n: int, idx: np.ndarray,
     return merged
 
 
+def _run_python_controller(reference: Reference, batch: PackedBatch, facts: BatchFacts,
+                           used: str) -> BatchResult:
+    # imported here: CasADi (the optimal extra) only for the batches that run it
+    from syntrack.nmpc.loop import run_python_episodes
+
+    return run_python_episodes(reference, batch)[0]
+
+
 # The route table: the first row whose condition holds runs the batch.
 ROUTES = (
+    Route("python-controller", "a controller kind stepped from Python (the registry's "
+          "python_period: cascade-nmpc), in the episode driver, one robot after the other; "
+          "never the compiled loop, which has no branch for it",
+          lambda f: registry.stepped_from_python(f.ctrl_kind), False, _run_python_controller),
     Route("c-library", 'controller_impl "c-double" or "c-float": the C library in the loop '
           "(deploy/sil.py), in the episode driver, one robot after the other, on any plant",
           lambda f: f.controller_impl != "numba", False, _run_c_library),

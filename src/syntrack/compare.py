@@ -190,9 +190,12 @@ def run_comparison(scenario: Scenario, label: str, names: list[str], n_runs: int
     stepped = [n for n in names if python_stepped(n)]
     compiled = [n for n in names if n not in stepped]
     compute = {}
-    for name in stepped:  # every seed here, one after the other
+    if stepped:  # refused before anything runs where the optimal extra is missing
+        from syntrack.nmpc.casadi_module import require_casadi
         from syntrack.nmpc.loop import simulate_setup
 
+        require_casadi()
+    for name in stepped:  # every seed here, one after the other
         batch, times = simulate_setup(setups[name], record=True, seed=seeds)
         examples[name], rows[name] = batch.run(0), batch.metric_rows()
         compute[name] = times.summary()

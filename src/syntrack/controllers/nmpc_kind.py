@@ -42,7 +42,17 @@ class CascadeNMPC(TorqueController):
     heading_weight_m2: float = gain(0.1, "m^2")
     torque_weight_m2_per_Nm2: float = gain(1e-6, "m^2/(N m)^2")
     kind = CTRL_CASCADE_NMPC
-    inner_gains = InnerGains(())  # nothing packed: the compiled loop and C never run it
+    # packed so that a batch's rows alone rebuild the problem (syntrack.nmpc.period); no
+    # C port, no dispatch branch
+    inner_gains = InnerGains(("horizon_s", "nodes", "hold_periods", "heading_weight_m2",
+                              "torque_weight_m2_per_Nm2"), integers=("nodes", "hold_periods"))
+
+
+C_NMPC_HORIZON = CascadeNMPC.inner_gains.column("horizon_s")  # packed columns (nmpc.period)
+C_NMPC_NODES = CascadeNMPC.inner_gains.column("nodes")
+C_NMPC_HOLD = CascadeNMPC.inner_gains.column("hold_periods")
+C_NMPC_HEADING_WEIGHT = CascadeNMPC.inner_gains.column("heading_weight_m2")
+C_NMPC_TORQUE_WEIGHT = CascadeNMPC.inner_gains.column("torque_weight_m2_per_Nm2")
 
 
 NMPC = register(ControllerKind(

@@ -55,7 +55,7 @@ class Gain:
 
     name: str
     unit: str
-    default: float
+    default: float  # an int where the rule is an integer one
     low: float
     high: float
     scale: str
@@ -215,7 +215,8 @@ class ControllerKind:
                 continue
             rule = f.metadata[RULE]
             low = rule.gt if rule.gt is not None else rule.ge
-            out.append(Gain(f.name, f.metadata[UNIT], float(f.default),
+            default = int(f.default) if rule.integer else float(f.default)  # nodes: an int
+            out.append(Gain(f.name, f.metadata[UNIT], default,
                             -math.inf if low is None else float(low),
                             math.inf if rule.le is None else float(rule.le),
                             f.metadata[SCALE], rule))
@@ -288,6 +289,12 @@ def get(name: str) -> ControllerKind:
 def codes() -> dict[int, type]:
     """Each registered dispatch code and its class."""
     return {k.code: k.cls for k in kinds()}
+
+
+def stepped_from_python(code: int) -> bool:
+    """Whether kind code `code` runs in Python each period (a kind's python_period), so that
+    the compiled loop must not run it (batch_routes' "python-controller" route)."""
+    return any(not k.in_fast_loop for k in kinds() if k.code == code)
 
 
 def compared() -> list[str]:

@@ -3,7 +3,9 @@ cascade-nmpc), on the simulator's own parts: the batch packed by packed_batch.pa
 the same seeds, noise streams, slips, sensors and actuators), a compiled plant stepped by its
 own step and divergence checks (deploy/sil.py's CompiledPlantEpisode) or a plant stepped from
 Python as usual, the episode driver (episode.run_episode: slips, recovery, divergence) and the
-result as every back-end writes it (batch_routes.batch_result). Only the controller differs.
+result as every back-end writes it. Only the controller differs. batch_routes' route
+"python-controller" runs simulate_batch's batches of such a kind here (run_python_episodes);
+compare calls simulate_setup, which also returns the solve times.
 """
 
 from __future__ import annotations
@@ -13,14 +15,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from syntrack.batch_routes import batch_result
 from syntrack.controllers import registry
 from syntrack.deploy.sil import VelocityCommand, compiled_episode
 from syntrack.episode import is_stepped, robot_params, run_episode
 from syntrack.errors import UserError
-from syntrack.packed_batch import pack_batch
+from syntrack.nmpc.casadi_module import require_casadi
+from syntrack.packed_batch import PackedBatch, pack_batch
 from syntrack.results import BatchResult
-from syntrack.trajectories import reference_table
+from syntrack.trajectories import Reference, reference_table
 
 
 @dataclass(frozen=True)
@@ -38,47 +40,48 @@ class SolveTimes:
                 else np.nan, "solves": int(times.size), "failed_solves": int(sum(self.failures))}
 
 
-def period_factory(kind: registry.ControllerKind):
-    """The kind's controller-side factory, imported from its python_period."""
+def period_factory(code: int):
+    """The controller-side factory of the kind of code `code`, from its python_period."""
+    kind = next(k for k in registry.kinds() if k.code == code and not k.in_fast_loop)
     module, _, name = kind.python_period.partition(":")
     return getattr(importlib.import_module(module), name)
 
 
+def run_python_episodes(reference: Reference, batch: PackedBatch
+                        ) -> tuple[BatchResult, SolveTimes]:
+    """A packed batch of a kind stepped from Python, one robot after the other (as
+    episode.run_episodes); its result (computed with libm) and its solve times."""
+    require_casadi()
+    if batch.controller_impl != "numba":
+        raise UserError(f"controller_impl: {batch.controller_impl!r}: this controller kind "
+                        "runs in Python, not in the C library")
+    factory, st = period_factory(int(batch.ctrl_kind)), batch.settings
+    table = reference_table(reference, batch.dt_s, int(st.n_steps))
+    outcome, times, failures = batch.new_outcome(), [], []
+    for i, plant in enumerate(batch.plants):
+        robot = robot_params(batch.params, i)
+        if is_stepped(plant):
+            episode_of = plant.start_episode(st.dt_s, batch.s_init[i])
+        else:  # its velocity command is never read: the kind applies torques
+            episode_of = compiled_episode(plant.kind, robot.pp, st.dt_s, st.integrator,
+                                          batch.s_init[i], VelocityCommand())
+        log = outcome.log[i] if st.record else outcome.log[0]
+        period, solver = factory(table, robot, batch.rng[i], st, outcome.acc[i], log)
+        with episode_of as episode:
+            outcome.n_valid[i], outcome.cause[i], outcome.diverged_at_s[i] = run_episode(
+                episode, period, st, outcome.recovery_s[i])
+        times.append(np.asarray(solver.solve_times_s))
+        failures.append(solver.failures)
+    return batch.result(outcome, table, "libm"), SolveTimes(times, failures)
+
+
 def simulate_setup(setup, *, record: bool, seed) -> tuple[BatchResult, SolveTimes]:
-    """Setup.simulate_batch(record, seed=seed) for a kind stepped from Python: one run per
-    seed (an int or a list), one after the other; returns the result and the solve times."""
-    kind = registry.get(setup.scenario.controller.kind)
-    if kind.in_fast_loop:
-        raise ValueError(f"{kind.name} runs in the compiled loop: use Setup.simulate_batch")
+    """Setup.simulate_batch(record, seed=seed) of a scenario whose kind is stepped from
+    Python, with its solve times: one run per seed (an int or a list)."""
     opts = {**setup.options(), "seed": seed}
-    if opts.pop("controller_impl") != "numba":
-        raise UserError(f"{setup.label}: controller_impl: {kind.name} runs in Python, not in "
-                        "the C library")
-    factory = period_factory(kind)
-    batch = pack_batch(setup.controller, setup.plant, record=record, controller_impl="numba",
-                       plant_rows=None, noise_rows=None, **opts)
-    times, failures = [], []
-
-    def drive(outcome) -> np.ndarray:
-        st = batch.settings
-        table = reference_table(setup.reference, batch.dt_s, int(st.n_steps))
-        for i, plant in enumerate(batch.plants):
-            robot = robot_params(batch.params, i)
-            command = VelocityCommand()
-            if is_stepped(plant):
-                episode_of = plant.start_episode(st.dt_s, batch.s_init[i])
-            else:
-                episode_of = compiled_episode(plant.kind, robot.pp, st.dt_s, st.integrator,
-                                              batch.s_init[i], command)
-            log = outcome.log[i] if st.record else outcome.log[0]
-            period, solver = factory(setup.controller, table, robot, batch.rng[i], st,
-                                     outcome.acc[i], log)
-            with episode_of as episode:
-                outcome.n_valid[i], outcome.cause[i], outcome.diverged_at_s[i] = run_episode(
-                    episode, period, st, outcome.recovery_s[i])
-            times.append(np.asarray(solver.solve_times_s))
-            failures.append(solver.failures)
-        return table
-
-    result = batch_result(batch, "libm", drive)
-    return result, SolveTimes(times, failures)
+    try:
+        batch = pack_batch(setup.controller, setup.plant, record=record, plant_rows=None,
+                           noise_rows=None, **opts)
+        return run_python_episodes(setup.reference, batch)
+    except UserError as exc:
+        raise UserError(f"{setup.label}: {exc}") from None

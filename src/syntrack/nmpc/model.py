@@ -8,7 +8,6 @@ State x = (x [m], y [m], theta [rad], v [m/s], omega [rad/s]); input u = (tau_R,
 from __future__ import annotations
 
 from syntrack.models import model_terms
-from syntrack.robot import RobotParams
 
 
 def rates(ca, terms, x, u):
@@ -21,10 +20,11 @@ def rates(ca, terms, x, u):
     return ca.vertcat(v * ca.cos(x[2]), v * ca.sin(x[2]), omega, dv, domega)
 
 
-def rk4_step(ca, model: RobotParams, h_s: float):
+def rk4_step(ca, model_row, h_s: float):
     """The CasADi Function F(x (5,), u (2,)) -> x after h_s seconds of held u (one RK4 step,
-    as models.step_dynamic with "rk4" steps one control period)."""
-    terms = tuple(float(t) for t in model_terms(model.pack()))
+    as models.step_dynamic with "rk4" steps one control period); model_row: a packed
+    RobotParams (RobotParams.pack, P_* columns)."""
+    terms = tuple(float(t) for t in model_terms(model_row))
     x, u = ca.SX.sym("x", 5), ca.SX.sym("u", 2)
     k1 = rates(ca, terms, x, u)
     k2 = rates(ca, terms, x + 0.5 * h_s * k1, u)

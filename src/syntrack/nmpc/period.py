@@ -26,34 +26,44 @@ from syntrack.closed_loop import (
     step_clock,
 )
 from syntrack.controllers.kinematic import outer_loop
+from syntrack.controllers.layout import C_K_THETA, C_K_X, C_K_Y, C_MODEL, C_SHAPE
+from syntrack.controllers.nmpc_kind import (
+    C_NMPC_HEADING_WEIGHT,
+    C_NMPC_HOLD,
+    C_NMPC_HORIZON,
+    C_NMPC_NODES,
+    C_NMPC_TORQUE_WEIGHT,
+)
 from syntrack.nmpc.casadi_module import require_casadi
 from syntrack.nmpc.solver import HorizonSolver, node_stride
 from syntrack.robot import P_MAX_WHEEL_TORQUE
 
 
-def horizon_solver(controller, dt_s: float, max_wheel_speed_rad_s: float) -> HorizonSolver:
-    """The controller's problem (its believed model and gains) at the run's control step."""
-    stride = node_stride(controller.horizon_s, controller.nodes, dt_s)
-    return HorizonSolver(require_casadi(), controller.model, nodes=controller.nodes,
+def horizon_solver(cp, dt_s: float, max_wheel_speed_rad_s: float) -> HorizonSolver:
+    """The problem of a packed cascade-nmpc row cp (N_CTRL_PARAMS,): its believed model and
+    gains, at the run's control step."""
+    nodes = int(cp[C_NMPC_NODES])
+    stride = node_stride(float(cp[C_NMPC_HORIZON]), nodes, dt_s)
+    return HorizonSolver(require_casadi(), cp[C_MODEL:C_SHAPE], nodes=nodes,
                          interval_s=stride * dt_s,
-                         heading_weight_m2=controller.heading_weight_m2,
-                         torque_weight_m2_per_Nm2=controller.torque_weight_m2_per_Nm2,
+                         heading_weight_m2=float(cp[C_NMPC_HEADING_WEIGHT]),
+                         torque_weight_m2_per_Nm2=float(cp[C_NMPC_TORQUE_WEIGHT]),
                          max_wheel_speed_rad_s=max_wheel_speed_rad_s)
 
 
-def nmpc_period(controller, ref, params, rng, settings, acc, log):
-    """(period, solver): the controller side of one robot (episode.compiled_period's
-    arguments, with the controller object in place of its kind code) and its HorizonSolver
+def nmpc_period(ref, params, rng, settings, acc, log):
+    """(period, solver): the controller side of one robot, episode.compiled_period's
+    arguments less the kind code (params.cp is a cascade-nmpc row), and its HorizonSolver
     (solve_times_s, failures). ref: the whole reference table (n_steps + 1, N_REF)."""
-    clock, dt_s = step_clock(settings), float(settings.dt_s)
-    n_steps = int(settings.n_steps)
-    solver = horizon_solver(controller, dt_s, float(params.ap[A_MAX_WHEEL_SPEED]))
-    stride, hold = round(solver.interval_s / dt_s), int(controller.hold_periods)
+    clock, dt_s, n_steps = step_clock(settings), float(settings.dt_s), int(settings.n_steps)
+    cp = params.cp
+    solver = horizon_solver(cp, dt_s, float(params.ap[A_MAX_WHEEL_SPEED]))
+    stride, hold = round(solver.interval_s / dt_s), int(cp[C_NMPC_HOLD])
     memory = period_memory(rng, params.sp)
     sensing = SensingRows(params.sp, memory.es)
     actuation = ActuationRows(params.sp, params.ap, memory.delay_buffer)
     limit, flat_log, dp = params.pp[P_MAX_WHEEL_TORQUE], log.reshape(-1), params.dp
-    k_x, k_y, k_theta = controller.k_x, controller.k_y, controller.k_theta
+    k_x, k_y, k_theta = cp[C_K_X], cp[C_K_Y], cp[C_K_THETA]
     offsets = stride * np.arange(1, solver.nodes + 1)
     held = [math.nan, math.nan, 0.0, 0.0]  # tau_R, tau_L, v and omega at the plan's node 1
 

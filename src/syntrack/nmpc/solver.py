@@ -14,7 +14,7 @@ import time
 import numpy as np
 
 from syntrack.nmpc.model import rk4_step
-from syntrack.robot import RobotParams
+from syntrack.robot import P_HALF_TRACK, P_MAX_WHEEL_TORQUE, P_WHEEL_RADIUS
 
 N_STATE, N_INPUT = 5, 2
 IPOPT_OPTIONS = {"ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False,
@@ -33,20 +33,21 @@ class HorizonSolver:
     """The problem for one robot; `solve` returns the plan's first torques and keeps the plan
     for the next solve's warm start. solve_times_s: the wall time of each solve [s];
     failures: the solves IPOPT did not report successful (their plan is still used: the
-    torque bounds are variable bounds, which IPOPT keeps at every iterate)."""
+    torque bounds are variable bounds, which IPOPT keeps at every iterate). model_row: the
+    believed model, a packed RobotParams (its torque limit the torques' bound)."""
 
-    def __init__(self, ca, model: RobotParams, *, nodes: int, interval_s: float,
+    def __init__(self, ca, model_row, *, nodes: int, interval_s: float,
                  heading_weight_m2: float, torque_weight_m2_per_Nm2: float,
                  max_wheel_speed_rad_s: float = math.inf):
         self.nodes, self.interval_s = int(nodes), float(interval_s)
         n, h = self.nodes, self.interval_s
-        step = rk4_step(ca, model, h)
+        step = rk4_step(ca, model_row, h)
         x = ca.SX.sym("X", N_STATE, n + 1)
         u = ca.SX.sym("U", N_INPUT, n)
         p = ca.SX.sym("p", N_STATE + 3 * n)
         ref = ca.reshape(p[N_STATE:], 3, n)
         cost, gaps, speeds = 0, [x[:, 0] - p[:N_STATE]], []
-        r, half_track = model.wheel_radius_m, model.half_track_m
+        r, half_track = float(model_row[P_WHEEL_RADIUS]), float(model_row[P_HALF_TRACK])
         for j in range(n):
             gaps.append(x[:, j + 1] - step(x[:, j], u[:, j]))
             xj = x[:, j + 1]
@@ -60,7 +61,7 @@ class HorizonSolver:
         self._n_w = N_STATE * (n + 1) + N_INPUT * n
         nlp = {"x": ca.vertcat(ca.vec(x), ca.vec(u)), "p": p, "f": cost, "g": g}
         self._solver = ca.nlpsol("cascade_nmpc", "ipopt", nlp, IPOPT_OPTIONS)
-        tau = model.max_wheel_torque_Nm
+        tau = float(model_row[P_MAX_WHEEL_TORQUE])
         self._lbx = np.r_[np.full(N_STATE * (n + 1), -np.inf), np.full(N_INPUT * n, -tau)]
         self._ubx = -self._lbx.copy()
         self._ubx[:N_STATE * (n + 1)] = np.inf
