@@ -73,6 +73,7 @@ nav:
       - Synergetic extensions: synergetic-extensions.md
   - Realism: realism.md
   - Tuning: tuning.md
+  - NMPC baseline: nmpc.md
   - Identification: identification.md
   - Deployment: deploy.md
   - ROS 2: ros2.md

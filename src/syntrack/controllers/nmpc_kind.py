@@ -29,7 +29,7 @@ HOLD_PERIODS = Number(ge=1, le=10000, integer=True)
 
 @dataclass(frozen=True, kw_only=True)
 class CascadeNMPC(TorqueController):
-    """Receding-horizon torque control on the believed model (module docstring).
+    """Receding-horizon torques: a CasADi/IPOPT solve on the believed model (docs/nmpc.md).
 
     horizon_s [s]: the prediction horizon; nodes: its shooting intervals; hold_periods: control
     periods between solves (the first torque of each plan held); heading_weight_m2 [m^2] and

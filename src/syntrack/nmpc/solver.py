@@ -22,6 +22,12 @@ IPOPT_OPTIONS = {"ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False,
                  "ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-4,
                  "ipopt.warm_start_bound_push": 1e-9, "ipopt.warm_start_mult_bound_push": 1e-9,
                  "expand": True}
+# CasADi's SQP with its own QP solver, the alternative measured in docs/nmpc.md (slower here)
+SQP_OPTIONS = {"qpsol": "qrqp", "qpsol_options": {"print_iter": False, "print_header": False,
+                                                  "error_on_fail": False},
+               "print_time": False, "print_header": False, "print_iteration": False,
+               "print_status": False, "max_iter": 50, "expand": True}
+METHODS = {"ipopt": IPOPT_OPTIONS, "sqpmethod": SQP_OPTIONS}
 
 
 def node_stride(horizon_s: float, nodes: int, dt_s: float) -> int:
@@ -34,11 +40,12 @@ class HorizonSolver:
     for the next solve's warm start. solve_times_s: the wall time of each solve [s];
     failures: the solves IPOPT did not report successful (their plan is still used: the
     torque bounds are variable bounds, which IPOPT keeps at every iterate). model_row: the
-    believed model, a packed RobotParams (its torque limit the torques' bound)."""
+    believed model, a packed RobotParams (its torque limit the torques' bound); method: a
+    key of METHODS, CasADi's nlpsol plugin (IPOPT unless measuring the alternative)."""
 
     def __init__(self, ca, model_row, *, nodes: int, interval_s: float,
                  heading_weight_m2: float, torque_weight_m2_per_Nm2: float,
-                 max_wheel_speed_rad_s: float = math.inf):
+                 max_wheel_speed_rad_s: float = math.inf, method: str = "ipopt"):
         self.nodes, self.interval_s = int(nodes), float(interval_s)
         n, h = self.nodes, self.interval_s
         step = rk4_step(ca, model_row, h)
@@ -60,7 +67,7 @@ class HorizonSolver:
         self._n_gaps = N_STATE * (n + 1)
         self._n_w = N_STATE * (n + 1) + N_INPUT * n
         nlp = {"x": ca.vertcat(ca.vec(x), ca.vec(u)), "p": p, "f": cost, "g": g}
-        self._solver = ca.nlpsol("cascade_nmpc", "ipopt", nlp, IPOPT_OPTIONS)
+        self._solver = ca.nlpsol("cascade_nmpc", method, nlp, METHODS[method])
         tau = float(model_row[P_MAX_WHEEL_TORQUE])
         self._lbx = np.r_[np.full(N_STATE * (n + 1), -np.inf), np.full(N_INPUT * n, -tau)]
         self._ubx = -self._lbx.copy()
