@@ -40,7 +40,8 @@ def route_name(batch) -> str:
 
 
 def test_a_row_per_back_end_and_one_for_the_split():
-    assert [r.name for r in ROUTES] == ["c-library", "episodes", "split", "lanes", "scalar"]
+    assert [r.name for r in ROUTES] == ["python-controller", "c-library", "episodes", "split",
+                                        "lanes", "scalar"]
     assert len({r.run for r in ROUTES}) == len(ROUTES)
     assert all(r.why for r in ROUTES)
     assert [r.name for r in ROUTES if r.poly] == ["lanes"]  # poly_trig runs in the lanes alone
