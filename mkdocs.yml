@@ -75,6 +75,7 @@ nav:
       - The optimal yardstick: optimal.md
   - Realism: realism.md
   - Tuning: tuning.md
+  - NMPC baseline: nmpc.md
   - Identification: identification.md
   - Deployment: deploy.md
   - ROS 2: ros2.md
