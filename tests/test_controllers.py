@@ -23,7 +23,7 @@ from syntrack.controllers.layout import N_CTRL_STATE
 from syntrack.controllers.synergetic import CTRL_CASCADE_SYNERGETIC, synergetic_torques
 from syntrack.disturbances import Slips
 from syntrack.errors import UserError
-from syntrack.models import DynamicPlant, KinematicPlant, dynamic_accelerations
+from syntrack.models import DynamicPlant, KinematicPlant, body_to_wheel, dynamic_accelerations
 from syntrack.robot import RobotParams
 from syntrack.simulate import simulate
 from syntrack.trajectories import Circle, FigureEight
@@ -293,10 +293,17 @@ def test_synergetic_torques_put_psi_on_the_manifold():
     assert worst < 1e-13
 
 
-def test_control_step_torques_put_psi_on_the_manifold():
+@pytest.mark.parametrize("friction", [False, True], ids=["frictionless", "friction"])
+def test_control_step_torques_put_psi_on_the_manifold(friction):
+    """With friction, the model's the plant's (b, c per wheel) and the wheels' speeds above
+    2 rad/s, where the feedforward's smooth sign is the plant's sign (tests/test_friction.py
+    has the rest)."""
     rng = np.random.default_rng(51)
     for _ in range(N_RANDOM):
         model = _random_robot(rng)
+        if friction:
+            model = model.replace(viscous_Nm_s_rad=rng.uniform(0, 0.5),
+                                  coulomb_Nm=rng.uniform(0, 2))
         k_x, k_y, k_th = _random_gains(rng)
         T_v, T_w = rng.uniform(0.02, 1.0, 2)
         ctrl = CascadeSynergetic(k_x=k_x, k_y=k_y, k_theta=k_th, T_v_s=T_v, T_omega_s=T_w,
@@ -306,6 +313,9 @@ def test_control_step_torques_put_psi_on_the_manifold():
         xr, yr, x, y = rng.uniform(-5, 5, 4)
         thr, th = rng.uniform(-4, 4, 2)
         vr, wr, dvr, dwr, v, w = rng.uniform(-2, 2, 6)
+        if friction and min(map(abs, body_to_wheel(v, w, model.wheel_radius_m,
+                                                   model.half_track_m))) < 2.0:
+            continue
         out = control_step(CTRL_CASCADE_SYNERGETIC, cp, cs, 0.005, xr, yr, thr, vr, wr, dvr,
                            dwr, x, y, th, v, w)
         ex, ey, eth, v_c, w_c, tau_v, tau_w, V = out

@@ -16,12 +16,14 @@ import numpy as np
 
 from syntrack import lanes
 from syntrack.actuators import Actuator
+from syntrack.controllers.layout import C_MODEL, C_SHAPE
 from syntrack.episode import is_stepped, run_episodes
 from syntrack.errors import UserError
 from syntrack.memory_budget import check_memory
 from syntrack.models import INTEGRATORS
 from syntrack.packed_batch import PackedBatch, robot_stages, sensor_row
 from syntrack.results import BatchResult, RunOutcome
+from syntrack.robot import has_friction
 from syntrack.run_options import TRANSCENDENTALS
 from syntrack.scalar_loop import simulate_windows
 from syntrack.sensors import Sensors
@@ -32,8 +34,9 @@ class BatchFacts(NamedTuple):
     """What the route table reads of a batch, or of one run's components: controller_impl;
     stepped (plants stepped from Python, episode.is_stepped); transcendentals, as asked; and
     what the SIMD lanes' cover reads: the plant and controller kinds, the integrator's name,
-    the controller rows cp (N, N_CTRL_PARAMS) and the robots' stages (N,) bool
-    (packed_batch.robot_stages)."""
+    the controller rows cp (N, N_CTRL_PARAMS), the robots' stages (N,) bool
+    (packed_batch.robot_stages) and their wheel friction (N,) bool (wheel_friction: the
+    lanes have none, so such a robot is kept out of them as one with a stage is)."""
 
     controller_impl: str
     stepped: bool
@@ -43,16 +46,19 @@ class BatchFacts(NamedTuple):
     integrator: str
     cp: np.ndarray
     stages: np.ndarray
+    friction: np.ndarray
 
     def robots_in_lanes(self) -> np.ndarray:
         """(N,) bool: the robots the SIMD lanes could run alone (lanes.covered_robots)."""
         return lanes.covered_robots(int(self.plant_kind), int(self.ctrl_kind),
-                                    INTEGRATORS[self.integrator], self.cp, self.stages)
+                                    INTEGRATORS[self.integrator], self.cp,
+                                    self.stages | self.friction)
 
     def lanes_cover(self) -> bool:
         """Whether the SIMD lanes run the whole batch (lanes.covers)."""
         return lanes.covers(int(self.plant_kind), int(self.ctrl_kind),
-                            INTEGRATORS[self.integrator], self.cp, bool(self.stages.any()))
+                            INTEGRATORS[self.integrator], self.cp,
+                            bool((self.stages | self.friction).any()))
 
     def lanes_cover_some(self) -> bool:
         """Whether the SIMD lanes could run some robots of the batch but not all."""
@@ -84,8 +90,8 @@ def computed_with(route: Route, asked: str) -> str:
     if asked == "poly":
         raise UserError('transcendentals: "poly" runs only in the SIMD lane loop (dynamic plant, '
                         'rk4, cascade-synergetic with analytic rates, no shaping, sensor, delay '
-                        'or actuator model), and not every robot of this batch runs there; use '
-                        '"libm" or "auto"')
+                        'or actuator model, no wheel friction), and not every robot of this '
+                        'batch runs there; use "libm" or "auto"')
     return "libm"
 
 
@@ -190,6 +196,12 @@ ROUTES = (
 )
 
 
+def wheel_friction(pp: np.ndarray, cp: np.ndarray) -> np.ndarray:
+    """(N,) bool: the robots whose plant (rows pp) or controller model (in rows cp) has wheel
+    friction (robot.has_friction)."""
+    return has_friction(pp) | has_friction(cp[:, C_MODEL:C_SHAPE])
+
+
 def route_of(facts: BatchFacts) -> Route:
     """The row of ROUTES that runs a batch of these facts."""
     return next(route for route in ROUTES if route.when(facts))
@@ -201,7 +213,8 @@ def facts_of(batch: PackedBatch) -> BatchFacts:
         controller_impl=batch.controller_impl, stepped=batch.stepped,
         transcendentals=batch.transcendentals, plant_kind=batch.plant_kind,
         ctrl_kind=batch.ctrl_kind, integrator=batch.integrator, cp=batch.params.cp,
-        stages=robot_stages(batch.params.sp, batch.params.ap))
+        stages=robot_stages(batch.params.sp, batch.params.ap),
+        friction=wheel_friction(batch.params.pp, batch.params.cp))
 
 
 def simulate_routed(reference: Reference, batch: PackedBatch) -> BatchResult:
@@ -225,5 +238,6 @@ def transcendentals_used(asked: str, controller, plant, *, integrator: str = "rk
     facts = BatchFacts(
         controller_impl=controller_impl, stepped=is_stepped(plant), transcendentals=asked,
         plant_kind=plant.kind, ctrl_kind=controller.kind, integrator=integrator,
-        cp=controller.pack()[None, :], stages=stages)
+        cp=controller.pack()[None, :], stages=stages,
+        friction=wheel_friction(plant.pack()[None, :], controller.pack()[None, :]))
     return computed_with(route_of(facts), asked)

@@ -1,5 +1,11 @@
 """Plant models: the kinematic unicycle (eqs. 4-7 corrected) and the dynamic model (eq. 9).
 
+Wheel friction (RobotParams.viscous_Nm_s_rad = b, coulomb_Nm = c): each wheel's torque loses
+b phi' + c sign(phi'), phi' = (v +- l omega) / R its speed (sign(0) = 0); with b = c = 0 the
+terms are skipped, so a frictionless robot computes exactly what it did before they existed.
+A controller's model compensates its believed friction (friction_feedforward): the same
+torque at the measured speed, the sign smoothed to tanh(phi' / COULOMB_SMOOTHING_RAD_S).
+
 State order everywhere: (x [m], y [m], theta [rad], v [m/s], omega [rad/s]), with (x, y) the
 axle midpoint A. All kernels are scalar numba functions returning tuples, so one robot and a
 batch (looped in compiled code) share them.
@@ -18,8 +24,10 @@ from syntrack.robot import (
     P_ANGULAR_INERTIA,
     P_CHASSIS_MASS,
     P_COM_OFFSET,
+    P_COULOMB,
     P_HALF_TRACK,
     P_LINEAR_INERTIA,
+    P_VISCOUS,
     P_WHEEL_RADIUS,
     RobotParams,
 )
@@ -32,6 +40,11 @@ COMPILED_PLANTS = (PLANT_KINEMATIC, PLANT_DYNAMIC)  # the kinds step_compiled_pl
 INTEGRATOR_EULER = 0
 INTEGRATOR_RK4 = 1
 INTEGRATORS = {"euler": INTEGRATOR_EULER, "rk4": INTEGRATOR_RK4}
+# The controller's smooth sign of a wheel speed phi' [rad/s]: tanh(phi' / this), so that the
+# Coulomb feedforward does not chatter at rest; 1.0 exactly from |phi'| > 1.91 rad/s (in
+# double), 0.1 rad/s being a rim speed of 1 cm/s on a 0.1 m wheel. The C library's is
+# generated from it (SYN_COULOMB_SMOOTHING_RAD_S, deploy/c_tables.py).
+COULOMB_SMOOTHING_RAD_S = 0.1
 
 
 @njit(cache=True, error_model="numpy")
@@ -73,6 +86,40 @@ def saturate(value, limit):
 
 
 @njit(cache=True, error_model="numpy")
+def wheel_friction_of(b, c, r, l_over_r, v, omega):
+    """The plant's wheel friction as body torques (f_v, f_omega) [N m]: each wheel's
+    b phi' + c sign(phi') (sign(0) = 0), phi' = v / R +- (l / R) omega, summed (v channel) and
+    differenced (omega channel) as tau_v and tau_omega are."""
+    right = v / r + l_over_r * omega
+    left = v / r - l_over_r * omega
+    f_right = b * right + (c if right > 0.0 else -c if right < 0.0 else 0.0)
+    f_left = b * left + (c if left > 0.0 else -c if left < 0.0 else 0.0)
+    return f_right + f_left, f_right - f_left
+
+
+@njit(cache=True, error_model="numpy")
+def friction_feedforward(p, v, omega):
+    """(f_v, f_omega) [N m]: the friction torques a packed RobotParams `p` (a controller's
+    model) believes in at the measured (v, omega), each wheel's b phi' + c tanh(phi' /
+    COULOMB_SMOOTHING_RAD_S), phi' from body_to_wheel with the model's R and l."""
+    right, left = body_to_wheel(v, omega, p[P_WHEEL_RADIUS], p[P_HALF_TRACK])
+    b, c = p[P_VISCOUS], p[P_COULOMB]
+    f_right = b * right + c * math.tanh(right / COULOMB_SMOOTHING_RAD_S)
+    f_left = b * left + c * math.tanh(left / COULOMB_SMOOTHING_RAD_S)
+    return f_right + f_left, f_right - f_left
+
+
+@njit(cache=True, error_model="numpy")
+def with_friction_feedforward(p, v, omega, tau_v, tau_omega):
+    """(tau_v, tau_omega) [N m] plus friction_feedforward; unchanged (the same bits) where the
+    model has no friction."""
+    if p[P_VISCOUS] == 0.0 and p[P_COULOMB] == 0.0:
+        return tau_v, tau_omega
+    f_v, f_omega = friction_feedforward(p, v, omega)
+    return tau_v + f_v, tau_omega + f_omega
+
+
+@njit(cache=True, error_model="numpy")
 def unicycle_rates(theta, v, omega):
     """(x', y', theta') of the unicycle, eq. (4) corrected: v cos th, v sin th, w."""
     return v * math.cos(theta), v * math.sin(theta), omega
@@ -82,12 +129,14 @@ def unicycle_rates(theta, v, omega):
 def dynamic_accelerations(p, v, omega, tau_v, tau_omega, d1_N, d2_Nm):
     """(v' [m/s^2], omega' [rad/s^2]) of eq. (9) corrected; p is a packed RobotParams.
 
-    M_v v' - m_c d w^2 + d1 = tau_v / R
-    M_w w' + m_c d v w + d2 = (l / R) tau_w
+    M_v v' - m_c d w^2 + d1 = (tau_v - f_v) / R
+    M_w w' + m_c d v w + d2 = (l / R) (tau_w - f_w)
+    with (f_v, f_w) the wheel friction (wheel_friction_of), 0 without.
     """
     mcd, r, l_over_r, m_v, m_w = model_terms(p)
-    return dynamic_accelerations_of(mcd, r, l_over_r, m_v, m_w, v, omega, tau_v, tau_omega,
-                                    d1_N, d2_Nm)
+    return dynamic_friction_accelerations_of(mcd, r, l_over_r, m_v, m_w, p[P_VISCOUS],
+                                             p[P_COULOMB], v, omega, tau_v, tau_omega, d1_N,
+                                             d2_Nm)
 
 
 @njit(cache=True, error_model="numpy")
@@ -108,16 +157,32 @@ def dynamic_accelerations_of(mcd, r, l_over_r, m_v, m_w, v, omega, tau_v, tau_om
     return dv, domega
 
 
+@njit(cache=True, error_model="numpy", forceinline=True)
+def dynamic_friction_accelerations_of(mcd, r, l_over_r, m_v, m_w, b, c, v, omega, tau_v,
+                                      tau_omega, d1_N, d2_Nm):
+    """dynamic_accelerations_of with the wheel friction b [N m s/rad], c [N m] taken off the
+    torques (skipped where both are 0)."""
+    if b != 0.0 or c != 0.0:
+        f_v, f_omega = wheel_friction_of(b, c, r, l_over_r, v, omega)
+        tau_v = tau_v - f_v
+        tau_omega = tau_omega - f_omega
+    return dynamic_accelerations_of(mcd, r, l_over_r, m_v, m_w, v, omega, tau_v, tau_omega,
+                                    d1_N, d2_Nm)
+
+
 @njit(cache=True, error_model="numpy")
 def inverse_dynamics(p, v, omega, dv, domega):
-    """(tau_v, tau_omega) [N m] that give accelerations (dv, domega) in eq. (9) with d = 0."""
+    """(tau_v, tau_omega) [N m] that give accelerations (dv, domega) in eq. (9) with d = 0,
+    the model's wheel friction compensated (with_friction_feedforward, at this v, omega)."""
     mcd, r, l_over_r, m_v, m_w = model_terms(p)
-    return inverse_dynamics_of(mcd, r, r / p[P_HALF_TRACK], m_v, m_w, v, omega, dv, domega)
+    tau_v, tau_omega = inverse_dynamics_of(mcd, r, r / p[P_HALF_TRACK], m_v, m_w, v, omega,
+                                           dv, domega)
+    return with_friction_feedforward(p, v, omega, tau_v, tau_omega)
 
 
 @njit(cache=True, error_model="numpy")
 def inverse_dynamics_of(mcd, r, r_over_l, m_v, m_w, v, omega, dv, domega):
-    """inverse_dynamics on the model_terms (with R / l in place of l / R)."""
+    """inverse_dynamics on the model_terms (with R / l in place of l / R), no friction."""
     tau_v = r * m_v * dv - r * mcd * omega * omega
     tau_omega = r_over_l * m_w * domega + r_over_l * mcd * v * omega
     return tau_v, tau_omega
@@ -132,11 +197,11 @@ def dynamic_rates(p, s0, s1, s2, s3, s4, tau_v, tau_omega, d1_N, d2_Nm):
 
 
 @njit(cache=True, error_model="numpy", forceinline=True)
-def _dynamic_rates_of(mcd, r, l_over_r, m_v, m_w, s2, s3, s4, tau_v, tau_omega, d1_N, d2_Nm,
-                      poly):
+def _dynamic_rates_of(mcd, r, l_over_r, m_v, m_w, b, c, s2, s3, s4, tau_v, tau_omega, d1_N,
+                      d2_Nm, poly):
     sin_th, cos_th = sincos(s2, poly)
-    dv, dw = dynamic_accelerations_of(mcd, r, l_over_r, m_v, m_w, s3, s4, tau_v, tau_omega,
-                                      d1_N, d2_Nm)
+    dv, dw = dynamic_friction_accelerations_of(mcd, r, l_over_r, m_v, m_w, b, c, s3, s4, tau_v,
+                                               tau_omega, d1_N, d2_Nm)
     return s3 * cos_th, s3 * sin_th, s4, dv, dw
 
 
@@ -148,17 +213,28 @@ def step_dynamic_travel(p, s0, s1, s2, s3, s4, tau_v, tau_omega, d1_N, d2_Nm, dt
     (the integral of v, by the same integrator), from which the wheels' rotation follows.
     """
     mcd, r, l_over_r, m_v, m_w = model_terms(p)
-    return step_dynamic_travel_of(mcd, r, l_over_r, m_v, m_w, s0, s1, s2, s3, s4, tau_v,
-                                  tau_omega, d1_N, d2_Nm, dt_s, integrator, False)
+    return step_dynamic_friction_travel_of(mcd, r, l_over_r, m_v, m_w, p[P_VISCOUS],
+                                           p[P_COULOMB], s0, s1, s2, s3, s4, tau_v, tau_omega,
+                                           d1_N, d2_Nm, dt_s, integrator, False)
 
 
 @njit(cache=True, error_model="numpy", forceinline=True)
 def step_dynamic_travel_of(mcd, r, l_over_r, m_v, m_w, s0, s1, s2, s3, s4, tau_v, tau_omega,
                            d1_N, d2_Nm, dt_s, integrator, poly):
-    """step_dynamic_travel on the model_terms; poly: the sines and cosines by
-    poly_trig.sincos_poly (True) or libm (False), a compile-time constant."""
-    k1 = _dynamic_rates_of(mcd, r, l_over_r, m_v, m_w, s2, s3, s4, tau_v, tau_omega, d1_N,
-                           d2_Nm, poly)
+    """step_dynamic_travel on the model_terms of a robot without wheel friction; poly: the
+    sines and cosines by poly_trig.sincos_poly (True) or libm (False), a compile-time
+    constant."""
+    return step_dynamic_friction_travel_of(mcd, r, l_over_r, m_v, m_w, 0.0, 0.0, s0, s1, s2,
+                                           s3, s4, tau_v, tau_omega, d1_N, d2_Nm, dt_s,
+                                           integrator, poly)
+
+
+@njit(cache=True, error_model="numpy", forceinline=True)
+def step_dynamic_friction_travel_of(mcd, r, l_over_r, m_v, m_w, b, c, s0, s1, s2, s3, s4,
+                                    tau_v, tau_omega, d1_N, d2_Nm, dt_s, integrator, poly):
+    """step_dynamic_travel on the model_terms and the wheel friction b [N m s/rad], c [N m]."""
+    k1 = _dynamic_rates_of(mcd, r, l_over_r, m_v, m_w, b, c, s2, s3, s4, tau_v, tau_omega,
+                           d1_N, d2_Nm, poly)
     if integrator == INTEGRATOR_EULER:
         return (
             s0 + dt_s * k1[0],
@@ -170,13 +246,13 @@ def step_dynamic_travel_of(mcd, r, l_over_r, m_v, m_w, s0, s1, s2, s3, s4, tau_v
         )
     h = 0.5 * dt_s
     v2 = s3 + h * k1[3]
-    k2 = _dynamic_rates_of(mcd, r, l_over_r, m_v, m_w, s2 + h * k1[2], v2, s4 + h * k1[4],
-                           tau_v, tau_omega, d1_N, d2_Nm, poly)
+    k2 = _dynamic_rates_of(mcd, r, l_over_r, m_v, m_w, b, c, s2 + h * k1[2], v2,
+                           s4 + h * k1[4], tau_v, tau_omega, d1_N, d2_Nm, poly)
     v3 = s3 + h * k2[3]
-    k3 = _dynamic_rates_of(mcd, r, l_over_r, m_v, m_w, s2 + h * k2[2], v3, s4 + h * k2[4],
-                           tau_v, tau_omega, d1_N, d2_Nm, poly)
+    k3 = _dynamic_rates_of(mcd, r, l_over_r, m_v, m_w, b, c, s2 + h * k2[2], v3,
+                           s4 + h * k2[4], tau_v, tau_omega, d1_N, d2_Nm, poly)
     v4 = s3 + dt_s * k3[3]
-    k4 = _dynamic_rates_of(mcd, r, l_over_r, m_v, m_w, s2 + dt_s * k3[2], v4,
+    k4 = _dynamic_rates_of(mcd, r, l_over_r, m_v, m_w, b, c, s2 + dt_s * k3[2], v4,
                            s4 + dt_s * k3[4], tau_v, tau_omega, d1_N, d2_Nm, poly)
     c = dt_s / 6.0
     return (

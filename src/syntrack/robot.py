@@ -12,7 +12,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from syntrack.constraints import POSITIVE, POSITIVE_OR_INF, check_fields, ruled
+from syntrack.constraints import NON_NEGATIVE, POSITIVE, POSITIVE_OR_INF, check_fields, ruled
 from syntrack.errors import UserError
 
 # Layout of the packed parameter vector that the compiled kernels read (see `RobotParams.pack`).
@@ -23,10 +23,16 @@ P_HALF_TRACK = 3  # l [m]
 P_LINEAR_INERTIA = 4  # M_v = m + 2 I_w / R^2 [kg]
 P_ANGULAR_INERTIA = 5  # M_w = I + 2 l^2 I_w / R^2 [kg m^2]
 P_MAX_WHEEL_TORQUE = 6  # per-wheel torque limit [N m], inf for none
-N_ROBOT_PARAMS = 7
-# What RobotParams.pack stores at P_CHASSIS_MASS .. P_MAX_WHEEL_TORQUE: fields or properties
+P_VISCOUS = 7  # b: each wheel's viscous friction [N m s/rad]
+P_COULOMB = 8  # c: each wheel's Coulomb friction [N m]
+N_ROBOT_PARAMS = 9
+# What RobotParams.pack stores at P_CHASSIS_MASS .. P_COULOMB: fields or properties
 PACKED_TERMS = ("chassis_mass_kg", "com_offset_m", "wheel_radius_m", "half_track_m",
-                "linear_inertia_kg", "angular_inertia_kgm2", "max_wheel_torque_Nm")
+                "linear_inertia_kg", "angular_inertia_kgm2", "max_wheel_torque_Nm",
+                "viscous_Nm_s_rad", "coulomb_Nm")
+# The wheel friction's fields: a torque b phi' + c sign(phi') on each wheel against its
+# speed phi' (models.py); 0 (the default) is the paper's frictionless robot
+FRICTION_FIELDS = ("viscous_Nm_s_rad", "coulomb_Nm")
 
 
 @dataclass(frozen=True)
@@ -34,7 +40,8 @@ class RobotParams:
     """Physical parameters of the robot, SI units; the derived terms of eq. (9) as properties.
 
     Raises `UserError` naming the field for a non-finite or non-positive value, or when the
-    wheels weigh as much as the robot (m_c <= 0). `max_wheel_torque_Nm` may be `inf` (no limit).
+    wheels weigh as much as the robot (m_c <= 0). `max_wheel_torque_Nm` may be `inf` (no limit);
+    the wheel friction (FRICTION_FIELDS) may be 0, and is by default.
     """
 
     # m: total mass, chassis and both driving wheels
@@ -54,6 +61,10 @@ class RobotParams:
     half_track_m: float = ruled(0.164, POSITIVE.within(1e-4, 100, "m"))
     # per-wheel saturation of the applied torque
     max_wheel_torque_Nm: float = ruled(math.inf, POSITIVE_OR_INF.within(1e-6, 1e6, "N m"))
+    # b: each wheel's viscous friction, a torque b phi' against the wheel's speed phi'
+    viscous_Nm_s_rad: float = ruled(0.0, NON_NEGATIVE.within(0.0, 1e4, "N m s/rad"))
+    # c: each wheel's Coulomb friction, a torque c sign(phi') against the wheel's speed
+    coulomb_Nm: float = ruled(0.0, NON_NEGATIVE.within(0.0, 1e6, "N m"))
 
     def __post_init__(self) -> None:
         check_fields(self, "robot")
@@ -106,6 +117,13 @@ class RobotParams:
 
     def to_dict(self) -> dict[str, float]:
         return dataclasses.asdict(self)
+
+
+def has_friction(packed: np.ndarray) -> np.ndarray:
+    """Whether each packed robot (rows of pack(), shape (N, N_ROBOT_PARAMS)) has wheel
+    friction: (N,) bool."""
+    packed = np.asarray(packed, dtype=float)
+    return (packed[:, P_VISCOUS] != 0.0) | (packed[:, P_COULOMB] != 0.0)
 
 
 # RobotParams' derived properties, evaluated over columns (each field a float or an array)

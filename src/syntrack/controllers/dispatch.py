@@ -74,7 +74,7 @@ from syntrack.controllers.synergetic_integral import (
     CTRL_CASCADE_SYNERGETIC_INTEGRAL,
     integral_torques,
 )
-from syntrack.models import inverse_dynamics
+from syntrack.models import inverse_dynamics, with_friction_feedforward
 from syntrack.robot import P_ANGULAR_INERTIA, P_HALF_TRACK, P_LINEAR_INERTIA, P_WHEEL_RADIUS
 
 
@@ -124,11 +124,13 @@ def control_step(kind, cp, cs, dt_s, x_r, y_r, theta_r, v_r, omega_r, dv_r, dome
     if not shaped and not plain_pi:
         dv_c, domega_c = command_rates(cp, cs, dt_s, e_x, e_y, cos_e, sin_e, v_r, omega_r,
                                        dv_r, domega_r, v, omega, v_c, omega_c)
-    if kind == CTRL_CASCADE_PI:  # inertial feedforward of v_c', omega_c' unless plain
+    if kind == CTRL_CASCADE_PI:  # inertial (and friction) feedforward unless plain
         r = model[P_WHEEL_RADIUS]
         ff_v = 0.0 if plain_pi else r * model[P_LINEAR_INERTIA] * dv_c
         ff_omega = 0.0 if plain_pi else r / model[P_HALF_TRACK] * model[P_ANGULAR_INERTIA] * (
             domega_c)
+        if not plain_pi:  # and the model's wheel friction, as inverse_dynamics adds it
+            ff_v, ff_omega = with_friction_feedforward(model, v, omega, ff_v, ff_omega)
         tau_v, tau_omega = pi_torques(model, cs, dt_s, v, omega, v_c, omega_c, cp[C_PI_KP_V],
                                       cp[C_PI_KP_OMEGA], cp[C_PI_KI_V], cp[C_PI_KI_OMEGA],
                                       ff_v, ff_omega)
