@@ -192,6 +192,10 @@ vectors:
 	$(EXPORT_SHORT) paper-square --set controller.kind=cascade-synergetic-bounded \
 	  --set controller.attractor=rational --set robot.max_wheel_torque_Nm=10 \
 	  --out tests/vectors/bounded-rational-square.txt
+	$(EXPORT_SHORT) paper-square --set robot.viscous_Nm_s_rad=0.1 --set robot.coulomb_Nm=1 \
+	  --out tests/vectors/friction-square.txt
+	$(EXPORT_SHORT) paper-eight --set controller.kind=cascade-pi --set robot.viscous_Nm_s_rad=0.1 \
+	  --set robot.coulomb_Nm=1 --out tests/vectors/friction-pi-eight.txt
 
 # include/syntrack_kinds.h, the per-kind tables (kind enum, gain structs, their statuses, checks
 # and defaults), from the simulator's declaration: the controller registry and deploy/config.py

@@ -13,6 +13,7 @@ from pathlib import Path
 import pytest
 
 from syntrack.controllers import registry
+from syntrack.robot import FRICTION_FIELDS
 from syntrack.scenario import Scenario
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -101,7 +102,7 @@ def test_schema_defaults_units_and_rules_are_the_codes(schema_md):
     for name in type(robot).model_fields:
         _, typ, unit, default, rule = rows[f"`{name}`"]
         assert default == pages.value_text(getattr(robot, name))
-        assert typ == "float" and unit and "> 0" in rule
+        assert typ == "float" and unit and ("≥ 0" if name in FRICTION_FIELDS else "> 0") in rule
     assert rows["`mass_kg`"][2:] == ["kg", "27.0", "number, > 0, finite; plausible 0.001 .. 1e5 kg"]
     gains = {r[0]: r for r in sections(schema_md)['`[controller]` with `kind = "cascade-pi"`']}
     assert gains["`k_y`"][2] == "m^2/s"  # the registry's unit, not the name's

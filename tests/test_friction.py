@@ -193,3 +193,20 @@ def test_compensating_the_true_friction_removes_its_effect_on_tracking(kind):
     assert uncompensated > 1000 * clean
     assert compensated < 2 * clean
     assert compensated - clean < 1e-3 * (uncompensated - clean)
+
+
+
+@pytest.mark.parametrize("extra", [[], ["robot.coulomb_Nm=0.5"],
+                                   ["controller.model.viscous_Nm_s_rad=0.1"]])
+def test_a_robot_with_friction_runs_outside_the_simd_lanes(extra):
+    """The lanes step the frictionless plant: friction in the plant or in the controller's
+    model sends a robot to the scalar loop (libm; "poly", the lanes' alone, is refused)."""
+    from syntrack.batch_routes import transcendentals_used
+
+    s, label = sc.load("paper-eight", extra)
+    setup = sc.Setup.of(s, label)
+    assert transcendentals_used("auto", setup.controller, setup.plant) == (
+        "libm" if extra else "poly")
+    if extra:
+        with pytest.raises(UserError, match="no wheel friction"):
+            transcendentals_used("poly", setup.controller, setup.plant)

@@ -7,7 +7,8 @@
  * command shaping with its exact rate, one of the cascade inner loops (synergetic eq. 25
  * corrected, PI with anti-windup, backstepping computed torque, sliding mode, the synergetic
  * loop with integral macro-variables and its bounded-attractor variant) through the
- * inverse dynamics of eq. (9), the torque split and the per-wheel torque limit.
+ * inverse dynamics of eq. (9) with the model's wheel friction compensated, the torque split
+ * and the per-wheel torque limit.
  *
  * No dynamic memory, no global state, no I/O; depends on <math.h> only; reentrant (every
  * function works on the structures it is given). SI units throughout, in the names.
@@ -140,7 +141,9 @@ typedef enum {
     X(SYN_BAD_INPUT, "a non-finite input")   /* step: a reference or measurement */ \
     X(SYN_BAD_OUTPUT, "a non-finite output") /* step: the law's command or torque */ \
     X(SYN_NOT_INITIALISED, "the controller: not initialised (no successful syn_init)") \
-    SYN_ROBOT_STATUSES(X) /* syn_model_from_robot's parameters: "robot.mass_kg", ... */
+    SYN_ROBOT_STATUSES(X) /* syn_model_from_robot's parameters: "robot.mass_kg", ... */ \
+    X(SYN_BAD_MODEL_VISCOUS, "model.viscous_Nm_s_rad") \
+    X(SYN_BAD_MODEL_COULOMB, "model.coulomb_Nm")
 
 #define SYN_STATUS_ENUMERATOR_(status, name) status,
 typedef enum {
@@ -167,7 +170,10 @@ typedef enum {
 #define SYN_BAD_SI_ATTRACTOR SYN_BAD_SYNERGETIC_INTEGRAL_ATTRACTOR
 
 /* The controller's model of the robot: the terms of eq. (9) it uses (robot.py's packed
- * RobotParams). syn_model_from_robot derives them from the physical parameters. */
+ * RobotParams). syn_model_from_robot derives them from the physical parameters. With wheel
+ * friction (b, c > 0) every torque law but plain PI adds its feedforward: each wheel's
+ * b phi' + c tanh(phi' / SYN_COULOMB_SMOOTHING_RAD_S) at the measured phi' = (v +- l omega) / R,
+ * summed into tau_v and differenced into tau_omega, before the torque limit. */
 typedef struct {
     syn_real_t chassis_mass_kg;      /* m_c = m - 2 m_w */
     syn_real_t com_offset_m;         /* d */
@@ -176,6 +182,8 @@ typedef struct {
     syn_real_t linear_inertia_kg;    /* M_v = m + 2 I_w / R^2 */
     syn_real_t angular_inertia_kgm2; /* M_w = I + 2 l^2 I_w / R^2 */
     syn_real_t max_wheel_torque_Nm;  /* what PI's anti-windup assumes; INFINITY for none */
+    syn_real_t viscous_Nm_s_rad;     /* b: each wheel's viscous friction, 0 for none */
+    syn_real_t coulomb_Nm;           /* c: each wheel's Coulomb friction, 0 for none */
 } syn_model_t;
 
 /* Command shaping (shaping.py): bounds on the kinematic command, INFINITY leaves one out. */
@@ -274,7 +282,8 @@ const char *syn_status_name(syn_status_t status);
 /* The model terms from the physical parameters (robot.py's RobotParams; SI units, each within
  * the simulator's plausible range). Returns SYN_BAD_ROBOT_<PARAMETER> naming the first bad
  * one ("robot.chassis_inertia_kgm2"; two wheels weighing the whole robot:
- * "robot.wheel_mass_kg", as the simulator says). */
+ * "robot.wheel_mass_kg", as the simulator says). The wheel friction is set to 0 (none): set
+ * model->viscous_Nm_s_rad and model->coulomb_Nm afterwards for a robot with friction. */
 syn_status_t syn_model_from_robot(syn_model_t *model, syn_real_t mass_kg,
                                   syn_real_t wheel_mass_kg, syn_real_t chassis_inertia_kgm2,
                                   syn_real_t wheel_inertia_kgm2,

@@ -198,8 +198,9 @@ typedef struct { /* SYN_KIND_SYNERGETIC_INTEGRAL, SYN_KIND_SYNERGETIC_BOUNDED */
     X(synergetic_integral, attractor, SYN_ATTRACTOR_TANH)
 
 /* SYN_VALID_<MEMBER>(x): syn_init's test of each real member every kind shares, the
- * simulator's rule (c_ranges.py): within (finite, > 0, in [low, high]) or
- * within_or_inf (+inf: no limit), syn_config.c's. */
+ * simulator's rule (c_ranges.py): within (finite, > 0, in [low, high]),
+ * within_or_inf (+inf: no limit) or within_or_zero (0: no friction),
+ * syn_config.c's. */
 #define SYN_VALID_DT_S(x) within((x), SYN_LITERAL(1e-09), SYN_LITERAL(10000.0))
 #define SYN_VALID_K_X(x) within((x), SYN_LITERAL(0.0), SYN_LITERAL(INFINITY))
 #define SYN_VALID_K_Y(x) within((x), SYN_LITERAL(0.0), SYN_LITERAL(INFINITY))
@@ -211,6 +212,8 @@ typedef struct { /* SYN_KIND_SYNERGETIC_INTEGRAL, SYN_KIND_SYNERGETIC_BOUNDED */
 #define SYN_VALID_MODEL_LINEAR_INERTIA_KG(x) within((x), SYN_LITERAL(0.001000000002), SYN_LITERAL(2000000100000.0))
 #define SYN_VALID_MODEL_ANGULAR_INERTIA_KGM2(x) within((x), SYN_LITERAL(0.0), SYN_LITERAL(2.000000100102e+16))
 #define SYN_VALID_MODEL_MAX_WHEEL_TORQUE_NM(x) within_or_inf((x), SYN_LITERAL(1e-06), SYN_LITERAL(1000000.0))
+#define SYN_VALID_MODEL_VISCOUS_NM_S_RAD(x) within_or_zero((x), SYN_LITERAL(0.0), SYN_LITERAL(10000.0))
+#define SYN_VALID_MODEL_COULOMB_NM(x) within_or_zero((x), SYN_LITERAL(0.0), SYN_LITERAL(1000000.0))
 #define SYN_VALID_SHAPING_MAX_SPEED_M_S(x) within_or_inf((x), SYN_LITERAL(0.0), SYN_LITERAL(INFINITY))
 #define SYN_VALID_SHAPING_MAX_TURN_RATE_RAD_S(x) within_or_inf((x), SYN_LITERAL(0.0), SYN_LITERAL(INFINITY))
 #define SYN_VALID_SHAPING_MAX_ACCEL_M_S2(x) within_or_inf((x), SYN_LITERAL(0.0), SYN_LITERAL(INFINITY))
@@ -244,5 +247,9 @@ typedef struct { /* SYN_KIND_SYNERGETIC_INTEGRAL, SYN_KIND_SYNERGETIC_BOUNDED */
     X(wheel_radius_m, SYN_BAD_ROBOT_WHEEL_RADIUS_M, within, SYN_LITERAL(0.0001), SYN_LITERAL(10.0)) \
     X(half_track_m, SYN_BAD_ROBOT_HALF_TRACK_M, within, SYN_LITERAL(0.0001), SYN_LITERAL(100.0)) \
     X(max_wheel_torque_Nm, SYN_BAD_ROBOT_MAX_WHEEL_TORQUE_NM, within_or_inf, SYN_LITERAL(1e-06), SYN_LITERAL(1000000.0))
+
+/* The Coulomb feedforward's smooth sign, tanh(phi' / this) of a wheel speed phi'
+ * [rad/s] (models.COULOMB_SMOOTHING_RAD_S). */
+#define SYN_COULOMB_SMOOTHING_RAD_S SYN_LITERAL(0.1)
 
 #endif /* SYNTRACK_KINDS_H */

@@ -15,6 +15,12 @@ static int within_or_inf(syn_real_t x, syn_real_t low, syn_real_t high)
     return x == SYN_K(INFINITY) || within(x, low, high);
 }
 
+/* constraints.NON_NEGATIVE within a plausible range (the wheel friction): 0 (none), or within */
+static int within_or_zero(syn_real_t x, syn_real_t low, syn_real_t high)
+{
+    return x == SYN_K(0.0) || within(x, low, high);
+}
+
 static int positive(syn_real_t x, syn_real_t low, syn_real_t high) /* a gain's test */
 {
     return within(x, low, high);
@@ -52,6 +58,12 @@ static syn_status_t check_model(const syn_model_t *p)
     }
     if (!SYN_VALID_MODEL_MAX_WHEEL_TORQUE_NM(p->max_wheel_torque_Nm)) {
         return SYN_BAD_MODEL_MAX_WHEEL_TORQUE;
+    }
+    if (!SYN_VALID_MODEL_VISCOUS_NM_S_RAD(p->viscous_Nm_s_rad)) {
+        return SYN_BAD_MODEL_VISCOUS;
+    }
+    if (!SYN_VALID_MODEL_COULOMB_NM(p->coulomb_Nm)) {
+        return SYN_BAD_MODEL_COULOMB;
     }
     return SYN_OK;
 }
@@ -219,6 +231,8 @@ syn_status_t syn_model_from_robot(syn_model_t *model, syn_real_t mass_kg,
     model->linear_inertia_kg = mass_kg + SYN_K(2.0) * wheel_inertia_kgm2 / r2;
     model->angular_inertia_kgm2 = inertia + SYN_K(2.0) * l2 * wheel_inertia_kgm2 / r2;
     model->max_wheel_torque_Nm = max_wheel_torque_Nm;
+    model->viscous_Nm_s_rad = SYN_K(0.0); /* no friction: the caller sets it */
+    model->coulomb_Nm = SYN_K(0.0);
     /* RobotParams' checks: each parameter by its rule, then a chassis mass left */
 #define SYN_CHECK_ROBOT_(parameter_, status_, test_, low_, high_) \
     if (!test_(parameter_, low_, high_)) { \

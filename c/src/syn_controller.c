@@ -115,7 +115,26 @@ static void pi_torques(const syn_config_t *c, syn_memory_t *m, syn_real_t v, syn
     *tau_omega = tw;
 }
 
-/* models.inverse_dynamics: the torques that give (dv, domega) in eq. (9) with d = 0 */
+/* models.with_friction_feedforward (friction_feedforward): adds the model's wheel friction at
+ * the measured speeds, each wheel's b phi' + c tanh(phi' / eps); nothing without friction */
+static void add_friction(const syn_model_t *p, syn_real_t v, syn_real_t omega,
+                         syn_real_t *tau_v, syn_real_t *tau_omega)
+{
+    syn_real_t b = p->viscous_Nm_s_rad, c = p->coulomb_Nm;
+    syn_real_t right, left, f_right, f_left;
+    if (b == SYN_K(0.0) && c == SYN_K(0.0)) {
+        return;
+    }
+    right = (v + p->half_track_m * omega) / p->wheel_radius_m; /* models.body_to_wheel */
+    left = (v - p->half_track_m * omega) / p->wheel_radius_m;
+    f_right = b * right + c * SYN_TANH(right / SYN_COULOMB_SMOOTHING_RAD_S);
+    f_left = b * left + c * SYN_TANH(left / SYN_COULOMB_SMOOTHING_RAD_S);
+    *tau_v = *tau_v + (f_right + f_left);
+    *tau_omega = *tau_omega + (f_right - f_left);
+}
+
+/* models.inverse_dynamics: the torques that give (dv, domega) in eq. (9) with d = 0, the
+ * model's wheel friction compensated */
 static void inverse_dynamics(const syn_model_t *p, syn_real_t v, syn_real_t omega,
                              syn_real_t dv, syn_real_t domega, syn_real_t *tau_v,
                              syn_real_t *tau_omega)
@@ -125,6 +144,7 @@ static void inverse_dynamics(const syn_model_t *p, syn_real_t v, syn_real_t omeg
     syn_real_t r_over_l = r / p->half_track_m;
     *tau_v = r * p->linear_inertia_kg * dv - r * mcd * omega * omega;
     *tau_omega = r_over_l * p->angular_inertia_kgm2 * domega + r_over_l * mcd * v * omega;
+    add_friction(p, v, omega, tau_v, tau_omega);
 }
 
 /* synergetic_integral.integral_accelerations: (v', omega') that put psi on T psi' + psi = 0,
@@ -292,6 +312,9 @@ static void control_step(const syn_config_t *c, syn_memory_t *m, const syn_refer
         syn_real_t ff_omega = plain_pi ? SYN_K(0.0)
                               : rr / c->model.half_track_m * c->model.angular_inertia_kgm2
                                     * domega_c;
+        if (!plain_pi) { /* and the model's wheel friction, as inverse_dynamics adds it */
+            add_friction(&c->model, v, omega, &ff_v, &ff_omega);
+        }
         if (SYN_KIND_ENABLED(SYN_KIND_PI)) {
             pi_torques(c, m, v, omega, v_c, omega_c, ff_v, ff_omega, tau_v, tau_omega);
         }

@@ -65,6 +65,7 @@ static syn_status_t model_of(syn_model_t *m, const double p[9])
 #define LOW 2u     /* a plausible lower bound above 0 is declared: 1e-30 is refused */
 #define HIGH 4u    /* a plausible upper bound is declared: 1e30 is refused */
 #define MODEL 8u   /* a torque law's: the kinematic kind does not read it */
+#define ZERO_OK 16u /* 0 is valid (no wheel friction) */
 
 typedef struct {
     const char *name; /* the field path, what syn_status_name gives for its refusal */
@@ -84,6 +85,8 @@ static const real_field_t real_fields[] = {
     FIELD(model.linear_inertia_kg, MODEL | LOW | HIGH),
     FIELD(model.angular_inertia_kgm2, MODEL | HIGH),
     FIELD(model.max_wheel_torque_Nm, MODEL | INF_OK | LOW | HIGH),
+    FIELD(model.viscous_Nm_s_rad, MODEL | ZERO_OK | HIGH),
+    FIELD(model.coulomb_Nm, MODEL | ZERO_OK | HIGH),
     FIELD(shaping.max_speed_m_s, INF_OK), FIELD(shaping.max_turn_rate_rad_s, INF_OK),
     FIELD(shaping.max_accel_m_s2, INF_OK), FIELD(shaping.max_angular_accel_rad_s2, INF_OK),
     FIELD(shaping.bandwidth_rad_s, LOW | HIGH),
@@ -148,10 +151,11 @@ static void test_real_fields(void)
             syn_config_t c = config_of(kinds[k]);
             int checked = !(field->rule & MODEL) || kinds[k] != SYN_KIND_KINEMATIC;
             for (v = 0; v < N_OF(always_bad); v++) {
+                int zero = (field->rule & ZERO_OK) && always_bad[v] == 0.0; /* and -0.0 */
                 SET_REAL(&c, field->offset, (syn_real_t)always_bad[v]);
-                check(checked ? refuses(&c, field->name) : accepts(&c),
+                check(checked && !zero ? refuses(&c, field->name) : accepts(&c),
                       "kind %d, %s = %g: %s", (int)kinds[k], field->name, always_bad[v],
-                      checked ? "refused, naming it" : "not read by this kind: accepted");
+                      checked && !zero ? "refused, naming it" : "valid or not read: accepted");
             }
             c = config_of(kinds[k]);
             SET_REAL(&c, field->offset, SYN_LITERAL(INFINITY));
@@ -376,6 +380,10 @@ static void test_model_from_robot(void)
     }
     check(strcmp(syn_status_name(model_of(&m, light)), "robot.wheel_mass_kg") == 0,
           "two wheels weighing the whole robot: robot.wheel_mass_kg (as the simulator says)");
+    memset(&m, 0x5A, sizeof m);
+    check(model_of(&m, paper_robot) == SYN_OK && m.viscous_Nm_s_rad == SYN_LITERAL(0.0)
+              && m.coulomb_Nm == SYN_LITERAL(0.0),
+          "syn_model_from_robot: no wheel friction (0, set afterwards)");
 }
 
 int main(void)

@@ -79,6 +79,8 @@ static const field_t fields[] = {
     REAL_FIELD("model.linear_inertia_kg", model.linear_inertia_kg),
     REAL_FIELD("model.angular_inertia_kgm2", model.angular_inertia_kgm2),
     REAL_FIELD("model.max_wheel_torque_Nm", model.max_wheel_torque_Nm),
+    REAL_FIELD("model.viscous_Nm_s_rad", model.viscous_Nm_s_rad),
+    REAL_FIELD("model.coulomb_Nm", model.coulomb_Nm),
     INT_FIELD("shaping.enabled", shaping.enabled),
     REAL_FIELD("shaping.max_speed_m_s", shaping.max_speed_m_s),
     REAL_FIELD("shaping.max_turn_rate_rad_s", shaping.max_turn_rate_rad_s),

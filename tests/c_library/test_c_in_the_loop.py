@@ -62,6 +62,9 @@ def test_c_float_in_the_loop_costs_little():
     ["actuator.motor=true", "controller.kind=cascade-smc", "shaping.enabled=true"],
     ["plant=kinematic", "controller.kind=kinematic", "disturbance.torque_noise.enabled=false",
      "sensor.delay_steps=1"],
+    # wheel friction in the plant and its feedforward in the model (inverse dynamics, PI's)
+    ["robot.viscous_Nm_s_rad=0.1", "robot.coulomb_Nm=1", "robot.max_wheel_torque_Nm=10"],
+    ["robot.viscous_Nm_s_rad=0.1", "robot.coulomb_Nm=1", "controller.kind=cascade-pi"],
 ])
 def test_c_double_mirrors_every_stage_of_the_period(overrides):
     short = ["duration_s=6", "metrics.steady_from_s=2", *overrides]

@@ -13,7 +13,7 @@ from syntrack.constraints import RULE, ruled_fields
 from syntrack.controllers.shaping import Shaping
 from syntrack.deploy.c_ranges import ranges, robot_ranges
 from syntrack.errors import UserError
-from syntrack.robot import RobotParams
+from syntrack.robot import FRICTION_FIELDS, RobotParams
 from syntrack.run_options import DT_S
 
 C_DIR = Path(__file__).resolve().parents[2] / "c"
@@ -46,6 +46,8 @@ int main(int argc, char **argv)
     else if (strcmp(argv[1], "shaping.bandwidth_rad_s") == 0) c.shaping.bandwidth_rad_s = v;
     else if (strcmp(argv[1], "shaping.max_lateral_accel_m_s2") == 0)
         c.shaping.max_lateral_accel_m_s2 = v;
+    else if (strcmp(argv[1], "model.viscous_Nm_s_rad") == 0) c.model.viscous_Nm_s_rad = v;
+    else if (strcmp(argv[1], "model.coulomb_Nm") == 0) c.model.coulomb_Nm = v;
     else return 2;
     printf("%s\n", syn_status_name(syn_init(&ctl, &c)));
     return 0;
@@ -88,7 +90,7 @@ def _robot_refusal(params: dict) -> str:
 
 @pytest.mark.parametrize("rule", robot_ranges(), ids=lambda r: r.path)
 def test_syn_model_from_robot_refuses_what_robot_params_refuses(exe, rule):
-    names = [f.name for f in ruled_fields(RobotParams)]
+    names = [f.name for f in ruled_fields(RobotParams) if f.name not in FRICTION_FIELDS]
     assert rule.name in names
     values = _edges(rule.low, rule.high)
     assert any(_robot_refusal({rule.name: v}) == rule.path
@@ -102,7 +104,9 @@ def test_syn_model_from_robot_refuses_what_robot_params_refuses(exe, rule):
 CONFIG_RULES = {"dt_s": DT_S, "max_wheel_torque_Nm": RobotParams.__dataclass_fields__[
     "max_wheel_torque_Nm"].metadata[RULE], **{
     f"shaping.{f.name}": f.metadata[RULE] for f in ruled_fields(Shaping)
-    if f.name in ("bandwidth_rad_s", "max_lateral_accel_m_s2")}}
+    if f.name in ("bandwidth_rad_s", "max_lateral_accel_m_s2")}, **{
+    f"model.{name}": RobotParams.__dataclass_fields__[name].metadata[RULE]
+    for name in FRICTION_FIELDS}}  # the friction: 0 (none) valid, as in RobotParams
 
 
 @pytest.mark.parametrize("path", sorted(CONFIG_RULES))
@@ -110,7 +114,7 @@ def test_syn_init_refuses_what_the_simulator_refuses(exe, path):
     generated = {r.path: r for r in ranges()}[path]
     rule = CONFIG_RULES[path]
     assert (generated.low, generated.high) == rule.plausible
-    for value in _edges(*rule.plausible):
+    for value in [*_edges(*rule.plausible), 0.0, -0.0, -1e-300]:
         python_ok = rule.problem(value) is None
         assert (_c(exe, path, value) == "ok") == python_ok, (path, value)
     assert (_c(exe, path, math.inf) == "ok") == (rule.problem(math.inf) is None)

@@ -76,7 +76,7 @@ def test_the_bindings_structs_have_the_headers_layout(tmp_path, precision):
     printed = dict(line.split() for line in subprocess.run(
         [str(exe)], capture_output=True, text=True, check=True).stdout.splitlines())
     Config = _structs(ctypes.c_float if precision == "float" else ctypes.c_double)[0]
-    assert len(members) == 41  # 6 common, 20 gains, 7 model, 7 shaping, the torque limit
+    assert len(members) == 43  # 6 common, 20 gains, 9 model, 7 shaping, the torque limit
     assert {m: _offset(Config, m) for m in members} == {m: int(printed[m]) for m in members}
     assert ctypes.sizeof(Config) == int(printed["sizeof"])
 

@@ -50,7 +50,10 @@ def test_every_inner_loop_has_vectors():
     for attractor in ("0", "1"):  # both of the bounded kind's attractors, at a torque limit
         assert any("config kind 6" in t and f"synergetic_integral.attractor {attractor}\n" in t
                    and "config model.max_wheel_torque_Nm 10\n" in t for t in texts)
-    assert sum(f.stat().st_size for f in VECTORS.glob("*.txt")) < 520_000
+    for kind in ("1", "2"):  # wheel friction's feedforward: inverse_dynamics, and PI's
+        assert any(f"config kind {kind}\n" in t and "config model.viscous_Nm_s_rad 0.1\n" in t
+                   and "config model.coulomb_Nm 1\n" in t for t in texts)
+    assert sum(f.stat().st_size for f in VECTORS.glob("*.txt")) < 560_000
 
 
 def test_the_integral_kinds_vectors_hold_anti_windup_steps():

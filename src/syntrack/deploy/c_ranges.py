@@ -5,7 +5,8 @@ syn_model_from_robot, with the rule of the Python field it stands for.
 
 A rule here is `constraints.POSITIVE` or `POSITIVE_OR_INF`, with or without a plausible range
 (`POSITIVE.within(1e-3, 1e5, "kg")`): in C, finite (or +inf where inf means no limit), > 0 and
-within [low, high] (0 and inf where no range is declared). The model terms the robot derives
+within [low, high] (0 and inf where no range is declared); or `NON_NEGATIVE` (the wheel
+friction, robot.FRICTION_FIELDS): 0, or as a positive one. The model terms the robot derives
 (m_c = m - 2 m_w, M_v, M_w) get the image of the robot's box: the smallest and largest value over
 its corners (each term is monotone in each parameter), with no floor where a corner gives 0 or
 less (a lighter robot is still valid), so C refuses only what no robot in the simulator's ranges
@@ -27,7 +28,7 @@ from syntrack.constraints import RULE, Number, ruled_fields
 from syntrack.controllers.cascade import KinematicLaw
 from syntrack.controllers.shaping import Shaping
 from syntrack.deploy.config import MODEL_FIELDS, SHAPING_FIELDS
-from syntrack.robot import PACKED_TERMS, RobotParams, pack_columns
+from syntrack.robot import FRICTION_FIELDS, PACKED_TERMS, RobotParams, pack_columns
 from syntrack.run_options import DT_S
 
 
@@ -39,6 +40,7 @@ class CRange:
     low: float
     high: float
     inf_ok: bool
+    zero_ok: bool = False  # NON_NEGATIVE: 0 is valid too
 
     @property
     def name(self) -> str:
@@ -51,7 +53,9 @@ class CRange:
 
     @property
     def check(self) -> str:
-        """syn_config.c's test: within (finite) or within_or_inf."""
+        """syn_config.c's test: within (finite), within_or_inf or within_or_zero."""
+        if self.zero_ok:
+            return "within_or_zero"
         return "within_or_inf" if self.inf_ok else "within"
 
 
@@ -65,6 +69,17 @@ def positive_range(rule, where: str) -> tuple[float, float, bool]:
     return float(low), float(high), not rule.finite
 
 
+def non_negative_range(rule, where: str) -> CRange:
+    """The CRange (path `where`) of a finite NON_NEGATIVE rule: 0, or > 0 within its
+    plausible range."""
+    if not (isinstance(rule, Number) and rule.ge == 0 and rule.gt is None and rule.le is None
+            and rule.finite and not rule.integer):
+        raise ValueError(f"{where}: its rule {rule!r} has no C check (syn_config.c's "
+                         "within_or_zero takes finite values >= 0)")
+    low, high = rule.plausible if rule.plausible is not None else (0.0, math.inf)
+    return CRange(where, float(low), float(high), False, zero_ok=True)
+
+
 def _of_fields(cls, prefix: str, names=None) -> list[CRange]:
     rules = {f.name: f.metadata[RULE] for f in ruled_fields(cls)}
     names = [n for n in rules if isinstance(rules[n], Number)] if names is None else names
@@ -73,8 +88,11 @@ def _of_fields(cls, prefix: str, names=None) -> list[CRange]:
 
 
 def robot_ranges() -> list[CRange]:
-    """syn_model_from_robot's parameters ("robot.mass_kg", ...), RobotParams' field order."""
-    return _of_fields(RobotParams, "robot.")
+    """syn_model_from_robot's parameters ("robot.mass_kg", ...), RobotParams' field order:
+    every field but the friction's (FRICTION_FIELDS, model members of their own, which it
+    sets to 0)."""
+    rules = {f.name: f.metadata[RULE] for f in ruled_fields(RobotParams)}
+    return _of_fields(RobotParams, "robot.", [n for n in rules if n not in FRICTION_FIELDS])
 
 
 def _model_ranges() -> list[CRange]:
@@ -85,8 +103,12 @@ def _model_ranges() -> list[CRange]:
     corners = list(itertools.product(*[(r.low, r.high) for r in robot.values()]))
     columns = {name: np.array([c[i] for c in corners]) for i, name in enumerate(robot)}
     packed = pack_columns(RobotParams(), columns)
+    rules = {f.name: f.metadata[RULE] for f in ruled_fields(RobotParams)}
     out = []
     for j, name in enumerate(MODEL_FIELDS):
+        if name in FRICTION_FIELDS:
+            out.append(non_negative_range(rules[name], f"model.{name}"))
+            continue
         if name in robot:  # the parameter itself
             r = robot[name]
             out.append(CRange(f"model.{name}", r.low, r.high, r.inf_ok))

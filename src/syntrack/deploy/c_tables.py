@@ -21,6 +21,7 @@ from pathlib import Path
 from syntrack.deploy.c_kinds import CGain, CTables, tables
 from syntrack.deploy.c_ranges import CRange, ranges, robot_ranges
 from syntrack.deploy.config import c_number
+from syntrack.models import COULOMB_SMOOTHING_RAD_S
 
 C_DIR = Path(__file__).resolve().parents[3] / "c"
 KINDS_HEADER = C_DIR / "include" / "syntrack_kinds.h"
@@ -125,8 +126,9 @@ def _real(value: float) -> str:
 
 def _ranges() -> list[str]:
     lines = ["/* SYN_VALID_<MEMBER>(x): syn_init's test of each real member every kind shares, the",
-             " * simulator's rule (c_ranges.py): within (finite, > 0, in [low, high]) or",
-             " * within_or_inf (+inf: no limit), syn_config.c's. */"]
+             " * simulator's rule (c_ranges.py): within (finite, > 0, in [low, high]),",
+             " * within_or_inf (+inf: no limit) or within_or_zero (0: no friction),",
+             " * syn_config.c's. */"]
     for r in ranges():
         lines.append(f"#define SYN_VALID_{r.upper}(x) {r.check}((x), {_real(r.low)}, "
                      f"{_real(r.high)})")
@@ -140,6 +142,12 @@ def _ranges() -> list[str]:
     return lines + _macro("SYN_ROBOT_CHECKS(X)", [
         f"X({r.name}, {_robot_status(r)}, {r.check}, {_real(r.low)}, {_real(r.high)})"
         for r in robot])
+
+
+def _constants() -> list[str]:
+    return ["/* The Coulomb feedforward's smooth sign, tanh(phi' / this) of a wheel speed phi'",
+            " * [rad/s] (models.COULOMB_SMOOTHING_RAD_S). */",
+            f"#define SYN_COULOMB_SMOOTHING_RAD_S {_real(COULOMB_SMOOTHING_RAD_S)}", ""]
 
 
 def _robot_status(r: CRange) -> str:
@@ -163,6 +171,7 @@ def header_text(t: CTables | None = None) -> str:
         *_gain_structs(t),
         *_lists(t),
         *_ranges(),
+        *_constants(),
         "#endif /* SYNTRACK_KINDS_H */",
     ]
     return "\n".join(lines) + "\n"

@@ -47,7 +47,8 @@ def integer_fields() -> set[str]:
 
 DERIVATIVE_NAMES = ("SYN_DERIVATIVE_ANALYTIC", "SYN_DERIVATIVE_FINITE_DIFFERENCE")
 MODEL_FIELDS = ("chassis_mass_kg", "com_offset_m", "wheel_radius_m", "half_track_m",
-                "linear_inertia_kg", "angular_inertia_kgm2", "max_wheel_torque_Nm")  # P_*
+                "linear_inertia_kg", "angular_inertia_kgm2", "max_wheel_torque_Nm",
+                "viscous_Nm_s_rad", "coulomb_Nm")  # P_*
 SHAPING_FIELDS = ("enabled", "max_speed_m_s", "max_turn_rate_rad_s", "max_accel_m_s2",
                   "max_angular_accel_rad_s2", "bandwidth_rad_s", "max_lateral_accel_m_s2")
 
