@@ -12,11 +12,21 @@ v, omega and the torques can tell a wheel's mass or inertia from the chassis'):
 so RobotParams of these fields gives back exactly the identified combinations. m_c d is the
 omega channel's ((R/l) m_c d): the v channel's omega^2 term is where unmodelled drag that grows
 with omega^2 (casters, tyre scrub) lands; the v channel's value is reported as a check.
+
+Wheel friction (`--friction`): each channel estimates the same per-wheel b and c (dynamics.py:
+the v channel sees b (phi'_R + phi'_L) + c (sign phi'_R + sign phi'_L), the omega channel b
+(phi'_R - phi'_L) + c (sign phi'_R - sign phi'_L)). The fields viscous_Nm_s_rad = b and
+coulomb_Nm = c are the two channels' values weighted by their inverse bootstrap variances
+(combined_friction), so that a channel that cannot see a term (a robot that never reverses:
+the v channel's sign sum is the constant 2, the environment's) hardly counts. A value below 0
+(no friction found) is written as 0, RobotParams' floor.
 """
 
 from __future__ import annotations
 
 import math
+
+import numpy as np
 
 from syntrack.errors import UserError
 from syntrack.robot import RobotParams
@@ -29,6 +39,35 @@ FROM_ROLLING = ("wheel_radius_m", "half_track_m")
 FIXED_WHY = ("eq. 9 holds a wheel's mass and inertia only inside M_v and "
              "M_omega, together with the chassis'")
 TABLES = ("robot", "controller.model")
+# each friction field (robot.FRICTION_FIELDS) and its estimates from the v and omega channels
+FRICTION_CHANNELS = {"viscous_Nm_s_rad": ("viscous_v_Nm_s_rad", "viscous_omega_Nm_s_rad"),
+                     "coulomb_Nm": ("coulomb_v_Nm", "coulomb_omega_Nm")}
+FRICTION_NOTE = ("per wheel, from both channels' wheel friction terms weighted by their "
+                 "inverse bootstrap variances (a fit below 0, no friction found, is written as "
+                 "0; report.json's friction has each channel's)")
+
+
+def combined_friction(estimates: dict, stds: dict, draws: dict) -> tuple[dict, dict]:
+    """({field: value}, {field: std}) of the friction fields fitted (FRICTION_CHANNELS whose
+    channel estimates are in `estimates`): the channels' inverse-variance weighted mean
+    (stds: the channels' bootstrap deviations), its deviation over the bootstrap draws
+    ({quantity: (draws,)}) with the same weights. Not clipped at 0."""
+    values, spreads = {}, {}
+    for name, (v, w) in FRICTION_CHANNELS.items():
+        if v not in estimates:
+            continue
+        weight_v, weight_w = 1.0 / stds[v] ** 2, 1.0 / stds[w] ** 2
+        share = weight_v / (weight_v + weight_w)
+        values[name] = share * estimates[v] + (1.0 - share) * estimates[w]
+        mixed = share * draws[v] + (1.0 - share) * draws[w]
+        spreads[name] = float(np.nanstd(mixed, ddof=1))
+    return values, spreads
+
+
+def friction_fields(estimates: dict) -> dict[str, float]:
+    """The friction fields in `estimates` as RobotParams takes them: at least 0."""
+    return {name: max(0.0, float(estimates[name])) for name in FRICTION_CHANNELS
+            if name in estimates}
 
 
 def robot_fields(prior: RobotParams, radius_m: float, half_track_m: float,
@@ -66,13 +105,14 @@ def _toml_number(value: float) -> str:
 
 def fragment_toml(values: dict[str, float], identified: dict[str, bool], notes: dict[str, str],
                   header: str) -> str:
-    """identified.toml: [robot] and [controller.model] with every ROBOT_FIELDS field, each
-    followed by a comment: identified from what, or fixed at the prior and why. `header`:
-    comment lines (without '#') at the top."""
+    """identified.toml: [robot] and [controller.model] with each field of `values` (every
+    ROBOT_FIELDS field, and the friction fields where fitted), in its order, each followed
+    by a comment: identified from what, or fixed at the prior and why. `header`: comment
+    lines (without '#') at the top."""
     lines = [f"# {line}" if line else "#" for line in header.splitlines()]
     for table in TABLES:
         lines += ["", f"[{table}]"]
-        for name in ROBOT_FIELDS:
+        for name in values:
             what = "identified" if identified[name] else "fixed at the prior"
             lines.append(f"{name} = {_toml_number(values[name])}  # {what}: {notes[name]}")
     return "\n".join(lines) + "\n"
@@ -89,4 +129,5 @@ def field_notes(rolling_identified: bool) -> dict[str, str]:
     notes["com_offset_m"] = "from (R/l) m_c d, the omega channel"
     notes["chassis_inertia_kgm2"] = "from (R/l) M_omega (M_omega = I_c + m_c d^2 + 2 m_w l^2 + " \
         "2 I_m + 2 l^2 I_w / R^2)"
+    notes.update({name: FRICTION_NOTE for name in FRICTION_CHANNELS})
     return notes

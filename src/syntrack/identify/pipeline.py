@@ -19,7 +19,14 @@ import numpy as np
 from syntrack.errors import UserError
 from syntrack.identify import bootstrap, dynamics, rolling
 from syntrack.identify.excitation_check import check_excitation, excitation
-from syntrack.identify.fields import FROM_DYNAMICS, FROM_ROLLING, identified_robot, robot_fields
+from syntrack.identify.fields import (
+    FROM_DYNAMICS,
+    FROM_ROLLING,
+    combined_friction,
+    friction_fields,
+    identified_robot,
+    robot_fields,
+)
 from syntrack.identify.log import RobotLog
 from syntrack.identify.output_error import output_error_fit
 from syntrack.identify.prediction import prediction_errors
@@ -47,8 +54,9 @@ class Options:
 class Identification:
     """Everything identification found. estimates / stds: {quantity: value} (quantities: R,
     l, the combinations, the v channel's R m_c d, the environment, friction, the fields);
-    robot: the identified RobotParams; prior: the prior; predictions: {horizon: {model:
-    errors}}; samples: counts; fit_series / held_series: what was fitted and predicted."""
+    robot: the identified RobotParams (its wheel friction too, where fitted); prior: the
+    prior; predictions: {horizon: {model: errors}}; samples: counts; fit_series /
+    held_series: what was fitted and predicted."""
 
     prior: RobotParams
     prior_source: str
@@ -151,13 +159,17 @@ def identify(logs: list, prior: RobotParams, prior_source: str,
         [s.dt_s for s in series], options.block_s)
     draws = bootstrap.resampled(blocks, refit, options.draws)
     stds = bootstrap.spread(draws, estimates)
+    friction, friction_stds = combined_friction(estimates, stds, draws)
+    estimates.update(friction)
+    stds.update(friction_stds)
     if not roll.identified:
         for name in FROM_ROLLING:
             stds[name] = None
-    robot = identified_robot(prior, robot_fields(prior, estimates["wheel_radius_m"],
-                                                 estimates["half_track_m"],
-                                                 {k: estimates[k]
-                                                  for k in dynamics.COMBINATIONS}))
+    robot = identified_robot(prior, {**robot_fields(prior, estimates["wheel_radius_m"],
+                                                    estimates["half_track_m"],
+                                                    {k: estimates[k]
+                                                     for k in dynamics.COMBINATIONS}),
+                                     **friction_fields(estimates)})
     est = dynamics.estimate_of(dynamics.solve(sum_v), dynamics.solve(sum_w), options.friction)
     cross = output_error_fit(est, series, oks)
     output = None if cross is None else cross.combinations()

@@ -8,11 +8,13 @@ report.json's schema (format REPORT_FORMAT; every number SI, units in the names)
                      "note": str},
      "fields": {"controller.model.FIELD": {"value": float, "std": float | null,
                 "identified": bool, "prior": float}, ...}   # every [controller.model] field
-                                                            # of identified.toml
+                # of identified.toml: fields.ROBOT_FIELDS, then the wheel friction's
+                # (viscous_Nm_s_rad, coulomb_Nm, per wheel) where --friction fitted them
      "combinations": {NAME: {"value", "std", "prior", "output_error"}, ...}
          # R_M_v_kgm, R_mcd_v_kgm2, R_over_l_M_omega_kgm, R_over_l_mcd_kg
      "environment": {"d1_mean_N": {"value", "std"}, "d2_mean_Nm": {...}},  # not the robot
-     "friction": {NAME: {"value", "std"}, ...},       # empty without --friction
+     "friction": {NAME: {"value", "std"}, ...},       # empty without --friction; each
+         # channel's (viscous_v_Nm_s_rad, ...) and their combination (viscous_Nm_s_rad, ...)
      "samples": {"fitted_intervals", "checked_for_skids", "rejected_as_skids",
                  "fraction_rejected", "skid_threshold_m_s", "bootstrap_blocks"},
      "excitation": {"omega_p95_rad_s", "v_omega_p95_m_s2", "tau_v_range_Nm",
@@ -30,7 +32,7 @@ A field's "std" is its bootstrap standard deviation (null where it is fixed at t
 from __future__ import annotations
 
 from syntrack.identify.dynamics import COMBINATIONS, ENVIRONMENT, estimate_of_robot
-from syntrack.identify.fields import FROM_DYNAMICS, FROM_ROLLING, ROBOT_FIELDS
+from syntrack.identify.fields import FRICTION_CHANNELS, FROM_DYNAMICS, FROM_ROLLING, ROBOT_FIELDS
 from syntrack.identify.pipeline import Identification
 
 REPORT_FORMAT = 1
@@ -55,6 +57,11 @@ def report_data(result: Identification) -> dict:
             "value": getattr(result.robot, name),
             "std": result.stds.get(name) if flag else None,
             "identified": flag, "prior": getattr(result.prior, name)}
+    for name in FRICTION_CHANNELS:
+        if name in result.estimates:
+            fields[f"controller.model.{name}"] = {
+                "value": getattr(result.robot, name), "std": result.stds[name],
+                "identified": True, "prior": getattr(result.prior, name)}
     prior = estimate_of_robot(result.prior).combinations()
     combinations = {name: {**_pair(result, name), "prior": prior[name],
                            "output_error": None if result.output_error is None
