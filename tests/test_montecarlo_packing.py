@@ -12,7 +12,7 @@ from syntrack.errors import UserError
 from syntrack.montecarlo import study as mc_study
 from syntrack.montecarlo.sampling import nominal_value
 from syntrack.pcg64 import SPAWN_KEYS, pcg64_state
-from syntrack.robot import RobotParams, pack_columns
+from syntrack.robot import FRICTION_FIELDS, N_ROBOT_PARAMS, RobotParams, pack_columns
 
 # seeds of every word length numpy's SeedSequence sees (1 to 4 words), and 0
 SEEDS = [0, 1, 7, 2**32 - 1, 2**32, 2**63 - 1, 2**64, 2**96 + 3, 2**127 + 11,
@@ -78,7 +78,10 @@ def test_pack_columns_is_pack_of_each_robot():
 
 def _spec(s, key):
     nominal = nominal_value(s, key)
-    return f"{key}=uniform:-20%,+20%" if nominal != 0.0 else f"{key}=uniform:-0.3,0.3"
+    if nominal != 0.0:
+        return f"{key}=uniform:-20%,+20%"
+    # a zero nominal: around it, or above it for the wheel friction (>= 0)
+    return f"{key}=uniform:0,0.3" if key.endswith(FRICTION_FIELDS) else f"{key}=uniform:-0.3,0.3"
 
 
 @pytest.mark.parametrize("overrides", [(), KINEMATIC], ids=["paper-eight", "kinematic"])
@@ -134,7 +137,7 @@ def test_a_study_is_the_same_packed_or_per_run(monkeypatch):
 
 def test_packed_rows_of_the_wrong_shape_are_refused():
     _, setup = setup_of()
-    with pytest.raises(UserError, match=r"plant_rows: expected shape \(3, 7\)"):
+    with pytest.raises(UserError, match=rf"plant_rows: expected shape \(3, {N_ROBOT_PARAMS}\)"):
         setup.simulate_batch(record=False, seed=[0, 1, 2], plant_rows=np.zeros((2, 7)))
     with pytest.raises(UserError, match="noise_rows: only for compiled plants"):
         setup.simulate_batch(record=False, seed=[0], noise_rows=np.zeros((1, 4)),
