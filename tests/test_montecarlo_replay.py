@@ -12,6 +12,7 @@ import pytest
 
 from syntrack import montecarlo as mc
 from syntrack import scenario as sc
+from syntrack.robot import FRICTION_FIELDS
 from syntrack.scenario import SHAPING_BOUNDS
 
 SHORT = ["duration_s=24", "metrics.steady_from_s=10"]
@@ -32,7 +33,10 @@ FAMILIES = {
 }
 SPREAD = {"initial.x_m": "uniform:-0.5,0.5", "initial.y_m": "uniform:1.5,2.5",
           "initial.theta_rad": "uniform:-0.5,0.5", "initial.v_m_s": "uniform:0,0.5",
-          "initial.omega_rad_s": "uniform:-0.5,0.5"}
+          "initial.omega_rad_s": "uniform:-0.5,0.5",
+          # the wheel friction: 0 nominal, >= 0
+          **{f"{table}.{name}": "uniform:0,0.2" for table in ("robot", "controller.model")
+             for name in FRICTION_FIELDS}}
 # the kinematic plant has no controller model and applies no torques to add noise to
 CASES = [(s, f) for s in SCENARIOS for f in FAMILIES
          if not (s == "kinematic-shaped" and f in ("controller.model", "torque-noise"))]
