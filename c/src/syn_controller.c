@@ -115,36 +115,64 @@ static void pi_torques(const syn_config_t *c, syn_memory_t *m, syn_real_t v, syn
     *tau_omega = tw;
 }
 
-/* models.with_friction_feedforward (friction_feedforward): adds the model's wheel friction at
- * the measured speeds, each wheel's b phi' + c tanh(phi' / eps); nothing without friction */
-static void add_friction(const syn_model_t *p, syn_real_t v, syn_real_t omega,
-                         syn_real_t *tau_v, syn_real_t *tau_omega)
+/* The model's wheel friction feedforward at this period's measured speeds
+ * (models.friction_feedforward): computed once a period, before the law, and added by each
+ * inverse_dynamics as models.with_friction_feedforward adds it; on = 0 without friction (then
+ * nothing is added: the frictionless bits, zeros' signs included). */
+typedef struct {
+    int on;
+    syn_real_t v_Nm, omega_Nm;
+} friction_t;
+
+/* One wheel's b phi' + c tanh(phi' / eps) [N m]; out of line (GCC, clang) so that the float
+ * build has one copy of its own tanh here (flash: docs/deploy.md's Cortex-M4F table) */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static syn_real_t wheel_friction(syn_real_t b, syn_real_t c, syn_real_t phi)
+{
+    return b * phi + c * SYN_TANH(phi / SYN_COULOMB_SMOOTHING_RAD_S);
+}
+
+/* models.friction_feedforward: each wheel's friction (wheel_friction), summed and
+ * differenced, at phi' from models.body_to_wheel */
+static friction_t friction_feedforward(const syn_model_t *p, syn_real_t v, syn_real_t omega)
 {
     syn_real_t b = p->viscous_Nm_s_rad, c = p->coulomb_Nm;
-    syn_real_t right, left, f_right, f_left;
+    syn_real_t f_right, f_left;
+    friction_t f = {0, SYN_K(0.0), SYN_K(0.0)};
     if (b == SYN_K(0.0) && c == SYN_K(0.0)) {
-        return;
+        return f;
     }
-    right = (v + p->half_track_m * omega) / p->wheel_radius_m; /* models.body_to_wheel */
-    left = (v - p->half_track_m * omega) / p->wheel_radius_m;
-    f_right = b * right + c * SYN_TANH(right / SYN_COULOMB_SMOOTHING_RAD_S);
-    f_left = b * left + c * SYN_TANH(left / SYN_COULOMB_SMOOTHING_RAD_S);
-    *tau_v = *tau_v + (f_right + f_left);
-    *tau_omega = *tau_omega + (f_right - f_left);
+    f_right = wheel_friction(b, c, (v + p->half_track_m * omega) / p->wheel_radius_m);
+    f_left = wheel_friction(b, c, (v - p->half_track_m * omega) / p->wheel_radius_m);
+    f.on = 1;
+    f.v_Nm = f_right + f_left;
+    f.omega_Nm = f_right - f_left;
+    return f;
+}
+
+/* models.with_friction_feedforward: the torques plus the friction feedforward, if any */
+static void add_friction(const friction_t *f, syn_real_t *tau_v, syn_real_t *tau_omega)
+{
+    if (f->on) {
+        *tau_v = *tau_v + f->v_Nm;
+        *tau_omega = *tau_omega + f->omega_Nm;
+    }
 }
 
 /* models.inverse_dynamics: the torques that give (dv, domega) in eq. (9) with d = 0, the
  * model's wheel friction compensated */
-static void inverse_dynamics(const syn_model_t *p, syn_real_t v, syn_real_t omega,
-                             syn_real_t dv, syn_real_t domega, syn_real_t *tau_v,
-                             syn_real_t *tau_omega)
+static void inverse_dynamics(const syn_model_t *p, const friction_t *fr, syn_real_t v,
+                             syn_real_t omega, syn_real_t dv, syn_real_t domega,
+                             syn_real_t *tau_v, syn_real_t *tau_omega)
 {
     syn_real_t mcd = p->chassis_mass_kg * p->com_offset_m;
     syn_real_t r = p->wheel_radius_m;
     syn_real_t r_over_l = r / p->half_track_m;
     *tau_v = r * p->linear_inertia_kg * dv - r * mcd * omega * omega;
     *tau_omega = r_over_l * p->angular_inertia_kgm2 * domega + r_over_l * mcd * v * omega;
-    add_friction(p, v, omega, tau_v, tau_omega);
+    add_friction(fr, tau_v, tau_omega);
 }
 
 /* synergetic_integral.integral_accelerations: (v', omega') that put psi on T psi' + psi = 0,
@@ -173,7 +201,8 @@ static int fits(syn_real_t tau_v, syn_real_t tau_omega, syn_real_t limit)
 
 /* synergetic_integral.integral_torques: the integral law; m's integrators z advance one step
  * (explicit Euler) unless anti-windup stops them */
-static void integral_torques(const syn_config_t *c, syn_memory_t *m, syn_real_t v,
+static void integral_torques(const syn_config_t *c, syn_memory_t *m, const friction_t *fr,
+                             syn_real_t v,
                              syn_real_t omega, syn_real_t v_c, syn_real_t omega_c,
                              syn_real_t dv_c, syn_real_t domega_c, syn_real_t *tau_v,
                              syn_real_t *tau_omega)
@@ -185,12 +214,12 @@ static void integral_torques(const syn_config_t *c, syn_memory_t *m, syn_real_t 
     syn_real_t psi_omega = e_omega + c->synergetic_integral.lambda_omega_rad_s * m->int_omega_Nm;
     syn_real_t dv, domega;
     integral_accelerations(c, e_v, e_omega, psi_v, psi_omega, dv_c, domega_c, 1, &dv, &domega);
-    inverse_dynamics(&c->model, v, omega, dv, domega, tau_v, tau_omega);
+    inverse_dynamics(&c->model, fr, v, omega, dv, domega, tau_v, tau_omega);
     if (c->synergetic_integral.anti_windup
         && !fits(*tau_v, *tau_omega, c->model.max_wheel_torque_Nm)) {
         integral_accelerations(c, e_v, e_omega, psi_v, psi_omega, dv_c, domega_c, 0, &dv,
                                &domega);
-        inverse_dynamics(&c->model, v, omega, dv, domega, tau_v, tau_omega);
+        inverse_dynamics(&c->model, fr, v, omega, dv, domega, tau_v, tau_omega);
         return;
     }
     m->int_v_Nm += c->dt_s * e_v;
@@ -215,7 +244,8 @@ static syn_real_t bounded_feedback(syn_real_t ff_wheel, syn_real_t chi, syn_real
 
 /* synergetic_bounded.bounded_torques: the bounded law; with no limit in the model (INFINITY)
  * the integral law */
-static void bounded_torques(const syn_config_t *c, syn_memory_t *m, syn_real_t v,
+static void bounded_torques(const syn_config_t *c, syn_memory_t *m, const friction_t *fr,
+                            syn_real_t v,
                             syn_real_t omega, syn_real_t v_c, syn_real_t omega_c,
                             syn_real_t dv_c, syn_real_t domega_c, syn_real_t *tau_v,
                             syn_real_t *tau_omega)
@@ -228,7 +258,7 @@ static void bounded_torques(const syn_config_t *c, syn_memory_t *m, syn_real_t v
     syn_real_t right, left;
     int integrating;
     if (limit == SYN_K(INFINITY)) {
-        integral_torques(c, m, v, omega, v_c, omega_c, dv_c, domega_c, tau_v, tau_omega);
+        integral_torques(c, m, fr, v, omega, v_c, omega_c, dv_c, domega_c, tau_v, tau_omega);
         return;
     }
     e_v = v - v_c;
@@ -245,11 +275,11 @@ static void bounded_torques(const syn_config_t *c, syn_memory_t *m, syn_real_t v
     chi_left = SYN_K(0.5) * (fb_v - fb_omega);
     integral_accelerations(c, e_v, e_omega, SYN_K(0.0), SYN_K(0.0), dv_c, domega_c, 1, &a_v,
                            &a_omega);
-    inverse_dynamics(p, v, omega, a_v, a_omega, &ff_v, &ff_omega);
+    inverse_dynamics(p, fr, v, omega, a_v, a_omega, &ff_v, &ff_omega);
     integrating = !c->synergetic_integral.anti_windup
                   || fits(ff_v - g_v * psi_v, ff_omega - g_omega * psi_omega, limit);
     if (!integrating) {
-        inverse_dynamics(p, v, omega, dv_c, domega_c, &ff_v, &ff_omega);
+        inverse_dynamics(p, fr, v, omega, dv_c, domega_c, &ff_v, &ff_omega);
     } else {
         m->int_v_Nm += c->dt_s * e_v;
         m->int_omega_Nm += c->dt_s * e_omega;
@@ -281,6 +311,7 @@ static void control_step(const syn_config_t *c, syn_memory_t *m, const syn_refer
     syn_real_t dv_c = SYN_K(0.0), domega_c = SYN_K(0.0);
     syn_real_t dv = SYN_K(0.0), domega = SYN_K(0.0);
     int plain_pi;
+    friction_t fr;
     out->e_x_m = e_x;
     out->e_y_m = e_y;
     out->e_theta_rad = e_theta;
@@ -302,6 +333,7 @@ static void control_step(const syn_config_t *c, syn_memory_t *m, const syn_refer
         return;
     }
     plain_pi = c->kind == SYN_KIND_PI && !c->pi.feedforward; /* needs no v_c', omega_c' */
+    fr = friction_feedforward(&c->model, v, omega);
     if (!c->shaping.enabled && !plain_pi) {
         command_rates(c, m, e_x, e_y, e_theta, r, v, omega, v_c, omega_c, &dv_c, &domega_c);
     }
@@ -313,7 +345,7 @@ static void control_step(const syn_config_t *c, syn_memory_t *m, const syn_refer
                               : rr / c->model.half_track_m * c->model.angular_inertia_kgm2
                                     * domega_c;
         if (!plain_pi) { /* and the model's wheel friction, as inverse_dynamics adds it */
-            add_friction(&c->model, v, omega, &ff_v, &ff_omega);
+            add_friction(&fr, &ff_v, &ff_omega);
         }
         if (SYN_KIND_ENABLED(SYN_KIND_PI)) {
             pi_torques(c, m, v, omega, v_c, omega_c, ff_v, ff_omega, tau_v, tau_omega);
@@ -322,12 +354,14 @@ static void control_step(const syn_config_t *c, syn_memory_t *m, const syn_refer
     }
     case SYN_KIND_SYNERGETIC_INTEGRAL:
         if (SYN_KIND_ENABLED(SYN_KIND_SYNERGETIC_INTEGRAL)) {
-            integral_torques(c, m, v, omega, v_c, omega_c, dv_c, domega_c, tau_v, tau_omega);
+            integral_torques(c, m, &fr, v, omega, v_c, omega_c, dv_c, domega_c, tau_v,
+                             tau_omega);
         }
         return;
     case SYN_KIND_SYNERGETIC_BOUNDED:
         if (SYN_KIND_ENABLED(SYN_KIND_SYNERGETIC_BOUNDED)) {
-            bounded_torques(c, m, v, omega, v_c, omega_c, dv_c, domega_c, tau_v, tau_omega);
+            bounded_torques(c, m, &fr, v, omega, v_c, omega_c, dv_c, domega_c, tau_v,
+                            tau_omega);
         }
         return;
     case SYN_KIND_SYNERGETIC: /* synergetic.synergetic_accelerations */
@@ -362,7 +396,7 @@ static void control_step(const syn_config_t *c, syn_memory_t *m, const syn_refer
     default:
         return; /* syn_init admits no other kind */
     }
-    inverse_dynamics(&c->model, v, omega, dv, domega, tau_v, tau_omega);
+    inverse_dynamics(&c->model, &fr, v, omega, dv, domega, tau_v, tau_omega);
 }
 
 static int finite(syn_real_t x)
