@@ -12,7 +12,7 @@ CFLAGS   ?= -O2
 ALLFLAGS := $(WARN) $(CFLAGS) -ffp-contract=off -Iinclude
 SRCS     := src/syn_controller.c src/syn_config.c src/syn_reference.c src/syn_table.c
 HDRS     := include/syntrack.h include/syntrack_kinds.h include/syntrack_table.h src/syn_math.h src/syn_internal.h \
-            src/syn_angle.h
+            src/syn_angle.h src/syn_command.h src/syn_dynamics.h src/syn_laws.h
 # the unit tests (tests/*.c but the runner), each built and run in every build; the float
 # build's heading test wraps the trigonometric calls to see their arguments
 UNITS    := misuse heading reference

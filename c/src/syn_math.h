@@ -1,7 +1,8 @@
-/* Internal: the <math.h> functions and constants at the precision of syn_real_t. The float
- * build has sine, cosine and tanh of its own (syn_sinf, syn_cosf, syn_tanhf below) for the
- * arguments it gives them: no libm trigonometry, so newlib's argument reduction (and its 632 B
- * of stack) is not linked at all, nor tanhf and its expm1f. */
+/* Internal: the <math.h> functions and constants at the precision of syn_real_t, and the clip
+ * the laws share (models.saturate). The float build has sine, cosine and tanh of its own
+ * (syn_sinf, syn_cosf, syn_tanhf below) for the arguments it gives them: no libm trigonometry,
+ * so newlib's argument reduction (and its 632 B of stack) is not linked at all, nor tanhf and
+ * its expm1f. */
 #ifndef SYN_MATH_H
 #define SYN_MATH_H
 
@@ -28,6 +29,18 @@
 #define SYN_K(x) ((syn_real_t)(x))
 #define SYN_PI SYN_K(3.141592653589793238462643383279502884)
 #define SYN_TWO_PI SYN_K(6.283185307179586476925286766559005768)  /* 2 pi, rounded once */
+
+/* models.saturate: clip to [-limit, limit]; INFINITY leaves the value */
+static inline syn_real_t saturate(syn_real_t value, syn_real_t limit)
+{
+    if (value > limit) {
+        return limit;
+    }
+    if (value < -limit) {
+        return -limit;
+    }
+    return value;
+}
 
 #if SYN_SINGLE
 /* The simulator's poly path (poly_trig.sincos_poly: fdlibm's __kernel_sin and __kernel_cos on
