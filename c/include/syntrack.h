@@ -143,7 +143,8 @@ typedef enum {
     X(SYN_NOT_INITIALISED, "the controller: not initialised (no successful syn_init)") \
     SYN_ROBOT_STATUSES(X) /* syn_model_from_robot's parameters: "robot.mass_kg", ... */ \
     X(SYN_BAD_MODEL_VISCOUS, "model.viscous_Nm_s_rad") \
-    X(SYN_BAD_MODEL_COULOMB, "model.coulomb_Nm")
+    X(SYN_BAD_MODEL_COULOMB, "model.coulomb_Nm") \
+    X(SYN_TABLE_PAST_END, "k: past the end of the reference table") /* syntrack_table.h */
 
 #define SYN_STATUS_ENUMERATOR_(status, name) status,
 typedef enum {

@@ -26,10 +26,6 @@
 extern "C" {
 #endif
 
-/* What syn_reference_table_at returns for a k past the end of a SYN_TABLE_END_STOP table: the
- * value after syntrack.h's statuses (syn_status_name calls it "an unknown status"). */
-#define SYN_TABLE_PAST_END ((syn_status_t)SYN_N_STATUS)
-
 typedef enum {
     SYN_TABLE_END_STOP = 0, /* past the end: the last row and SYN_TABLE_PAST_END */
     SYN_TABLE_END_REST = 1, /* past the end: the last row (the reference is at rest there) */

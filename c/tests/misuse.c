@@ -322,6 +322,9 @@ static void test_null_pointers(void)
     check(strcmp(syn_status_name((syn_status_t)-1), "an unknown status") == 0
           && strcmp(syn_status_name(SYN_N_STATUS), "an unknown status") == 0,
           "syn_status_name of an unknown status");
+    check(strcmp(syn_status_name(SYN_TABLE_PAST_END), "k: past the end of the reference table")
+          == 0 && (int)SYN_TABLE_PAST_END == (int)SYN_N_STATUS - 1,
+          "SYN_TABLE_PAST_END: the last status, named");
 }
 
 /* ---- every input non-finite: SYN_BAD_INPUT, zero torques, memory kept ---- */
