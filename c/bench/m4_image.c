@@ -2,8 +2,8 @@
  * built with -DWITH_SYN it configures a controller and runs one step per "timer tick" on
  * inputs read from volatile memory (as from encoders and a planner); built without, the same
  * loop does nothing. The difference of the two images' text is the controller's flash, the
- * libm functions it calls (cosf, sinf, floorf, tanhf) included; the reference generators are
- * left out (a robot's planner gives the reference). */
+ * one libm function it calls (floorf: its sine, cosine and tanh are its own, syn_math.h)
+ * included; the reference generators are left out (a robot's planner gives the reference). */
 #include "syntrack.h"
 
 volatile float sink_Nm;
