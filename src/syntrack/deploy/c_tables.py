@@ -9,7 +9,7 @@ The header holds the kind enum, each OneOf gain's enum, the gain structs and X-m
 defaults, and the plausible ranges of the shared members and the robot's parameters
 (c_ranges.py); syntrack.h includes it and expands them into syn_config_t and syn_status_t, and
 syn_config.c into syn_init's checks, syn_status_name and syn_config_default. The laws
-(syn_controller.c) stay hand-written.
+(syn_controller.c's control_step, syn_laws.h) stay hand-written.
 """
 
 from __future__ import annotations
