@@ -1,8 +1,9 @@
 /*
- * The command the inner loop tracks, its outer loop's half: the kinematic law's rates v_c',
+ * The command the inner loop tracks, beyond the kinematic law: its rates v_c',
  * omega_c' (analytic, or a backward difference: dispatch.command_rates) and the command shaping
- * (shaping.py), in the simulator's floating-point order. Internal, included by syn_controller.c only (static: a unity build that includes the
- * library's .c files, such as bench/plain_c/loop.c, needs no other file).
+ * (shaping.py), in the simulator's floating-point order. Internal, included by syn_controller.c
+ * only (static: a unity build that includes the library's .c files, such as
+ * bench/plain_c/loop.c, needs no other file).
  */
 #ifndef SYN_COMMAND_H
 #define SYN_COMMAND_H

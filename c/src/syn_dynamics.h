@@ -1,8 +1,8 @@
 /*
  * The model's half of the inner loop (models.py): the wheel friction feedforward and the
- * inverse dynamics of eq. (9), which every torque law but plain PI ends in, in the
- * simulator's floating-point order. Internal, included by syn_controller.c only (static: a unity build that includes the
- * library's .c files, such as bench/plain_c/loop.c, needs no other file).
+ * inverse dynamics of eq. (9), which turns a law's accelerations into torques, in the
+ * simulator's floating-point order. Internal, included by syn_controller.c only (static: a unity build that
+ * includes the library's .c files, such as bench/plain_c/loop.c, needs no other file).
  */
 #ifndef SYN_DYNAMICS_H
 #define SYN_DYNAMICS_H

@@ -2,8 +2,9 @@
  * The inner-loop torque laws with memory of their own: PI with back-calculation
  * (baselines.pi_torques), the integral synergetic law (synergetic_integral.py) and the bounded
  * one (synergetic_bounded.py), in the simulator's floating-point order; the memoryless laws'
- * accelerations are control_step's switch (syn_controller.c). Internal, included by syn_controller.c only (static: a unity build that includes the
- * library's .c files, such as bench/plain_c/loop.c, needs no other file).
+ * accelerations are control_step's switch (syn_controller.c). Internal, included by
+ * syn_controller.c only (static: a unity build that includes the library's .c files, such as
+ * bench/plain_c/loop.c, needs no other file).
  */
 #ifndef SYN_LAWS_H
 #define SYN_LAWS_H
