@@ -8,7 +8,8 @@ scrub against the turn as a cylinder's two rim edges would) and
 two ball casters, front and rear at +-caster_distance_m, with their own low friction and a
 small clearance (the front one carries the load the centre of mass puts ahead of the axle;
 the rear one only catches a backward pitch). Its total mass is m and its yaw inertia about A is
-I of eq. (9), so on flat ground with rolling wheels it reduces to the dynamic model. (MuJoCo
+I of eq. (9), and the wheel friction b, c is each hinge's damping and frictionloss, so on flat
+ground with rolling wheels it reduces to the dynamic model. (MuJoCo
 combines two geoms' friction by the larger one: the floor carries the casters' low friction
 and the wheels their own, so wheel contacts get the wheels' and caster contacts the casters'.)
 
@@ -116,6 +117,13 @@ class MuJoCoPlant:
         i_m = r.wheel_diameter_inertia_kgm2
         i_axle = min(r.wheel_inertia_kgm2, 1.999 * i_m)
         armature = r.wheel_inertia_kgm2 - i_axle
+        # Wheel friction on each hinge, as the dynamic plant's: MuJoCo's joint damping is the
+        # passive torque -b qvel, its frictionloss a dry friction of at most c opposing qvel
+        # (a constraint: c sign(phi') while turning, up to c holding it at rest). Written only
+        # where nonzero, so that a frictionless robot's model text is what it always was.
+        hinge = "".join(f' {name}="{value!r}"' for name, value in
+                        (("damping", r.viscous_Nm_s_rad), ("frictionloss", r.coulomb_Nm))
+                        if value)
         wheel = (f'<inertial pos="0 0 0" mass="{r.wheel_mass_kg!r}" diaginertia='
                  f'"{i_m!r} {i_axle!r} {i_m!r}"/>'
                  f'<geom type="sphere" size="{R!r}" friction="{mu_w!r} 0 0" rgba="0 0 0 0"/>'
@@ -140,10 +148,10 @@ class MuJoCoPlant:
             conaffinity="0" mass="0" rgba="0.8 0.2 0.1 1"/>
       {casters}
       <body name="wheel_right" pos="0 {-l!r} 0"><joint name="right" type="hinge" axis="0 1 0"
-        armature="{armature!r}"/>
+        armature="{armature!r}"{hinge}/>
         {wheel}</body>
       <body name="wheel_left" pos="0 {l!r} 0"><joint name="left" type="hinge" axis="0 1 0"
-        armature="{armature!r}"/>
+        armature="{armature!r}"{hinge}/>
         {wheel}</body>
     </body>
   </worldbody>
