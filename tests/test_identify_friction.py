@@ -12,6 +12,9 @@ import pytest
 from syntrack import scenario as sc
 from syntrack.cli import main
 from syntrack.identify.fields import combined_friction, friction_fields
+from syntrack.identify.pipeline import Options, identify
+from syntrack.identify.prediction import WheelFriction, prediction_errors
+from syntrack.identify.readers import read_run_folder
 from syntrack.identify.synthetic import simulated, write_run_folder
 from syntrack.robot import FRICTION_FIELDS
 
@@ -31,11 +34,12 @@ def identified(tmp_path_factory):
     assert main(["identify", str(folder), "--friction", "both", "--draws", "40", "--no-plots",
                  "--quiet", "--out", str(out)]) == 0
     return (tomllib.loads((out / "identified.toml").read_text()),
-            json.loads((out / "report.json").read_text()), (out / "identified.toml").read_text())
+            json.loads((out / "report.json").read_text()), (out / "identified.toml").read_text(),
+            folder)
 
 
 def test_the_fragment_carries_the_identified_friction_in_both_tables(identified):
-    fragment, report, text = identified
+    fragment, report, text, _ = identified
     for table in (fragment["robot"], fragment["controller"]["model"]):
         assert set(FRICTION_FIELDS) <= set(table)
     assert fragment["robot"] == fragment["controller"]["model"]
@@ -65,3 +69,26 @@ def test_the_channels_are_weighted_by_their_inverse_variances_and_clipped_at_zer
     assert spreads["viscous_Nm_s_rad"] == pytest.approx(0.1 * 0.3 / np.hypot(0.1, 0.3), rel=0.05)
     assert friction_fields({"viscous_Nm_s_rad": -0.01, "coulomb_Nm": 0.3}) == {
         "viscous_Nm_s_rad": 0.0, "coulomb_Nm": 0.3}
+
+
+def test_the_held_out_predictions_simulate_the_identified_friction(identified):
+    """report.json's predictions are those of identified.toml's robot, its friction included:
+    the same numbers again, and far better than that robot's without its friction (c = 1 N m
+    per wheel is most of the torque the square's straights need)."""
+    fragment, report, _, folder = identified
+    read = read_run_folder(folder)
+    result = identify([read.log], read.prior, "the run's model",
+                      options=Options(friction="both", draws=40))
+    friction = result.frictions["identified"]
+    assert friction == WheelFriction(fragment["robot"]["viscous_Nm_s_rad"],
+                                     fragment["robot"]["coulomb_Nm"],
+                                     result.robot.wheel_radius_m, result.robot.half_track_m)
+    assert result.predictions == report["prediction"]
+    coef = result.coefficients["identified"]
+    with_friction = prediction_errors(coef, result.held_series, result.held_oks, 2.0, friction)
+    without = prediction_errors(coef, result.held_series, result.held_oks, 2.0)
+    assert with_friction == report["prediction"]["2s"]["identified"]
+    for name in ("v_rms_m_s", "omega_rms_rad_s"):
+        assert with_friction[name] < 0.2 * without[name], (name, with_friction, without)
+    assert WheelFriction.of_robot(result.robot.replace(viscous_Nm_s_rad=0.0,
+                                                       coulomb_Nm=0.0)) is None

@@ -34,7 +34,8 @@ def save_fit_figure(result, path: Path) -> Path:
                                       (axes[1], series.omega_rad_s, "omega [rad/s]", 1)):
         ax.plot(t[shown], measured[shown], color="black", linewidth=1.0, label="measured")
         for model, color, label in MODELS:
-            predicted = simulate_windows(result.coefficients[model], series, starts, steps)[index]
+            predicted = simulate_windows(result.coefficients[model], series, starts, steps,
+                                         result.frictions[model])[index]
             for i, k in enumerate(starts):
                 ax.plot(t[k:k + steps + 1], predicted[i], color=color, linewidth=1.0,
                         label=f"{label} (open loop, {HORIZON_S:g} s)" if i == 0 else None)

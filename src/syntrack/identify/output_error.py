@@ -14,7 +14,12 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from syntrack.identify.dynamics import DynamicsEstimate, forward_coefficients
-from syntrack.identify.prediction import measured_windows, simulate_windows, window_starts
+from syntrack.identify.prediction import (
+    WheelFriction,
+    measured_windows,
+    simulate_windows,
+    window_starts,
+)
 from syntrack.identify.signals import Series
 
 WINDOW_S = 1.0
@@ -35,9 +40,11 @@ def _windows(series_list: list[Series], oks: list[np.ndarray]):
 
 
 def output_error_fit(start: DynamicsEstimate, series_list: list[Series],
-                     oks: list[np.ndarray]) -> DynamicsEstimate | None:
-    """The DynamicsEstimate that output error gives (friction as in `start`, not refitted),
-    or None when the logs hold no usable window."""
+                     oks: list[np.ndarray],
+                     friction: WheelFriction | None = None) -> DynamicsEstimate | None:
+    """The DynamicsEstimate that output error gives, or None when the logs hold no usable
+    window; the windows are simulated with the wheel friction identified (None: none), which
+    is not refitted, and the estimate carries no friction of its own."""
     windows = _windows(series_list, oks)
     if not windows:
         return None
@@ -50,7 +57,7 @@ def output_error_fit(start: DynamicsEstimate, series_list: list[Series],
     def residuals(x):
         parts = []
         for (series, starts, steps), (mv, mw) in zip(windows, measured, strict=True):
-            pv, pw = simulate_windows(x, series, starts, steps)
+            pv, pw = simulate_windows(x, series, starts, steps, friction)
             parts += [((pv - mv) / scale_v)[:, 1:].ravel(), ((pw - mw) / scale_w)[:, 1:].ravel()]
         return np.concatenate(parts)
 

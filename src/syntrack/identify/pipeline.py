@@ -29,7 +29,7 @@ from syntrack.identify.fields import (
 )
 from syntrack.identify.log import RobotLog
 from syntrack.identify.output_error import output_error_fit
-from syntrack.identify.prediction import prediction_errors
+from syntrack.identify.prediction import WheelFriction, prediction_errors
 from syntrack.identify.signals import Series, prepare
 from syntrack.robot import RobotParams
 
@@ -56,7 +56,8 @@ class Identification:
     l, the combinations, the v channel's R m_c d, the environment, friction, the fields);
     robot: the identified RobotParams (its wheel friction too, where fitted); prior: the
     prior; predictions: {horizon: {model: errors}}; samples: counts; fit_series /
-    held_series: what was fitted and predicted."""
+    held_series: what was fitted and predicted; coefficients / frictions: {model: its forward
+    coefficients / its prediction.WheelFriction or None}, what the predictions simulated."""
 
     prior: RobotParams
     prior_source: str
@@ -75,6 +76,7 @@ class Identification:
     held_series: list = field(repr=False)
     held_oks: list = field(repr=False)
     coefficients: dict = field(repr=False)
+    frictions: dict = field(repr=False)
 
 
 def split_log(log: RobotLog, fraction: float) -> tuple[RobotLog, RobotLog]:
@@ -171,7 +173,7 @@ def identify(logs: list, prior: RobotParams, prior_source: str,
                                                      for k in dynamics.COMBINATIONS}),
                                      **friction_fields(estimates)})
     est = dynamics.estimate_of(dynamics.solve(sum_v), dynamics.solve(sum_w), options.friction)
-    cross = output_error_fit(est, series, oks)
+    cross = output_error_fit(est, series, oks, WheelFriction.of_robot(robot))
     output = None if cross is None else cross.combinations()
     held_series = [prepare(log, options.window_s) for log in held_logs]
     held_roll = rolling.fit_rolling(held_series, estimates["wheel_radius_m"],
@@ -181,14 +183,16 @@ def identify(logs: list, prior: RobotParams, prior_source: str,
     environment = {k: estimates[k] for k in dynamics.ENVIRONMENT}
     models = {"prior": (prior, environment), "identified": (robot, environment),
               "identified_without_environment": (robot, None)}
-    coefficients = {}
+    coefficients, frictions = {}, {}
     for name, (model, env) in models.items():
         implied = dynamics.estimate_of_robot(model)
         if env is not None:
             implied = dynamics.with_environment(implied, model.wheel_radius_m,
                                                 model.half_track_m, env)
         coefficients[name] = dynamics.forward_coefficients(implied)
-    predictions = {f"{h:g}s": {model: prediction_errors(coef, held_series, held_oks, h)
+        frictions[name] = WheelFriction.of_robot(model)
+    predictions = {f"{h:g}s": {model: prediction_errors(coef, held_series, held_oks, h,
+                                                        frictions[model])
                                for model, coef in coefficients.items()} for h in HORIZONS_S}
     n_fitted = int(sum(ok.sum() for ok in oks))
     samples = {"fitted_intervals": n_fitted, "checked_for_skids": roll.n_checked,
@@ -199,4 +203,4 @@ def identify(logs: list, prior: RobotParams, prior_source: str,
     return Identification(prior, prior_source, robot, roll.identified, estimates, stds, output,
                           predictions, held_text, samples, measures, options,
                           [log.source for log in logs], series, held_series, held_oks,
-                          coefficients)
+                          coefficients, frictions)
