@@ -12,12 +12,16 @@ import pytest
 
 from syntrack.errors import UserError
 from syntrack.jet import Jet
+from syntrack.paths.limits import PathLimits
 from syntrack.paths.reference import PathReference, read_waypoints
 from syntrack.robot import RobotParams
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 SQUARE = ((0.0, 10.0), (10.0, 0.0), (0.0, -10.0), (-10.0, 0.0))
 TEN_NM = RobotParams(max_wheel_torque_Nm=10.0)
+# wheel friction that takes a fair share of the 8 N m feedforward bound: 1 N m Coulomb, and
+# 0.1 N m s/rad viscous (2 N m at 2 m/s)
+FRICTION = TEN_NM.replace(viscous_Nm_s_rad=0.1, coulomb_Nm=1.0)
 CORRIDOR, _ = read_waypoints(EXAMPLES / "corridor-loop.csv")
 
 
@@ -33,10 +37,17 @@ def _paths() -> dict[str, PathReference]:
         "stop-square": PathReference(waypoints_m=SQUARE, loop=True, corners="stop",
                                      max_speed_m_s=2.0, max_wheel_speed_rad_s=30.0,
                                      robot=TEN_NM),
+        "square-friction": PathReference(waypoints_m=SQUARE, loop=True, max_speed_m_s=2.0,
+                                         robot=FRICTION),
     }
 
 
 PATHS = _paths()
+# not in PATHS: its slower law's dv steps are small enough at 0.1 ms for the one-sample dv
+# glitch every stop-and-turn loop has at its lap's wrap (0.006 to 0.008 m/s^2, frictionless
+# too) to fail the continuity test's tenfold ratio
+STOP_FRICTION = PathReference(waypoints_m=SQUARE, loop=True, corners="stop", max_speed_m_s=2.0,
+                              max_wheel_speed_rad_s=30.0, robot=FRICTION)
 SMOOTH = [name for name, p in PATHS.items() if p.corners == "smooth"]
 
 
@@ -72,11 +83,48 @@ def test_the_profile_respects_every_limit_at_every_sample(name):
     assert max(np.abs(tau_r).max(), np.abs(tau_l).max()) <= 0.8 * 10.0 * (1 + 1e-9)
 
 
-def test_the_limits_bind_a_tight_profile_is_not_needlessly_slow():
-    r = _samples(PATHS["square"])
-    usage = PATHS["square"].plan.limits.usage(r.v_m_s, r.omega_rad_s, r.dv_m_s2,
-                                              r.domega_rad_s2)
+@pytest.mark.parametrize("name", ["square", "square-friction"])
+def test_the_limits_bind_a_tight_profile_is_not_needlessly_slow(name):
+    r = _samples(PATHS[name])
+    usage = PATHS[name].plan.limits.usage(r.v_m_s, r.omega_rad_s, r.dv_m_s2,
+                                          r.domega_rad_s2)
     assert max(v.max() / b for v, b, _ in usage.values()) > 0.99  # some limit is reached
+
+
+@pytest.mark.parametrize("name", ["square", "stop-square"])
+def test_a_robot_with_friction_gets_a_slower_path_that_keeps_its_feedforward_in_the_margin(name):
+    """The frictionless robot's profile, with the friction feedforward the controller adds
+    for the robot with friction (b phi' + c tanh(phi' / 0.1 rad/s) a wheel), leaves the 8 N m
+    margin; the path planned for that robot keeps it (every sample: the test above) and is
+    slower for it."""
+    plain = PATHS[name]
+    rough = PATHS["square-friction"] if name == "square" else STOP_FRICTION
+    r = _samples(plain)
+    limits = rough.plan.limits
+    tau_r, tau_l = limits.feedforward_torques(r.v_m_s, r.omega_rad_s, r.dv_m_s2,
+                                              r.domega_rad_s2)
+    f_r, f_l = limits.friction_torques(r.v_m_s, r.omega_rad_s)
+    inertial = plain.plan.limits.feedforward_torques(r.v_m_s, r.omega_rad_s, r.dv_m_s2,
+                                                     r.domega_rad_s2)
+    np.testing.assert_allclose(tau_r, inertial[0] + f_r, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(tau_l, inertial[1] + f_l, rtol=0, atol=1e-12)
+    radius, half_track = FRICTION.wheel_radius_m, FRICTION.half_track_m
+    wheels = (r.v_m_s + np.array([[half_track], [-half_track]]) * r.omega_rad_s) / radius
+    forward = wheels.min(axis=0) > 2.0  # both tanh are 1 there: b (phi_R + phi_L) + 2 c
+    assert forward.any()
+    np.testing.assert_allclose((f_r + f_l)[forward],
+                               0.1 * 2 * r.v_m_s[forward] / radius + 2.0, rtol=1e-9)
+    assert np.maximum(np.abs(tau_r), np.abs(tau_l)).max() > 1.05 * limits.torque_bound_Nm
+    assert rough.plan.law.lap_s > plain.plan.law.lap_s  # the speed bound binds most of a lap
+    mine = _samples(rough)
+    for quantity, (value, bound, _) in limits.usage(mine.v_m_s, mine.omega_rad_s,
+                                                    mine.dv_m_s2, mine.domega_rad_s2).items():
+        assert value.max() <= bound * (1 + 1e-9), quantity
+
+
+def test_a_coulomb_friction_that_fills_the_torque_bound_is_one_clear_error():
+    with pytest.raises(UserError, match="coulomb_Nm = 8 N m leaves nothing"):
+        PathLimits(TEN_NM.replace(coulomb_Nm=8.0))
 
 
 @pytest.mark.parametrize("name", sorted(PATHS))

@@ -124,7 +124,7 @@ def stop_pieces(legs: geometry.Polyline) -> StopPieces:
 
 def _stop_profile(pieces: StopPieces, limits: PathLimits, window_s: float) -> RawProfile:
     r = limits.robot
-    two_tau = 2.0 * limits.torque_bound_Nm
+    two_tau = 2.0 * limits.inertial_torque_bound_Nm  # the viscous part: plan_path's slow-down
     speed = limits.speed_bound_m_s
     accel = min(limits.max_accel_m_s2, two_tau / (r.wheel_radius_m * r.linear_inertia_kg))
     # a turn on the spot at rate w needs tau_v = -R m_c d w^2 as well (eq. 9): at the end of

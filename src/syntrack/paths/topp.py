@@ -10,6 +10,9 @@ a = u'' at each grid point. With g' = dg/du, speed |g'| and c = (g' x g'') / |g'
 so eq. 9's wheel torques (limits.py) and the tangential acceleration are linear in (x, a),
 and the speed, wheel-speed and lateral-acceleration bounds are bounds on x alone. toppra
 returns u' at the grid points with a constant u'' between them: a RawProfile (timing.py).
+Wheel friction is not linear in (x, a): the torques' bound is what the Coulomb friction
+leaves (PathLimits.inertial_torque_bound_Nm), and the viscous friction is left to the
+relief and the uniform slow-down (plan.py), which check the torques with all of it.
 A loop is solved over LAPS_SOLVED laps from rest to rest; its second lap is the periodic one.
 """
 
@@ -78,7 +81,7 @@ def coefficients(curve: SmoothCurve, limits: PathLimits, u: np.ndarray):
         for sign in (1.0, -1.0):
             columns_a.append(0.5 * (tau_v[0] + sign * tau_w[0]))
             columns_b.append(0.5 * (tau_v[1] + sign * tau_w[1]))
-            bounds.append(limits.torque_bound_Nm)
+            bounds.append(limits.inertial_torque_bound_Nm)
     if np.isfinite(limits.max_accel_m_s2):
         columns_a.append(speed)
         columns_b.append(speed_u)
