@@ -179,7 +179,7 @@ def test_the_excitation_refusal_names_the_fix(tmp_path, capsys):
 
 
 def test_every_topic_a_bag_is_read_by_is_an_option_passed_through(tmp_path, monkeypatch):
-    """Each BagTopics field that identify.bag reads (all but cmd_vel) has its option, and
+    """Each BagTopics field that ros.bag_log reads (all but cmd_vel) has its option, and
     what is given reaches the reader, for --bag and for a bag's folder given as a LOG."""
     from dataclasses import fields
 

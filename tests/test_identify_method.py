@@ -3,12 +3,10 @@ parameters: skids are rejected and counted, friction that is not there is found 
 a gap breaks the log, the excitation check, the fields reproduce the combinations exactly,
 and the block bootstrap resamples blocks."""
 
-import sys
 
 import numpy as np
 import pytest
 
-from syntrack.cli import main
 from syntrack.errors import UserError
 from syntrack.identify import bootstrap
 from syntrack.identify.dynamics import estimate_of_robot
@@ -113,17 +111,3 @@ def test_the_bootstrap_draws_blocks_with_replacement_reproducibly():
     blocks = bootstrap.cut_blocks({"x": [np.ones((25, 2))]}, [0.1], 1.0)
     assert [s[1:] for s in blocks.spans] == [(0, 10), (10, 20), (20, 25)]
     assert blocks.stats["x"][:, 0].tolist() == [10.0, 10.0, 5.0]
-
-
-@pytest.mark.parametrize(("module", "args", "expected"), [
-    ("syntrack.identify.bag", ["--bag", "some-bag"], "the bag reader (syntrack.identify.bag) "
-     "is not in this syntrack"),
-    ("syntrack.identify.excitation", ["--excitation", "paper-eight"],
-     "the excitation scenario writer (syntrack.identify.excitation) is not in this syntrack"),
-])
-def test_a_missing_reader_or_writer_is_one_line_exit_2(module, args, expected, monkeypatch,
-                                                       tmp_path, capsys):
-    monkeypatch.setitem(sys.modules, module, None)  # as if the module were not installed
-    assert main(["identify", *args, "--out", str(tmp_path / "out")]) == 2
-    err = capsys.readouterr().err
-    assert expected in err and len(err.strip().splitlines()) == 1

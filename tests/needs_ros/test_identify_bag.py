@@ -1,4 +1,4 @@
-"""identify.bag.read_bag: bags written here with rosbags (sqlite3 and MCAP, and with syntrack's
+"""ros.bag_log.read_bag: bags written here with rosbags (sqlite3 and MCAP, and with syntrack's
 own BagWriter, the recorder's) read back to the signals written, exactly; a bag without the
 topics, a command of the wrong length and missing wheel joints exit with one line. These need
 no rclpy and run outside the sandbox (ros_host); the last records a `syntrack ros run` of
@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 from syntrack.errors import UserError
-from syntrack.identify.bag import BagTopics, read_bag
 from syntrack.ros import interface as itf
+from syntrack.ros.bag_log import BagTopics, read_bag
 
 HOST = pytest.mark.ros_host  # rosbags alone, no rclpy: in the ordinary test process
 N = 40

@@ -48,15 +48,30 @@ def test_importing_the_sandbox_does_not_import_rclpy():
     assert done.stdout.strip() == "False"
 
 
+# what other packages may import of syntrack.ros: the bag reader (rosbags, never rclpy), which
+# `syntrack identify` reads bags with
+ROS_FOR_OTHERS = {"syntrack.ros.bag_log"}
+
+
 @pytest.mark.ros_host
-def test_only_the_ros_package_and_the_cli_import_it():
+def test_only_the_ros_package_and_the_cli_import_it_but_for_the_bag_reader():
     spec = importlib.util.spec_from_file_location("import_graph_check",
                                                   ROOT / "tests" / "test_import_graph.py")
     graph_module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(graph_module)
-    importers = {module for module, imported in graph_module.import_graph().items()
-                 if any(m == "syntrack.ros" or m.startswith("syntrack.ros.") for m in imported)}
-    assert {m for m in importers if not m.startswith(("syntrack.ros", "syntrack.cli"))} == set()
+    others = {module: {m for m in imported if m == "syntrack.ros" or m.startswith("syntrack.ros.")}
+              for module, imported in graph_module.import_graph().items()
+              if not module.startswith(("syntrack.ros", "syntrack.cli"))}
+    assert {m: ros for m, ros in others.items() if ros - ROS_FOR_OTHERS} == {}
+
+
+@pytest.mark.ros_host
+def test_the_bag_reader_and_identification_do_not_import_rclpy():
+    code = ("import sys, syntrack.identify.readers, syntrack.ros.bag_log; "
+            "print('rclpy' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout
+    assert out.strip() == "False"
 
 
 @pytest.mark.ros_host

@@ -15,8 +15,6 @@ from syntrack.outputs import check_out
 from syntrack.ros.interface import TOPICS, WHEEL_JOINTS, WHEEL_ORDER
 
 IDENTIFIED = "identified.toml"
-EXCITATION_MISSING = ("the excitation scenario writer (syntrack.identify.excitation) is not in "
-                      "this syntrack")
 
 
 def add_parsers(sub) -> None:
@@ -85,7 +83,7 @@ def _pair(text: str) -> tuple[str, str]:
 
 
 def _bag_topics(args) -> dict:
-    """The BagTopics fields given on the command line (identify.bag's defaults for the rest)."""
+    """The BagTopics fields given on the command line (ros.bag_log's defaults for the rest)."""
     given = {"odom": args.odom_topic, "effort": args.effort_topic,
              "control": args.control_topic, "joint_states": args.joint_states_topic,
              "wheel_joints": args.wheel_joints, "wheel_order": args.wheel_order}
@@ -122,12 +120,7 @@ def _read(args):
 
 def _excitation(args) -> int:
     out = check_out(args.out, args.force)
-    try:
-        from syntrack.identify.excitation import write_excitation_scenario
-    except ModuleNotFoundError as exc:
-        if exc.name != "syntrack.identify.excitation":
-            raise
-        raise UserError(f"identify --excitation: {EXCITATION_MISSING}") from None
+    from syntrack.identify.excitation import write_excitation_scenario
     with staged(args, out) as stage:
         written = write_excitation_scenario(args.excitation, stage.path)
         stage.publish()

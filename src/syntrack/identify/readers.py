@@ -1,5 +1,5 @@
 """Reading logs for identification: syntrack run folders, CSV files with a column map, and
-rosbag2/MCAP bags (syntrack.identify.bag, imported only when a bag is read: `--bag BAG`, or a
+rosbag2/MCAP bags (syntrack.ros.bag_log, imported only when a bag is read: `--bag BAG`, or a
 LOG that is a bag's folder). Each becomes a `RobotLog`; a run folder also gives the prior
 (the controller's model of its scenario.toml).
 
@@ -32,8 +32,6 @@ RUN_SERIES = "timeseries.csv"  # what `syntrack run` writes
 RUN_SCENARIO = "scenario.toml"
 BAG_METADATA = "metadata.yaml"  # what a rosbag2 bag's folder holds
 MAP_TABLES = ("columns", "scale")
-BAG_MISSING = ("the bag reader (syntrack.identify.bag) is not in this syntrack; read the bag "
-               "into a CSV file and give it with --columns MAP.toml")
 
 
 @dataclass(frozen=True)
@@ -128,16 +126,10 @@ def read_mapped_csv(path: Path, column_map: Path) -> ReadLog:
 
 
 def read_bag_log(path: Path, topics: dict[str, object], label: str = "--bag ") -> ReadLog:
-    """A rosbag2/MCAP bag through syntrack.identify.bag (`topics`: BagTopics' fields given);
+    """A rosbag2/MCAP bag through syntrack.ros.bag_log (`topics`: BagTopics' fields given);
     its errors start with `label` and the path (the option that named it)."""
-    import importlib
+    from syntrack.ros import bag_log as bag  # rosbags (the ros extra) only when a bag is read
 
-    try:
-        bag = importlib.import_module("syntrack.identify.bag")
-    except ModuleNotFoundError as exc:
-        if exc.name != "syntrack.identify.bag":
-            raise
-        raise UserError(f"{label}{path}: {BAG_MISSING}") from None
     try:
         return ReadLog(bag.read_bag(Path(path), bag.BagTopics(**topics) if topics else None))
     except UserError as exc:

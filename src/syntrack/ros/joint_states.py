@@ -1,5 +1,5 @@
 """The wheels of a bag's joint_states (sensor_msgs/msg/JointState) on a time grid: what
-`syntrack identify` (identify/bag.py) and `syntrack score` (score.py) read from them.
+`syntrack identify` (bag_log.py) and `syntrack score` (score.py) read from them.
 
 Each message gives the wheels' positions [rad] and velocities [rad/s] by joint name (the
 wheel joints LEFT, RIGHT), timed by header.stamp; several messages of one stamp: the last
