@@ -191,10 +191,11 @@ def run_comparison(scenario: Scenario, label: str, names: list[str], n_runs: int
     compiled = [n for n in names if n not in stepped]
     compute = {}
     if stepped:  # refused before anything runs where the optimal extra is missing
-        from syntrack.nmpc.casadi_module import require_casadi
+        from syntrack.nmpc import EXTRA_MISSING
         from syntrack.nmpc.loop import simulate_setup
+        from syntrack.optimal import import_casadi
 
-        require_casadi()
+        import_casadi(EXTRA_MISSING)
     for name in stepped:  # every seed here, one after the other
         batch, times = simulate_setup(setups[name], record=True, seed=seeds)
         examples[name], rows[name] = batch.run(0), batch.metric_rows()

@@ -103,6 +103,8 @@ def test_the_recovery_optima_are_below_every_controllers_recovery(short_bound, c
     (["--regularisation", "nan"], "--regularisation"),
     (["--set", "integrator=euler"], "rk4"),
     (["--set", "actuator.motor=true"], "motor"),
+    (["--set", "robot.viscous_Nm_s_rad=0.01"], "wheel friction"),
+    (["--set", "robot.coulomb_Nm=0.1"], "wheel friction"),
     (["--recovery-horizon", "2"], "--recovery"),
     (["--recovery", "--set", "actuator.max_wheel_speed_rad_s=5"], "rad/s at the wheels"),
 ])

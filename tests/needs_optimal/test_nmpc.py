@@ -12,7 +12,7 @@ import pytest
 from syntrack import scenario as sc
 from syntrack.cli import main
 from syntrack.models import INTEGRATOR_RK4, body_torques, step_dynamic
-from syntrack.nmpc.casadi_module import MISSING
+from syntrack.nmpc import EXTRA_MISSING
 from syntrack.nmpc.loop import simulate_setup
 from syntrack.results import (
     LOG_OMEGA,
@@ -24,7 +24,6 @@ from syntrack.results import (
     LOG_TAU_R_CMD,
     LOG_V,
 )
-from syntrack.robot import RobotParams
 
 LIMIT_NM = 10.0
 SHORT = ["--set", "duration_s=2", "--set", "metrics.steady_from_s=1", "--no-plots", "--quiet"]
@@ -37,16 +36,30 @@ def _setup(*sets):
 
 
 def test_the_model_is_the_simulators_rk4_step_of_eq_9(casadi):
-    from syntrack.nmpc.model import rk4_step
+    """The problem's model (one step a shooting interval, no noise) is the simulator's step of
+    the controller's model, to the last bit."""
+    from syntrack.nmpc.period import horizon_solver
+    from syntrack.nmpc.solver import NO_NOISE
+    from syntrack.optimal.plant_step import rk4_period
 
-    model = RobotParams(max_wheel_torque_Nm=LIMIT_NM)
-    step = rk4_step(casadi, model.pack(), 0.005)
+    setup = _setup("controller.horizon_s=0.5", "controller.nodes=10")
+    model = setup.controller.model.pack()
+    assert horizon_solver(setup.controller.pack(), 0.005, math.inf).interval_s == 0.05
+    step = rk4_period(casadi, model, 0.05)
     for x, u in [((0.1, -0.2, 0.3, 0.8, 0.4), (3.0, -2.0)), ((0, 0, -2.0, -0.5, 1.5), (-9, 9))]:
-        mine = np.asarray(step(x, u)).ravel()
+        mine = np.asarray(step(x, u, NO_NOISE)).ravel()
         tau_v, tau_omega = body_torques(*u)
-        theirs = step_dynamic(model.pack(), *x, tau_v, tau_omega, 0.0, 0.0, 0.005,
-                              INTEGRATOR_RK4)
-        np.testing.assert_allclose(mine, theirs, rtol=1e-12, atol=1e-14)
+        theirs = step_dynamic(model, *x, tau_v, tau_omega, 0.0, 0.0, 0.05, INTEGRATOR_RK4)
+        np.testing.assert_array_equal(mine, theirs)
+
+
+def test_a_model_with_wheel_friction_is_refused_in_one_line(capsys):
+    """The CasADi model has no friction: a friction robot (its model believes in it too) is
+    refused, naming the fields to set."""
+    friction = ["--set", "controller.kind=cascade-nmpc", "--set", "robot.coulomb_Nm=0.2"]
+    assert main(["run", "paper-eight", *friction, *SHORT]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "wheel friction" in err and "controller.model" in err, err
 
 
 def test_torque_and_wheel_speed_limits_hold_as_constraints_on_paper_eight(casadi):
@@ -143,4 +156,4 @@ def test_without_the_optimal_extra_choosing_it_is_one_line_and_exit_2(monkeypatc
     monkeypatch.setitem(sys.modules, "casadi", None)  # import casadi raises ImportError
     assert main(["compare", "paper-eight", "--controllers", "cascade-nmpc", "--out",
                  str(tmp_path / "c"), *SHORT]) == 2
-    assert capsys.readouterr().err == f"error: {MISSING}\n"
+    assert capsys.readouterr().err == f"error: {EXTRA_MISSING}\n"

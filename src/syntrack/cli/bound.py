@@ -80,9 +80,9 @@ def blind_failure(blind) -> str | None:
 
 
 def cmd_bound(args) -> int:
-    from syntrack.optimal import import_casadi
+    from syntrack.optimal import EXTRA_MISSING, import_casadi
 
-    casadi = import_casadi()  # the extra first: one line, exit 2, before any work
+    casadi = import_casadi(EXTRA_MISSING)  # the extra first: one line, exit 2, before any work
     with compile_notice("bound", args.quiet):
         return _bound(args, casadi)
 

@@ -8,10 +8,11 @@ over `nodes` intervals of h = horizon_s / nodes (rounded to whole control steps)
     + h * torque_weight_m2_per_Nm2 * sum_{j=0..N-1} (tau_R,j^2 + tau_L,j^2)
 
 subject to the believed model (`model`: eq. (9), no disturbance) stepped by one RK4 step per
-interval, the measured state at node 0, |tau_R|, |tau_L| <= model.max_wheel_torque_Nm and,
-where the actuators have one, |wheel speed| <= max_wheel_speed_rad_s at every node: limits as
-constraints, not clipping. It runs in Python (the registry's python_period), not in the
-compiled loop, its SIMD lanes or the C library.
+interval (optimal.plant_step.rk4_period, the simulator's arithmetic; without wheel friction,
+so a model with friction is refused), the measured state at node 0, |tau_R|, |tau_L| <=
+model.max_wheel_torque_Nm and, where the actuators have one, |wheel speed| <=
+max_wheel_speed_rad_s at every node: limits as constraints, not clipping. It runs in Python
+(the registry's python_period), not in the compiled loop, its SIMD lanes or the C library.
 """
 
 from __future__ import annotations
@@ -21,6 +22,8 @@ from dataclasses import dataclass
 from syntrack.constraints import POSITIVE, Number
 from syntrack.controllers.cascade import TorqueController
 from syntrack.controllers.registry import ControllerKind, InnerGains, gain, register
+from syntrack.errors import UserError
+from syntrack.optimal.plant_step import FRICTION_REFUSAL
 
 CTRL_CASCADE_NMPC = 90  # a registry code with no dispatch branch: NaN torques if compiled
 NODES = Number(ge=2, le=400, integer=True)
@@ -46,6 +49,13 @@ class CascadeNMPC(TorqueController):
     # C port, no dispatch branch
     inner_gains = InnerGains(("horizon_s", "nodes", "hold_periods", "heading_weight_m2",
                               "torque_weight_m2_per_Nm2"), integers=("nodes", "hold_periods"))
+
+    def __post_init__(self):
+        super().__post_init__()
+        if self.model.viscous_Nm_s_rad != 0.0 or self.model.coulomb_Nm != 0.0:
+            raise UserError(f"controller.model: cascade-nmpc's model {FRICTION_REFUSAL} (set "
+                            "controller.model.viscous_Nm_s_rad and coulomb_Nm to 0 to run it "
+                            "without)")
 
 
 C_NMPC_HORIZON = CascadeNMPC.inner_gains.column("horizon_s")  # packed columns (nmpc.period)

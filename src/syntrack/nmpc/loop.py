@@ -19,7 +19,8 @@ from syntrack.controllers import registry
 from syntrack.deploy.sil import VelocityCommand, compiled_episode
 from syntrack.episode import is_stepped, robot_params, run_episode
 from syntrack.errors import UserError
-from syntrack.nmpc.casadi_module import require_casadi
+from syntrack.nmpc import EXTRA_MISSING
+from syntrack.optimal import import_casadi
 from syntrack.packed_batch import PackedBatch, pack_batch
 from syntrack.results import BatchResult
 from syntrack.trajectories import Reference, reference_table
@@ -51,7 +52,7 @@ def run_python_episodes(reference: Reference, batch: PackedBatch
                         ) -> tuple[BatchResult, SolveTimes]:
     """A packed batch of a kind stepped from Python, one robot after the other (as
     episode.run_episodes); its result (computed with libm) and its solve times."""
-    require_casadi()
+    import_casadi(EXTRA_MISSING)
     if batch.controller_impl != "numba":
         raise UserError(f"controller_impl: {batch.controller_impl!r}: this controller kind "
                         "runs in Python, not in the C library")

@@ -34,8 +34,9 @@ from syntrack.controllers.nmpc_kind import (
     C_NMPC_NODES,
     C_NMPC_TORQUE_WEIGHT,
 )
-from syntrack.nmpc.casadi_module import require_casadi
+from syntrack.nmpc import EXTRA_MISSING
 from syntrack.nmpc.solver import HorizonSolver, node_stride
+from syntrack.optimal import import_casadi
 from syntrack.robot import P_MAX_WHEEL_TORQUE
 
 
@@ -44,7 +45,7 @@ def horizon_solver(cp, dt_s: float, max_wheel_speed_rad_s: float) -> HorizonSolv
     gains, at the run's control step."""
     nodes = int(cp[C_NMPC_NODES])
     stride = node_stride(float(cp[C_NMPC_HORIZON]), nodes, dt_s)
-    return HorizonSolver(require_casadi(), cp[C_MODEL:C_SHAPE], nodes=nodes,
+    return HorizonSolver(import_casadi(EXTRA_MISSING), cp[C_MODEL:C_SHAPE], nodes=nodes,
                          interval_s=stride * dt_s,
                          heading_weight_m2=float(cp[C_NMPC_HEADING_WEIGHT]),
                          torque_weight_m2_per_Nm2=float(cp[C_NMPC_TORQUE_WEIGHT]),

@@ -13,10 +13,11 @@ import time
 
 import numpy as np
 
-from syntrack.nmpc.model import rk4_step
+from syntrack.optimal.plant_step import rk4_period
 from syntrack.robot import P_HALF_TRACK, P_MAX_WHEEL_TORQUE, P_WHEEL_RADIUS
 
 N_STATE, N_INPUT = 5, 2
+NO_NOISE = (0.0, 0.0)  # (d1 [N], d2 [N m]): the believed model has no disturbance
 IPOPT_OPTIONS = {"ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False,
                  "ipopt.tol": 1e-6, "ipopt.acceptable_tol": 1e-4, "ipopt.max_iter": 100,
                  "ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-4,
@@ -48,7 +49,7 @@ class HorizonSolver:
                  max_wheel_speed_rad_s: float = math.inf, method: str = "ipopt"):
         self.nodes, self.interval_s = int(nodes), float(interval_s)
         n, h = self.nodes, self.interval_s
-        step = rk4_step(ca, model_row, h)
+        step = rk4_period(ca, model_row, h)  # the simulator's RK4 step of eq. (9)
         x = ca.SX.sym("X", N_STATE, n + 1)
         u = ca.SX.sym("U", N_INPUT, n)
         p = ca.SX.sym("p", N_STATE + 3 * n)
@@ -56,7 +57,7 @@ class HorizonSolver:
         cost, gaps, speeds = 0, [x[:, 0] - p[:N_STATE]], []
         r, half_track = float(model_row[P_WHEEL_RADIUS]), float(model_row[P_HALF_TRACK])
         for j in range(n):
-            gaps.append(x[:, j + 1] - step(x[:, j], u[:, j]))
+            gaps.append(x[:, j + 1] - step(x[:, j], u[:, j], NO_NOISE))
             xj = x[:, j + 1]
             cost += h * ((xj[0] - ref[0, j]) ** 2 + (xj[1] - ref[1, j]) ** 2
                          + heading_weight_m2 * 2 * (1 - ca.cos(xj[2] - ref[2, j]))

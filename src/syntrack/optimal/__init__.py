@@ -4,11 +4,11 @@ reports, under the robot's torque and wheel-speed limits; solved by CasADi and I
 optimal extra, imported only inside the functions that need it).
 
 One module per concept: `plant_step` (eq. 9's RK4 step as a CasADi Function, the
-simulator's arithmetic), `problem` (the finite-horizon problem and its multiple-shooting
-solve), `replay` (the solver's torques replayed through the simulator's own compiled plant
-step), `scenario_bound` (a scenario's problem, its warm start from the best controller, the
-checks), `recovery` (the recovery from one slip alone: minimum ISE and minimum time),
-`report` (bound.json, trajectory.csv, recovery.json and recovery.md).
+simulator's arithmetic; cascade-nmpc's model too), `problem` (the finite-horizon problem and
+its multiple-shooting solve), `replay` (the solver's torques replayed through the simulator's
+own compiled plant step), `scenario_bound` (a scenario's problem, its warm start from the
+best controller, the checks), `recovery` (the recovery from one slip alone: minimum ISE and
+minimum time), `report` (bound.json, trajectory.csv, recovery.json and recovery.md).
 """
 
 # the solver's defaults (here, where the command line reads them without importing the solver)
@@ -18,12 +18,13 @@ DEFAULT_MAX_ITERATIONS = 1000
 EXTRA_MISSING = "syntrack bound needs the optimal extra: pip install 'syntrack[optimal]'"
 
 
-def import_casadi():
-    """The casadi module; UserError (exit 2, one line) when the optimal extra is missing."""
+def import_casadi(missing: str):
+    """The casadi module; UserError(missing) (exit 2, one line) when the optimal extra is
+    missing. missing: that line, naming what needs the extra (EXTRA_MISSING: bound's)."""
     try:
         import casadi
     except ImportError:
         from syntrack.errors import UserError
 
-        raise UserError(EXTRA_MISSING) from None
+        raise UserError(missing) from None
     return casadi

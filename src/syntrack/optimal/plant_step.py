@@ -1,13 +1,24 @@
 """One control period of the dynamic plant (eq. 9, corrected) as a CasADi Function: the same
 RK4 stages, in the same order, as the simulator's models.step_dynamic_travel_of, with the
-wheel torques and the torque noise held over the period (zero-order hold).
+wheel torques and the torque noise held over the period (zero-order hold). `syntrack bound`
+steps the true robot with it, cascade-nmpc its believed model (no noise, one step a shooting
+interval).
+
+Without wheel friction: the Coulomb term's sign is not smooth, so neither the optimum nor
+cascade-nmpc models it, and both refuse a robot (a model) that has friction
+(FRICTION_REFUSAL), as rk4_period does.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from syntrack.errors import UserError
 from syntrack.models import dynamic_accelerations_of, model_terms
+from syntrack.robot import has_friction
+
+FRICTION_REFUSAL = ("has wheel friction (viscous_Nm_s_rad or coulomb_Nm not 0), which the "
+                    "CasADi model of eq. 9 leaves out")
 
 # eq. 9's accelerations, the simulator's own arithmetic: the compiled kernel's Python source
 # (plain arithmetic, so it takes CasADi's symbols as well as floats)
@@ -18,9 +29,12 @@ def rk4_period(casadi, robot_row: np.ndarray, dt_s: float):
     """The Function "rk4_period"(state (5,), torques (2,), noise (2,)) -> next state (5,).
 
     state: (x [m], y [m], theta [rad], v [m/s], omega [rad/s]); torques: (tau_right,
-    tau_left) [N m]; noise: (d1 [N], d2 [N m]); robot_row: a packed RobotParams of the true
-    robot (robot.P_* layout); dt_s: the control period, one RK4 step (as the simulator).
+    tau_left) [N m]; noise: (d1 [N], d2 [N m]); robot_row: a packed RobotParams (robot.P_*
+    layout), the true robot or a controller's model; dt_s: the step [s], one RK4 step (the
+    control period, as the simulator). UserError where robot_row has wheel friction.
     """
+    if has_friction(np.asarray(robot_row, float)[None])[0]:
+        raise UserError(f"the robot {FRICTION_REFUSAL}")
     mcd, r, l_over_r, m_v, m_w = (float(t) for t in model_terms(robot_row))
     state = casadi.SX.sym("state", 5)
     torques = casadi.SX.sym("torques", 2)

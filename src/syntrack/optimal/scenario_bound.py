@@ -22,6 +22,7 @@ from syntrack.compare import default_controllers, scenario_for
 from syntrack.controllers import registry
 from syntrack.errors import UserError
 from syntrack.models import INTEGRATORS
+from syntrack.optimal.plant_step import FRICTION_REFUSAL
 from syntrack.optimal.problem import TrackingProblem, solve
 from syntrack.optimal.replay import Replayed, replay
 from syntrack.packed_batch import pack_batch
@@ -57,6 +58,8 @@ def refusal(scenario: Scenario) -> str | None:
         return f"integrator {scenario.integrator!r}: the optimum steps the plant by rk4 only"
     if scenario.actuator.motor:
         return "the DC motor's torque-speed line is not modelled; remove actuator.motor"
+    if scenario.robot.viscous_Nm_s_rad != 0.0 or scenario.robot.coulomb_Nm != 0.0:
+        return f"the robot {FRICTION_REFUSAL}"
     return None
 
 
