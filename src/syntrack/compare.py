@@ -13,6 +13,7 @@ set, asked for with --controllers) runs its seeds in syntrack.nmpc.loop, on the 
 batch, plant, noise, slips and metrics; its rows add the median and p99 wall time of one solve
 (`Comparison.compute`, written to compute.json too), and say that it is not in the C library
 or the fast loop. The table gains those columns only when such a kind is compared.
+With --bound DIR (compare_bound.py), the table gains "× bound", on the bound's realisation.
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from syntrack.censoring import NOT_RECOVERED
+from syntrack.compare_bound import RATIO_COLUMN, ratio_cell
 from syntrack.controllers import registry
 from syntrack.counts import counted
 from syntrack.errors import UserError
@@ -139,6 +141,7 @@ class Comparison:
     examples: dict[str, RunResult]
     torque_free: set[str]  # controllers on the kinematic plant: no torque metrics
     compute: dict[str, dict] = dataclasses.field(default_factory=dict)  # COMPUTE_KEYS, by name
+    yardstick: object = None  # compare --bound: a compare_bound.Yardstick, else None
 
     def table(self) -> list[dict]:
         """One row per controller: mean and std over the runs of every metric."""
@@ -165,19 +168,26 @@ class Comparison:
                 times = self.compute.get(name, {})
                 row |= {k: times.get(k, math.nan) for k in COMPUTE_KEYS}
                 row["runs_in"] = PYTHON_STEPPED if name in self.compute else "compiled loop"
+            if self.yardstick is not None:  # not for the kinematic plant: no torque limit there
+                row[RATIO_COLUMN] = math.nan if name in self.torque_free else (
+                    self.yardstick.ratio(row["steady.rmse_position_m.mean"]))
             out.append(row)
         return out
 
 
 def run_comparison(scenario: Scenario, label: str, names: list[str], n_runs: int,
-                   executor=None, gains: dict | None = None) -> Comparison:
+                   executor=None, gains: dict | None = None, yardstick=None) -> Comparison:
     """Simulate n_runs seeds of the scenario for each controller (metrics in the loop). With
     an (entered) executor (campaign.executor), every controller's runs after the first (which
     is recorded here, for the figures) are slices run there together: the same rows. gains:
-    parse_gains', each kind's own gains set."""
+    parse_gains', each kind's own gains set. yardstick (compare_bound.read_yardstick): one
+    run, on its seed (the scenario's own), and the "× bound" column."""
     if isinstance(n_runs, bool) or not isinstance(n_runs, int) or n_runs < 1:
         raise UserError(f"--runs: expected an integer >= 1, got {n_runs!r}")
-    seeds = [run_seed(scenario.seed, i) for i in range(n_runs)]
+    if yardstick is not None and n_runs != 1:
+        raise UserError(f"compare --bound: the bound is one realisation (seed "
+                        f"{yardstick.seed}): one run per controller, not --runs {n_runs}")
+    seeds = [yardstick.seed] if yardstick else [run_seed(scenario.seed, i) for i in range(n_runs)]
     rows, examples = {}, {}
     gains = gains or {}
     setups = {name: Setup.of(scenario_for(scenario, name, label, gains.get(name)), label)
@@ -219,7 +229,7 @@ def run_comparison(scenario: Scenario, label: str, names: list[str], n_runs: int
         for name, batch in zip(compiled, batches, strict=True):
             rows[name] += batch.metric_rows()
     examples = {n: examples[n] for n in names}  # the figures' order
-    return Comparison(names, seeds, rows, examples, torque_free, compute)
+    return Comparison(names, seeds, rows, examples, torque_free, compute, yardstick)
 
 
 def _fmt(row: dict, key: str) -> str:
@@ -237,14 +247,18 @@ def markdown(comparison: Comparison, title: str) -> str:
     """The comparison as a markdown table: one row per controller, every metric's mean ± std."""
     table = comparison.table()
     keys = [f"{w}.{m}" for w in WINDOWS for m in METRIC_NAMES] + ["max_recovery_time_s"]
+    y = comparison.yardstick
     lines = [f"# {title}", "",
              f"{counted(len(comparison.seeds), 'run')} per controller, seeds "
              f"{comparison.seeds[:3]}{' ...' if len(comparison.seeds) > 3 else ''}; "
-             "mean ± std over the runs that did not diverge.", "",
-             "| controller | diverged | unrecovered slips | " + " | ".join(keys) + " |",
-             "|---|---:|---:|" + "---:|" * len(keys)]
+             "mean ± std over the runs that did not diverge."
+             + ("" if y is None else f" × bound: the steady RMSE over {y.steady_rmse_m:.4g} m, "
+                f"the clairvoyant optimum of this realisation ({y.folder})."), "",
+             "| controller | diverged | unrecovered slips | " + " | ".join(keys)
+             + (" | × bound" if y else "") + " |",
+             "|---|---:|---:|" + "---:|" * (len(keys) + bool(y))]
     for row in table:
-        cells = [_fmt(row, k) for k in keys]
+        cells = [_fmt(row, k) for k in keys] + ([ratio_cell(row)] if y else [])
         lines.append(f"| {row['controller']} | {row['diverged']} | {row['unrecovered_slips']} | "
                      + " | ".join(cells) + " |")
     return "\n".join(lines + compute_lines(comparison)) + "\n"
@@ -268,10 +282,12 @@ def summary_lines(comparison: Comparison) -> list[str]:
     table = comparison.table()
     width = max(len(n) for n in comparison.names)
     head = f"  {'controller':<{width}}" + "".join(f" {label:>26}" for _, label in SUMMARY_METRICS)
-    timed = bool(comparison.compute)
-    lines = [head + (f" {'solve p50 / p99 [ms]':>22}" if timed else "")]
+    timed, bounded = bool(comparison.compute), comparison.yardstick is not None
+    lines = [head + (f" {'× bound':>8}" if bounded else "")
+             + (f" {'solve p50 / p99 [ms]':>22}" if timed else "")]
     for row in table:
         cells = "".join(f" {_fmt(row, k):>26}" for k, _ in SUMMARY_METRICS)
+        cells += f" {ratio_cell(row):>8}" if bounded else ""
         if timed:
             t = comparison.compute.get(row["controller"])
             cells += f" {'–' if t is None else _solve_cell(t):>22}"

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+from pathlib import Path
 
 from syntrack.cli.common import (
     EXIT_OK,
@@ -53,6 +54,10 @@ def add_parsers(sub) -> None:
                      "e.g. cascade-nmpc.horizon_s=1.5; the others keep their defaults")
     cmp.add_argument("--max-wheel-torque", type=positive_float, default=None, metavar="NM",
                      help="the same per-wheel torque limit [N m] for every controller")
+    cmp.add_argument("--bound", type=Path, default=None, metavar="DIR",
+                     help="a `syntrack bound` output folder made for this scenario and seed: "
+                     "one run per controller on its realisation, and a column with each "
+                     "controller's steady RMSE over the optimum's (not with --tune)")
     cmp.add_argument("--tune", action="store_true",
                      help="tune each torque controller first (the options below, as `syntrack "
                      "tune`), then compare the tuned ones on the same held-out runs")
@@ -64,12 +69,19 @@ def add_parsers(sub) -> None:
 
 
 def _write_table(folder, scenario, rows: list[dict], markdown: str,
-                 compute: dict | None = None) -> None:
+                 compute: dict | None = None, yardstick=None) -> None:
     """scenario.toml, comparison.csv (one row per controller) and comparison.md; and where
-    a kind stepped from Python ran, compute.json (its solve times, compare.COMPUTE_KEYS)."""
+    a kind stepped from Python ran, compute.json (its solve times, compare.COMPUTE_KEYS);
+    with --bound, ratio_to_bound.json (compare_bound.ratios_content)."""
     import json
 
     import pandas as pd
+
+    if yardstick is not None:
+        from syntrack.compare_bound import RATIOS_FILE, ratios_content
+
+        (folder / RATIOS_FILE).write_text(json.dumps(
+            ratios_content(rows, yardstick, scenario.name), indent=2) + "\n")
 
     (folder / "scenario.toml").write_text(scenario.to_toml())
     pd.DataFrame(rows).to_csv(folder / "comparison.csv", index=False)
@@ -99,6 +111,9 @@ def _compare(args) -> int:
                             "compared on --holdout runs)")
         if args.gain:
             raise UserError("compare --tune: --gain is not used (every gain is tuned)")
+        if args.bound is not None:
+            raise UserError("compare --tune: --bound is not used (the tuned controllers are "
+                            "compared on held-out runs, the bound on one realisation)")
         return cmd_compare_tuned(args, names)
     given = [f"--{d.replace('_', '-')}" for d, default in TUNING_DESTS.items()
              if getattr(args, d) != default]
@@ -108,15 +123,21 @@ def _compare(args) -> int:
     scenario, label = load_scenario(args)
     names = names or compare.default_controllers(scenario)
     gains = compare.parse_gains(args.gain, names)
+    yardstick = None
+    if args.bound is not None:
+        from syntrack.compare_bound import read_yardstick
+
+        yardstick = read_yardstick(args.bound, scenario)
     runner, out = executor_and_out(args, scenario, "-compare")
     with staged(args, out, runner) as stage:
         started = time.perf_counter()
-        comparison = compare.run_comparison(scenario, label, names, args.runs, runner, gains)
+        comparison = compare.run_comparison(scenario, label, names, args.runs, runner, gains,
+                                            yardstick)
         elapsed = time.perf_counter() - started
         title = compare.title(scenario)
         with writing(out):
             _write_table(stage.path, scenario, comparison.table(),
-                         compare.markdown(comparison, title), comparison.compute)
+                         compare.markdown(comparison, title), comparison.compute, yardstick)
             if not args.no_plots:
                 from syntrack.plotting import save_comparison_figures
 
