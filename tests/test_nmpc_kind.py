@@ -31,7 +31,7 @@ def test_the_registry_says_it_is_neither_in_the_fast_loop_nor_in_the_c_library()
 def test_the_route_table_sends_it_to_the_python_controller(impl):
     ctrl = registry.get("cascade-nmpc").build(model=RobotParams(max_wheel_torque_Nm=10.0))
     facts = batch_routes.BatchFacts(impl, False, "auto", DynamicPlant().kind, ctrl.kind, "rk4",
-                                    ctrl.pack()[None, :], np.zeros(1, bool))
+                                    ctrl.pack()[None, :], np.zeros(1, bool), np.zeros(1, bool))
     assert batch_routes.route_of(facts).name == "python-controller"
     plain = registry.get("cascade-synergetic").build()
     facts = facts._replace(ctrl_kind=plain.kind, cp=plain.pack()[None, :])
