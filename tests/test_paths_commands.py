@@ -48,7 +48,9 @@ SHORT = ["--set", "duration_s=6", "--set", "metrics.steady_from_s=2"]
     ["compare", "--no-plots"],
     ["montecarlo", "--runs", "2", "--no-plots"],
     ["animate", "--format", "gif", "--fps", "2", "--size", "160x120", "--quiet"],
-])
+    ["tune", "--generations", "1", "--candidates", "4", "--runs-per-candidate", "1",
+     "--holdout", "1", "--no-plots", "--quiet"],
+], ids=lambda command: command[0])
 def test_the_other_commands_accept_a_path_scenario(command, tmp_path):
     out = tmp_path / ("out.gif" if command[0] == "animate" else "out")
     done = _syntrack(command[0], str(ROOT / "examples" / "path-corridor.toml"), *command[1:],
@@ -58,6 +60,10 @@ def test_the_other_commands_accept_a_path_scenario(command, tmp_path):
     if command[0] != "animate":
         manifest = json.loads((out / "manifest.json").read_text())
         assert manifest
+    if command[0] == "tune":  # the tuned scenario is still the path, and loads
+        tuned = (out / "tuned.toml").read_text()
+        assert 'kind = "path"' in tuned
+        assert _syntrack("show", str(out / "tuned.toml"), cwd=tmp_path).returncode == 0
 
 
 def test_profile_png_is_written_for_a_path_scenario_and_for_no_other(tmp_path):
