@@ -39,15 +39,13 @@ def _paths() -> dict[str, PathReference]:
                                      robot=TEN_NM),
         "square-friction": PathReference(waypoints_m=SQUARE, loop=True, max_speed_m_s=2.0,
                                          robot=FRICTION),
+        "stop-square-friction": PathReference(waypoints_m=SQUARE, loop=True, corners="stop",
+                                              max_speed_m_s=2.0, max_wheel_speed_rad_s=30.0,
+                                              robot=FRICTION),
     }
 
 
 PATHS = _paths()
-# not in PATHS: its slower law's dv steps are small enough at 0.1 ms for the one-sample dv
-# glitch every stop-and-turn loop has at its lap's wrap (0.006 to 0.008 m/s^2, frictionless
-# too) to fail the continuity test's tenfold ratio
-STOP_FRICTION = PathReference(waypoints_m=SQUARE, loop=True, corners="stop", max_speed_m_s=2.0,
-                              max_wheel_speed_rad_s=30.0, robot=FRICTION)
 SMOOTH = [name for name, p in PATHS.items() if p.corners == "smooth"]
 
 
@@ -98,7 +96,7 @@ def test_a_robot_with_friction_gets_a_slower_path_that_keeps_its_feedforward_in_
     margin; the path planned for that robot keeps it (every sample: the test above) and is
     slower for it."""
     plain = PATHS[name]
-    rough = PATHS["square-friction"] if name == "square" else STOP_FRICTION
+    rough = PATHS[f"{name}-friction"]
     r = _samples(plain)
     limits = rough.plan.limits
     tau_r, tau_l = limits.feedforward_torques(r.v_m_s, r.omega_rad_s, r.dv_m_s2,
@@ -142,6 +140,41 @@ def test_the_derivatives_the_laws_use_are_continuous(name):
                                 r.domega_rad_s2)]))
     ratio = steps[1] / np.maximum(steps[0], 1e-300)
     assert (ratio < 0.15).all(), ratio
+
+
+CONTROL_DT_S = 0.005  # the scenarios' dt_s
+
+
+@pytest.mark.parametrize("name", ["stop-square", "stop-square-friction"])
+def test_a_stop_loops_reference_is_continuous_and_exact_where_one_piece_hands_over(name):
+    """Around every hand-over from a leg to a turn or back (where a dwell of the raw profile
+    ends: one piece's smoothed motion has just left the window, the next one's enters), the
+    lap's wrap and a steady lap's included, sampled at the control rate and 1000 and 5000
+    times finer: v_r, omega_r, v_r' and omega_r' step by at most the jerk bound J times the
+    step, and the central differences of v_r and omega_r are v_r' and omega_r' to J h (h:
+    half the step). A piece told by the rounded progress alone hands over microseconds
+    early, and the turn's last motion is read as the leg's v_r and v_r'."""
+    ref = PATHS[name]
+    law = ref.plan.law
+    raw = law.raw
+    dwell_end = raw.t_s[1:][(raw.rate[:-1] == 0.0) & (raw.rate[1:] == 0.0)]
+    hand_over = law.time_scale * np.concatenate([dwell_end, dwell_end + law.period_s])
+    assert hand_over.size == 4 * 8  # 8 pieces a lap, the raw profile's two laps and one more
+    # sigma''' = (a(t) - a(t - T)) / T in raw time, slowed down by time_scale
+    jerk = 2.0 * np.abs(raw.accel).max() / law.window_s / law.time_scale ** 3
+    for dt, span in ((CONTROL_DT_S, 0.1), (5e-6, 2e-3), (1e-6, 2e-4)):
+        offsets = np.arange(-span, span + 0.5 * dt, dt)
+        t = (hand_over[:, None] + offsets[None, :]).ravel()
+        r, before, after = ref.evaluate(t), ref.evaluate(t - dt / 2), ref.evaluate(t + dt / 2)
+        bound = jerk * dt * (1.0 + 1e-6) + 1e-12
+        for rate, accel in (("v_m_s", "dv_m_s2"), ("omega_rad_s", "domega_rad_s2")):
+            value, derivative = (getattr(r, k).reshape(hand_over.size, -1) for k in (rate, accel))
+            assert np.abs(np.diff(derivative, axis=1)).max() <= bound, (dt, accel)
+            assert (np.abs(np.diff(value, axis=1)).max()
+                    <= np.abs(derivative).max() * dt + bound), (dt, rate)
+            central = (getattr(after, rate) - getattr(before, rate)) / dt
+            np.testing.assert_allclose(central, getattr(r, accel), rtol=0,
+                                       atol=jerk * dt / 2 + 1e-9, err_msg=f"{dt}: {accel}")
 
 
 def _away_from_breakpoints(ref: PathReference, t: np.ndarray, margin_s: float) -> np.ndarray:

@@ -9,13 +9,16 @@ Evaluation is exact: a smooth path's position is g(sigma(t)) with g's derivative
 composed with sigma's time derivatives (Faa di Bruno, `jet.compose`), then
 trajectories.unicycle_reference; a stop path's legs are p0 + e sigma(t) and its turns rotate
 the heading by sigma(t) on the spot, so its table is written directly (a position alone
-cannot say where the heading turns).
+cannot say where the heading turns). Which piece moves is told by the raw time, not by
+sigma: each piece's rest lasts window_s, so the window holds one piece's motion at a time
+and hands over where a rest ends, while sigma (a difference of large integrals) rounds
+across a piece's end microseconds early, the last of a turn then read as a leg's v and v'.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -37,7 +40,8 @@ SLOW_DOWN_SLACK = 1.0 + 1e-3  # 0.1 % slower (0.2 % less torque): covers the tim
 class StopPieces:
     """The pieces of a stop-and-turn lap in progress order: where each starts (shape (n,)),
     its kind (True: a leg, False: a turn), its start point (n, 2), its direction (n, 2; a
-    leg), its heading at the start and the sign of its turn."""
+    leg), its heading at the start and the sign of its turn; once its profile is planned,
+    the raw time [s] each piece starts within a lap (n,)."""
 
     start: np.ndarray
     is_leg: np.ndarray
@@ -46,6 +50,7 @@ class StopPieces:
     heading_rad: np.ndarray
     turn_sign: np.ndarray
     total: float
+    start_s: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -65,7 +70,7 @@ class PathPlan:
         if self.curve is not None:
             g = self.curve.derivatives(s.d0)
             return tuple(compose(s, *(d[:, axis] for d in g)) for axis in (0, 1))
-        j, local = self._piece(s.d0)
+        j, local = self._piece(t.d0, s.d0)
         p, along = self.pieces, Jet(local, s.d1, s.d2, s.d3)
         return tuple(along * np.where(p.is_leg[j], p.direction[j, axis], 0.0)
                      + p.origin_m[j, axis] for axis in (0, 1))
@@ -77,10 +82,20 @@ class PathPlan:
                                       ref.domega_rad_s2)
         return self.law.time_scale * alpha * SLOW_DOWN_SLACK
 
-    def _piece(self, sigma: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        p = self.pieces
-        within = np.mod(sigma, p.total) if self.law.period_s else np.minimum(sigma, p.total)
-        j = np.clip(np.searchsorted(p.start, within, side="right") - 1, 0, len(p.start) - 1)
+    def _piece(self, t_s: np.ndarray, sigma: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The piece moving at final times t_s (shape (n,)), by raw time, and sigma (n,)
+        from its start."""
+        p, law = self.pieces, self.law
+        tau, laps = law.raw_time(t_s)
+        if law.period_s:
+            later = tau >= law.period_s  # the raw profile's second lap: the next lap
+            tau = np.where(later, tau - law.period_s, tau)
+            within = np.mod(sigma, p.total)
+            # where sigma rounds across its lap's end or start: in the lap the raw time says
+            within = within + (np.floor_divide(sigma, p.total) - laps - later) * p.total
+        else:
+            within = np.minimum(sigma, p.total)
+        j = np.clip(np.searchsorted(p.start_s, tau, side="right") - 1, 0, len(p.start) - 1)
         return j, within - p.start[j]
 
     def evaluate(self, t_s: np.ndarray, theta_start_rad: float = 0.0) -> UnicycleReference:
@@ -89,7 +104,7 @@ class PathPlan:
             return unicycle_reference(t_s, *self.position(Jet.variable(t_s)),
                                       theta_start_rad=theta_start_rad)
         s, ds, dds, _ = self.law.progress(t_s)
-        j, local = self._piece(s)
+        j, local = self._piece(t_s, s)
         p = self.pieces
         leg = p.is_leg[j]
         x, y = (p.origin_m[j, axis] + np.where(leg, local * p.direction[j, axis], 0.0)
@@ -122,7 +137,10 @@ def stop_pieces(legs: geometry.Polyline) -> StopPieces:
                       np.array(heading), np.array(sign), at)
 
 
-def _stop_profile(pieces: StopPieces, limits: PathLimits, window_s: float) -> RawProfile:
+def _stop_profile(pieces: StopPieces, limits: PathLimits,
+                  window_s: float) -> tuple[RawProfile, np.ndarray]:
+    """A stop-and-turn lap's raw profile, a trapezoid and a rest of window_s a piece, and
+    the raw time [s] each piece starts (shape (n,))."""
     r = limits.robot
     two_tau = 2.0 * limits.inertial_torque_bound_Nm  # the viscous part: plan_path's slow-down
     speed = limits.speed_bound_m_s
@@ -145,7 +163,9 @@ def _stop_profile(pieces: StopPieces, limits: PathLimits, window_s: float) -> Ra
         if not math.isfinite(acc):
             acc = rate / window_s  # the smoothing alone bounds the acceleration
         parts.append(trapezoid(float(size), rate, acc, window_s))
-    return RawProfile.join(parts)
+    lap = RawProfile.join(parts)
+    first_breakpoint = np.cumsum([0] + [len(part.accel) for part in parts[:-1]])
+    return lap, lap.t_s[first_breakpoint]
 
 
 def _smooth_law(curve: geometry.SmoothCurve, limits: PathLimits, window_s: float) -> TimeLaw:
@@ -202,7 +222,8 @@ def plan_path(points_m: np.ndarray, loop: bool, corners: str, tolerance_m: float
     else:
         curve = None
         pieces = stop_pieces(geometry.polyline(points_m, loop))
-        lap = _stop_profile(pieces, limits, window_s)
+        lap, start_s = _stop_profile(pieces, limits, window_s)
+        pieces = replace(pieces, start_s=start_s)
         if loop:
             law = TimeLaw(RawProfile.join([lap, lap]), window_s, 1.0, 0.0, lap.duration_s,
                           pieces.total)

@@ -131,9 +131,9 @@ class TimeLaw:
         """A loop's steady lap time [s] (final time); 0 for an open path."""
         return self.time_scale * self.period_s
 
-    def progress(self, t_s) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """(sigma, sigma', sigma'', sigma''') at final times t_s (shape (n,)), derivatives in
-        final time."""
+    def raw_time(self, t_s) -> tuple[np.ndarray, np.ndarray]:
+        """(raw time, periods taken off) at final times t_s (shape (n,)): a loop's raw time
+        folded to before raw_end_s, an open law's held at raw_end_s (at rest from there)."""
         tau = np.asarray(t_s, dtype=float) / self.time_scale
         laps = np.zeros_like(tau)
         if self.period_s:
@@ -141,7 +141,13 @@ class TimeLaw:
             laps = np.maximum(np.floor((tau - first) / self.period_s), 0.0)
             tau = tau - laps * self.period_s
         else:
-            tau = np.minimum(tau, self.raw_end_s)  # at rest from there on
+            tau = np.minimum(tau, self.raw_end_s)
+        return tau, laps
+
+    def progress(self, t_s) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(sigma, sigma', sigma'', sigma''') at final times t_s (shape (n,)), derivatives in
+        final time."""
+        tau, laps = self.raw_time(t_s)
         w = self.window_s
         now, then = self.raw.evaluate(tau), self.raw.evaluate(tau - w)
         sigma = (now[0] - then[0]) / w + laps * self.advance
