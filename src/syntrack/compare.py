@@ -201,9 +201,9 @@ def run_comparison(scenario: Scenario, label: str, names: list[str], n_runs: int
     compiled = [n for n in names if n not in stepped]
     compute = {}
     if stepped:  # refused before anything runs where the optimal extra is missing
+        from syntrack.casadi_plant import import_casadi
         from syntrack.nmpc import EXTRA_MISSING
         from syntrack.nmpc.loop import simulate_setup
-        from syntrack.optimal import import_casadi
 
         import_casadi(EXTRA_MISSING)
     for name in stepped:  # every seed here, one after the other

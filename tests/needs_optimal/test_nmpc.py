@@ -38,9 +38,9 @@ def _setup(*sets):
 def test_the_model_is_the_simulators_rk4_step_of_eq_9(casadi):
     """The problem's model (one step a shooting interval, no noise) is the simulator's step of
     the controller's model, to the last bit."""
+    from syntrack.casadi_plant import rk4_period
     from syntrack.nmpc.period import horizon_solver
     from syntrack.nmpc.solver import NO_NOISE
-    from syntrack.optimal.plant_step import rk4_period
 
     setup = _setup("controller.horizon_s=0.5", "controller.nodes=10")
     model = setup.controller.model.pack()

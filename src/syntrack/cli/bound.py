@@ -80,7 +80,8 @@ def blind_failure(blind) -> str | None:
 
 
 def cmd_bound(args) -> int:
-    from syntrack.optimal import EXTRA_MISSING, import_casadi
+    from syntrack.casadi_plant import import_casadi
+    from syntrack.optimal import EXTRA_MISSING
 
     casadi = import_casadi(EXTRA_MISSING)  # the extra first: one line, exit 2, before any work
     with compile_notice("bound", args.quiet):

@@ -8,7 +8,7 @@ over `nodes` intervals of h = horizon_s / nodes (rounded to whole control steps)
     + h * torque_weight_m2_per_Nm2 * sum_{j=0..N-1} (tau_R,j^2 + tau_L,j^2)
 
 subject to the believed model (`model`: eq. (9), no disturbance) stepped by one RK4 step per
-interval (optimal.plant_step.rk4_period, the simulator's arithmetic; without wheel friction,
+interval (casadi_plant.rk4_period, the simulator's arithmetic; without wheel friction,
 so a model with friction is refused), the measured state at node 0, |tau_R|, |tau_L| <=
 model.max_wheel_torque_Nm and, where the actuators have one, |wheel speed| <=
 max_wheel_speed_rad_s at every node: limits as constraints, not clipping. It runs in Python
@@ -19,11 +19,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from syntrack.casadi_plant import FRICTION_REFUSAL
 from syntrack.constraints import POSITIVE, Number
 from syntrack.controllers.cascade import TorqueController
 from syntrack.controllers.registry import ControllerKind, InnerGains, gain, register
 from syntrack.errors import UserError
-from syntrack.optimal.plant_step import FRICTION_REFUSAL
 
 CTRL_CASCADE_NMPC = 90  # a registry code with no dispatch branch: NaN torques if compiled
 NODES = Number(ge=2, le=400, integer=True)

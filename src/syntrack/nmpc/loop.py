@@ -15,12 +15,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from syntrack.casadi_plant import import_casadi
 from syntrack.controllers import registry
 from syntrack.deploy.sil import VelocityCommand, compiled_episode
 from syntrack.episode import is_stepped, robot_params, run_episode
 from syntrack.errors import UserError
 from syntrack.nmpc import EXTRA_MISSING
-from syntrack.optimal import import_casadi
 from syntrack.packed_batch import PackedBatch, pack_batch
 from syntrack.results import BatchResult
 from syntrack.trajectories import Reference, reference_table

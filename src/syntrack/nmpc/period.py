@@ -16,6 +16,7 @@ import math
 import numpy as np
 
 from syntrack.actuators import A_MAX_WHEEL_SPEED
+from syntrack.casadi_plant import import_casadi
 from syntrack.closed_loop import (
     ActuationRows,
     Command,
@@ -36,7 +37,6 @@ from syntrack.controllers.nmpc_kind import (
 )
 from syntrack.nmpc import EXTRA_MISSING
 from syntrack.nmpc.solver import HorizonSolver, node_stride
-from syntrack.optimal import import_casadi
 from syntrack.robot import P_MAX_WHEEL_TORQUE
 
 

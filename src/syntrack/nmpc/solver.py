@@ -13,7 +13,7 @@ import time
 
 import numpy as np
 
-from syntrack.optimal.plant_step import rk4_period
+from syntrack.casadi_plant import rk4_period
 from syntrack.robot import P_HALF_TRACK, P_MAX_WHEEL_TORQUE, P_WHEEL_RADIUS
 
 N_STATE, N_INPUT = 5, 2

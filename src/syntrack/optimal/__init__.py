@@ -3,8 +3,8 @@ the slips and the torque noise in advance, that minimise the steady-window metri
 reports, under the robot's torque and wheel-speed limits; solved by CasADi and IPOPT (the
 optimal extra, imported only inside the functions that need it).
 
-One module per concept: `plant_step` (eq. 9's RK4 step as a CasADi Function, the
-simulator's arithmetic; cascade-nmpc's model too), `problem` (the finite-horizon problem and
+One module per concept (eq. 9's RK4 step as a CasADi Function, which cascade-nmpc uses too,
+is syntrack.casadi_plant, on the plant's floor): `problem` (the finite-horizon problem and
 its multiple-shooting solve), `replay` (the solver's torques replayed through the simulator's
 own compiled plant step), `scenario_bound` (a scenario's problem, its warm start from the
 best controller, the checks), `recovery` (the recovery from one slip alone: minimum ISE and
@@ -16,15 +16,3 @@ DEFAULT_REGULARISATION = 1e-6  # [m^2 / (N^2 m^2 s)]: the effort's weight agains
 DEFAULT_TOLERANCE = 1e-9  # IPOPT's tol (its scaled NLP error)
 DEFAULT_MAX_ITERATIONS = 1000
 EXTRA_MISSING = "syntrack bound needs the optimal extra: pip install 'syntrack[optimal]'"
-
-
-def import_casadi(missing: str):
-    """The casadi module; UserError(missing) (exit 2, one line) when the optimal extra is
-    missing. missing: that line, naming what needs the extra (EXTRA_MISSING: bound's)."""
-    try:
-        import casadi
-    except ImportError:
-        from syntrack.errors import UserError
-
-        raise UserError(missing) from None
-    return casadi

@@ -7,7 +7,7 @@ and the wheel torques held over every period, U (2, n) (right, left). The constr
     X_0 = s_init + J_0,   X_(k+1) = F(X_k, U_k, D_k) + J_(k+1),
     |U| <= max_wheel_torque,   |(v +- l omega) / R| <= max_wheel_speed (where finite),
 
-F one RK4 period of eq. 9 (plant_step.rk4_period, mapped over the periods), D_k the torque
+F one RK4 period of eq. 9 (casadi_plant.rk4_period, mapped over the periods), D_k the torque
 noise held over period k, J_k the slip's pose jump at sample k (zero elsewhere). The
 objective, the steady-window metric's sum plus a stated regularisation:
 
@@ -26,8 +26,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from syntrack.casadi_plant import rk4_period
 from syntrack.optimal import DEFAULT_MAX_ITERATIONS, DEFAULT_REGULARISATION, DEFAULT_TOLERANCE
-from syntrack.optimal.plant_step import rk4_period
 from syntrack.robot import P_HALF_TRACK, P_WHEEL_RADIUS
 
 

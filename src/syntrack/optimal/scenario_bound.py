@@ -18,11 +18,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from syntrack.actuators import A_MAX_WHEEL_SPEED
+from syntrack.casadi_plant import FRICTION_REFUSAL
 from syntrack.compare import default_controllers, scenario_for
 from syntrack.controllers import registry
 from syntrack.errors import UserError
 from syntrack.models import INTEGRATORS
-from syntrack.optimal.plant_step import FRICTION_REFUSAL
 from syntrack.optimal.problem import TrackingProblem, solve
 from syntrack.optimal.replay import Replayed, replay
 from syntrack.packed_batch import pack_batch

@@ -59,3 +59,14 @@ def rk4_period(casadi, robot_row: np.ndarray, dt_s: float):
                              for i in range(5)))
     return casadi.Function("rk4_period", [state, torques, noise], [after],
                            ["state", "torques", "noise"], ["next"])
+
+
+def import_casadi(missing: str):
+    """The casadi module; UserError(missing) (exit 2, one line) when the optimal extra is
+    missing. missing: that line, naming what needs the extra (syntrack.optimal.EXTRA_MISSING,
+    syntrack.nmpc.EXTRA_MISSING)."""
+    try:
+        import casadi
+    except ImportError:
+        raise UserError(missing) from None
+    return casadi

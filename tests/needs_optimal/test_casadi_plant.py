@@ -1,4 +1,4 @@
-"""optimal.plant_step.rk4_period, the one CasADi model of eq. 9 that `syntrack bound` and
+"""casadi_plant.rk4_period, the one CasADi model of eq. 9 that `syntrack bound` and
 cascade-nmpc share: the simulator's RK4 step to the last bit, torque noise included, and a
 robot with wheel friction (which it leaves out) refused."""
 
@@ -11,7 +11,7 @@ from syntrack.robot import RobotParams
 
 
 def test_one_period_is_the_simulators_rk4_step_with_the_noise(casadi):
-    from syntrack.optimal.plant_step import rk4_period
+    from syntrack.casadi_plant import rk4_period
 
     row = RobotParams(max_wheel_torque_Nm=10.0, mass_kg=11.0).pack()
     rng = np.random.default_rng(3)
@@ -26,7 +26,7 @@ def test_one_period_is_the_simulators_rk4_step_with_the_noise(casadi):
 
 @pytest.mark.parametrize("friction", [{"viscous_Nm_s_rad": 0.01}, {"coulomb_Nm": 0.1}])
 def test_a_robot_with_wheel_friction_is_refused(casadi, friction):
-    from syntrack.optimal.plant_step import rk4_period
+    from syntrack.casadi_plant import rk4_period
 
     with pytest.raises(UserError, match="wheel friction"):
         rk4_period(casadi, RobotParams(**friction).pack(), 0.005)
