@@ -12,10 +12,10 @@ from syntrack.identify import bootstrap
 from syntrack.identify.dynamics import estimate_of_robot
 from syntrack.identify.excitation_check import check_excitation
 from syntrack.identify.fields import robot_fields
-from syntrack.identify.log import RobotLog
 from syntrack.identify.pipeline import Options, identify
 from syntrack.identify.synthetic import SensorNoise, log_of, simulated
 from syntrack.robot import RobotParams
+from syntrack.robot_log import RobotLog
 
 NOISE = SensorNoise(v_m_s=0.002, omega_rad_s=0.002, wheel_rad_s=0.02, seed=5)
 

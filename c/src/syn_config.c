@@ -1,4 +1,5 @@
-/* syn_init (every field validated, the first bad one named), the defaults, the model terms. */
+/* The controller's life: syn_init (every field validated, the first bad one named), syn_reset,
+ * syn_is_initialised; the defaults, the model terms. syn_controller.c steps it. */
 #include "syntrack.h"
 #include "syn_math.h"
 
@@ -194,6 +195,14 @@ syn_status_t syn_init(syn_controller_t *controller, const syn_config_t *config)
 int syn_is_initialised(const syn_controller_t *controller)
 {
     return controller != 0 && controller->initialised == SYN_INITIALISED;
+}
+
+void syn_reset(syn_controller_t *controller)
+{
+    syn_memory_t zero = {0};
+    if (controller != 0) {
+        controller->memory = zero;
+    }
 }
 
 const char *syn_status_name(syn_status_t status)

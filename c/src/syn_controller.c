@@ -201,11 +201,3 @@ syn_status_t syn_step(syn_controller_t *controller, const syn_reference_t *refer
     controller->memory = m;
     return SYN_OK;
 }
-
-void syn_reset(syn_controller_t *controller)
-{
-    syn_memory_t zero = {0};
-    if (controller != 0) {
-        controller->memory = zero;
-    }
-}

@@ -27,11 +27,11 @@ from syntrack.identify.fields import (
     identified_robot,
     robot_fields,
 )
-from syntrack.identify.log import RobotLog
 from syntrack.identify.output_error import output_error_fit
 from syntrack.identify.prediction import WheelFriction, prediction_errors
 from syntrack.identify.signals import Series, prepare
 from syntrack.robot import RobotParams
+from syntrack.robot_log import RobotLog
 
 HORIZONS_S = (0.5, 2.0)
 HELD_OUT_FRACTION = 0.2  # of each log's end, held out when no --held-out log is given

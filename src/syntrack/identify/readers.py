@@ -25,8 +25,8 @@ from pathlib import Path
 import numpy as np
 
 from syntrack.errors import UserError
-from syntrack.identify.log import OPTIONAL, REQUIRED, RobotLog
 from syntrack.robot import RobotParams
+from syntrack.robot_log import OPTIONAL, REQUIRED, RobotLog
 
 RUN_SERIES = "timeseries.csv"  # what `syntrack run` writes
 RUN_SCENARIO = "scenario.toml"

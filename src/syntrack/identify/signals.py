@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.signal import savgol_filter
 
-from syntrack.identify.log import RobotLog
+from syntrack.robot_log import RobotLog
 
 GAP_FACTOR = 3.0
 POLY_ORDER = 2

@@ -14,8 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from syntrack.identify.log import RobotLog
 from syntrack.robot import RobotParams
+from syntrack.robot_log import RobotLog
 
 WHEEL_COLUMNS = ("phi_right_rad", "phi_left_rad", "omega_wheel_right_rad_s",
                  "omega_wheel_left_rad_s")

@@ -40,7 +40,7 @@ from pathlib import Path
 import numpy as np
 
 from syntrack.errors import UserError
-from syntrack.identify.log import RobotLog
+from syntrack.robot_log import RobotLog
 from syntrack.ros import interface as itf
 from syntrack.ros.bag import fully_qualified, read_topics
 from syntrack.ros.joint_states import stamp_ns, wheel_signals

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from syntrack.errors import UserError
-from syntrack.identify.log import RobotLog
+from syntrack.robot_log import RobotLog
 
 
 def _signals(n=100):
