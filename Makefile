@@ -42,6 +42,7 @@ bench: $(STAMP)
 	$(PY) -m pip install --quiet --disable-pip-version-check -c requirements.lock -e '.[dev,mujoco,bench]'
 	$(PY) bench/run.py
 	$(PY) bench/identify.py   # two 60 s logs identified (exits 1 above 5 s)
+	$(PY) bench/paths.py --check   # a 200-point path parameterised (exits 1 above 1 s)
 	$(PY) bench/ros_lockstep.py   # the ROS 2 lockstep rate (root: a network namespace)
 
 lint: $(STAMP)
