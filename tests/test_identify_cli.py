@@ -193,6 +193,10 @@ def test_every_topic_a_bag_is_read_by_is_an_option_passed_through(tmp_path, monk
         raise UserError("stop here")
 
     monkeypatch.setattr(readers, "read_bag_log", reader)
+    from syntrack.tuning.cma_process import portable_numpy_env
+
+    for key, value in portable_numpy_env().items():  # so the command runs in this process
+        monkeypatch.setenv(key, value)
     bag = tmp_path / "bag"
     bag.mkdir()
     (bag / readers.BAG_METADATA).write_text("rosbag2_bagfile_information: {}\n")
@@ -205,3 +209,25 @@ def test_every_topic_a_bag_is_read_by_is_an_option_passed_through(tmp_path, monk
     assert main(["identify", "--bag", str(bag), *args, "--out", str(tmp_path / "a")]) == 2
     assert main(["identify", str(bag), *args, "--out", str(tmp_path / "b")]) == 2
     assert given == {"--bag ": expected, "": expected}
+
+
+def test_identify_runs_held_to_portable_numpy_and_gives_the_same_bits_on_other_kernels(
+        runs, tmp_path):
+    """Started on any OpenBLAS kernel, identify re-runs itself on the portable ones: the
+    same files, byte for byte (the machine's own kernels gave other last bits)."""
+    import os
+    import subprocess
+    import sys
+
+    outputs = []
+    for kernels in ("Haswell", "Nehalem"):
+        out = tmp_path / kernels
+        env = {**os.environ, "OPENBLAS_CORETYPE": kernels}
+        done = subprocess.run([sys.executable, "-m", "syntrack", "identify",
+                               *map(str, runs["folders"][:2]), "--out", str(out), "--no-plots",
+                               "--draws", "40", "--quiet"], env=env, capture_output=True,
+                              text=True, timeout=600, check=False)
+        assert done.returncode == 0, done.stderr
+        outputs.append([(out / name).read_bytes() for name in ("identified.toml",
+                                                                "report.json")])
+    assert outputs[0] == outputs[1]

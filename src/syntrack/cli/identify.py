@@ -1,10 +1,21 @@
 """`syntrack identify`: the robot's model from its logs (syntrack.identify), written as a
-scenario fragment with a report; or, with --excitation, a scenario to record such logs."""
+scenario fragment with a report; or, with --excitation, a scenario to record such logs.
+
+The fits run on numpy's and scipy's LAPACK and BLAS (least squares, Savitzky-Golay, the
+output-error fit), whose OpenBLAS kernels are picked by CPU: their last bits, and then an
+output-error fit's iterates, differ between machines. So the command runs in a process whose
+numpy is held to the same arithmetic on every x86-64 CPU (tuning.cma_process's
+`portable_numpy_env`: OpenBLAS's Prescott kernels on one thread, numpy's SIMD dispatch off);
+started elsewhere, it starts itself again there and relays its output and exit code.
+"""
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
+import shlex
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -129,7 +140,29 @@ def _excitation(args) -> int:
     return EXIT_OK
 
 
+def in_portable_numpy() -> bool:
+    """Whether this process's numpy runs the same arithmetic on every x86-64 CPU (its
+    environment holds portable_numpy_env's settings, which numpy reads at import)."""
+    from syntrack.tuning.cma_process import portable_numpy_env
+
+    return all(os.environ.get(k) == v for k, v in portable_numpy_env().items())
+
+
+def _rerun_portable(args) -> int:
+    """The same command in a process held to portable numpy; its output relayed."""
+    from syntrack.tuning.cma_process import portable_numpy_env
+
+    argv = shlex.split(args.invoked)[1:]
+    done = subprocess.run([sys.executable, "-m", "syntrack", *argv], capture_output=True,
+                          text=True, env={**os.environ, **portable_numpy_env()}, check=False)
+    sys.stdout.write(done.stdout)
+    sys.stderr.write(done.stderr)
+    return done.returncode
+
+
 def cmd_identify(args) -> int:
+    if not in_portable_numpy():
+        return _rerun_portable(args)
     if args.excitation is not None:
         if args.logs or args.bag:
             raise UserError("identify --excitation SCENARIO takes no LOG and no --bag")
