@@ -80,14 +80,21 @@ def test_the_held_out_predictions_simulate_the_identified_friction(identified):
     result = identify([read.log], read.prior, "the run's model",
                       options=Options(friction="both", draws=40))
     friction = result.frictions["identified"]
-    assert friction == WheelFriction(fragment["robot"]["viscous_Nm_s_rad"],
-                                     fragment["robot"]["coulomb_Nm"],
-                                     result.robot.wheel_radius_m, result.robot.half_track_m)
-    assert result.predictions == report["prediction"]
+    # the command ran in a process held to portable numpy (OpenBLAS's Prescott kernels,
+    # cli/identify.py), this test on the machine's own: they agree to rounding, not the bit
+    close = {"rel": 1e-9, "abs": 1e-12}
+    assert friction.viscous_Nm_s_rad == pytest.approx(fragment["robot"]["viscous_Nm_s_rad"],
+                                                      **close)
+    assert friction.coulomb_Nm == pytest.approx(fragment["robot"]["coulomb_Nm"], **close)
+    assert (friction.wheel_radius_m, friction.half_track_m) == (result.robot.wheel_radius_m,
+                                                                result.robot.half_track_m)
+    for horizon, models in report["prediction"].items():
+        for model, errors in models.items():
+            assert result.predictions[horizon][model] == pytest.approx(errors, **close)
     coef = result.coefficients["identified"]
     with_friction = prediction_errors(coef, result.held_series, result.held_oks, 2.0, friction)
     without = prediction_errors(coef, result.held_series, result.held_oks, 2.0)
-    assert with_friction == report["prediction"]["2s"]["identified"]
+    assert with_friction == result.predictions["2s"]["identified"]
     for name in ("v_rms_m_s", "omega_rms_rad_s"):
         assert with_friction[name] < 0.2 * without[name], (name, with_friction, without)
     assert WheelFriction.of_robot(result.robot.replace(viscous_Nm_s_rad=0.0,
